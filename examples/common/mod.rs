@@ -1,0 +1,40 @@
+//! Shared argument handling for the examples: `--out DIR` (default `target/figures`) and
+//! `--json`.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+pub struct Args {
+    pub out: PathBuf,
+    pub json: bool,
+}
+
+pub fn args() -> Args {
+    let mut out = PathBuf::from("target/figures");
+    let mut json = false;
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" => match it.next() {
+                Some(d) => out = PathBuf::from(d),
+                None => fail("--out needs a folder"),
+            },
+            "--json" => json = true,
+            "-h" | "--help" => {
+                println!("options: --out DIR (default target/figures), --json");
+                std::process::exit(0);
+            }
+            other => fail(&format!("unknown argument `{other}` (try --help)")),
+        }
+    }
+    Args { out, json }
+}
+
+pub fn fail(msg: &str) -> ! {
+    eprintln!("error: {msg}");
+    std::process::exit(2)
+}
+
+pub fn or_fail<T>(r: railvib::Result<T>) -> T {
+    r.unwrap_or_else(|e| fail(&e.to_string()))
+}

@@ -1,0 +1,94 @@
+//! The crate's error type.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in `railvib`.
+///
+/// Bad input is reported at construction with the parameter's name, its value and the allowed
+/// range; a numerical failure inside a frequency sweep names the angular frequency.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A scalar parameter is outside its allowed range (or is NaN / infinite).
+    #[error("invalid parameter `{name}` = {value}: must be {allowed}")]
+    InvalidParameter {
+        /// The parameter's name, as in the API (and scenario files).
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range, in words.
+        allowed: &'static str,
+    },
+    /// A matrix or partition has the wrong shape or structure.
+    #[error("invalid input `{name}`: {reason}")]
+    InvalidInput {
+        /// What was wrong.
+        name: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// A dynamic-stiffness matrix (or another system matrix) is numerically singular.
+    #[error("singular {what} at omega = {omega} rad/s")]
+    Singular {
+        /// Which matrix.
+        what: &'static str,
+        /// Angular frequency in rad/s.
+        omega: f64,
+    },
+    /// A result that should be finite is not (the inputs are beyond what can be computed).
+    #[error("non-finite {what} at omega = {omega} rad/s")]
+    NonFinite {
+        /// Which quantity.
+        what: &'static str,
+        /// Angular frequency in rad/s.
+        omega: f64,
+    },
+    /// An error from LAPACK via ndarray-linalg.
+    #[error("LAPACK: {0}")]
+    Linalg(#[from] ndarray_linalg::error::LinalgError),
+    /// An I/O error (writing output files).
+    #[error("I/O: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// The crate's result type.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            allowed: "finite and > 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite and ≥ 0.
+pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            allowed: "finite and >= 0",
+        })
+    }
+}
+
+/// Checks a hysteretic loss angle ν ∈ [0, π/2).
+pub(crate) fn loss_angle(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && (0.0..std::f64::consts::FRAC_PI_2).contains(&value) {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            allowed: "in [0, pi/2) rad",
+        })
+    }
+}

@@ -1,0 +1,50 @@
+//! Output files: CSV tables written atomically (a temporary file renamed into place), so that a
+//! failed run never leaves a partial file behind.
+
+use crate::error::Result;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Writes `bytes` to `path` atomically: to `path.tmp` first, then renamed. Creates the parent
+/// folder if needed.
+///
+/// # Errors
+/// [`crate::Error::Io`] when the folder cannot be made or the file cannot be written.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir)?;
+        }
+    }
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = std::path::PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}
+
+/// Formats a CSV table: a header line and one line per row, numbers in Rust's shortest
+/// round-trip form (exponent notation for very small or large values).
+pub fn csv_string(header: &[&str], rows: &[Vec<f64>]) -> String {
+    let mut s = header.join(",");
+    s.push('\n');
+    for row in rows {
+        for (j, v) in row.iter().enumerate() {
+            if j > 0 {
+                s.push(',');
+            }
+            let _ = write!(s, "{v:?}");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Writes a CSV table atomically (see [`write_atomic`], [`csv_string`]).
+///
+/// # Errors
+/// As [`write_atomic`].
+pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<f64>]) -> Result<()> {
+    write_atomic(path, csv_string(header, rows).as_bytes())
+}
