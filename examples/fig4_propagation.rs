@@ -9,7 +9,10 @@ use railvib::{c64, figures, track::TrackParams};
 fn main() {
     let args = common::args();
     let f = figures::uniform_hz(0.5, 100.0, 0.5);
-    let rows = common::or_fail(figures::fig4_propagation::<c64>(&TrackParams::default(), &f));
+    let rows = common::or_fail(figures::fig4_propagation::<c64>(
+        &TrackParams::default(),
+        &f,
+    ));
     common::or_fail(figures::write_fig4(&args.out, &rows));
     println!("wrote {}", args.out.join("fig4_propagation.csv").display());
 }

@@ -13,7 +13,10 @@ fn main() {
     common::or_fail(figures::write_fig5(&args.out, &rows));
     let peak = rows
         .iter()
-        .max_by(|a, b| a.abs_receptance_m_per_n.total_cmp(&b.abs_receptance_m_per_n))
+        .max_by(|a, b| {
+            a.abs_receptance_m_per_n
+                .total_cmp(&b.abs_receptance_m_per_n)
+        })
         .map_or(f64::NAN, |r| r.f_hz);
     println!(
         "wrote {} (resonance at {peak} Hz)",

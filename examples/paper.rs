@@ -19,10 +19,16 @@ fn main() {
         &figures::uniform_hz(0.5, 200.0, 0.5),
     ));
     common::or_fail(figures::write_fig5(&args.out, &f5));
-    let band: Vec<_> = f4.iter().filter(|r| (r.abs_mu2 - 1.0).abs() < 1e-9).collect();
+    let band: Vec<_> = f4
+        .iter()
+        .filter(|r| (r.abs_mu2 - 1.0).abs() < 1e-9)
+        .collect();
     let peak = f5
         .iter()
-        .max_by(|a, b| a.abs_receptance_m_per_n.total_cmp(&b.abs_receptance_m_per_n))
+        .max_by(|a, b| {
+            a.abs_receptance_m_per_n
+                .total_cmp(&b.abs_receptance_m_per_n)
+        })
         .expect("non-empty");
     println!("# railvib: Lu et al. (2008), Figs 4-5\n");
     println!("| statement | paper | railvib |");

@@ -66,6 +66,7 @@ impl<A: Field> BandMatrix<A> {
     ///
     /// # Errors
     /// [`Error::Singular`] on a zero pivot.
+    #[allow(clippy::needless_range_loop)] // index arithmetic mirrors LAPACK's gbtrf
     pub fn factorize(mut self, omega: f64) -> Result<BandLu<A>> {
         let n = self.n;
         let mut piv = vec![0usize; n];
@@ -125,6 +126,7 @@ impl<A: Field> BandLu<A> {
     ///
     /// # Panics
     /// If `b.len()` is not the order of the matrix.
+    #[allow(clippy::needless_range_loop)] // index arithmetic mirrors LAPACK's gbtrs
     pub fn solve_inplace(&self, b: &mut [A]) {
         let m = &self.m;
         let n = m.n;

@@ -22,7 +22,10 @@ pub struct PropagationRow {
 ///
 /// # Errors
 /// As [`Track::new`] and [`Track::propagation_moduli`].
-pub fn fig4_propagation<A: Field>(params: &TrackParams, f_hz: &[f64]) -> Result<Vec<PropagationRow>> {
+pub fn fig4_propagation<A: Field>(
+    params: &TrackParams,
+    f_hz: &[f64],
+) -> Result<Vec<PropagationRow>> {
     let track = Track::<A>::new(&params.with_loss_angle(0.0))?;
     f_hz.iter()
         .map(|&f| {
@@ -88,7 +91,10 @@ pub(crate) fn chart(
         use crate::plot::{line_chart, Chart, Series};
         let s: Vec<Series> = series
             .iter()
-            .map(|(l, p)| Series { label: l, points: p })
+            .map(|(l, p)| Series {
+                label: l,
+                points: p,
+            })
             .collect();
         line_chart(
             path,
@@ -153,7 +159,9 @@ pub fn write_fig5(dir: &std::path::Path, rows: &[ReceptanceRow]) -> Result<()> {
         (false, false),
         &[(
             "mid-span point receptance",
-            rows.iter().map(|r| (r.f_hz, r.abs_receptance_m_per_n)).collect(),
+            rows.iter()
+                .map(|r| (r.f_hz, r.abs_receptance_m_per_n))
+                .collect(),
         )],
     )
 }

@@ -22,7 +22,9 @@ pub(crate) fn inv<A: Field>(a: &Array2<A>, what: &'static str, omega: f64) -> Re
 /// Plain (non-conjugating) bilinear product `xᵀ y`.
 #[inline]
 pub(crate) fn dotu<A: Field>(x: ArrayView1<A>, y: ArrayView1<A>) -> A {
-    x.iter().zip(y.iter()).fold(A::zero(), |acc, (&a, &b)| acc + a * b)
+    x.iter()
+        .zip(y.iter())
+        .fold(A::zero(), |acc, (&a, &b)| acc + a * b)
 }
 
 /// Frobenius norm, as f64.

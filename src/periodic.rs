@@ -193,12 +193,8 @@ impl<A: Field> PeriodicCell<A> {
             inv_perm[old] = new;
         }
         let eiv = A::complex(nu.cos(), nu.sin());
-        let ek = Array2::from_shape_fn((dofs, dofs), |(r, c)| {
-            eiv.mul_real(k[[perm[r], perm[c]]])
-        });
-        let mp = Array2::from_shape_fn((dofs, dofs), |(r, c)| {
-            A::from_real(m[[perm[r], perm[c]]])
-        });
+        let ek = Array2::from_shape_fn((dofs, dofs), |(r, c)| eiv.mul_real(k[[perm[r], perm[c]]]));
+        let mp = Array2::from_shape_fn((dofs, dofs), |(r, c)| A::from_real(m[[perm[r], perm[c]]]));
         Ok(Self {
             n,
             ni: dofs - 2 * n,
@@ -456,8 +452,16 @@ impl<A: Field> Waves<A> {
                 let x = vecs.slice(s![..n, j]);
                 let f = vecs.slice(s![n.., j]);
                 let xf: A = x.iter().zip(f.iter()).map(|(a, b)| a.conj() * *b).sum();
-                let nx = x.iter().map(|z| to_f64::<A>(z.square())).sum::<f64>().sqrt();
-                let nf = f.iter().map(|z| to_f64::<A>(z.square())).sum::<f64>().sqrt();
+                let nx = x
+                    .iter()
+                    .map(|z| to_f64::<A>(z.square()))
+                    .sum::<f64>()
+                    .sqrt();
+                let nf = f
+                    .iter()
+                    .map(|z| to_f64::<A>(z.square()))
+                    .sum::<f64>()
+                    .sqrt();
                 let p = to_f64::<A>(xf.im()) / (nx * nf).max(f64::MIN_POSITIVE);
                 if p.abs() > tau {
                     -0.5 * tau * p.signum()
@@ -484,9 +488,8 @@ impl<A: Field> Waves<A> {
         let pick = |idx: &[usize]| -> (Array1<A>, Array2<A>, Array2<A>) {
             let mu = Array1::from_iter(idx.iter().map(|&j| lam[j]));
             let x = Array2::from_shape_fn((n, idx.len()), |(r, c)| vecs[[r, idx[c]]]);
-            let f = Array2::from_shape_fn((n, idx.len()), |(r, c)| {
-                vecs[[n + r, idx[c]]].mul_real(kap)
-            });
+            let f =
+                Array2::from_shape_fn((n, idx.len()), |(r, c)| vecs[[n + r, idx[c]]].mul_real(kap));
             (mu, x, f)
         };
         let (mu, xa, na) = pick(&right);
@@ -598,7 +601,11 @@ pub fn symplectic_residual<A: Field>(s: &Array2<A>) -> f64 {
 fn condition_unit_columns<A: Field>(x: &Array2<A>) -> f64 {
     let mut xn = x.clone();
     for mut col in xn.columns_mut() {
-        let nrm = col.iter().map(|z| to_f64::<A>(z.square())).sum::<f64>().sqrt();
+        let nrm = col
+            .iter()
+            .map(|z| to_f64::<A>(z.square()))
+            .sum::<f64>()
+            .sqrt();
         if nrm > 0.0 {
             col.mapv_inplace(|z| z.div_real(re::<A>(nrm)));
         }
@@ -884,7 +891,9 @@ impl<A: Field> FiniteChain<A> {
         let mut band = crate::banded::BandMatrix::zeros(self.unknowns(), bw, bw);
         for c in 0..self.cells {
             for r in 0..nd {
-                let Some(gr) = self.global(c, r) else { continue };
+                let Some(gr) = self.global(c, r) else {
+                    continue;
+                };
                 for s in 0..nd {
                     if let Some(gs) = self.global(c, s) {
                         band.add(gr, gs, d[[r, s]]);

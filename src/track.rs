@@ -150,13 +150,13 @@ impl TrackParams {
 
 /// Stiffness of an Euler–Bernoulli beam element of length `l`, dofs `(w1, θ1, w2, θ2)`.
 pub fn beam_stiffness(ei: f64, l: f64) -> [[f64; 4]; 4] {
-    let (a, b, c, d) = (12.0 * ei / l.powi(3), 6.0 * ei / l.powi(2), 4.0 * ei / l, 2.0 * ei / l);
-    [
-        [a, b, -a, b],
-        [b, c, -b, d],
-        [-a, -b, a, -b],
-        [b, d, -b, c],
-    ]
+    let (a, b, c, d) = (
+        12.0 * ei / l.powi(3),
+        6.0 * ei / l.powi(2),
+        4.0 * ei / l,
+        2.0 * ei / l,
+    );
+    [[a, b, -a, b], [b, c, -b, d], [-a, -b, a, -b], [b, d, -b, c]]
 }
 
 /// Consistent mass of an Euler–Bernoulli beam element, `(m l/420)[…]` (Section 4.2).
@@ -164,9 +164,19 @@ pub fn beam_mass(m: f64, l: f64) -> [[f64; 4]; 4] {
     let f = m * l / 420.0;
     [
         [156.0 * f, 22.0 * l * f, 54.0 * f, -13.0 * l * f],
-        [22.0 * l * f, 4.0 * l * l * f, 13.0 * l * f, -3.0 * l * l * f],
+        [
+            22.0 * l * f,
+            4.0 * l * l * f,
+            13.0 * l * f,
+            -3.0 * l * l * f,
+        ],
         [54.0 * f, 13.0 * l * f, 156.0 * f, -22.0 * l * f],
-        [-13.0 * l * f, -3.0 * l * l * f, -22.0 * l * f, 4.0 * l * l * f],
+        [
+            -13.0 * l * f,
+            -3.0 * l * l * f,
+            -22.0 * l * f,
+            4.0 * l * l * f,
+        ],
     ]
 }
 
@@ -202,7 +212,11 @@ pub fn cell_matrices(p: &TrackParams) -> (Array2<f64>, Array2<f64>) {
         }
     }
     let (wb, s, b) = (2 * ne, nd - 2, nd - 1);
-    let (kp, kb, kf) = (p.railpad_stiffness, p.ballast_stiffness, p.subgrade_stiffness);
+    let (kp, kb, kf) = (
+        p.railpad_stiffness,
+        p.ballast_stiffness,
+        p.subgrade_stiffness,
+    );
     k[[wb, wb]] += kp;
     k[[wb, s]] -= kp;
     k[[s, wb]] -= kp;

@@ -11,7 +11,11 @@ use railvib::{c64, Error, Field};
 fn monatomic<A: Field>(k: f64, m: f64, nu: f64) -> PeriodicCell<A> {
     let kk = array![[k, -k], [-k, k]].mapv(re::<A>);
     let mm = array![[m / 2.0, 0.0], [0.0, m / 2.0]].mapv(re::<A>);
-    let part = Partition { left: vec![0], right: vec![1], interior: vec![] };
+    let part = Partition {
+        left: vec![0],
+        right: vec![1],
+        interior: vec![],
+    };
     PeriodicCell::new(kk, mm, re::<A>(nu), part).unwrap()
 }
 
@@ -24,10 +28,18 @@ fn closed_form(k: f64, m: f64, nu: f64, omega: f64) -> (c64, c64) {
     let disc = (b * b - 4.0).sqrt();
     let (r1, r2) = ((b + disc) / 2.0, (b - disc) / 2.0);
     let mu = if (r1.norm() - r2.norm()).abs() > 1e-12 {
-        if r1.norm() < r2.norm() { r1 } else { r2 }
+        if r1.norm() < r2.norm() {
+            r1
+        } else {
+            r2
+        }
     } else {
         // pass band, undamped: e^{-iκ} has negative imaginary part
-        if r1.im < 0.0 { r1 } else { r2 }
+        if r1.im < 0.0 {
+            r1
+        } else {
+            r2
+        }
     };
     (mu, mu / (kt * (1.0 - mu * mu)))
 }
@@ -44,14 +56,21 @@ fn monatomic_matches_closed_form<A: Field>() {
             let chain = cell.solve(re::<A>(omega)).unwrap();
             let (mu, g) = closed_form(k, m, nu, omega);
             let got_mu = c64_of(chain.waves().mu()[0]);
-            assert!(crel(got_mu, mu) < t, "nu={nu} w={omega}: mu {got_mu} vs {mu}");
+            assert!(
+                crel(got_mu, mu) < t,
+                "nu={nu} w={omega}: mu {got_mu} vs {mu}"
+            );
             let p = chain.prepare(&cell.point(0, array![re::<A>(1.0), re::<A>(0.0)].view()));
             let got = c64_of(chain.receptance(&p, &p));
             assert!(crel(got, g) < t, "nu={nu} w={omega}: G {got} vs {g}");
             // two cells away: G μ²
             let q = chain.prepare(&cell.point(2, array![re::<A>(1.0), re::<A>(0.0)].view()));
             let got2 = c64_of(chain.receptance(&q, &p));
-            assert!(crel(got2, g * mu * mu) < 10.0 * t, "propagated: {got2} vs {}", g * mu * mu);
+            assert!(
+                crel(got2, g * mu * mu) < 10.0 * t,
+                "propagated: {got2} vs {}",
+                g * mu * mu
+            );
             let got3 = c64_of(chain.receptance(&p, &q));
             assert!(crel(got3, g * mu * mu) < 10.0 * t, "reciprocal: {got3}");
         }
@@ -92,13 +111,21 @@ fn interior_dofs_against_finite_chain<A: Field>() {
     let (k, m) = (1.0e6, 10.0);
     let kk = array![[k, -k, 0.0], [-k, 2.0 * k, -k], [0.0, -k, k]].mapv(re::<A>);
     let mm = array![[m / 2.0, 0.0, 0.0], [0.0, m, 0.0], [0.0, 0.0, m / 2.0]].mapv(re::<A>);
-    let part = Partition { left: vec![0], right: vec![2], interior: vec![1] };
+    let part = Partition {
+        left: vec![0],
+        right: vec![2],
+        interior: vec![1],
+    };
     let cell = PeriodicCell::<A>::new(kk, mm, re::<A>(0.1), part).unwrap();
     let fin = FiniteChain::new(cell.clone(), -1000, 2000).unwrap();
     for &omega in &[50.0, 300.0, 600.0] {
         let inf = cell.solve(re::<A>(omega)).unwrap();
         let fs = fin.solve(re::<A>(omega)).unwrap();
-        let shapes = [array![1.0, 0.0, 0.0], array![0.0, 1.0, 0.0], array![0.3, 0.5, 0.2]];
+        let shapes = [
+            array![1.0, 0.0, 0.0],
+            array![0.0, 1.0, 0.0],
+            array![0.3, 0.5, 0.2],
+        ];
         for (ca, sa) in [(0_i64, &shapes[1]), (3, &shapes[2]), (-2, &shapes[0])] {
             for (cb, sb) in [(0_i64, &shapes[2]), (1, &shapes[1])] {
                 let pa = cell.point(ca, sa.mapv(re::<A>).view());
@@ -116,22 +143,55 @@ both!(interior_dofs_against_finite_chain);
 fn bad_input_is_a_typed_error() {
     let k = array![[1.0, -1.0], [-1.0, 1.0]];
     let m = array![[1.0, 0.0], [0.0, 1.0]];
-    let ok = Partition { left: vec![0], right: vec![1], interior: vec![] };
+    let ok = Partition {
+        left: vec![0],
+        right: vec![1],
+        interior: vec![],
+    };
     let cell = |k: ndarray::Array2<f64>, m, nu, p| PeriodicCell::<c64>::new(k, m, nu, p);
     // non-symmetric
     let ns = array![[1.0, -1.0], [-0.5, 1.0]];
-    assert!(matches!(cell(ns, m.clone(), 0.1, ok.clone()), Err(Error::InvalidInput { name: "K", .. })));
+    assert!(matches!(
+        cell(ns, m.clone(), 0.1, ok.clone()),
+        Err(Error::InvalidInput { name: "K", .. })
+    ));
     // non-square
     let rect = ndarray::Array2::<f64>::zeros((2, 3));
-    assert!(matches!(cell(rect, m.clone(), 0.1, ok.clone()), Err(Error::InvalidInput { .. })));
+    assert!(matches!(
+        cell(rect, m.clone(), 0.1, ok.clone()),
+        Err(Error::InvalidInput { .. })
+    ));
     // NaN
     let nan = array![[f64::NAN, -1.0], [-1.0, 1.0]];
-    assert!(matches!(cell(nan, m.clone(), 0.1, ok.clone()), Err(Error::InvalidInput { .. })));
+    assert!(matches!(
+        cell(nan, m.clone(), 0.1, ok.clone()),
+        Err(Error::InvalidInput { .. })
+    ));
     // partition not covering / duplicate / unequal faces
-    let bad = Partition { left: vec![0], right: vec![0], interior: vec![] };
-    assert!(matches!(cell(k.clone(), m.clone(), 0.1, bad), Err(Error::InvalidInput { name: "partition", .. })));
-    let bad = Partition { left: vec![0, 1], right: vec![], interior: vec![] };
-    assert!(matches!(cell(k.clone(), m.clone(), 0.1, bad), Err(Error::InvalidInput { name: "partition", .. })));
+    let bad = Partition {
+        left: vec![0],
+        right: vec![0],
+        interior: vec![],
+    };
+    assert!(matches!(
+        cell(k.clone(), m.clone(), 0.1, bad),
+        Err(Error::InvalidInput {
+            name: "partition",
+            ..
+        })
+    ));
+    let bad = Partition {
+        left: vec![0, 1],
+        right: vec![],
+        interior: vec![],
+    };
+    assert!(matches!(
+        cell(k.clone(), m.clone(), 0.1, bad),
+        Err(Error::InvalidInput {
+            name: "partition",
+            ..
+        })
+    ));
     // ν out of range
     for nu in [-0.1, 1.6, f64::NAN] {
         match cell(k.clone(), m.clone(), nu, ok.clone()) {
@@ -141,7 +201,10 @@ fn bad_input_is_a_typed_error() {
     }
     // ω < 0
     let c = cell(k, m, 0.1, ok).unwrap();
-    assert!(matches!(c.solve(-1.0), Err(Error::InvalidParameter { name: "omega", .. })));
+    assert!(matches!(
+        c.solve(-1.0),
+        Err(Error::InvalidParameter { name: "omega", .. })
+    ));
     let msg = c.solve(-1.0).unwrap_err().to_string();
     assert!(msg.contains("omega") && msg.contains("-1"), "{msg}");
     let _ = Array1::<f64>::zeros(1);

@@ -2,7 +2,9 @@
 mod common;
 use common::{c64_of, crel, rel, tol};
 use railvib::figures::{fig4_propagation, fig5_receptance, uniform_hz};
-use railvib::track::{beam_mass, beam_stiffness, cell_matrices, shape_functions, Track, TrackParams};
+use railvib::track::{
+    beam_mass, beam_stiffness, cell_matrices, shape_functions, Track, TrackParams,
+};
 use railvib::{c64, Error, Field};
 
 #[test]
@@ -28,7 +30,10 @@ fn consistent_mass_and_shape_functions() {
     assert!(rel(total, m * l) < 1e-14);
     // rigid rotation about the left end, w = x, θ = 1: ∫ m x² dx = m l³/3
     let v = [0.0, 1.0, l, 1.0];
-    let j: f64 = (0..4).flat_map(|i| (0..4).map(move |k| (i, k))).map(|(i, k)| v[i] * me[i][k] * v[k]).sum();
+    let j: f64 = (0..4)
+        .flat_map(|i| (0..4).map(move |k| (i, k)))
+        .map(|(i, k)| v[i] * me[i][k] * v[k])
+        .sum();
     assert!(rel(j, m * l.powi(3) / 3.0) < 1e-13);
     // partition of unity and end values
     for s in [0.0, 0.13, 0.5, 0.77, 1.0] {
@@ -62,7 +67,10 @@ fn cell_matrices_are_the_papers_for_one_element() {
     assert!(rel(k[[2, 4]], -p.railpad_stiffness) < 1e-14);
     assert!(rel(m[[0, 0]], 156.0 * p.rail_mass_per_length * l / 420.0) < 1e-14);
     assert!(rel(m[[4, 4]], p.sleeper_mass) < 1e-14 && rel(m[[5, 5]], p.ballast_mass) < 1e-14);
-    let (k4, _) = cell_matrices(&TrackParams { elements_per_span: 4, ..p });
+    let (k4, _) = cell_matrices(&TrackParams {
+        elements_per_span: 4,
+        ..p
+    });
     assert_eq!(k4.dim(), (12, 12));
 }
 
@@ -95,7 +103,13 @@ fn paper_fig4_statements<A: Field>() {
         assert!(r.abs_mu1 <= r.abs_mu2 + 1e-12);
         assert!(r.abs_mu2 <= 1.0 + same);
         if r.f_hz <= 44.0 || r.f_hz >= 65.0 {
-            assert!(rel(r.abs_mu1, r.abs_mu2) < same, "f = {}: {} vs {}", r.f_hz, r.abs_mu1, r.abs_mu2);
+            assert!(
+                rel(r.abs_mu1, r.abs_mu2) < same,
+                "f = {}: {} vs {}",
+                r.f_hz,
+                r.abs_mu1,
+                r.abs_mu2
+            );
             assert!(r.abs_mu2 < 1.0 - 1e-3, "f = {}", r.f_hz);
         } else if r.f_hz > 45.0 && r.f_hz < 64.0 {
             in_band += 1;
@@ -106,7 +120,10 @@ fn paper_fig4_statements<A: Field>() {
         }
     }
     // "|μ2| is equal to 1 for much of the range"
-    assert!(unit_in_band * 10 >= in_band * 9, "{unit_in_band} of {in_band}");
+    assert!(
+        unit_in_band * 10 >= in_band * 9,
+        "{unit_in_band} of {in_band}"
+    );
 }
 both!(paper_fig4_statements);
 
@@ -115,11 +132,22 @@ fn paper_fig5_resonance<A: Field>() {
     let rows = fig5_receptance::<A>(&TrackParams::default(), &f).unwrap();
     let peak = rows
         .iter()
-        .max_by(|a, b| a.abs_receptance_m_per_n.total_cmp(&b.abs_receptance_m_per_n))
+        .max_by(|a, b| {
+            a.abs_receptance_m_per_n
+                .total_cmp(&b.abs_receptance_m_per_n)
+        })
         .unwrap();
-    assert!(peak.f_hz > 40.0 && peak.f_hz < 46.0, "resonance at {} Hz", peak.f_hz);
+    assert!(
+        peak.f_hz > 40.0 && peak.f_hz < 46.0,
+        "resonance at {} Hz",
+        peak.f_hz
+    );
     // pinned from the c64 run (the receptance is ~1.19e-8 m/N there)
-    assert!(rel(peak.abs_receptance_m_per_n, 1.1905e-8) < 1e-3, "{}", peak.abs_receptance_m_per_n);
+    assert!(
+        rel(peak.abs_receptance_m_per_n, 1.1905e-8) < 1e-3,
+        "{}",
+        peak.abs_receptance_m_per_n
+    );
 }
 both!(paper_fig5_resonance);
 
@@ -127,16 +155,76 @@ both!(paper_fig5_resonance);
 fn track_parameters_are_validated() {
     let base = TrackParams::default();
     let cases: Vec<(&str, TrackParams)> = vec![
-        ("rail_mass_per_length", TrackParams { rail_mass_per_length: 0.0, ..base }),
-        ("rail_bending_stiffness", TrackParams { rail_bending_stiffness: -1.0, ..base }),
-        ("sleeper_mass", TrackParams { sleeper_mass: f64::NAN, ..base }),
-        ("ballast_mass", TrackParams { ballast_mass: f64::INFINITY, ..base }),
-        ("railpad_stiffness", TrackParams { railpad_stiffness: 0.0, ..base }),
-        ("ballast_stiffness", TrackParams { ballast_stiffness: -3.0, ..base }),
-        ("subgrade_stiffness", TrackParams { subgrade_stiffness: 0.0, ..base }),
-        ("sleeper_spacing", TrackParams { sleeper_spacing: 0.0, ..base }),
-        ("loss_angle", TrackParams { loss_angle: 2.0, ..base }),
-        ("elements_per_span", TrackParams { elements_per_span: 0, ..base }),
+        (
+            "rail_mass_per_length",
+            TrackParams {
+                rail_mass_per_length: 0.0,
+                ..base
+            },
+        ),
+        (
+            "rail_bending_stiffness",
+            TrackParams {
+                rail_bending_stiffness: -1.0,
+                ..base
+            },
+        ),
+        (
+            "sleeper_mass",
+            TrackParams {
+                sleeper_mass: f64::NAN,
+                ..base
+            },
+        ),
+        (
+            "ballast_mass",
+            TrackParams {
+                ballast_mass: f64::INFINITY,
+                ..base
+            },
+        ),
+        (
+            "railpad_stiffness",
+            TrackParams {
+                railpad_stiffness: 0.0,
+                ..base
+            },
+        ),
+        (
+            "ballast_stiffness",
+            TrackParams {
+                ballast_stiffness: -3.0,
+                ..base
+            },
+        ),
+        (
+            "subgrade_stiffness",
+            TrackParams {
+                subgrade_stiffness: 0.0,
+                ..base
+            },
+        ),
+        (
+            "sleeper_spacing",
+            TrackParams {
+                sleeper_spacing: 0.0,
+                ..base
+            },
+        ),
+        (
+            "loss_angle",
+            TrackParams {
+                loss_angle: 2.0,
+                ..base
+            },
+        ),
+        (
+            "elements_per_span",
+            TrackParams {
+                elements_per_span: 0,
+                ..base
+            },
+        ),
     ];
     for (name, p) in cases {
         match Track::<c64>::new(&p) {

@@ -1,0 +1,81 @@
+//! Strategies for physically valid inputs.
+#![allow(dead_code)]
+
+use proptest::prelude::*;
+use railvib::track::TrackParams;
+
+/// A factor in [0.5, 1.5].
+pub fn factor() -> impl Strategy<Value = f64> {
+    0.5..1.5f64
+}
+
+/// ν: exactly 0 in a quarter of the cases, else in [0.01, 0.5].
+pub fn loss_angle() -> impl Strategy<Value = f64> {
+    prop_oneof![1 => Just(0.0), 3 => 0.01..0.5f64]
+}
+
+/// A track with every parameter within ±50 % of Table 2.
+pub fn track_params() -> impl Strategy<Value = TrackParams> {
+    (
+        (factor(), factor(), factor(), factor()),
+        (factor(), factor(), factor(), factor()),
+        loss_angle(),
+    )
+        .prop_map(|((a, b, c, d), (e, f, g, h), nu)| {
+            let p = TrackParams::default();
+            TrackParams {
+                rail_mass_per_length: p.rail_mass_per_length * a,
+                rail_bending_stiffness: p.rail_bending_stiffness * b,
+                sleeper_mass: p.sleeper_mass * c,
+                ballast_mass: p.ballast_mass * d,
+                railpad_stiffness: p.railpad_stiffness * e,
+                ballast_stiffness: p.ballast_stiffness * f,
+                subgrade_stiffness: p.subgrade_stiffness * g,
+                sleeper_spacing: p.sleeper_spacing * h,
+                loss_angle: nu,
+                elements_per_span: 1,
+            }
+        })
+}
+
+/// A frequency in Hz, log-uniform in [lo, hi].
+pub fn freq_hz(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
+    (lo.ln()..hi.ln()).prop_map(f64::exp)
+}
+
+/// Tolerance per scalar type.
+pub fn tol<A: railvib::Field>(c64: f64, c32: f64) -> f64 {
+    if railvib::scalar::eps::<A>() < 1e-10 {
+        c64
+    } else {
+        c32
+    }
+}
+
+/// Complex value as c64.
+pub fn c64_of<A: railvib::Field>(z: A) -> railvib::c64 {
+    use railvib::scalar::to_f64;
+    railvib::c64::new(to_f64::<A>(z.re()), to_f64::<A>(z.im()))
+}
+
+/// Complex relative difference.
+pub fn crel(a: railvib::c64, b: railvib::c64) -> f64 {
+    (a - b).norm() / a.norm().max(b.norm()).max(1e-300)
+}
+
+/// Runs a generic property `f::<A>(args…)` for c64 and c32 inside `proptest!`.
+#[macro_export]
+macro_rules! for_both {
+    ($cases:expr, $name:ident, ($($arg:ident in $strat:expr),+ $(,)?)) => {
+        mod $name {
+            use super::*;
+            proptest! {
+                #![proptest_config(ProptestConfig { cases: $cases, ..ProptestConfig::default() })]
+                #[test]
+                fn c64($($arg in $strat),+) { super::$name::<railvib::c64>($($arg),+)?; }
+                #[test]
+                fn c32($($arg in $strat),+) { super::$name::<railvib::c32>($($arg),+)?; }
+            }
+        }
+    };
+}

@@ -1,0 +1,150 @@
+//! Symplecticity, pairing, reciprocity, the infinite track against a long finite chain, and
+//! mesh refinement.
+
+use crate::for_both;
+use crate::strategies::*;
+use proptest::prelude::*;
+use railvib::periodic::FiniteChain;
+use railvib::scalar::{re, to_f64};
+use railvib::track::{Track, TrackParams};
+use railvib::Field;
+use std::f64::consts::PI;
+
+/// ‖S'ᵀJS' − J‖/‖S'‖² of the scaled transfer matrix.
+/// c64: S' has entries up to ~1e2 at 3 kHz, and forming it costs a few ulps of ‖K‖: 1e-12.
+/// c32: the same in f32 arithmetic: 1e-4.
+fn symplectic<A: Field>(p: TrackParams, f: f64) -> Result<(), TestCaseError> {
+    let t = Track::<A>::new(&p).unwrap();
+    let w = t.cell().waves(re::<A>(2.0 * PI * f)).unwrap();
+    let r = w.symplectic_residual();
+    prop_assert!(
+        r < tol::<A>(1e-12, 1e-4),
+        "residual {r} at f = {f} Hz, {p:?}"
+    );
+    Ok(())
+}
+for_both!(256, symplectic, (p in track_params(), f in freq_hz(0.1, 3000.0)));
+
+/// μ ↔ 1/μ pairing and the chosen set |μ| ≤ 1 (strictly when ν > 0).
+/// The pairing error |μ μ_left − 1| is an eigenvalue error: ~1e-9 in c64 (‖S'‖ up to 1e2 and
+/// near-double eigenvalues at band edges lose half the digits), ~1e-2 in c32 for the same reason.
+fn pairing<A: Field>(p: TrackParams, f: f64) -> Result<(), TestCaseError> {
+    let t = Track::<A>::new(&p).unwrap();
+    let w = t.cell().waves(re::<A>(2.0 * PI * f)).unwrap();
+    let tl = tol::<A>(1e-7, 3e-2);
+    for (m, ml) in w.mu().iter().zip(w.mu_left()) {
+        let (m, ml) = (c64_of(*m), c64_of(*ml));
+        prop_assert!((m * ml - 1.0).norm() < tl, "mu {m} left {ml} at f = {f}");
+        prop_assert!(m.norm() <= 1.0 + tl, "|mu| = {} at f = {f}", m.norm());
+        if p.loss_angle > 0.0 {
+            prop_assert!(
+                m.norm() < 1.0,
+                "|mu| = {} with nu = {}",
+                m.norm(),
+                p.loss_angle
+            );
+        }
+    }
+    Ok(())
+}
+for_both!(256, pairing, (p in track_params(), f in freq_hz(0.1, 3000.0)));
+
+/// Reciprocity G(x, x') = G(x', x) of the infinite track for random pairs of points up to
+/// ~5 cells apart. Propagating across cells uses T_a one way and T_b the other, so the two sides
+/// are computed by different products: 1e-8 (c64), 2e-2 (c32) relative.
+fn reciprocity<A: Field>(p: TrackParams, f: f64, x1: f64, x2: f64) -> Result<(), TestCaseError> {
+    // ν = 0 is covered too; an exact pass-band edge is a measure-zero event.
+    let t = Track::<A>::new(&p).unwrap();
+    let ch = t.solve(2.0 * PI * f).unwrap();
+    let l = p.sleeper_spacing;
+    let a = ch.prepare(&t.rail_point(x1 * l));
+    let b = ch.prepare(&t.rail_point(x2 * l));
+    let gab = c64_of(ch.receptance(&a, &b));
+    let gba = c64_of(ch.receptance(&b, &a));
+    let scale = c64_of(ch.receptance(&a, &a))
+        .norm()
+        .max(c64_of(ch.receptance(&b, &b)).norm());
+    prop_assert!(
+        (gab - gba).norm() < tol::<A>(1e-8, 2e-2) * scale,
+        "G(a,b) = {gab}, G(b,a) = {gba} at f = {f} Hz"
+    );
+    Ok(())
+}
+for_both!(256, reciprocity, (p in track_params(), f in freq_hz(0.1, 3000.0), x1 in -5.0..5.0f64, x2 in -5.0..5.0f64));
+
+/// The periodic (infinite) solution against a long finite chain of the same cells with clamped
+/// ends. The chain is made long enough that the slowest wave decays by 1e-10 (c64) / 1e-5 (c32)
+/// before reaching an end and back; what remains is rounding in a banded LU of a few thousand
+/// unknowns: tolerance 1e-7 (c64), 5e-3 (c32) relative to the point receptance.
+fn against_finite_chain<A: Field>(
+    p0: TrackParams,
+    nu: f64,
+    f: f64,
+    x1: f64,
+    x2: f64,
+) -> Result<(), TestCaseError> {
+    let p = p0.with_loss_angle(nu);
+    let t = Track::<A>::new(&p).unwrap();
+    let omega = 2.0 * PI * f;
+    let ch = t.solve(omega).unwrap();
+    let mu_max = ch
+        .waves()
+        .mu()
+        .iter()
+        .map(|z| to_f64::<A>(z.abs()))
+        .fold(0.0, f64::max);
+    let decay = tol::<A>(1e-10, 1e-5);
+    let half = ((decay.ln() / mu_max.ln()) / 2.0).ceil().max(10.0) as i64 + 6;
+    prop_assume!(half < 4000);
+    let fin = FiniteChain::new(t.cell().clone(), -half, (2 * half) as usize).unwrap();
+    let fs = fin.solve(re::<A>(omega)).unwrap();
+    let l = p.sleeper_spacing;
+    let (pa, pb) = (t.rail_point(x1 * l), t.rail_point(x2 * l));
+    let gi = c64_of(ch.receptance(&ch.prepare(&pa), &ch.prepare(&pb)));
+    let gf = c64_of(fs.receptance(&pa, &pb).unwrap());
+    let scale = c64_of(ch.receptance(&ch.prepare(&pa), &ch.prepare(&pa))).norm();
+    prop_assert!(
+        (gi - gf).norm() < tol::<A>(1e-7, 5e-3) * scale,
+        "infinite {gi} vs finite {gf} at f = {f} Hz, nu = {nu}, {half} cells each side"
+    );
+    Ok(())
+}
+for_both!(64, against_finite_chain, (p in track_params(), nu in 0.05..0.5f64, f in freq_hz(0.1, 3000.0), x1 in -3.0..3.0f64, x2 in -3.0..3.0f64));
+
+/// Refinement: the mid-span point receptance near 1500 Hz with n = 1, 2, 4, 8 elements per span
+/// converges to the n = 32 value with the rate of cubic Hermite elements, error ∝ h⁴ (the
+/// eigenvalue error of the consistent-mass element); asserted as an observed rate ≥ 3.5.
+#[test]
+fn refinement_converges_at_fourth_order() {
+    let g = |n: usize| {
+        let p = TrackParams {
+            elements_per_span: n,
+            ..TrackParams::default()
+        };
+        let t = Track::<railvib::c64>::new(&p).unwrap();
+        t.point_receptance(0.5 * p.sleeper_spacing, 2.0 * PI * 1500.0)
+            .unwrap()
+    };
+    let reference = g(32);
+    let errs: Vec<f64> = [1, 2, 4, 8]
+        .iter()
+        .map(|&n| (g(n) - reference).norm() / reference.norm())
+        .collect();
+    let hs: Vec<f64> = [1.0, 2.0, 4.0, 8.0]
+        .iter()
+        .map(|n: &f64| (1.0 / n).ln())
+        .collect();
+    let ls: Vec<f64> = errs.iter().map(|e| e.ln()).collect();
+    let (mh, ml) = (hs.iter().sum::<f64>() / 4.0, ls.iter().sum::<f64>() / 4.0);
+    let slope = hs
+        .iter()
+        .zip(&ls)
+        .map(|(h, l)| (h - mh) * (l - ml))
+        .sum::<f64>()
+        / hs.iter().map(|h| (h - mh).powi(2)).sum::<f64>();
+    assert!(slope >= 3.5, "observed rate {slope}, errors {errs:?}");
+    assert!(
+        errs.windows(2).all(|w| w[1] < w[0]),
+        "not monotone: {errs:?}"
+    );
+}
