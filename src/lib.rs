@@ -9,6 +9,13 @@
 //! ```text
 //! periodic   any periodic cell: condensation, S(ω), waves μ, 1/μ, P_a, P_b, receptances (eqs 10–16)
 //! track      Table 2, Euler–Bernoulli cell with n elements per span (Section 4.2)
+//! vehicle    Table 1, 10-dof M_v, C_v, K_v (eq. 17), linearised Hertz k_h (Section 2)
+//! irregularity  one-sided S_r(Ω): the paper's eq. 30, FRA 1–6, German, tabulated
+//! pem        pseudo excitation for lagged coherent inputs, and the direct H* S Hᵀ (eqs 3–6)
+//! coupled    receptance coupling (fast) and the paper's 26×26 system (eqs 25–28); PSDs (eq. 29)
+//! stats      PSD containers, grids, σ by integration
+//! banded     banded LU (finite chains, FEM track)
+//! figures    the computations behind each figure
 //! ```
 //!
 //! ## Conventions (stated once)
@@ -17,21 +24,34 @@
 //! - **Time dependence**: harmonic quantities are complex amplitudes of `e^{iωt}`.
 //! - **Signs**: displacements positive upward.
 //! - **Track damping**: hysteretic, `D(ω) = e^{iν}K − ω²M` for the whole cell (eq. 16).
+//!   The vehicle has viscous damping `C_v`.
+//! - **Contact**: `f_i = k_h (u_rail,i + r_i − u_w,i)`, compression positive; `+f` on the
+//!   wheelset, `−N(ξ) f` on the rail. Forces are reported per wheelset and per wheel (half).
+//! - **PSDs**: one-sided. `S_r(Ω)` per rad/m; `S̃(ω) = S_r(ω/V)/V` per rad/s;
+//!   `σ² = ∫₀^∞ S(ω) dω`. Containers store per rad/s and convert to per Hz (`S(f) = 2π S(ω)`);
+//!   frequency axes are ascending.
+//! - **Geometry**: wheelset 1 leads; wheelsets 2–4 are `2l_t`, `2l_c`, `2l_c + 2l_t` behind it,
+//!   at increasing track coordinate; lags `t_j = d_j / V`.
 //! - **Scalars**: every solver is generic over [`Field`] (`c32` or `c64`).
 #![warn(missing_docs)]
 #![deny(rustdoc::broken_intra_doc_links)]
 #![deny(clippy::float_cmp)]
 
 pub mod banded;
+pub mod coupled;
 pub mod error;
 pub mod figures;
+pub mod irregularity;
 mod linalg;
 pub mod output;
+pub mod pem;
 pub mod periodic;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod scalar;
+pub mod stats;
 pub mod track;
+pub mod vehicle;
 
 pub use error::{Error, Result};
 pub use scalar::{c32, c64, Field};

@@ -739,6 +739,17 @@ impl<A: Field> InfiniteChain<A> {
         }
     }
 
+    /// The part of the same-cell receptance that the faces do not carry: `obs_iᵀ D_ii⁻¹ load_i`,
+    /// the interior response with both faces clamped (zero when the load has no interior part,
+    /// as for the paper's one-element rail). Zero for points in different cells.
+    pub fn clamped_interior_receptance(&self, obs: &PreparedPoint<A>, load: &PreparedPoint<A>) -> A {
+        if obs.cell == load.cell {
+            dotu(obs.shape_i.view(), load.interior.view())
+        } else {
+            A::zero()
+        }
+    }
+
     /// Face displacements `[u_a; u_b]` of the loaded cell under a unit load at `p` (eq. 14).
     pub fn loaded_faces(&self, p: &PreparedPoint<A>) -> Array1<A> {
         self.z_inv.dot(&p.load)
