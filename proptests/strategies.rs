@@ -70,7 +70,11 @@ macro_rules! for_both {
         mod $name {
             use super::*;
             proptest! {
-                #![proptest_config(ProptestConfig { cases: $cases, ..ProptestConfig::default() })]
+                #![proptest_config(ProptestConfig {
+                    cases: $cases,
+                    rng_seed: proptest::test_runner::RngSeed::Fixed(0x5A11_71B),
+                    ..ProptestConfig::default()
+                })]
                 #[test]
                 fn c64($($arg in $strat),+) { super::$name::<railvib::c64>($($arg),+)?; }
                 #[test]

@@ -72,7 +72,11 @@ impl<A: Field> CoupledModel<A> {
     /// let m = CoupledModel::<c64>::new(&VehicleParams::default(), &t, 0.5 * t.sleeper_spacing).unwrap();
     /// assert_eq!(m.wheel_positions()[1], 0.27 + 2.4);
     /// ```
-    pub fn new(vehicle: &VehicleParams, track: &TrackParams, first_wheel_offset: f64) -> Result<Self> {
+    pub fn new(
+        vehicle: &VehicleParams,
+        track: &TrackParams,
+        first_wheel_offset: f64,
+    ) -> Result<Self> {
         track.validate()?;
         let l = track.sleeper_spacing;
         if !(first_wheel_offset.is_finite() && (0.0..=l).contains(&first_wheel_offset)) {
@@ -95,7 +99,11 @@ impl<A: Field> CoupledModel<A> {
     /// # Errors
     /// [`Error::InvalidParameter`] for bad parameters, non-finite positions, or two wheels at
     /// the same point.
-    pub fn with_wheel_positions(vehicle: &VehicleParams, track: &TrackParams, x: [f64; WHEELS]) -> Result<Self> {
+    pub fn with_wheel_positions(
+        vehicle: &VehicleParams,
+        track: &TrackParams,
+        x: [f64; WHEELS],
+    ) -> Result<Self> {
         let vehicle = Vehicle::new(vehicle)?;
         let track = Track::<A>::new(track)?;
         for i in 0..WHEELS {
@@ -167,6 +175,45 @@ impl<A: Field> CoupledModel<A> {
         self.couple(omega, &g)
     }
 
+    /// The receptance matrix of the coupled system in physical dofs (m/N), `14 × 14`: the 10
+    /// vehicle dofs then the rail displacements at the 4 contact points, under external forces
+    /// on the same dofs (no irregularity). With `H_f = (G + H_ww + I/k_h)⁻¹`:
+    /// ```text
+    ///   H_c = [ H_v − H_v E H_f Eᵀ H_v    H_v E H_f G ]
+    ///         [ G H_f Eᵀ H_v              G − G H_f G ]
+    /// ```
+    /// By reciprocity it is complex-symmetric; nothing here forces that, so it is a check of the
+    /// building blocks.
+    ///
+    /// # Errors
+    /// As [`transfer`](Self::transfer).
+    pub fn physical_receptance(&self, omega: f64) -> Result<Array2<A>> {
+        crate::error::positive("omega", omega)?;
+        let g = self.rail_receptance(omega)?;
+        let hv = inv(
+            &self.vehicle.dynamic_stiffness::<A>(omega),
+            "vehicle dynamic stiffness (eq. 17)",
+            omega,
+        )?;
+        let w0 = WHEEL_DOF0;
+        let hvw = hv.slice(s![.., w0..w0 + WHEELS]).to_owned();
+        let hwv = hv.slice(s![w0..w0 + WHEELS, ..]).to_owned();
+        let mut a = &g + &hv.slice(s![w0..w0 + WHEELS, w0..w0 + WHEELS]);
+        for i in 0..WHEELS {
+            a[[i, i]] += cx::<A>(1.0 / self.vehicle.contact_stiffness());
+        }
+        let hf = inv(&a, "wheel-rail contact system G + H_ww + I/k_h", omega)?;
+        let nv = VEHICLE_DOFS;
+        let mut h = Array2::<A>::zeros((nv + WHEELS, nv + WHEELS));
+        h.slice_mut(s![..nv, ..nv])
+            .assign(&(&hv - &hvw.dot(&hf).dot(&hwv)));
+        h.slice_mut(s![..nv, nv..]).assign(&hvw.dot(&hf).dot(&g));
+        h.slice_mut(s![nv.., ..nv]).assign(&g.dot(&hf).dot(&hwv));
+        h.slice_mut(s![nv.., nv..])
+            .assign(&(&g - &g.dot(&hf).dot(&g)));
+        Ok(h)
+    }
+
     /// Receptance coupling with a given rail receptance matrix `g` (4×4, m/N): also used by the
     /// FEM track (`g` from a finite track) and the rigid track (`g = 0`).
     ///
@@ -193,10 +240,14 @@ impl<A: Field> CoupledModel<A> {
         let kh = self.vehicle.contact_stiffness();
         // K* of eq. 14 (same for every loaded cell)
         let mut kstar = Array2::<A>::zeros((nb, nb));
-        kstar.slice_mut(s![..n, ..n]).assign(&(cond.kaa() + wv.pb()).dot(xb));
+        kstar
+            .slice_mut(s![..n, ..n])
+            .assign(&(cond.kaa() + wv.pb()).dot(xb));
         kstar.slice_mut(s![..n, n..]).assign(&cond.kab().dot(xa));
         kstar.slice_mut(s![n.., ..n]).assign(&cond.kba().dot(xb));
-        kstar.slice_mut(s![n.., n..]).assign(&(cond.kbb() + wv.pa()).dot(xa));
+        kstar
+            .slice_mut(s![n.., n..])
+            .assign(&(cond.kbb() + wv.pa()).dot(xa));
         let mu_pow = |k: i64| -> Array2<A> {
             Array2::from_diag(&mu.mapv(|m| {
                 let mut r = A::one();
@@ -232,13 +283,18 @@ impl<A: Field> CoupledModel<A> {
         let gint = Array2::from_shape_fn((WHEELS, WHEELS), |(i, j)| {
             chain.clamped_interior_receptance(&pts[i], &pts[j])
         });
-        let ac = inv(&(eye::<A>(WHEELS) + gint.mapv(|z| z.mul_real(re::<A>(kh)))), "contact matrix", omega)?
-            .mapv(|z| z.mul_real(re::<A>(kh)));
+        let ac = inv(
+            &(eye::<A>(WHEELS) + gint.mapv(|z| z.mul_real(re::<A>(kh)))),
+            "contact matrix",
+            omega,
+        )?
+        .mapv(|z| z.mul_real(re::<A>(kh)));
         let acc = ac.dot(&cmat);
         let nv = VEHICLE_DOFS;
         let ntot = nv + WHEELS * nb;
         let mut k = Array2::<A>::zeros((ntot, ntot));
-        k.slice_mut(s![..nv, ..nv]).assign(&self.vehicle.dynamic_stiffness::<A>(omega));
+        k.slice_mut(s![..nv, ..nv])
+            .assign(&self.vehicle.dynamic_stiffness::<A>(omega));
         for a in 0..WHEELS {
             for b in 0..WHEELS {
                 k[[WHEEL_DOF0 + a, WHEEL_DOF0 + b]] += ac[[a, b]];
@@ -317,13 +373,27 @@ impl<A: Field> CoupledModel<A> {
             .iter()
             .map(|&f| self.transfer(2.0 * std::f64::consts::PI * f))
             .collect::<Result<Vec<_>>>()?;
-        Ok(psd_from_transfers(&transfers, &self.lags(speed), spectrum, speed, responses))
+        Ok(psd_from_transfers(
+            &transfers,
+            &self.lags(speed),
+            spectrum,
+            speed,
+            responses,
+        ))
     }
 }
 
 /// Receptance coupling of a vehicle with a rail receptance `g` at `omega`.
-pub(crate) fn couple_vehicle<A: Field>(vehicle: &Vehicle, omega: f64, g: &Array2<A>) -> Result<Transfer<A>> {
-    let hv = inv(&vehicle.dynamic_stiffness::<A>(omega), "vehicle dynamic stiffness (eq. 17)", omega)?;
+pub(crate) fn couple_vehicle<A: Field>(
+    vehicle: &Vehicle,
+    omega: f64,
+    g: &Array2<A>,
+) -> Result<Transfer<A>> {
+    let hv = inv(
+        &vehicle.dynamic_stiffness::<A>(omega),
+        "vehicle dynamic stiffness (eq. 17)",
+        omega,
+    )?;
     let w0 = WHEEL_DOF0;
     let hww = hv.slice(s![w0..w0 + WHEELS, w0..w0 + WHEELS]);
     let kh_inv = cx::<A>(1.0 / vehicle.contact_stiffness());

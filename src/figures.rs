@@ -165,3 +165,309 @@ pub fn write_fig5(dir: &std::path::Path, rows: &[ReceptanceRow]) -> Result<()> {
         )],
     )
 }
+
+/// The three standard deviations the paper reports for Fig. 6 (Section 6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sigmas {
+    /// Car-body vertical acceleration σ, m/s².
+    pub body_acc_std_m_s2: f64,
+    /// Bogie-1 vertical acceleration σ, m/s².
+    pub bogie1_acc_std_m_s2: f64,
+    /// Wheel–rail force σ of wheelset 1, per wheel, N.
+    pub wheel1_force_std_n: f64,
+}
+
+impl Sigmas {
+    /// The paper's values (Section 6, V = 100 km/h, ν = 0.2): 0.1125 m/s², 0.4010 m/s², 18.76 kN.
+    pub const PAPER: Sigmas = Sigmas {
+        body_acc_std_m_s2: 0.1125,
+        bogie1_acc_std_m_s2: 0.4010,
+        wheel1_force_std_n: 18.76e3,
+    };
+
+    /// From the three PSDs of [`FIG6_RESPONSES`] over `[f_lo, f_hi]` Hz.
+    pub fn from_psds(psds: &[crate::stats::Psd], f_lo: f64, f_hi: f64) -> Self {
+        Self {
+            body_acc_std_m_s2: psds[0].std_band(f_lo, f_hi),
+            bogie1_acc_std_m_s2: psds[1].std_band(f_lo, f_hi),
+            wheel1_force_std_n: psds[2].std_band(f_lo, f_hi),
+        }
+    }
+
+    /// As a JSON object with the keys of the field names.
+    pub fn to_json(&self) -> String {
+        format!(
+            "{{\"body_acc_std_m_s2\": {:?}, \"bogie1_acc_std_m_s2\": {:?}, \"wheel1_force_std_n\": {:?}}}",
+            self.body_acc_std_m_s2, self.bogie1_acc_std_m_s2, self.wheel1_force_std_n
+        )
+    }
+
+    /// The three values as an array (body, bogie 1, wheel 1).
+    pub fn as_array(&self) -> [f64; 3] {
+        [
+            self.body_acc_std_m_s2,
+            self.bogie1_acc_std_m_s2,
+            self.wheel1_force_std_n,
+        ]
+    }
+}
+
+/// The responses of Fig. 6: car-body and bogie-1 vertical accelerations, wheel-1 force per wheel.
+pub const FIG6_RESPONSES: [crate::coupled::Response; 3] = [
+    crate::coupled::Response::CAR_BODY_ACCELERATION,
+    crate::coupled::Response::BOGIE1_ACCELERATION,
+    crate::coupled::Response::WheelForce(0),
+];
+
+/// One case of the paper's Section 6: vehicle, track, wheel placement, speed, band and spectrum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperCase {
+    /// Vehicle (Table 1).
+    pub vehicle: crate::vehicle::VehicleParams,
+    /// Track (Table 2), with its loss angle and elements per span.
+    pub track: TrackParams,
+    /// Offset of wheelset 1 from the sleeper at the start of its span, m (default mid-span).
+    pub first_wheel_offset: f64,
+    /// Speed, m/s (default 100 km/h).
+    pub speed: f64,
+    /// Lower band limit, Hz (default 0.5).
+    pub f_min_hz: f64,
+    /// Upper band limit, Hz (default 1000).
+    pub f_max_hz: f64,
+    /// The excitation (default: eq. 30 as DESIGN.md reads it).
+    pub spectrum: crate::irregularity::PaperComposite,
+    /// Grid density factor of [`crate::stats::converged_grid`] (default 0.5).
+    pub grid_density: f64,
+}
+
+impl Default for PaperCase {
+    fn default() -> Self {
+        let track = TrackParams::default();
+        Self {
+            vehicle: crate::vehicle::VehicleParams::default(),
+            track,
+            first_wheel_offset: 0.5 * track.sleeper_spacing,
+            speed: 100.0 / 3.6,
+            f_min_hz: 0.5,
+            f_max_hz: 1000.0,
+            spectrum: crate::irregularity::PaperComposite::new(),
+            grid_density: 0.5,
+        }
+    }
+}
+
+impl PaperCase {
+    /// The converged frequency grid of this case (Hz).
+    pub fn grid(&self) -> Vec<f64> {
+        use crate::irregularity::IrregularitySpectrum;
+        let dmax = self.vehicle.wheel_distances()[3];
+        let breaks: Vec<f64> = self
+            .spectrum
+            .breakpoints()
+            .iter()
+            .map(|om| om * self.speed / (2.0 * PI))
+            .collect();
+        crate::stats::converged_grid(
+            self.f_min_hz,
+            self.f_max_hz,
+            self.speed / dmax,
+            &breaks,
+            self.grid_density,
+        )
+    }
+
+    /// The coupled model of this case.
+    ///
+    /// # Errors
+    /// As [`crate::coupled::CoupledModel::new`].
+    pub fn model<A: Field>(&self) -> Result<crate::coupled::CoupledModel<A>> {
+        crate::coupled::CoupledModel::new(&self.vehicle, &self.track, self.first_wheel_offset)
+    }
+
+    /// The transfer matrices of the symplectic model on this case's grid.
+    ///
+    /// # Errors
+    /// As [`crate::coupled::CoupledModel::transfer`].
+    pub fn transfers<A: Field>(&self) -> Result<Vec<crate::coupled::Transfer<A>>> {
+        let m = self.model::<A>()?;
+        self.grid()
+            .iter()
+            .map(|&f| m.transfer(2.0 * PI * f))
+            .collect()
+    }
+}
+
+/// Fig. 6 by the symplectic model: the three PSDs of [`FIG6_RESPONSES`] and their σ over the
+/// case's band.
+///
+/// # Errors
+/// As [`PaperCase::transfers`].
+pub fn fig6_symplectic<A: Field>(case: &PaperCase) -> Result<(Vec<crate::stats::Psd>, Sigmas)> {
+    let tr = case.transfers::<A>()?;
+    let m = case.model::<A>()?;
+    let psds = crate::coupled::psd_from_transfers(
+        &tr,
+        &m.lags(case.speed),
+        &case.spectrum,
+        case.speed,
+        &FIG6_RESPONSES,
+    );
+    let s = Sigmas::from_psds(&psds, case.f_min_hz, case.f_max_hz);
+    Ok((psds, s))
+}
+
+/// One row of the sensitivity study: a reading of the paper and the σ it gives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensitivityRow {
+    /// The reading, in words.
+    pub reading: String,
+    /// The three σ.
+    pub sigmas: Sigmas,
+}
+
+/// The sensitivity of the three σ of Fig. 6 to the readings the paper leaves implicit: the band
+/// limits (0.5 or 1 Hz to 100, 500, 1000, 2000 Hz), the wheel offset (mid-span or over a
+/// sleeper), the elements per span (1, 2, 4) and the literal unit of eq. 30's short-wave part.
+/// The first row is DESIGN.md's reading.
+///
+/// # Errors
+/// As [`fig6_symplectic`].
+pub fn sensitivity<A: Field>(base: &PaperCase) -> Result<Vec<SensitivityRow>> {
+    let mut rows = Vec::new();
+    let wide = PaperCase {
+        f_min_hz: 0.5,
+        f_max_hz: 2000.0,
+        ..*base
+    };
+    let tr = wide.transfers::<A>()?;
+    let m = wide.model::<A>()?;
+    let lags = m.lags(base.speed);
+    let psds =
+        crate::coupled::psd_from_transfers(&tr, &lags, &base.spectrum, base.speed, &FIG6_RESPONSES);
+    rows.push(SensitivityRow {
+        reading: format!(
+            "DESIGN.md reading: {}-{} Hz, mid-span, 1 element/span, eq. 30 per cycle/m",
+            base.f_min_hz, base.f_max_hz
+        ),
+        sigmas: Sigmas::from_psds(&psds, base.f_min_hz, base.f_max_hz),
+    });
+    for lo in [0.5, 1.0] {
+        for hi in [100.0, 500.0, 1000.0, 2000.0] {
+            rows.push(SensitivityRow {
+                reading: format!("band {lo}-{hi} Hz"),
+                sigmas: Sigmas::from_psds(&psds, lo, hi),
+            });
+        }
+    }
+    let lit = crate::coupled::psd_from_transfers(
+        &tr,
+        &lags,
+        &crate::irregularity::PaperComposite::literal(),
+        base.speed,
+        &FIG6_RESPONSES,
+    );
+    rows.push(SensitivityRow {
+        reading: "eq. 30 short-wave part literally per rad/m".into(),
+        sigmas: Sigmas::from_psds(&lit, base.f_min_hz, base.f_max_hz),
+    });
+    let over = PaperCase {
+        first_wheel_offset: 0.0,
+        ..*base
+    };
+    rows.push(SensitivityRow {
+        reading: "wheelset 1 over a sleeper".into(),
+        sigmas: fig6_symplectic::<A>(&over)?.1,
+    });
+    for ne in [2, 4] {
+        let c = PaperCase {
+            track: TrackParams {
+                elements_per_span: ne,
+                ..base.track
+            },
+            ..*base
+        };
+        rows.push(SensitivityRow {
+            reading: format!("{ne} elements per span"),
+            sigmas: fig6_symplectic::<A>(&c)?.1,
+        });
+    }
+    Ok(rows)
+}
+
+/// Writes `fig6_psd.csv` (`f_hz` and the three PSDs per Hz) and `fig6_*.svg` into `dir`.
+///
+/// # Errors
+/// [`crate::Error::Io`] when a file cannot be written.
+pub fn write_fig6(dir: &std::path::Path, series: &[(&str, &[crate::stats::Psd])]) -> Result<()> {
+    let f = series[0].1[0].f_hz();
+    let mut header = vec!["f_hz".to_string()];
+    let cols = [
+        "body_acc_psd_(m/s^2)^2/Hz",
+        "bogie1_acc_psd_(m/s^2)^2/Hz",
+        "wheel1_force_psd_N^2/Hz",
+    ];
+    for (label, _) in series {
+        for c in cols {
+            header.push(if series.len() == 1 {
+                c.to_string()
+            } else {
+                format!("{label}_{c}")
+            });
+        }
+    }
+    let per_hz: Vec<Vec<Vec<f64>>> = series
+        .iter()
+        .map(|(_, p)| p.iter().map(|x| x.per_hz()).collect())
+        .collect();
+    let rows: Vec<Vec<f64>> = (0..f.len())
+        .map(|i| {
+            let mut r = vec![f[i]];
+            for s in &per_hz {
+                for c in s {
+                    r.push(c[i]);
+                }
+            }
+            r
+        })
+        .collect();
+    let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    crate::output::write_csv(&dir.join("fig6_psd.csv"), &h, &rows)?;
+    let titles = [
+        (
+            "fig6a_body.svg",
+            "Fig. 6(a): car-body vertical acceleration PSD",
+            "PSD ((m/s^2)^2/Hz)",
+        ),
+        (
+            "fig6b_bogie.svg",
+            "Fig. 6(b): bogie-1 vertical acceleration PSD",
+            "PSD ((m/s^2)^2/Hz)",
+        ),
+        (
+            "fig6c_force.svg",
+            "Fig. 6(c): wheel-1 wheel-rail force PSD (per wheel)",
+            "PSD (N^2/Hz)",
+        ),
+    ];
+    for (k, (file, title, yl)) in titles.iter().enumerate() {
+        let s: Vec<(&str, Vec<(f64, f64)>)> = series
+            .iter()
+            .zip(&per_hz)
+            .map(|((l, p), v)| {
+                (
+                    *l,
+                    p[k].f_hz().into_iter().zip(v[k].iter().copied()).collect(),
+                )
+            })
+            .collect();
+        chart(
+            &dir.join(file),
+            title,
+            "frequency (Hz)",
+            yl,
+            (true, true),
+            &s,
+        )?;
+    }
+    Ok(())
+}

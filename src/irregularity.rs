@@ -77,7 +77,11 @@ impl IrregularitySpectrum for PaperComposite {
             let (k, av, oc) = (0.25, 0.0339, 0.8245);
             k * av * oc * oc / (om * om * (om * om + oc * oc)) * CM2
         } else {
-            let per = if self.literal_short_wave_unit { 1.0 } else { 2.0 * PI };
+            let per = if self.literal_short_wave_unit {
+                1.0
+            } else {
+                2.0 * PI
+            };
             0.036 * (om / (2.0 * PI)).powf(-3.15) * MM2 / per
         }
     }

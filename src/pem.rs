@@ -18,7 +18,12 @@ use ndarray::{Array1, Array2};
 ///
 /// # Panics
 /// If `lags` and `amplitudes` differ in length.
-pub fn pseudo_excitation<A: Field>(omega: f64, lags: &[f64], amplitudes: &[f64], s_ff: f64) -> Array1<A> {
+pub fn pseudo_excitation<A: Field>(
+    omega: f64,
+    lags: &[f64],
+    amplitudes: &[f64],
+    s_ff: f64,
+) -> Array1<A> {
     assert_eq!(lags.len(), amplitudes.len(), "one amplitude per lag");
     let r = s_ff.max(0.0).sqrt();
     Array1::from_iter(lags.iter().zip(amplitudes).map(|(&t, &a)| {
@@ -31,7 +36,12 @@ pub fn pseudo_excitation<A: Field>(omega: f64, lags: &[f64], amplitudes: &[f64],
 ///
 /// # Panics
 /// If `lags` and `amplitudes` differ in length.
-pub fn input_psd_matrix<A: Field>(omega: f64, lags: &[f64], amplitudes: &[f64], s_ff: f64) -> Array2<A> {
+pub fn input_psd_matrix<A: Field>(
+    omega: f64,
+    lags: &[f64],
+    amplitudes: &[f64],
+    s_ff: f64,
+) -> Array2<A> {
     assert_eq!(lags.len(), amplitudes.len(), "one amplitude per lag");
     let m = lags.len();
     Array2::from_shape_fn((m, m), |(j, k)| {

@@ -742,7 +742,11 @@ impl<A: Field> InfiniteChain<A> {
     /// The part of the same-cell receptance that the faces do not carry: `obs_iᵀ D_ii⁻¹ load_i`,
     /// the interior response with both faces clamped (zero when the load has no interior part,
     /// as for the paper's one-element rail). Zero for points in different cells.
-    pub fn clamped_interior_receptance(&self, obs: &PreparedPoint<A>, load: &PreparedPoint<A>) -> A {
+    pub fn clamped_interior_receptance(
+        &self,
+        obs: &PreparedPoint<A>,
+        load: &PreparedPoint<A>,
+    ) -> A {
         if obs.cell == load.cell {
             dotu(obs.shape_i.view(), load.interior.view())
         } else {

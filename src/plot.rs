@@ -53,6 +53,15 @@ fn plot_err<E: std::fmt::Debug>(e: E) -> Error {
     Error::Io(std::io::Error::other(format!("plot: {e:?}")))
 }
 
+fn fmt_tick(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-2..1e4).contains(&a) {
+        format!("{v:.0e}")
+    } else {
+        format!("{}", (v * 1e4).round() / 1e4)
+    }
+}
+
 /// Draws the series into an SVG file at `path` (points that cannot be shown on a log axis are
 /// left out).
 ///
@@ -108,6 +117,8 @@ pub fn line_chart(path: &Path, chart: &Chart, series: &[Series]) -> Result<()> {
                     .build_cartesian_2d($xr, $yr)
                     .map_err(plot_err)?;
                 c.configure_mesh()
+                    .y_label_formatter(&|v: &f64| fmt_tick(*v))
+                    .x_label_formatter(&|v: &f64| fmt_tick(*v))
                     .x_desc(chart.x_label)
                     .y_desc(chart.y_label)
                     .label_style(("sans-serif", 14))

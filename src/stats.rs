@@ -111,7 +111,13 @@ pub fn log_grid(f0: f64, f1: f64, n: usize) -> Vec<f64> {
     }
     let r = (f1 / f0).ln() / (n - 1) as f64;
     (0..n)
-        .map(|i| if i == n - 1 { f1 } else { f0 * (r * i as f64).exp() })
+        .map(|i| {
+            if i == n - 1 {
+                f1
+            } else {
+                f0 * (r * i as f64).exp()
+            }
+        })
         .collect()
 }
 
@@ -133,7 +139,13 @@ pub fn linear_grid(f0: f64, f1: f64, n: usize) -> Vec<f64> {
 /// finest ripple in the response, `V / d_max` for wheels up to `d_max` apart (the lags of eq. 9).
 /// Each frequency in `breaks_hz` (where the excitation PSD jumps) gets a point just below and
 /// just above it.
-pub fn converged_grid(f_min: f64, f_max: f64, ripple_hz: f64, breaks_hz: &[f64], density: f64) -> Vec<f64> {
+pub fn converged_grid(
+    f_min: f64,
+    f_max: f64,
+    ripple_hz: f64,
+    breaks_hz: &[f64],
+    density: f64,
+) -> Vec<f64> {
     let rho = 0.002 / density;
     let dmax = (ripple_hz / (40.0 * density)).max(1e-6);
     let mut f = Vec::new();

@@ -20,7 +20,8 @@
 //! √(k_h/M_w)/2π ≈ 201 Hz, the paper's check).
 //!
 //! With the default parameters and the wheelsets held fixed, the body's undamped bounce and
-//! pitch frequencies are 0.88 Hz and 0.99 Hz (see the test `body_modes`).
+//! pitch frequencies are 0.929 Hz and 1.020 Hz (the test `body_modes`; by hand, neglecting the
+//! bogie masses, 0.935 Hz and 1.028 Hz).
 
 use crate::error::{positive, Error, Result};
 use crate::scalar::{re, Field};
@@ -155,7 +156,8 @@ impl VehicleParams {
             return Err(Error::InvalidParameter {
                 name: "half_bogie_spacing",
                 value: self.half_bogie_spacing,
-                allowed: "greater than half_wheelbase (wheelsets of the two bogies must not coincide)",
+                allowed:
+                    "greater than half_wheelbase (wheelsets of the two bogies must not coincide)",
             });
         }
         Ok(())
@@ -241,11 +243,19 @@ impl Vehicle {
         for (b, s) in [(0usize, lc), (1, -lc)] {
             let (ut, tt) = (2 + 2 * b, 3 + 2 * b);
             // secondary: δ = u_tb − u_c − s θ_c
-            spring(&[(ut, 1.0), (0, -1.0), (1, -s)], p.secondary_stiffness, p.secondary_damping);
+            spring(
+                &[(ut, 1.0), (0, -1.0), (1, -s)],
+                p.secondary_stiffness,
+                p.secondary_damping,
+            );
             for (w, sw) in [(0usize, lt), (1, -lt)] {
                 let uw = WHEEL_DOF0 + 2 * b + w;
                 // primary: δ = u_w − u_tb − s_w θ_tb
-                spring(&[(uw, 1.0), (ut, -1.0), (tt, -sw)], p.primary_stiffness, p.primary_damping);
+                spring(
+                    &[(uw, 1.0), (ut, -1.0), (tt, -sw)],
+                    p.primary_stiffness,
+                    p.primary_damping,
+                );
             }
         }
         Ok(Self {

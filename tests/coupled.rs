@@ -1,0 +1,227 @@
+//! The coupled vehicle–track model: the two formulations agree, the grid is converged, the
+//! Fig. 6 numbers are pinned, and a single-dof oscillator checks PEM + integration.
+mod common;
+use common::{c64_of, rel, tol};
+use railvib::coupled::{CoupledModel, Response, OUTPUTS};
+use railvib::figures::{fig6_symplectic, PaperCase, Sigmas};
+use railvib::irregularity::PaperComposite;
+use railvib::stats::Psd;
+use railvib::track::TrackParams;
+use railvib::vehicle::VehicleParams;
+use railvib::{c64, Error, Field};
+use std::f64::consts::PI;
+
+fn max_rel_diff<A: Field>(a: &ndarray::Array2<A>, b: &ndarray::Array2<A>, row: usize) -> f64 {
+    let scale = (0..4)
+        .map(|c| c64_of(a[[row, c]]).norm())
+        .fold(0.0, f64::max);
+    (0..4)
+        .map(|c| (c64_of(a[[row, c]]) - c64_of(b[[row, c]])).norm())
+        .fold(0.0, f64::max)
+        / scale
+}
+
+/// The paper's 26×26 system and the receptance coupling give the same transfer matrix.
+/// c64: both are direct solves of well-conditioned systems except where X_a is ill-conditioned
+/// (Fig. 4 band edges), measured ≤ 4e-12; 1e-9 leaves room. c32: 1e-2 — the low-frequency
+/// vehicle block cancels ~1e3 between H_ww and the contact terms.
+fn formulations_agree<A: Field>() {
+    let t = tol::<A>(1e-9, 1e-2);
+    let tp = TrackParams::default();
+    for offset in [0.27, 0.0, 0.5] {
+        let m = CoupledModel::<A>::new(&VehicleParams::default(), &tp, offset).unwrap();
+        for f in [0.7, 1.5, 10.0, 44.0, 55.0, 80.0, 300.0, 900.0] {
+            let w = 2.0 * PI * f;
+            let a = m.transfer(w).unwrap();
+            let b = m.transfer_26(w).unwrap();
+            for row in 0..OUTPUTS {
+                let d = max_rel_diff(&a.h, &b.h, row);
+                assert!(d < t, "f = {f} Hz, offset {offset}, row {row}: {d:e}");
+            }
+        }
+    }
+}
+both!(formulations_agree);
+
+/// Two wheels in the same cell (a short wheelbase) and wheels exactly over a sleeper work in both
+/// formulations, and the results are continuous in the wheel position.
+#[test]
+fn same_cell_and_over_sleeper() {
+    let v = VehicleParams {
+        half_wheelbase: 0.2,
+        ..VehicleParams::default()
+    };
+    let tp = TrackParams {
+        elements_per_span: 2,
+        ..TrackParams::default()
+    };
+    let w = 2.0 * PI * 60.0;
+    let m = CoupledModel::<c64>::new(&v, &tp, 0.05).unwrap();
+    let pos = m.wheel_positions();
+    assert_eq!(
+        m.track().locate(pos[0]).0,
+        m.track().locate(pos[1]).0,
+        "wheels 1, 2 share a cell"
+    );
+    let (a, b) = (m.transfer(w).unwrap(), m.transfer_26(w).unwrap());
+    for row in 0..OUTPUTS {
+        assert!(max_rel_diff(&a.h, &b.h, row) < 1e-9, "row {row}");
+    }
+    // continuity across a sleeper (cell boundary) for the default vehicle
+    let tp = TrackParams::default();
+    let f_at = |off: f64| {
+        let m = CoupledModel::<c64>::new(&VehicleParams::default(), &tp, off).unwrap();
+        m.transfer(w).unwrap().h[[railvib::coupled::FORCE_ROW0, 0]]
+    };
+    let (a0, a1, a2) = (f_at(0.0), f_at(1e-7), f_at(0.54 - 1e-7));
+    assert!((a0 - a1).norm() < 1e-5 * a0.norm(), "{a0} vs {a1}");
+    // ξ = 0 of one cell is ξ = l of the previous: same physical point
+    assert!((a0 - a2).norm() < 1e-5 * a0.norm(), "{a0} vs {a2}");
+}
+
+/// σ is grid-independent: doubling the density of the default grid changes none of the three σ
+/// by more than 1e-4 relative.
+#[test]
+fn sigma_is_grid_independent() {
+    let base = PaperCase::default();
+    let (_, s1) = fig6_symplectic::<c64>(&base).unwrap();
+    let (_, s2) = fig6_symplectic::<c64>(&PaperCase {
+        grid_density: 2.0 * base.grid_density,
+        ..base
+    })
+    .unwrap();
+    for (a, b) in s1.as_array().iter().zip(s2.as_array()) {
+        assert!(rel(*a, b) < 1e-4, "{a} vs {b}");
+    }
+    // and a coarse uniform grid is visibly off, which is why the default is dense
+    let m = base.model::<c64>().unwrap();
+    let coarse: Vec<f64> = (0..200).map(|i| 0.5 + i as f64 * (999.5 / 199.0)).collect();
+    let p = m
+        .psd(
+            &PaperComposite::new(),
+            base.speed,
+            &coarse,
+            &[Response::WheelForce(0)],
+        )
+        .unwrap();
+    assert!(rel(p[0].std(), s1.wheel1_force_std_n) > 1e-3);
+}
+
+/// The three σ of Fig. 6, pinned to this implementation (4 significant digits), and set beside
+/// the paper's: body within 1 %, bogie and force within 5 % (issue #3's expectation). These pins
+/// are regression values of the DESIGN.md reading, not tuned to the paper.
+#[test]
+fn fig6_sigmas() {
+    let (psds, s) = fig6_symplectic::<c64>(&PaperCase::default()).unwrap();
+    assert!(rel(s.body_acc_std_m_s2, 0.11228) < 2e-4, "{s:?}");
+    assert!(rel(s.bogie1_acc_std_m_s2, 0.40714) < 2e-4, "{s:?}");
+    assert!(rel(s.wheel1_force_std_n, 19356.9) < 2e-4, "{s:?}");
+    let p = Sigmas::PAPER;
+    assert!(rel(s.body_acc_std_m_s2, p.body_acc_std_m_s2) < 0.01);
+    assert!(rel(s.bogie1_acc_std_m_s2, p.bogie1_acc_std_m_s2) < 0.05);
+    assert!(rel(s.wheel1_force_std_n, p.wheel1_force_std_n) < 0.05);
+    // the paper's words on Fig. 6: body peak near 1.5 Hz; bogie peaks near 40 and 80 Hz
+    let body_peak = psds[0].peak_hz(0.5, 1000.0).unwrap();
+    assert!(body_peak > 0.8 && body_peak < 2.0, "{body_peak}");
+    let force_peak = psds[2].peak_hz(20.0, 150.0).unwrap();
+    assert!(force_peak > 70.0 && force_peak < 90.0, "{force_peak}");
+    let pa = psds[1].peak_hz(30.0, 60.0).unwrap();
+    assert!(pa > 35.0 && pa < 50.0, "{pa}");
+}
+
+/// c32 against c64 on the three Fig. 6 σ: single precision loses digits in the low-frequency
+/// cancellation of the contact (u_rail + r − u_w ≪ r), which the force feels most: 1e-3 on the
+/// accelerations, 1e-2 on the force.
+#[test]
+fn c32_agrees_with_c64() {
+    let case = PaperCase {
+        grid_density: 0.25,
+        ..PaperCase::default()
+    };
+    let (_, a) = fig6_symplectic::<c64>(&case).unwrap();
+    let (_, b) = fig6_symplectic::<railvib::c32>(&case).unwrap();
+    assert!(
+        rel(a.body_acc_std_m_s2, b.body_acc_std_m_s2) < 1e-3,
+        "{a:?} {b:?}"
+    );
+    assert!(
+        rel(a.bogie1_acc_std_m_s2, b.bogie1_acc_std_m_s2) < 1e-3,
+        "{a:?} {b:?}"
+    );
+    assert!(
+        rel(a.wheel1_force_std_n, b.wheel1_force_std_n) < 1e-2,
+        "{a:?} {b:?}"
+    );
+}
+
+/// Variance = integral of the PSD for a closed form: a single-dof oscillator m x'' + c x' + k x =
+/// F(t), F white with one-sided S0: σ² = π S0 / (2 c k) (= π S0/(4 ζ ω_n³ m²)).
+#[test]
+fn sdof_white_noise_variance() {
+    let (m, k, zeta, s0) = (2.0f64, 8.0e4, 0.05, 3.0);
+    let wn = (k / m).sqrt();
+    let c = 2.0 * zeta * wn * m;
+    // below 1e-6 ω_n the missing variance is S0 ω_lo / k² ≈ 6e-8 relative; above 1e3 ω_n, 1e-17
+    let omega: Vec<f64> = railvib::stats::log_grid(1e-6 * wn, 1e3 * wn, 200_000);
+    let values: Vec<f64> = omega
+        .iter()
+        .map(|&w| {
+            let h = ndarray::arr2(&[[c64::new(1.0, 0.0) / c64::new(k - m * w * w, c * w)]]);
+            let pseudo = railvib::pem::pseudo_excitation::<c64>(w, &[0.0], &[1.0], s0);
+            railvib::pem::pem_auto_psd(&h, &pseudo)[0]
+        })
+        .collect();
+    let psd = Psd {
+        name: "x".into(),
+        unit: "m".into(),
+        omega,
+        values,
+    };
+    let exact = PI * s0 / (2.0 * c * k);
+    assert!(
+        rel(psd.variance(), exact) < 1e-5,
+        "{} vs {exact}",
+        psd.variance()
+    );
+}
+
+#[test]
+fn coupled_inputs_are_validated() {
+    let (v, t) = (VehicleParams::default(), TrackParams::default());
+    assert!(matches!(
+        CoupledModel::<c64>::new(&v, &t, -0.1),
+        Err(Error::InvalidParameter {
+            name: "first_wheel_offset",
+            ..
+        })
+    ));
+    assert!(matches!(
+        CoupledModel::<c64>::new(&v, &t, f64::NAN),
+        Err(Error::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        CoupledModel::<c64>::with_wheel_positions(&v, &t, [0.1, 0.1, 3.0, 4.0]),
+        Err(Error::InvalidParameter {
+            name: "wheel_position",
+            ..
+        })
+    ));
+    let m = CoupledModel::<c64>::new(&v, &t, 0.27).unwrap();
+    assert!(matches!(
+        m.transfer(0.0),
+        Err(Error::InvalidParameter { name: "omega", .. })
+    ));
+    assert!(matches!(
+        m.transfer(-1.0),
+        Err(Error::InvalidParameter { name: "omega", .. })
+    ));
+    assert!(matches!(
+        m.psd(
+            &PaperComposite::new(),
+            0.0,
+            &[1.0],
+            &[Response::CAR_BODY_ACCELERATION]
+        ),
+        Err(Error::InvalidParameter { name: "speed", .. })
+    ));
+}
