@@ -47,13 +47,31 @@ pub const RAIL_ROW0: usize = VEHICLE_DOFS + WHEELS;
 /// Number of output rows of a [`Transfer`].
 pub const OUTPUTS: usize = VEHICLE_DOFS + 2 * WHEELS;
 
-/// The vehicle on the infinite periodic track: everything that does not depend on frequency.
+/// Which track the vehicle runs on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TrackModel {
+    /// The infinite periodic track by the symplectic method (the paper's model; the default).
+    Symplectic,
+    /// The finite clamped FEM track of the paper's verification ([`crate::fem`]), with at least
+    /// `margin` m of rail beyond the outer wheelsets.
+    Fem {
+        /// Distance from each clamped end to the nearest wheel, m.
+        margin: f64,
+    },
+    /// The traditional rigid track: the rail does not move, the wheels follow `r(x)` through
+    /// `k_h` alone (Section 6, Fig. 7).
+    Rigid,
+}
+
+/// The vehicle on a track: everything that does not depend on frequency.
 #[derive(Debug, Clone)]
 pub struct CoupledModel<A: Field> {
     vehicle: Vehicle,
     track: Track<A>,
     wheel_x: [f64; WHEELS],
     points: Vec<ChainPoint<A>>,
+    kind: TrackModel,
+    fem: Option<crate::fem::FemTrack<A>>,
 }
 
 impl<A: Field> CoupledModel<A> {
@@ -130,7 +148,36 @@ impl<A: Field> CoupledModel<A> {
             track,
             wheel_x: x,
             points,
+            kind: TrackModel::Symplectic,
+            fem: None,
         })
+    }
+
+    /// The same vehicle and wheel positions on another track model.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a bad FEM margin.
+    pub fn with_track_model(mut self, kind: TrackModel) -> Result<Self> {
+        self.fem = match kind {
+            TrackModel::Fem { margin } => Some(crate::fem::FemTrack::new(
+                &self.track,
+                &self.wheel_x,
+                margin,
+            )?),
+            _ => None,
+        };
+        self.kind = kind;
+        Ok(self)
+    }
+
+    /// The track model in use.
+    pub fn track_model(&self) -> TrackModel {
+        self.kind
+    }
+
+    /// The FEM track, when that is the model in use.
+    pub fn fem(&self) -> Option<&crate::fem::FemTrack<A>> {
+        self.fem.as_ref()
     }
 
     /// The vehicle.
@@ -150,21 +197,29 @@ impl<A: Field> CoupledModel<A> {
         self.vehicle.params().wheel_distances().map(|d| d / speed)
     }
 
-    /// The rail receptance matrix `G` (m/N) between the four contact points at `omega`.
+    /// The rail receptance matrix `G` (m/N) between the four contact points at `omega`, from the
+    /// track model in use (zero for the rigid track).
     ///
     /// # Errors
-    /// See [`Track::solve`].
+    /// See [`Track::solve`] and [`crate::fem::FemTrack::receptance_matrix`].
     pub fn rail_receptance(&self, omega: f64) -> Result<Array2<A>> {
-        let chain = self.track.solve(omega)?;
-        let pts = self.prepare(&chain);
-        Ok(chain.receptance_matrix(&pts))
+        match (&self.kind, &self.fem) {
+            (TrackModel::Fem { .. }, Some(fem)) => fem.receptance_matrix(omega),
+            (TrackModel::Rigid, _) => Ok(Array2::zeros((WHEELS, WHEELS))),
+            _ => {
+                let chain = self.track.solve(omega)?;
+                let pts = self.prepare(&chain);
+                Ok(chain.receptance_matrix(&pts))
+            }
+        }
     }
 
     fn prepare(&self, chain: &InfiniteChain<A>) -> Vec<PreparedPoint<A>> {
         self.points.iter().map(|p| chain.prepare(p)).collect()
     }
 
-    /// The transfer matrix at `omega` (rad/s, > 0) by receptance coupling.
+    /// The transfer matrix at `omega` (rad/s, > 0) by receptance coupling with the track model
+    /// in use.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for `omega` ≤ 0 or non-finite; [`Error::Singular`] at a
@@ -223,8 +278,9 @@ impl<A: Field> CoupledModel<A> {
         couple_vehicle(&self.vehicle, omega, g)
     }
 
-    /// The transfer matrix at `omega` from the paper's 26×26 system (eqs 25–28). Slower; kept as
-    /// the paper's formulation and as an independent check of [`transfer`](Self::transfer).
+    /// The transfer matrix at `omega` from the paper's 26×26 system (eqs 25–28) on the infinite
+    /// periodic track (whatever the track model in use). Slower; kept as the paper's formulation
+    /// and as an independent check of [`transfer`](Self::transfer).
     ///
     /// # Errors
     /// As [`transfer`](Self::transfer).

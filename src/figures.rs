@@ -238,6 +238,8 @@ pub struct PaperCase {
     pub spectrum: crate::irregularity::PaperComposite,
     /// Grid density factor of [`crate::stats::converged_grid`] (default 0.5).
     pub grid_density: f64,
+    /// The track model (default: the symplectic infinite track).
+    pub track_model: crate::coupled::TrackModel,
 }
 
 impl Default for PaperCase {
@@ -252,6 +254,7 @@ impl Default for PaperCase {
             f_max_hz: 1000.0,
             spectrum: crate::irregularity::PaperComposite::new(),
             grid_density: 0.5,
+            track_model: crate::coupled::TrackModel::Symplectic,
         }
     }
 }
@@ -281,19 +284,35 @@ impl PaperCase {
     /// # Errors
     /// As [`crate::coupled::CoupledModel::new`].
     pub fn model<A: Field>(&self) -> Result<crate::coupled::CoupledModel<A>> {
-        crate::coupled::CoupledModel::new(&self.vehicle, &self.track, self.first_wheel_offset)
+        crate::coupled::CoupledModel::new(&self.vehicle, &self.track, self.first_wheel_offset)?
+            .with_track_model(self.track_model)
     }
 
-    /// The transfer matrices of the symplectic model on this case's grid.
+    /// The transfer matrices of this case's model on its grid.
     ///
     /// # Errors
     /// As [`crate::coupled::CoupledModel::transfer`].
     pub fn transfers<A: Field>(&self) -> Result<Vec<crate::coupled::Transfer<A>>> {
+        self.transfers_on::<A>(&self.grid())
+    }
+
+    /// The transfer matrices of this case's model on the frequencies `f_hz`.
+    ///
+    /// # Errors
+    /// As [`crate::coupled::CoupledModel::transfer`].
+    pub fn transfers_on<A: Field>(&self, f_hz: &[f64]) -> Result<Vec<crate::coupled::Transfer<A>>> {
         let m = self.model::<A>()?;
-        self.grid()
-            .iter()
-            .map(|&f| m.transfer(2.0 * PI * f))
-            .collect()
+        f_hz.iter().map(|&f| m.transfer(2.0 * PI * f)).collect()
+    }
+
+    /// PSDs of `responses` from precomputed transfers at this case's speed and spectrum.
+    pub fn psds<A: Field>(
+        &self,
+        transfers: &[crate::coupled::Transfer<A>],
+        responses: &[crate::coupled::Response],
+    ) -> Vec<crate::stats::Psd> {
+        let lags = self.vehicle.wheel_distances().map(|d| d / self.speed);
+        crate::coupled::psd_from_transfers(transfers, &lags, &self.spectrum, self.speed, responses)
     }
 }
 
@@ -304,16 +323,151 @@ impl PaperCase {
 /// As [`PaperCase::transfers`].
 pub fn fig6_symplectic<A: Field>(case: &PaperCase) -> Result<(Vec<crate::stats::Psd>, Sigmas)> {
     let tr = case.transfers::<A>()?;
-    let m = case.model::<A>()?;
-    let psds = crate::coupled::psd_from_transfers(
-        &tr,
-        &m.lags(case.speed),
-        &case.spectrum,
-        case.speed,
-        &FIG6_RESPONSES,
-    );
+    let psds = case.psds(&tr, &FIG6_RESPONSES);
     let s = Sigmas::from_psds(&psds, case.f_min_hz, case.f_max_hz);
     Ok((psds, s))
+}
+
+/// Fig. 6 by the FEM track (the paper's verification) with `margin` m beyond the outer wheels:
+/// the three PSDs and σ, on the same grid as [`fig6_symplectic`]. `case.track_model` is ignored.
+///
+/// # Errors
+/// As [`PaperCase::transfers`].
+pub fn fig6_fem<A: Field>(
+    case: &PaperCase,
+    margin: f64,
+) -> Result<(Vec<crate::stats::Psd>, Sigmas)> {
+    let c = PaperCase {
+        track_model: crate::coupled::TrackModel::Fem { margin },
+        ..*case
+    };
+    fig6_symplectic::<A>(&c)
+}
+
+/// The curves of Fig. 7: car-body acceleration and wheel-1 force (per wheel).
+pub const FIG7_RESPONSES: [crate::coupled::Response; 2] = [
+    crate::coupled::Response::CAR_BODY_ACCELERATION,
+    crate::coupled::Response::WheelForce(0),
+];
+
+/// Fig. 7: the rigid-track model against the coupled (symplectic) one at `case.speed`
+/// (the paper: 160 km/h, ν = 0.2). Returns `(coupled, rigid)`, each the PSDs of
+/// [`FIG7_RESPONSES`].
+///
+/// # Errors
+/// As [`PaperCase::transfers`].
+pub fn fig7_rigid<A: Field>(
+    case: &PaperCase,
+) -> Result<(Vec<crate::stats::Psd>, Vec<crate::stats::Psd>)> {
+    let grid = case.grid();
+    let sym = PaperCase {
+        track_model: crate::coupled::TrackModel::Symplectic,
+        ..*case
+    };
+    let rig = PaperCase {
+        track_model: crate::coupled::TrackModel::Rigid,
+        ..*case
+    };
+    let a = sym.psds(&sym.transfers_on::<A>(&grid)?, &FIG7_RESPONSES);
+    let b = rig.psds(&rig.transfers_on::<A>(&grid)?, &FIG7_RESPONSES);
+    Ok((a, b))
+}
+
+/// One member of a family of curves (Figs 8, 9): the parameter, the PSDs of [`FIG6_RESPONSES`]
+/// and their σ.
+#[derive(Debug, Clone)]
+pub struct Curves {
+    /// The parameter value (ν for Fig. 8, km/h for Fig. 9).
+    pub value: f64,
+    /// PSDs of car-body and bogie-1 acceleration and wheel-1 force.
+    pub psds: Vec<crate::stats::Psd>,
+    /// Their σ over the case's band.
+    pub sigmas: Sigmas,
+}
+
+/// Fig. 8: the influence of the track's loss angle ν on the PSDs at `case.speed` (the paper:
+/// ν = 0.1, 0.2, 0.3 at 100 km/h).
+///
+/// # Errors
+/// As [`PaperCase::transfers`].
+pub fn fig8_damping<A: Field>(case: &PaperCase, nus: &[f64]) -> Result<Vec<Curves>> {
+    let grid = case.grid();
+    nus.iter()
+        .map(|&nu| {
+            let c = PaperCase {
+                track: case.track.with_loss_angle(nu),
+                ..*case
+            };
+            let psds = c.psds(&c.transfers_on::<A>(&grid)?, &FIG6_RESPONSES);
+            let sigmas = Sigmas::from_psds(&psds, c.f_min_hz, c.f_max_hz);
+            Ok(Curves {
+                value: nu,
+                psds,
+                sigmas,
+            })
+        })
+        .collect()
+}
+
+/// The two low-frequency peaks of the car-body acceleration PSD (Fig. 9(a)): the two largest
+/// local maxima in 0.3–4 Hz, as `(lower, higher)` in frequency, each `(f_hz, value)`.
+pub fn body_peaks(psd: &crate::stats::Psd) -> Option<((f64, f64), (f64, f64))> {
+    let f = psd.f_hz();
+    let v = &psd.values;
+    let mut peaks: Vec<(f64, f64)> = (1..v.len().saturating_sub(1))
+        .filter(|&i| f[i] >= 0.3 && f[i] <= 4.0 && v[i] > v[i - 1] && v[i] >= v[i + 1])
+        .map(|i| (f[i], v[i]))
+        .collect();
+    peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
+    if peaks.len() < 2 {
+        return None;
+    }
+    let (p, q) = (peaks[0], peaks[1]);
+    Some(if p.0 < q.0 { (p, q) } else { (q, p) })
+}
+
+/// Fig. 9: the influence of speed (km/h) at the case's ν. The transfers do not depend on speed,
+/// so they are computed once, on a grid fine enough for the slowest speed (with every speed's
+/// spectrum breakpoints added).
+///
+/// # Errors
+/// As [`PaperCase::transfers`].
+pub fn fig9_velocity<A: Field>(case: &PaperCase, speeds_kmh: &[f64]) -> Result<Vec<Curves>> {
+    use crate::irregularity::IrregularitySpectrum;
+    let vmin = speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut grid = PaperCase {
+        speed: vmin / 3.6,
+        ..*case
+    }
+    .grid();
+    for &v in speeds_kmh {
+        for om in case.spectrum.breakpoints() {
+            let fb = om * (v / 3.6) / (2.0 * PI);
+            if fb > case.f_min_hz && fb < case.f_max_hz {
+                grid.push(fb * (1.0 - 1e-9));
+                grid.push(fb * (1.0 + 1e-9));
+            }
+        }
+    }
+    grid.sort_by(f64::total_cmp);
+    grid.dedup();
+    let tr = case.transfers_on::<A>(&grid)?;
+    Ok(speeds_kmh
+        .iter()
+        .map(|&v| {
+            let c = PaperCase {
+                speed: v / 3.6,
+                ..*case
+            };
+            let psds = c.psds(&tr, &FIG6_RESPONSES);
+            let sigmas = Sigmas::from_psds(&psds, c.f_min_hz, c.f_max_hz);
+            Curves {
+                value: v,
+                psds,
+                sigmas,
+            }
+        })
+        .collect())
 }
 
 /// One row of the sensitivity study: a reading of the paper and the σ it gives.
@@ -394,80 +548,276 @@ pub fn sensitivity<A: Field>(base: &PaperCase) -> Result<Vec<SensitivityRow>> {
     Ok(rows)
 }
 
-/// Writes `fig6_psd.csv` (`f_hz` and the three PSDs per Hz) and `fig6_*.svg` into `dir`.
+/// One panel of a figure: the file suffix, title and y label, and which PSD of each series.
+#[derive(Debug, Clone, Copy)]
+pub struct Panel<'a> {
+    /// File name suffix, e.g. `a_body`.
+    pub suffix: &'a str,
+    /// Title.
+    pub title: &'a str,
+    /// CSV column stem, e.g. `body_acc`.
+    pub column: &'a str,
+    /// Index into each series' PSDs.
+    pub index: usize,
+}
+
+/// The three panels of Figs 6, 8, 9: car-body and bogie-1 acceleration, wheel-1 force.
+pub const PANELS3: [Panel<'static>; 3] = [
+    Panel {
+        suffix: "a_body",
+        title: "car-body vertical acceleration PSD",
+        column: "body_acc",
+        index: 0,
+    },
+    Panel {
+        suffix: "b_bogie",
+        title: "bogie-1 vertical acceleration PSD",
+        column: "bogie1_acc",
+        index: 1,
+    },
+    Panel {
+        suffix: "c_force",
+        title: "wheel-1 wheel-rail force PSD (per wheel)",
+        column: "wheel1_force",
+        index: 2,
+    },
+];
+
+/// Writes a family of PSD curves: `{stem}_psd.csv` (`f_hz`, then for each series and panel a
+/// column `{label}_{column}_psd` per Hz, units in the header) and one SVG per panel,
+/// `{stem}{suffix}.svg`. Every series must share the frequency grid.
 ///
 /// # Errors
-/// [`crate::Error::Io`] when a file cannot be written.
-pub fn write_fig6(dir: &std::path::Path, series: &[(&str, &[crate::stats::Psd])]) -> Result<()> {
+/// [`crate::Error::Io`] when a file cannot be written; [`crate::Error::InvalidInput`] when the
+/// series do not share a grid.
+pub fn write_family(
+    dir: &std::path::Path,
+    stem: &str,
+    figure: &str,
+    series: &[(String, &[crate::stats::Psd])],
+    panels: &[Panel],
+) -> Result<()> {
     let f = series[0].1[0].f_hz();
+    if series
+        .iter()
+        .any(|(_, p)| p.iter().any(|x| x.omega.len() != f.len()))
+    {
+        return Err(crate::Error::InvalidInput {
+            name: "series",
+            reason: "PSDs of a figure must share one frequency grid".into(),
+        });
+    }
     let mut header = vec!["f_hz".to_string()];
-    let cols = [
-        "body_acc_psd_(m/s^2)^2/Hz",
-        "bogie1_acc_psd_(m/s^2)^2/Hz",
-        "wheel1_force_psd_N^2/Hz",
-    ];
-    for (label, _) in series {
-        for c in cols {
-            header.push(if series.len() == 1 {
-                c.to_string()
-            } else {
-                format!("{label}_{c}")
-            });
+    for (label, psds) in series {
+        for p in panels {
+            let unit = psds[p.index].psd_unit(crate::stats::PsdBasis::PerHz);
+            header.push(format!("{label}_{}_psd_{unit}", p.column).replace(' ', ""));
         }
     }
-    let per_hz: Vec<Vec<Vec<f64>>> = series
+    let cols: Vec<Vec<f64>> = series
         .iter()
-        .map(|(_, p)| p.iter().map(|x| x.per_hz()).collect())
+        .flat_map(|(_, psds)| panels.iter().map(|p| psds[p.index].per_hz()))
         .collect();
     let rows: Vec<Vec<f64>> = (0..f.len())
         .map(|i| {
-            let mut r = vec![f[i]];
-            for s in &per_hz {
-                for c in s {
-                    r.push(c[i]);
-                }
-            }
-            r
+            std::iter::once(f[i])
+                .chain(cols.iter().map(|c| c[i]))
+                .collect()
         })
         .collect();
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
-    crate::output::write_csv(&dir.join("fig6_psd.csv"), &h, &rows)?;
-    let titles = [
-        (
-            "fig6a_body.svg",
-            "Fig. 6(a): car-body vertical acceleration PSD",
-            "PSD ((m/s^2)^2/Hz)",
-        ),
-        (
-            "fig6b_bogie.svg",
-            "Fig. 6(b): bogie-1 vertical acceleration PSD",
-            "PSD ((m/s^2)^2/Hz)",
-        ),
-        (
-            "fig6c_force.svg",
-            "Fig. 6(c): wheel-1 wheel-rail force PSD (per wheel)",
-            "PSD (N^2/Hz)",
-        ),
-    ];
-    for (k, (file, title, yl)) in titles.iter().enumerate() {
+    crate::output::write_csv(&dir.join(format!("{stem}_psd.csv")), &h, &rows)?;
+    for p in panels {
         let s: Vec<(&str, Vec<(f64, f64)>)> = series
             .iter()
-            .zip(&per_hz)
-            .map(|((l, p), v)| {
-                (
-                    *l,
-                    p[k].f_hz().into_iter().zip(v[k].iter().copied()).collect(),
-                )
+            .map(|(l, psds)| {
+                let y = psds[p.index].per_hz();
+                (l.as_str(), f.iter().copied().zip(y).collect())
             })
             .collect();
+        let unit = series[0].1[p.index].psd_unit(crate::stats::PsdBasis::PerHz);
         chart(
-            &dir.join(file),
-            title,
+            &dir.join(format!("{stem}{}.svg", p.suffix)),
+            &format!("{figure}: {}", p.title),
             "frequency (Hz)",
-            yl,
+            &format!("PSD ({unit})"),
             (true, true),
             &s,
         )?;
     }
     Ok(())
+}
+
+/// Writes Fig. 6: `fig6_psd.csv` and `fig6a_body.svg`, `fig6b_bogie.svg`, `fig6c_force.svg`.
+///
+/// # Errors
+/// As [`write_family`].
+pub fn write_fig6(dir: &std::path::Path, series: &[(String, &[crate::stats::Psd])]) -> Result<()> {
+    write_family(dir, "fig6", "Fig. 6", series, &PANELS3)
+}
+
+/// Peaks A and B of Fig. 9(a) at one speed: `(f_hz, PSD per rad/s)`, `None` where the peak has
+/// left the band.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeakPair {
+    /// Speed, km/h.
+    pub speed_kmh: f64,
+    /// Peak A: the higher-frequency one of the two (about 2 Hz at 160 km/h).
+    pub a: Option<(f64, f64)>,
+    /// Peak B: the lower-frequency one (about 1 Hz at 250 km/h).
+    pub b: Option<(f64, f64)>,
+}
+
+fn local_maxima(psd: &crate::stats::Psd, lo: f64, hi: f64) -> Vec<(f64, f64)> {
+    let f = psd.f_hz();
+    let v = &psd.values;
+    (1..v.len().saturating_sub(1))
+        .filter(|&i| f[i] >= lo && f[i] <= hi && v[i] > v[i - 1] && v[i] >= v[i + 1])
+        .map(|i| (f[i], v[i]))
+        .collect()
+}
+
+/// Follows peaks A and B of the car-body PSD across the speeds of `curves` (Fig. 9(a)). At the
+/// highest speed they are the two largest local maxima in 0.3–4 Hz (B the lower); towards lower
+/// speeds each is followed to the local maximum nearest (in log frequency) to its previous
+/// frequency scaled by the speed ratio, as peaks shaped by the wheel lags move in proportion to
+/// V. A peak whose predicted frequency leaves the band is `None`.
+pub fn track_body_peaks(curves: &[Curves]) -> Vec<PeakPair> {
+    let mut order: Vec<usize> = (0..curves.len()).collect();
+    order.sort_by(|&i, &j| curves[j].value.total_cmp(&curves[i].value));
+    let mut out = vec![
+        PeakPair {
+            speed_kmh: 0.0,
+            a: None,
+            b: None
+        };
+        curves.len()
+    ];
+    let mut prev: Option<(f64, Option<f64>, Option<f64>)> = None;
+    for &k in &order {
+        let c = &curves[k];
+        let (lo, hi) = (c.psds[0].f_hz().first().copied().unwrap_or(0.0), 4.0);
+        let maxima = local_maxima(&c.psds[0], lo.max(0.3), hi);
+        let pick = |target: Option<f64>, exclude: Option<f64>| -> Option<(f64, f64)> {
+            let t = target?;
+            if t < lo || t > hi {
+                return None;
+            }
+            maxima
+                .iter()
+                .filter(|m| Some(m.0) != exclude)
+                .min_by(|x, y| (x.0 / t).ln().abs().total_cmp(&(y.0 / t).ln().abs()))
+                .copied()
+                .filter(|m| (m.0 / t).ln().abs() < 0.5)
+        };
+        let (a, b) = match prev {
+            None => match body_peaks(&c.psds[0]) {
+                Some((lower, higher)) => (Some(higher), Some(lower)),
+                None => (None, None),
+            },
+            Some((v0, fa, fb)) => {
+                let r = c.value / v0;
+                let a = pick(fa.map(|f| f * r), None);
+                let b = pick(fb.map(|f| f * r), a.map(|x| x.0));
+                (a, b)
+            }
+        };
+        out[k] = PeakPair {
+            speed_kmh: c.value,
+            a,
+            b,
+        };
+        prev = Some((c.value, a.map(|x| x.0), b.map(|x| x.0)));
+    }
+    out
+}
+
+/// Writes `fig9_sweep.csv` with header
+/// `speed_kmh,body_std_m_s2,bogie1_std_m_s2,wheel1_force_std_n,peak_a_hz,peak_b_hz`, peaks as
+/// [`track_body_peaks`] follows them (`NaN` where a peak has left the band).
+///
+/// # Errors
+/// [`crate::Error::Io`] when the file cannot be written.
+pub fn write_fig9_sweep(dir: &std::path::Path, curves: &[Curves]) -> Result<()> {
+    let peaks = track_body_peaks(curves);
+    let rows: Vec<Vec<f64>> = curves
+        .iter()
+        .zip(&peaks)
+        .map(|(c, p)| {
+            let a = p.a.map_or(f64::NAN, |x| x.0);
+            let b = p.b.map_or(f64::NAN, |x| x.0);
+            vec![
+                c.value,
+                c.sigmas.body_acc_std_m_s2,
+                c.sigmas.bogie1_acc_std_m_s2,
+                c.sigmas.wheel1_force_std_n,
+                a,
+                b,
+            ]
+        })
+        .collect();
+    crate::output::write_csv(
+        &dir.join("fig9_sweep.csv"),
+        &[
+            "speed_kmh",
+            "body_std_m_s2",
+            "bogie1_std_m_s2",
+            "wheel1_force_std_n",
+            "peak_a_hz",
+            "peak_b_hz",
+        ],
+        &rows,
+    )
+}
+
+/// The two panels of Fig. 7: car-body acceleration and wheel-1 force.
+pub const PANELS7: [Panel<'static>; 2] = [
+    Panel {
+        suffix: "a_body",
+        title: "car-body vertical acceleration PSD",
+        column: "body_acc",
+        index: 0,
+    },
+    Panel {
+        suffix: "b_force",
+        title: "wheel-1 wheel-rail force PSD (per wheel)",
+        column: "wheel1_force",
+        index: 1,
+    },
+];
+
+/// Writes Fig. 7 (`fig7_psd.csv`, `fig7a_body.svg`, `fig7b_force.svg`): coupled against rigid.
+///
+/// # Errors
+/// As [`write_family`].
+pub fn write_fig7(
+    dir: &std::path::Path,
+    coupled: &[crate::stats::Psd],
+    rigid: &[crate::stats::Psd],
+) -> Result<()> {
+    write_family(
+        dir,
+        "fig7",
+        "Fig. 7",
+        &[("coupled".into(), coupled), ("rigid".into(), rigid)],
+        &PANELS7,
+    )
+}
+
+/// Writes a family of [`Curves`] (Figs 8, 9) with labels `{name}={value}`.
+///
+/// # Errors
+/// As [`write_family`].
+pub fn write_curves(
+    dir: &std::path::Path,
+    stem: &str,
+    figure: &str,
+    name: &str,
+    curves: &[Curves],
+) -> Result<()> {
+    let series: Vec<(String, &[crate::stats::Psd])> = curves
+        .iter()
+        .map(|c| (format!("{name}={}", c.value), c.psds.as_slice()))
+        .collect();
+    write_family(dir, stem, figure, &series, &PANELS3)
 }

@@ -14,8 +14,10 @@
 //! pem        pseudo excitation for lagged coherent inputs, and the direct H* S Hᵀ (eqs 3–6)
 //! coupled    receptance coupling (fast) and the paper's 26×26 system (eqs 25–28); PSDs (eq. 29)
 //! stats      PSD containers, grids, σ by integration
+//! fem        the finite clamped FEM track of the paper's verification (banded)
 //! banded     banded LU (finite chains, FEM track)
 //! figures    the computations behind each figure
+//! summary    every statement of Section 6 beside the library's result, with a verdict
 //! ```
 //!
 //! ## Conventions (stated once)
@@ -40,6 +42,7 @@
 pub mod banded;
 pub mod coupled;
 pub mod error;
+pub mod fem;
 pub mod figures;
 pub mod irregularity;
 mod linalg;
@@ -50,6 +53,7 @@ pub mod periodic;
 pub mod plot;
 pub mod scalar;
 pub mod stats;
+pub mod summary;
 pub mod track;
 pub mod vehicle;
 
