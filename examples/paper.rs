@@ -13,8 +13,7 @@
 //! exactly one JSON object with the three σ of Fig. 6 (symplectic).
 mod common;
 use railvib::c64;
-use railvib::figures::{self, PaperCase, Sigmas};
-use railvib::summary::PaperResults;
+use railvib::figures::{self, PaperCase};
 
 fn main() {
     let args = common::args();
@@ -23,72 +22,7 @@ fn main() {
         println!("{}", s.to_json());
         return;
     }
-    let r = common::or_fail(PaperResults::compute::<c64>());
-    let out = &args.out;
-    common::or_fail(figures::write_fig4(out, &r.fig4));
-    common::or_fail(figures::write_fig5(out, &r.fig5));
-    common::or_fail(figures::write_fig6(
-        out,
-        &[
-            ("symplectic".into(), &r.fig6_symplectic.0),
-            ("fem".into(), &r.fig6_fem.0),
-        ],
-    ));
-    common::or_fail(figures::write_fig7(out, &r.fig7.0, &r.fig7.1));
-    common::or_fail(figures::write_curves(out, "fig8", "Fig. 8", "nu", &r.fig8));
-    common::or_fail(figures::write_fig9_sweep(out, &r.fig9));
-    let three: Vec<_> = r
-        .fig9
-        .iter()
-        .filter(|c| [120.0, 160.0, 250.0].contains(&c.value))
-        .cloned()
-        .collect();
-    common::or_fail(figures::write_curves(
-        out, "fig9", "Fig. 9", "V_kmh", &three,
-    ));
-
-    let mut md = r.markdown();
-    md.push_str("\n## Fig. 6 standard deviations (V = 100 km/h, nu = 0.2, 0.5-1000 Hz)\n\n");
-    md.push_str("| response | paper | railvib (symplectic) | railvib (FEM, 20 m) | difference to paper |\n|---|---|---|---|---|\n");
-    let names = [
-        "car-body acceleration (m/s^2)",
-        "bogie-1 acceleration (m/s^2)",
-        "wheel-1 force per wheel (kN)",
-    ];
-    let scale = [1.0, 1.0, 1e-3];
-    for k in 0..3 {
-        let (p, o, f) = (
-            Sigmas::PAPER.as_array()[k],
-            r.fig6_symplectic.1.as_array()[k],
-            r.fig6_fem.1.as_array()[k],
-        );
-        md.push_str(&format!(
-            "| {} | {:.4} | {:.4} | {:.4} | {:+.2} % |\n",
-            names[k],
-            p * scale[k],
-            o * scale[k],
-            f * scale[k],
-            100.0 * (o - p) / p
-        ));
-    }
-    md.push_str(
-        "\n## Sensitivity of the three sigmas to the readings the paper leaves implicit\n\n",
-    );
-    md.push_str("| reading | body (m/s^2) | bogie 1 (m/s^2) | wheel 1 (kN) |\n|---|---|---|---|\n");
-    for row in common::or_fail(figures::sensitivity::<c64>(&PaperCase::default())) {
-        let a = row.sigmas.as_array();
-        md.push_str(&format!(
-            "| {} | {:.4} | {:.4} | {:.3} |\n",
-            row.reading,
-            a[0],
-            a[1],
-            a[2] * 1e-3
-        ));
-    }
-    common::or_fail(railvib::output::write_atomic(
-        &out.join("summary.md"),
-        md.as_bytes(),
-    ));
+    let md = common::or_fail(railvib::summary::write_paper::<c64>(&args.out));
     println!("{md}");
-    println!("wrote figures and summary.md into {}", out.display());
+    println!("wrote figures and summary.md into {}", args.out.display());
 }

@@ -43,6 +43,18 @@ pub enum Error {
         /// Angular frequency in rad/s.
         omega: f64,
     },
+    /// A scenario file is invalid: unknown key, bad value or unreadable.
+    #[error("{file}{}: `{key}`: {reason}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Scenario {
+        /// The file (or source) name.
+        file: String,
+        /// The key, `section.name`, or `-` when none applies.
+        key: String,
+        /// Why it was rejected.
+        reason: String,
+        /// The 1-based line, where known.
+        line: Option<usize>,
+    },
     /// An error from LAPACK via ndarray-linalg.
     #[error("LAPACK: {0}")]
     Linalg(#[from] ndarray_linalg::error::LinalgError),

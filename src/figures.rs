@@ -76,6 +76,36 @@ pub fn uniform_hz(f0: f64, f1: f64, df: f64) -> Vec<f64> {
     (0..=n).map(|i| f0 + i as f64 * df).collect()
 }
 
+/// Renders one PSD (per Hz, log–log) as an SVG document, or `None` without the `plot` feature.
+///
+/// # Errors
+/// [`crate::Error::Io`] when drawing fails.
+#[allow(unused_variables)]
+pub fn render_psd_chart(title: &str, psd: &crate::stats::Psd) -> Result<Option<String>> {
+    #[cfg(feature = "plot")]
+    {
+        let pts: Vec<(f64, f64)> = psd.f_hz().into_iter().zip(psd.per_hz()).collect();
+        let unit = psd.psd_unit(crate::stats::PsdBasis::PerHz);
+        let y = format!("PSD ({unit})");
+        return crate::plot::render_svg(
+            &crate::plot::Chart {
+                title,
+                x_label: "frequency (Hz)",
+                y_label: &y,
+                log_x: true,
+                log_y: true,
+            },
+            &[crate::plot::Series {
+                label: &psd.name,
+                points: &pts,
+            }],
+        )
+        .map(Some);
+    }
+    #[allow(unreachable_code)]
+    Ok(None)
+}
+
 /// Draws a chart if the `plot` feature is on (no-op otherwise).
 #[allow(unused_variables)]
 pub(crate) fn chart(
@@ -820,4 +850,54 @@ pub fn write_curves(
         .map(|c| (format!("{name}={}", c.value), c.psds.as_slice()))
         .collect();
     write_family(dir, stem, figure, &series, &PANELS3)
+}
+
+/// The two tables of `railvib track` (rows of numbers, see [`track_tables`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackTables {
+    /// `f_hz, mu1_re, mu1_im, mu2_re, mu2_im`.
+    pub propagation: Vec<Vec<f64>>,
+    /// `f_hz, mid_span_re, mid_span_im, over_sleeper_re, over_sleeper_im`.
+    pub receptance: Vec<Vec<f64>>,
+}
+
+/// The tables of `railvib track`: rows `f_hz, mu1_re, mu1_im, mu2_re, mu2_im` (|μ| ascending,
+/// the track's own ν) and `f_hz, mid_span_re, mid_span_im, over_sleeper_re, over_sleeper_im`
+/// (rail point receptances, m/N) at the frequencies `f_hz`.
+///
+/// # Errors
+/// As [`Track::new`] and [`Track::solve`].
+pub fn track_tables<A: Field>(
+    params: &TrackParams,
+    f_hz: &[f64],
+) -> Result<TrackTables> {
+    let track = Track::<A>::new(params)?;
+    let l = params.sleeper_spacing;
+    let mut prop = Vec::with_capacity(f_hz.len());
+    let mut rec = Vec::with_capacity(f_hz.len());
+    for &f in f_hz {
+        let chain = track.solve(2.0 * PI * f)?;
+        let mut mu: Vec<A> = chain.waves().mu().to_vec();
+        mu.sort_by(|a, b| to_f64::<A>(a.abs()).total_cmp(&to_f64::<A>(b.abs())));
+        let mut row = vec![f];
+        for m in mu.iter().take(2) {
+            row.push(to_f64::<A>(m.re()));
+            row.push(to_f64::<A>(m.im()));
+        }
+        prop.push(row);
+        let mid = chain.prepare(&track.rail_point_in_cell(0, 0.5 * l));
+        let over = chain.prepare(&track.rail_point_in_cell(0, 0.0));
+        let (g1, g2) = (chain.receptance(&mid, &mid), chain.receptance(&over, &over));
+        rec.push(vec![
+            f,
+            to_f64::<A>(g1.re()),
+            to_f64::<A>(g1.im()),
+            to_f64::<A>(g2.re()),
+            to_f64::<A>(g2.im()),
+        ]);
+    }
+    Ok(TrackTables {
+        propagation: prop,
+        receptance: rec,
+    })
 }

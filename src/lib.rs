@@ -14,6 +14,9 @@
 //! pem        pseudo excitation for lagged coherent inputs, and the direct H* S Hᵀ (eqs 3–6)
 //! coupled    receptance coupling (fast) and the paper's 26×26 system (eqs 25–28); PSDs (eq. 29)
 //! stats      PSD containers, grids, σ by integration
+//! indices    band σ, 1/3-octave bands, ISO 2631-1 Wk, Sperling W_z, wheel–rail force statistics
+//! scenario   TOML scenario files (every key optional, the paper's defaults), runs and outputs
+//! parallel   rayon sweeps over frequencies and cases, bit-identical to serial
 //! fem        the finite clamped FEM track of the paper's verification (banded)
 //! banded     banded LU (finite chains, FEM track)
 //! figures    the computations behind each figure
@@ -44,14 +47,17 @@ pub mod coupled;
 pub mod error;
 pub mod fem;
 pub mod figures;
+pub mod indices;
 pub mod irregularity;
 mod linalg;
 pub mod output;
+pub mod parallel;
 pub mod pem;
 pub mod periodic;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod scalar;
+pub mod scenario;
 pub mod stats;
 pub mod summary;
 pub mod track;

@@ -63,11 +63,20 @@ fn fmt_tick(v: f64) -> String {
 }
 
 /// Draws the series into an SVG file at `path` (points that cannot be shown on a log axis are
-/// left out).
+/// left out), written atomically.
 ///
 /// # Errors
 /// [`Error::Io`] when drawing or writing fails, or when no point can be drawn.
 pub fn line_chart(path: &Path, chart: &Chart, series: &[Series]) -> Result<()> {
+    let svg = render_svg(chart, series)?;
+    crate::output::write_atomic(path, svg.as_bytes())
+}
+
+/// Draws the series into an SVG document in memory.
+///
+/// # Errors
+/// [`Error::Io`] when drawing fails or no point can be drawn.
+pub fn render_svg(chart: &Chart, series: &[Series]) -> Result<String> {
     register_font();
     let ok = |&(x, y): &(f64, f64)| {
         x.is_finite() && y.is_finite() && (!chart.log_x || x > 0.0) && (!chart.log_y || y > 0.0)
@@ -149,5 +158,5 @@ pub fn line_chart(path: &Path, chart: &Chart, series: &[Series]) -> Result<()> {
         }
         root.present().map_err(plot_err)?;
     }
-    crate::output::write_atomic(path, svg.as_bytes())
+    Ok(svg)
 }

@@ -13,9 +13,12 @@ pub use ndarray_linalg::{c32, c64};
 /// This is a trait alias with a blanket implementation, in the manner of argmin's
 /// `ArgminFloat` or RustFFT's `FftNum`; it is implemented for exactly the complex types that
 /// ndarray-linalg can hand to LAPACK.
-pub trait Field: Scalar<Complex = Self> + Lapack + Send + Sync + 'static {}
+pub trait Field:
+    Scalar<Complex = Self, Real: Send + Sync> + Lapack + Send + Sync + 'static
+{
+}
 
-impl<T> Field for T where T: Scalar<Complex = T> + Lapack + Send + Sync + 'static {}
+impl<T> Field for T where T: Scalar<Complex = T, Real: Send + Sync> + Lapack + Send + Sync + 'static {}
 
 /// Converts an `f64` to the real type of `A` (exact for `f64`, rounded for `f32`).
 #[inline]

@@ -460,3 +460,74 @@ fn count_peaks(psd: &Psd, lo: f64, hi: f64) -> usize {
         .filter(|&i| f[i] >= lo && f[i] <= hi && v[i] > v[i - 1] && v[i] >= v[i + 1])
         .count()
 }
+
+/// Computes every figure, writes them into `dir` with `summary.md` (statements, the Fig. 6 σ
+/// table and the sensitivity table), and returns the Markdown. What `railvib paper` and the
+/// `paper` example do.
+///
+/// # Errors
+/// Any numerical failure, or [`crate::Error::Io`] when a file cannot be written.
+pub fn write_paper<A: Field>(dir: &std::path::Path) -> Result<String> {
+    let r = PaperResults::compute::<A>()?;
+    figures::write_fig4(dir, &r.fig4)?;
+    figures::write_fig5(dir, &r.fig5)?;
+    figures::write_fig6(
+        dir,
+        &[
+            ("symplectic".into(), &r.fig6_symplectic.0),
+            ("fem".into(), &r.fig6_fem.0),
+        ],
+    )?;
+    figures::write_fig7(dir, &r.fig7.0, &r.fig7.1)?;
+    figures::write_curves(dir, "fig8", "Fig. 8", "nu", &r.fig8)?;
+    figures::write_fig9_sweep(dir, &r.fig9)?;
+    let three: Vec<_> = r
+        .fig9
+        .iter()
+        .filter(|c| [120.0, 160.0, 250.0].contains(&c.value))
+        .cloned()
+        .collect();
+    figures::write_curves(dir, "fig9", "Fig. 9", "V_kmh", &three)?;
+    let mut md = r.markdown();
+    md.push_str("\n## Fig. 6 standard deviations (V = 100 km/h, nu = 0.2, 0.5-1000 Hz)\n\n");
+    md.push_str("| response | paper | railvib (symplectic) | railvib (FEM, 20 m) | difference to paper |\n|---|---|---|---|---|\n");
+    let names = [
+        "car-body acceleration (m/s^2)",
+        "bogie-1 acceleration (m/s^2)",
+        "wheel-1 force per wheel (kN)",
+    ];
+    let scale = [1.0, 1.0, 1e-3];
+    for k in 0..3 {
+        let (p, o, f) = (
+            Sigmas::PAPER.as_array()[k],
+            r.fig6_symplectic.1.as_array()[k],
+            r.fig6_fem.1.as_array()[k],
+        );
+        let _ = writeln!(
+            md,
+            "| {} | {:.4} | {:.4} | {:.4} | {:+.2} % |",
+            names[k],
+            p * scale[k],
+            o * scale[k],
+            f * scale[k],
+            100.0 * (o - p) / p
+        );
+    }
+    md.push_str(
+        "\n## Sensitivity of the three sigmas to the readings the paper leaves implicit\n\n",
+    );
+    md.push_str("| reading | body (m/s^2) | bogie 1 (m/s^2) | wheel 1 (kN) |\n|---|---|---|---|\n");
+    for row in figures::sensitivity::<A>(&PaperCase::default())? {
+        let a = row.sigmas.as_array();
+        let _ = writeln!(
+            md,
+            "| {} | {:.4} | {:.4} | {:.3} |",
+            row.reading,
+            a[0],
+            a[1],
+            a[2] * 1e-3
+        );
+    }
+    crate::output::write_atomic(&dir.join("summary.md"), md.as_bytes())?;
+    Ok(md)
+}

@@ -1,0 +1,65 @@
+//! Parallel sweeps over frequencies and over cases (rayon), explicit and optional.
+//!
+//! Every frequency (or case) is computed by the same code whether serial or parallel, and
+//! results are collected in order, so serial and parallel results are bit-identical (the test
+//! `parallel_is_bit_identical` checks it). OpenBLAS's own threads fight rayon's at these small
+//! sizes; call [`single_threaded_blas`] once before a parallel sweep.
+
+use crate::coupled::{CoupledModel, Transfer};
+use crate::error::Result;
+use crate::scalar::Field;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Transfer matrices of `model` on the frequencies `f_hz` (Hz), in order, in parallel when
+/// `parallel`. `progress(done, total)` is called after each frequency.
+///
+/// # Errors
+/// The first failure in frequency order, as [`CoupledModel::transfer`].
+pub fn transfers<A: Field>(
+    model: &CoupledModel<A>,
+    f_hz: &[f64],
+    parallel: bool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<Transfer<A>>> {
+    let done = AtomicUsize::new(0);
+    let n = f_hz.len();
+    let one = |f: &f64| {
+        let t = model.transfer(2.0 * std::f64::consts::PI * f);
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
+        t
+    };
+    if parallel {
+        f_hz.par_iter().map(one).collect()
+    } else {
+        f_hz.iter().map(one).collect()
+    }
+}
+
+/// Maps `f` over `items` in order, in parallel when `parallel`.
+pub fn map<T: Sync, R: Send>(
+    items: &[T],
+    parallel: bool,
+    f: impl Fn(&T) -> R + Sync + Send,
+) -> Vec<R> {
+    if parallel {
+        items.par_iter().map(f).collect()
+    } else {
+        items.iter().map(f).collect()
+    }
+}
+
+#[cfg(feature = "openblas-system")]
+extern "C" {
+    fn openblas_set_num_threads(n: std::os::raw::c_int);
+}
+
+/// Makes OpenBLAS single-threaded (with the `openblas-system` feature; a no-op otherwise), so
+/// that rayon's threads are the only ones.
+pub fn single_threaded_blas() {
+    #[cfg(feature = "openblas-system")]
+    // SAFETY: a plain setter of OpenBLAS's thread count, safe to call at any time.
+    unsafe {
+        openblas_set_num_threads(1)
+    }
+}

@@ -1,0 +1,906 @@
+//! Scenario files: a vehicle, a track, an excitation and an analysis in one TOML file, every key
+//! optional and defaulting to the paper's values (SI units unless the key says otherwise).
+//!
+//! ```toml
+//! [vehicle]                  # Table 1; per bogie (secondary) and per wheelset (primary)
+//! car_body_mass = 34000.0    # kg
+//! car_body_pitch_inertia = 2.277e6  # kg m^2
+//! bogie_mass = 3000.0        # kg
+//! bogie_pitch_inertia = 2710.0      # kg m^2
+//! wheelset_mass = 1400.0     # kg
+//! secondary_stiffness = 8.0e5       # N/m
+//! secondary_damping = 1.6e5  # N s/m
+//! primary_stiffness = 1.1e6  # N/m
+//! primary_damping = 1.2e4    # N s/m
+//! half_bogie_spacing = 9.0   # m
+//! half_wheelbase = 1.2       # m
+//! contact_constant = 5.135e-8       # m/N^(2/3)
+//! gravity = 9.81             # m/s^2
+//!
+//! [track]                    # Table 2
+//! rail_mass_per_length = 121.28     # kg/m, both rails
+//! rail_bending_stiffness = 13.25e6  # N m^2, both rails
+//! sleeper_mass = 237.0       # kg
+//! ballast_mass = 1365.2      # kg
+//! railpad_stiffness = 1.56e8 # N/m
+//! ballast_stiffness = 4.8e8  # N/m
+//! subgrade_stiffness = 1.3e8 # N/m
+//! sleeper_spacing = 0.54     # m
+//! loss_angle = 0.2           # rad (nu)
+//! elements_per_span = 1
+//! first_wheel_offset = 0.27  # m from the sleeper at the start of wheelset 1's span; default l/2
+//!
+//! [excitation]
+//! speed_kmh = 100.0          # or speed_m_s
+//! spectrum = "paper"         # "fra-1".."fra-6", "german-low", "german-high", { table = "file.csv" }
+//!
+//! [analysis]
+//! f_min_hz = 0.5
+//! f_max_hz = 1000.0
+//! # points = 2000            # with spacing = "log" | "linear"; absent: a grid on which sigma converges
+//! model = "symplectic"       # "fem" | "rigid"
+//! fem_margin = 20.0          # m, for model = "fem"
+//! bands = [[0.5, 20.0], [20.0, 1000.0]]   # Hz, extra sigma bands in summary.json
+//! ```
+//!
+//! Unknown keys and bad values are rejected with the file name, the key, the reason and, where it
+//! can be found, the line. A tabulated spectrum file has two columns, wavenumber Ω in rad/m and
+//! `S_r(Ω)` in m²/(rad/m), comma- or space-separated; lines starting with `#` and a header line
+//! are skipped; its path is relative to the scenario file.
+
+use crate::coupled::{CoupledModel, Response, TrackModel};
+use crate::error::{Error, Result};
+use crate::irregularity::{Fra, German, IrregularitySpectrum, PaperComposite, Tabulated};
+use crate::scalar::Field;
+use crate::stats::Psd;
+use crate::track::TrackParams;
+use crate::vehicle::VehicleParams;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct FileVehicle {
+    car_body_mass: Option<f64>,
+    car_body_pitch_inertia: Option<f64>,
+    bogie_mass: Option<f64>,
+    bogie_pitch_inertia: Option<f64>,
+    wheelset_mass: Option<f64>,
+    secondary_stiffness: Option<f64>,
+    secondary_damping: Option<f64>,
+    primary_stiffness: Option<f64>,
+    primary_damping: Option<f64>,
+    half_bogie_spacing: Option<f64>,
+    half_wheelbase: Option<f64>,
+    contact_constant: Option<f64>,
+    gravity: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct FileTrack {
+    rail_mass_per_length: Option<f64>,
+    rail_bending_stiffness: Option<f64>,
+    sleeper_mass: Option<f64>,
+    ballast_mass: Option<f64>,
+    railpad_stiffness: Option<f64>,
+    ballast_stiffness: Option<f64>,
+    subgrade_stiffness: Option<f64>,
+    sleeper_spacing: Option<f64>,
+    loss_angle: Option<f64>,
+    elements_per_span: Option<i64>,
+    first_wheel_offset: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(untagged)]
+enum FileSpectrum {
+    Name(String),
+    Table { table: String },
+}
+
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct FileExcitation {
+    speed_kmh: Option<f64>,
+    speed_m_s: Option<f64>,
+    spectrum: Option<FileSpectrum>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct FileAnalysis {
+    f_min_hz: Option<f64>,
+    f_max_hz: Option<f64>,
+    points: Option<i64>,
+    spacing: Option<String>,
+    model: Option<String>,
+    fem_margin: Option<f64>,
+    grid_density: Option<f64>,
+    bands: Option<Vec<Vec<f64>>>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    #[serde(default)]
+    vehicle: FileVehicle,
+    #[serde(default)]
+    track: FileTrack,
+    #[serde(default)]
+    excitation: FileExcitation,
+    #[serde(default)]
+    analysis: FileAnalysis,
+}
+
+/// The excitation spectrum of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Spectrum {
+    /// The paper's eq. 30 (DESIGN.md reading).
+    Paper,
+    /// FRA grade 1–6.
+    Fra(u8),
+    /// German low interference.
+    GermanLow,
+    /// German high interference.
+    GermanHigh,
+    /// A measured spectrum read from a file.
+    Table {
+        /// The file, as resolved.
+        path: PathBuf,
+        /// Its data.
+        data: Tabulated,
+    },
+}
+
+impl Spectrum {
+    /// The spectrum as a trait object.
+    pub fn as_dyn(&self) -> Box<dyn IrregularitySpectrum> {
+        match self {
+            Spectrum::Paper => Box::new(PaperComposite::new()),
+            Spectrum::Fra(g) => Box::new(Fra::new(*g).expect("validated grade")),
+            Spectrum::GermanLow => Box::new(German::Low),
+            Spectrum::GermanHigh => Box::new(German::High),
+            Spectrum::Table { data, .. } => Box::new(data.clone()),
+        }
+    }
+    /// The scenario-file name of the spectrum.
+    pub fn key(&self) -> String {
+        match self {
+            Spectrum::Paper => "paper".into(),
+            Spectrum::Fra(g) => format!("fra-{g}"),
+            Spectrum::GermanLow => "german-low".into(),
+            Spectrum::GermanHigh => "german-high".into(),
+            Spectrum::Table { path, .. } => format!("table:{}", path.display()),
+        }
+    }
+}
+
+/// Grid spacing when `points` is given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Spacing {
+    /// Geometric from `f_min_hz` to `f_max_hz`.
+    Log,
+    /// Uniform.
+    Linear,
+}
+
+/// The analysis settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analysis {
+    /// Lower frequency, Hz (> 0: the irregularity PSDs are singular at 0).
+    pub f_min_hz: f64,
+    /// Upper frequency, Hz.
+    pub f_max_hz: f64,
+    /// Number of grid points, or `None` for the converged grid.
+    pub points: Option<usize>,
+    /// Spacing of a grid with `points`.
+    pub spacing: Spacing,
+    /// The track model.
+    pub model: TrackModel,
+    /// Density factor of the converged grid (default 0.5).
+    pub grid_density: f64,
+    /// Extra σ bands, Hz.
+    pub bands: Vec<(f64, f64)>,
+}
+
+/// A resolved, validated scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Where it came from (for messages).
+    pub source: String,
+    /// Vehicle.
+    pub vehicle: VehicleParams,
+    /// Track.
+    pub track: TrackParams,
+    /// Offset of wheelset 1 from the sleeper at the start of its span, m.
+    pub first_wheel_offset: f64,
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Irregularity spectrum.
+    pub spectrum: Spectrum,
+    /// Analysis settings.
+    pub analysis: Analysis,
+    raw: toml::Table,
+    base_dir: PathBuf,
+}
+
+fn scenario_err(file: &str, key: &str, reason: impl Into<String>, line: Option<usize>) -> Error {
+    Error::Scenario {
+        file: file.to_string(),
+        key: key.to_string(),
+        reason: reason.into(),
+        line,
+    }
+}
+
+/// The 1-based line of `key = …` in `[section]` of `text`, if it is there.
+fn find_line(text: &str, section: &str, key: &str) -> Option<usize> {
+    let mut in_section = section.is_empty();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            in_section = t.trim_matches(|c| c == '[' || c == ']').trim() == section;
+            continue;
+        }
+        if in_section {
+            if let Some((k, _)) = t.split_once('=') {
+                if k.trim() == key {
+                    return Some(i + 1);
+                }
+            }
+        }
+    }
+    None
+}
+
+impl Scenario {
+    /// The paper's scenario (every key at its default).
+    pub fn paper() -> Self {
+        Self::from_toml_str("", "<defaults>", Path::new(".")).expect("defaults are valid")
+    }
+
+    /// Reads a scenario file.
+    ///
+    /// # Errors
+    /// [`Error::Scenario`] naming the file, the key, the reason and the line where known; an
+    /// unreadable file is an [`Error::Scenario`] with key `-`.
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| scenario_err(&name, "-", format!("cannot read: {e}"), None))?;
+        let dir = path
+            .parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+        Self::from_toml_str(&text, &name, &dir)
+    }
+
+    /// Parses scenario text; `source` names it in messages and `base_dir` resolves table paths.
+    ///
+    /// # Errors
+    /// As [`from_file`](Self::from_file).
+    pub fn from_toml_str(text: &str, source: &str, base_dir: &Path) -> Result<Self> {
+        // First pass on the text, for parser messages with lines and unknown keys.
+        if let Err(e) = toml::from_str::<ScenarioFile>(text) {
+            let start = e.span().map(|s| s.start.min(text.len()));
+            let line = start.map(|st| text[..st].matches('\n').count() + 1);
+            // the key: that of the `key = value` line the error points into, else the span's text
+            let name = e
+                .span()
+                .map(|s| {
+                    let st = s.start.min(text.len());
+                    let line_text = text[text[..st].rfind('\n').map_or(0, |i| i + 1)..]
+                        .lines()
+                        .next()
+                        .unwrap_or("");
+                    match line_text.split_once('=') {
+                        Some((k, _)) if !line_text.trim_start().starts_with('[') => {
+                            k.trim().to_string()
+                        }
+                        _ => text[st..s.end.min(text.len())].trim().to_string(),
+                    }
+                })
+                .filter(|k| !k.is_empty() && k.len() < 80 && !k.contains('\n'));
+            // the section the offending key sits in: the last [header] before it
+            let section = start.and_then(|st| {
+                text[..st]
+                    .lines()
+                    .rev()
+                    .find(|l| l.trim_start().starts_with('['))
+                    .map(|l| {
+                        l.trim()
+                            .trim_matches(|c| c == '[' || c == ']')
+                            .trim()
+                            .to_string()
+                    })
+            });
+            let key = match (section, name) {
+                (Some(sec), Some(n)) if !sec.is_empty() && !n.starts_with('[') => {
+                    format!("{sec}.{n}")
+                }
+                (_, Some(n)) => n,
+                _ => "-".into(),
+            };
+            return Err(scenario_err(
+                source,
+                &key,
+                e.message().trim().to_string(),
+                line,
+            ));
+        }
+        let raw: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            scenario_err(source, "-", e.message().to_string(), None)
+        })?;
+        Self::from_table(raw, source, base_dir, text)
+    }
+
+    fn from_table(raw: toml::Table, source: &str, base_dir: &Path, text: &str) -> Result<Self> {
+        let file: ScenarioFile =
+            toml::Value::Table(raw.clone())
+                .try_into()
+                .map_err(|e: toml::de::Error| {
+                    scenario_err(source, "-", e.message().trim().to_string(), None)
+                })?;
+        let bad = |section: &str, key: &str, reason: String| {
+            scenario_err(
+                source,
+                &format!("{section}.{key}"),
+                reason,
+                find_line(text, section, key),
+            )
+        };
+        let from_param = |section: &str, e: Error| match e {
+            Error::InvalidParameter {
+                name,
+                value,
+                allowed,
+            } => bad(
+                section,
+                name,
+                format!("{value} is not allowed: must be {allowed}"),
+            ),
+            other => other,
+        };
+        let d = VehicleParams::default();
+        let v = &file.vehicle;
+        let vehicle = VehicleParams {
+            car_body_mass: v.car_body_mass.unwrap_or(d.car_body_mass),
+            car_body_pitch_inertia: v.car_body_pitch_inertia.unwrap_or(d.car_body_pitch_inertia),
+            bogie_mass: v.bogie_mass.unwrap_or(d.bogie_mass),
+            bogie_pitch_inertia: v.bogie_pitch_inertia.unwrap_or(d.bogie_pitch_inertia),
+            wheelset_mass: v.wheelset_mass.unwrap_or(d.wheelset_mass),
+            secondary_stiffness: v.secondary_stiffness.unwrap_or(d.secondary_stiffness),
+            secondary_damping: v.secondary_damping.unwrap_or(d.secondary_damping),
+            primary_stiffness: v.primary_stiffness.unwrap_or(d.primary_stiffness),
+            primary_damping: v.primary_damping.unwrap_or(d.primary_damping),
+            half_bogie_spacing: v.half_bogie_spacing.unwrap_or(d.half_bogie_spacing),
+            half_wheelbase: v.half_wheelbase.unwrap_or(d.half_wheelbase),
+            contact_constant: v.contact_constant.unwrap_or(d.contact_constant),
+            gravity: v.gravity.unwrap_or(d.gravity),
+        };
+        vehicle.validate().map_err(|e| from_param("vehicle", e))?;
+        let dt = TrackParams::default();
+        let t = &file.track;
+        let ne = t.elements_per_span.unwrap_or(dt.elements_per_span as i64);
+        if !(1..=1024).contains(&ne) {
+            return Err(bad(
+                "track",
+                "elements_per_span",
+                format!("{ne} is not allowed: must be an integer in 1..=1024"),
+            ));
+        }
+        let track = TrackParams {
+            rail_mass_per_length: t.rail_mass_per_length.unwrap_or(dt.rail_mass_per_length),
+            rail_bending_stiffness: t
+                .rail_bending_stiffness
+                .unwrap_or(dt.rail_bending_stiffness),
+            sleeper_mass: t.sleeper_mass.unwrap_or(dt.sleeper_mass),
+            ballast_mass: t.ballast_mass.unwrap_or(dt.ballast_mass),
+            railpad_stiffness: t.railpad_stiffness.unwrap_or(dt.railpad_stiffness),
+            ballast_stiffness: t.ballast_stiffness.unwrap_or(dt.ballast_stiffness),
+            subgrade_stiffness: t.subgrade_stiffness.unwrap_or(dt.subgrade_stiffness),
+            sleeper_spacing: t.sleeper_spacing.unwrap_or(dt.sleeper_spacing),
+            loss_angle: t.loss_angle.unwrap_or(dt.loss_angle),
+            elements_per_span: ne as usize,
+        };
+        track.validate().map_err(|e| from_param("track", e))?;
+        let l = track.sleeper_spacing;
+        let first_wheel_offset = t.first_wheel_offset.unwrap_or(0.5 * l);
+        if !(first_wheel_offset.is_finite() && (0.0..=l).contains(&first_wheel_offset)) {
+            return Err(bad(
+                "track",
+                "first_wheel_offset",
+                format!(
+                    "{first_wheel_offset} is not allowed: must be in [0, sleeper_spacing = {l}] m"
+                ),
+            ));
+        }
+        let ex = &file.excitation;
+        let speed = match (ex.speed_kmh, ex.speed_m_s) {
+            (Some(_), Some(_)) => {
+                return Err(bad(
+                    "excitation",
+                    "speed_m_s",
+                    "give speed_kmh or speed_m_s, not both".into(),
+                ))
+            }
+            (Some(k), None) => (k, k / 3.6, "speed_kmh"),
+            (None, Some(m)) => (m, m, "speed_m_s"),
+            (None, None) => (100.0, 100.0 / 3.6, "speed_kmh"),
+        };
+        if !(speed.1.is_finite() && speed.1 > 0.0 && speed.1 <= 1000.0) {
+            return Err(bad(
+                "excitation",
+                speed.2,
+                format!(
+                    "{} is not allowed: must be > 0 and at most 3600 km/h (1000 m/s)",
+                    speed.0
+                ),
+            ));
+        }
+        let spectrum = match &ex.spectrum {
+            None => Spectrum::Paper,
+            Some(FileSpectrum::Name(n)) => match n.as_str() {
+                "paper" => Spectrum::Paper,
+                "german-low" => Spectrum::GermanLow,
+                "german-high" => Spectrum::GermanHigh,
+                s if s.starts_with("fra-") && s.len() == 5 && (b'1'..=b'6').contains(&s.as_bytes()[4]) => Spectrum::Fra(s.as_bytes()[4] - b'0'),
+                other => {
+                    return Err(bad("excitation", "spectrum", format!("\"{other}\" is not one of \"paper\", \"fra-1\" … \"fra-6\", \"german-low\", \"german-high\", {{ table = \"file.csv\" }}")))
+                }
+            },
+            Some(FileSpectrum::Table { table }) => {
+                let path = base_dir.join(table);
+                let data = read_table(&path).map_err(|r| bad("excitation", "spectrum", format!("table {}: {r}", path.display())))?;
+                Spectrum::Table { path, data }
+            }
+        };
+        let a = &file.analysis;
+        let f_min = a.f_min_hz.unwrap_or(0.5);
+        let f_max = a.f_max_hz.unwrap_or(1000.0);
+        if !(f_min.is_finite() && f_min > 0.0) {
+            return Err(bad("analysis", "f_min_hz", format!("{f_min} is not allowed: must be > 0 Hz (the irregularity PSDs are singular at 0)")));
+        }
+        if !(f_max.is_finite() && f_max > f_min && f_max <= 1e5) {
+            return Err(bad(
+                "analysis",
+                "f_max_hz",
+                format!(
+                    "{f_max} is not allowed: must be above f_min_hz = {f_min} and at most 1e5 Hz"
+                ),
+            ));
+        }
+        let points = match a.points {
+            None => None,
+            Some(p) if (2..=10_000_000).contains(&p) => Some(p as usize),
+            Some(p) => {
+                return Err(bad(
+                    "analysis",
+                    "points",
+                    format!("{p} is not allowed: must be in 2..=1e7"),
+                ))
+            }
+        };
+        let spacing = match a.spacing.as_deref() {
+            None | Some("log") => Spacing::Log,
+            Some("linear") => Spacing::Linear,
+            Some(o) => {
+                return Err(bad(
+                    "analysis",
+                    "spacing",
+                    format!("\"{o}\" is not \"log\" or \"linear\""),
+                ))
+            }
+        };
+        let margin = a.fem_margin.unwrap_or(crate::fem::DEFAULT_MARGIN);
+        if !(margin.is_finite() && margin > 0.0 && margin <= 1e4) {
+            return Err(bad(
+                "analysis",
+                "fem_margin",
+                format!("{margin} is not allowed: must be in (0, 1e4] m"),
+            ));
+        }
+        let model = match a.model.as_deref() {
+            None | Some("symplectic") => TrackModel::Symplectic,
+            Some("fem") => TrackModel::Fem { margin },
+            Some("rigid") => TrackModel::Rigid,
+            Some(o) => {
+                return Err(bad(
+                    "analysis",
+                    "model",
+                    format!("\"{o}\" is not \"symplectic\", \"fem\" or \"rigid\""),
+                ))
+            }
+        };
+        let grid_density = a.grid_density.unwrap_or(0.5);
+        if !(grid_density.is_finite() && (0.01..=100.0).contains(&grid_density)) {
+            return Err(bad(
+                "analysis",
+                "grid_density",
+                format!("{grid_density} is not allowed: must be in [0.01, 100]"),
+            ));
+        }
+        let mut bands = Vec::new();
+        for b in a.bands.clone().unwrap_or_default() {
+            if b.len() != 2 || !(b[0].is_finite() && b[1].is_finite() && b[0] >= 0.0 && b[1] > b[0])
+            {
+                return Err(bad(
+                    "analysis",
+                    "bands",
+                    format!("{b:?} is not a band [lo, hi] with 0 <= lo < hi (Hz)"),
+                ));
+            }
+            bands.push((b[0], b[1]));
+        }
+        Ok(Self {
+            source: source.to_string(),
+            vehicle,
+            track,
+            first_wheel_offset,
+            speed: speed.1,
+            spectrum,
+            analysis: Analysis {
+                f_min_hz: f_min,
+                f_max_hz: f_max,
+                points,
+                spacing,
+                model,
+                grid_density,
+                bands,
+            },
+            raw,
+            base_dir: base_dir.to_path_buf(),
+        })
+    }
+
+    /// A copy with `key` (`section.name`, as in the file) set to `value`, re-validated: what
+    /// `railvib sweep --set` does.
+    ///
+    /// # Errors
+    /// [`Error::Scenario`] for a key that is not `section.name` or a value the key rejects.
+    pub fn with(&self, key: &str, value: f64) -> Result<Self> {
+        let (section, name) = key.split_once('.').ok_or_else(|| {
+            scenario_err(
+                &self.source,
+                key,
+                "expected section.key, e.g. excitation.speed_kmh",
+                None,
+            )
+        })?;
+        let mut raw = self.raw.clone();
+        let entry = raw
+            .entry(section.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let table = entry.as_table_mut().ok_or_else(|| {
+            scenario_err(
+                &self.source,
+                key,
+                format!("[{section}] is not a table"),
+                None,
+            )
+        })?;
+        let v = if name == "elements_per_span" || name == "points" {
+            toml::Value::Integer(value as i64)
+        } else {
+            toml::Value::Float(value)
+        };
+        if section == "excitation" && (name == "speed_kmh" || name == "speed_m_s") {
+            table.remove("speed_kmh");
+            table.remove("speed_m_s");
+        }
+        table.insert(name.to_string(), v);
+        Self::from_table(raw, &self.source, &self.base_dir, "")
+    }
+
+    /// The frequency grid, Hz: `points` with `spacing`, or the converged grid of
+    /// [`crate::stats::converged_grid`].
+    pub fn grid(&self) -> Vec<f64> {
+        let a = &self.analysis;
+        match a.points {
+            Some(n) => match a.spacing {
+                Spacing::Log => crate::stats::log_grid(a.f_min_hz, a.f_max_hz, n),
+                Spacing::Linear => crate::stats::linear_grid(a.f_min_hz, a.f_max_hz, n),
+            },
+            None => {
+                let dmax = self.vehicle.wheel_distances()[3];
+                let breaks: Vec<f64> = self
+                    .spectrum
+                    .as_dyn()
+                    .breakpoints()
+                    .iter()
+                    .map(|om| om * self.speed / (2.0 * std::f64::consts::PI))
+                    .collect();
+                crate::stats::converged_grid(
+                    a.f_min_hz,
+                    a.f_max_hz,
+                    self.speed / dmax,
+                    &breaks,
+                    a.grid_density,
+                )
+            }
+        }
+    }
+
+    /// The coupled model of the scenario.
+    ///
+    /// # Errors
+    /// As [`CoupledModel::new`].
+    pub fn model<A: Field>(&self) -> Result<CoupledModel<A>> {
+        CoupledModel::new(&self.vehicle, &self.track, self.first_wheel_offset)?
+            .with_track_model(self.analysis.model)
+    }
+
+    /// The scenario as resolved, every key explicit, as a JSON value.
+    pub fn resolved_json(&self) -> serde_json::Value {
+        let v = &self.vehicle;
+        let t = &self.track;
+        let a = &self.analysis;
+        serde_json::json!({
+            "vehicle": {
+                "car_body_mass": v.car_body_mass, "car_body_pitch_inertia": v.car_body_pitch_inertia,
+                "bogie_mass": v.bogie_mass, "bogie_pitch_inertia": v.bogie_pitch_inertia,
+                "wheelset_mass": v.wheelset_mass, "secondary_stiffness": v.secondary_stiffness,
+                "secondary_damping": v.secondary_damping, "primary_stiffness": v.primary_stiffness,
+                "primary_damping": v.primary_damping, "half_bogie_spacing": v.half_bogie_spacing,
+                "half_wheelbase": v.half_wheelbase, "contact_constant": v.contact_constant, "gravity": v.gravity,
+            },
+            "track": {
+                "rail_mass_per_length": t.rail_mass_per_length, "rail_bending_stiffness": t.rail_bending_stiffness,
+                "sleeper_mass": t.sleeper_mass, "ballast_mass": t.ballast_mass,
+                "railpad_stiffness": t.railpad_stiffness, "ballast_stiffness": t.ballast_stiffness,
+                "subgrade_stiffness": t.subgrade_stiffness, "sleeper_spacing": t.sleeper_spacing,
+                "loss_angle": t.loss_angle, "elements_per_span": t.elements_per_span,
+                "first_wheel_offset": self.first_wheel_offset,
+            },
+            "excitation": { "speed_m_s": self.speed, "speed_kmh": self.speed * 3.6, "spectrum": self.spectrum.key() },
+            "analysis": {
+                "f_min_hz": a.f_min_hz, "f_max_hz": a.f_max_hz, "points": a.points,
+                "spacing": match a.spacing { Spacing::Log => "log", Spacing::Linear => "linear" },
+                "model": match a.model { TrackModel::Symplectic => "symplectic", TrackModel::Fem { .. } => "fem", TrackModel::Rigid => "rigid" },
+                "fem_margin": match a.model { TrackModel::Fem { margin } => Some(margin), _ => None },
+                "grid_density": a.grid_density,
+                "bands": a.bands.iter().map(|(l, h)| vec![*l, *h]).collect::<Vec<_>>(),
+            }
+        })
+    }
+}
+
+fn read_table(path: &Path) -> std::result::Result<Tabulated, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
+    let mut pts = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        let cols: Vec<&str> = t
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|s| !s.is_empty())
+            .collect();
+        let nums: std::result::Result<Vec<f64>, _> =
+            cols.iter().map(|c| c.parse::<f64>()).collect();
+        match nums {
+            Ok(v) if v.len() == 2 => pts.push((v[0], v[1])),
+            Ok(v) => return Err(format!("line {}: {} columns, expected 2", i + 1, v.len())),
+            Err(_) if pts.is_empty() => continue, // header
+            Err(_) => return Err(format!("line {}: not two numbers: {t}", i + 1)),
+        }
+    }
+    Tabulated::new(&pts).map_err(|e| e.to_string())
+}
+
+/// The responses of a scenario run, in the order of `psd.csv`'s columns, with their column names.
+pub fn run_responses() -> Vec<(Response, &'static str)> {
+    vec![
+        (Response::Acceleration(0), "car_body_acceleration"),
+        (Response::Acceleration(1), "car_body_pitch_acceleration"),
+        (Response::Acceleration(2), "bogie1_acceleration"),
+        (Response::Acceleration(3), "bogie1_pitch_acceleration"),
+        (Response::Acceleration(4), "bogie2_acceleration"),
+        (Response::Acceleration(5), "bogie2_pitch_acceleration"),
+        (Response::Acceleration(6), "wheelset1_acceleration"),
+        (Response::Acceleration(7), "wheelset2_acceleration"),
+        (Response::Acceleration(8), "wheelset3_acceleration"),
+        (Response::Acceleration(9), "wheelset4_acceleration"),
+        (Response::WheelForce(0), "wheel1_force"),
+        (Response::WheelForce(1), "wheel2_force"),
+        (Response::WheelForce(2), "wheel3_force"),
+        (Response::WheelForce(3), "wheel4_force"),
+        (Response::RailDisplacement(0), "rail1_displacement"),
+        (Response::RailDisplacement(1), "rail2_displacement"),
+        (Response::RailDisplacement(2), "rail3_displacement"),
+        (Response::RailDisplacement(3), "rail4_displacement"),
+    ]
+}
+
+/// The result of running a scenario: the PSDs of [`run_responses`] on the scenario's grid.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// PSDs, in the order of [`run_responses`].
+    pub psds: Vec<Psd>,
+}
+
+impl Scenario {
+    /// Runs the scenario: transfers on the grid (in parallel when `parallel`), then PEM.
+    ///
+    /// # Errors
+    /// Any numerical failure, naming the frequency.
+    pub fn run<A: Field>(
+        &self,
+        parallel: bool,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<RunResult> {
+        let model = self.model::<A>()?;
+        let grid = self.grid();
+        let transfers = crate::parallel::transfers(&model, &grid, parallel, progress)?;
+        let resp: Vec<Response> = run_responses().into_iter().map(|r| r.0).collect();
+        let spec = self.spectrum.as_dyn();
+        let psds = crate::coupled::psd_from_transfers(
+            &transfers,
+            &model.lags(self.speed),
+            spec.as_ref(),
+            self.speed,
+            &resp,
+        );
+        Ok(RunResult {
+            scenario: self.clone(),
+            psds,
+        })
+    }
+}
+
+impl RunResult {
+    fn psd(&self, name: &str) -> &Psd {
+        let i = run_responses()
+            .iter()
+            .position(|r| r.1 == name)
+            .expect("known response");
+        &self.psds[i]
+    }
+
+    /// σ of every response over the analysis band.
+    pub fn stds(&self) -> Vec<(&'static str, f64)> {
+        let (lo, hi) = (
+            self.scenario.analysis.f_min_hz,
+            self.scenario.analysis.f_max_hz,
+        );
+        run_responses()
+            .iter()
+            .zip(&self.psds)
+            .map(|(r, p)| (r.1, p.std_band(lo, hi)))
+            .collect()
+    }
+
+    /// `summary.json`: σ (`"std"`, keys with units), indices, force statistics, bands,
+    /// conventions, and the scenario as resolved.
+    pub fn summary_json(&self) -> serde_json::Value {
+        let std: serde_json::Map<String, serde_json::Value> = self
+            .stds()
+            .into_iter()
+            .map(|(n, s)| {
+                let unit = if n.contains("pitch") {
+                    "rad_s2"
+                } else if n.ends_with("force") {
+                    "n"
+                } else if n.ends_with("displacement") {
+                    "m"
+                } else {
+                    "m_s2"
+                };
+                (format!("{n}_{unit}"), serde_json::json!(s))
+            })
+            .collect();
+        let body = self.psd("car_body_acceleration");
+        let p0 = self.scenario.vehicle.static_wheel_load();
+        let forces: Vec<serde_json::Value> = (1..=4)
+            .map(|i| {
+                let s = self.psd(&format!("wheel{i}_force")).std_band(self.scenario.analysis.f_min_hz, self.scenario.analysis.f_max_hz);
+                let f = crate::indices::force_stats(s, p0);
+                serde_json::json!({
+                    "wheel": i, "std_n": f.std_n, "static_load_n": f.static_load_n,
+                    "dynamic_load_coefficient": f.dynamic_load_coefficient, "max_3sigma_n": f.max_3sigma_n,
+                    "total_rms_n": f.total_rms_n, "unloading_probability": f.unloading_probability,
+                })
+            })
+            .collect();
+        let bands: Vec<serde_json::Value> = self
+            .scenario
+            .analysis
+            .bands
+            .iter()
+            .map(|&(lo, hi)| {
+                serde_json::json!({
+                    "f_lo_hz": lo, "f_hi_hz": hi,
+                    "car_body_acceleration_m_s2": body.std_band(lo, hi),
+                    "bogie1_acceleration_m_s2": self.psd("bogie1_acceleration").std_band(lo, hi),
+                    "wheel1_force_n": self.psd("wheel1_force").std_band(lo, hi),
+                })
+            })
+            .collect();
+        let third: Vec<serde_json::Value> = crate::indices::third_octave_bands(
+            body,
+            self.scenario.analysis.f_min_hz,
+            self.scenario.analysis.f_max_hz.min(1000.0),
+        )
+        .iter()
+        .map(|b| serde_json::json!({"centre_hz": b.centre_hz, "rms_m_s2": b.rms}))
+        .collect();
+        serde_json::json!({
+            "std": std,
+            "ride": {
+                "sperling_wz_vertical": crate::indices::sperling_index(body),
+                "iso2631_wk_weighted_rms_m_s2": crate::indices::iso2631_weighted_rms(body),
+                "standards": "Sperling W_z on 1/3-octave bands 0.5-30 Hz (GB/T 5599 weighting); ISO 2631-1:1997 Wk",
+            },
+            "wheel_rail_forces": forces,
+            "bands": bands,
+            "car_body_third_octave": third,
+            "conventions": {
+                "psd": "one-sided; psd.csv per Hz, S(f) = 2 pi S(omega)",
+                "std": "sigma^2 = integral of the PSD over [f_min_hz, f_max_hz]; zero-mean, so RMS = sigma",
+                "units": "SI; accelerations at body centres; wheel forces per wheel (half the wheelset's)",
+                "track_damping": "hysteretic e^{i nu} K",
+                "grid_points": self.psds[0].omega.len(),
+            },
+            "scenario": self.scenario.resolved_json(),
+        })
+    }
+
+    /// Writes `summary.json`, `psd.csv` and the pictures into `dir` (the folder is created).
+    /// Every file is rendered in memory first and then written atomically, so a failure leaves no
+    /// partial file.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when a file cannot be rendered or written.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let summary = serde_json::to_string_pretty(&self.summary_json())
+            .map_err(|e| Error::Io(std::io::Error::other(e)))?;
+        let f = self.psds[0].f_hz();
+        let mut header = vec!["f_hz".to_string()];
+        for ((_, name), p) in run_responses().iter().zip(&self.psds) {
+            header.push(format!(
+                "{name}_psd_{}",
+                p.psd_unit(crate::stats::PsdBasis::PerHz)
+            ));
+        }
+        let cols: Vec<Vec<f64>> = self.psds.iter().map(|p| p.per_hz()).collect();
+        let rows: Vec<Vec<f64>> = (0..f.len())
+            .map(|i| {
+                std::iter::once(f[i])
+                    .chain(cols.iter().map(|c| c[i]))
+                    .collect()
+            })
+            .collect();
+        let h: Vec<&str> = header.iter().map(String::as_str).collect();
+        let mut files: Vec<(&str, String)> =
+            vec![("psd.csv", crate::output::csv_string(&h, &rows))];
+        for (file, idx, title) in [
+            (
+                "car_body_acceleration.svg",
+                0usize,
+                "car-body vertical acceleration PSD",
+            ),
+            (
+                "bogie1_acceleration.svg",
+                2,
+                "bogie-1 vertical acceleration PSD",
+            ),
+            (
+                "wheel1_force.svg",
+                10,
+                "wheel-1 wheel-rail force PSD (per wheel)",
+            ),
+        ] {
+            if let Some(svg) = crate::figures::render_psd_chart(title, &self.psds[idx])? {
+                files.push((file, svg));
+            }
+        }
+        files.push(("summary.json", summary));
+        for (name, body) in files {
+            crate::output::write_atomic(&dir.join(name), body.as_bytes())?;
+        }
+        Ok(())
+    }
+}

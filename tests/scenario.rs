@@ -1,0 +1,293 @@
+//! Scenario files: defaults, parsing, errors with file/key/line, sweeps' `with`, grids, outputs,
+//! parallel = serial bit for bit.
+mod common;
+use railvib::coupled::TrackModel;
+use railvib::scenario::{Scenario, Spectrum};
+use railvib::track::TrackParams;
+use railvib::vehicle::VehicleParams;
+use railvib::{c64, Error};
+use std::path::Path;
+
+fn parse(text: &str) -> railvib::Result<Scenario> {
+    Scenario::from_toml_str(text, "test.toml", Path::new("."))
+}
+
+#[test]
+fn empty_file_is_the_paper() {
+    let s = parse("").unwrap();
+    assert_eq!(s.vehicle, VehicleParams::default());
+    assert_eq!(s.track, TrackParams::default());
+    assert!((s.first_wheel_offset - 0.27).abs() < 1e-15);
+    assert!((s.speed - 100.0 / 3.6).abs() < 1e-12);
+    assert_eq!(s.spectrum, Spectrum::Paper);
+    assert_eq!(s.analysis.model, TrackModel::Symplectic);
+    assert_eq!((s.analysis.f_min_hz, s.analysis.f_max_hz), (0.5, 1000.0));
+}
+
+/// The module doc's complete example parses to the defaults (it lists every key at its default).
+#[test]
+fn documented_example_parses() {
+    let doc = include_str!("../src/scenario.rs");
+    let start = doc.find("//! ```toml").unwrap();
+    let end = start + doc[start..].find("//! ```\n").unwrap();
+    let text: String = doc[start..end]
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.strip_prefix("//!")
+                .unwrap_or(l)
+                .strip_prefix(' ')
+                .unwrap_or("")
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let s = parse(&text).unwrap();
+    assert_eq!(s.vehicle, VehicleParams::default());
+    assert_eq!(s.track, TrackParams::default());
+    assert_eq!(s.analysis.bands, vec![(0.5, 20.0), (20.0, 1000.0)]);
+}
+
+#[test]
+fn errors_name_file_key_and_line() {
+    let e = parse("[track]\nsleeper_spacing = 0.6\nrailpad_stifness = 1e8\n").unwrap_err();
+    match &e {
+        Error::Scenario {
+            file, key, line, ..
+        } => {
+            assert_eq!(file, "test.toml");
+            assert_eq!(key, "track.railpad_stifness");
+            assert_eq!(*line, Some(3));
+        }
+        other => panic!("{other:?}"),
+    }
+    let msg = e.to_string();
+    assert!(
+        msg.starts_with("test.toml:3: `track.railpad_stifness`"),
+        "{msg}"
+    );
+    let cases = [
+        (
+            "[track]\nloss_angle = 0.2\nsleeper_spacing = -0.5\n",
+            "track.sleeper_spacing",
+            Some(3),
+        ),
+        ("[track]\nloss_angle = 1.7\n", "track.loss_angle", Some(2)),
+        (
+            "[track]\nelements_per_span = 0\n",
+            "track.elements_per_span",
+            Some(2),
+        ),
+        (
+            "[track]\nfirst_wheel_offset = 0.6\n",
+            "track.first_wheel_offset",
+            Some(2),
+        ),
+        (
+            "[vehicle]\nbogie_mass = \"heavy\"\n",
+            "vehicle.bogie_mass",
+            Some(2),
+        ),
+        (
+            "[vehicle]\nhalf_wheelbase = 10.0\n",
+            "vehicle.half_bogie_spacing",
+            None,
+        ),
+        (
+            "[excitation]\nspeed_kmh = 0\n",
+            "excitation.speed_kmh",
+            Some(2),
+        ),
+        (
+            "[excitation]\nspeed_kmh = 10\nspeed_m_s = 3\n",
+            "excitation.speed_m_s",
+            Some(3),
+        ),
+        (
+            "[excitation]\nspectrum = \"fra-9\"\n",
+            "excitation.spectrum",
+            Some(2),
+        ),
+        ("[analysis]\nf_min_hz = 0\n", "analysis.f_min_hz", Some(2)),
+        (
+            "[analysis]\nf_min_hz = 10\nf_max_hz = 5\n",
+            "analysis.f_max_hz",
+            Some(3),
+        ),
+        ("[analysis]\nmodel = \"beam\"\n", "analysis.model", Some(2)),
+        ("[analysis]\npoints = 1\n", "analysis.points", Some(2)),
+        (
+            "[analysis]\nspacing = \"cubic\"\n",
+            "analysis.spacing",
+            Some(2),
+        ),
+        (
+            "[analysis]\nbands = [[5.0, 1.0]]\n",
+            "analysis.bands",
+            Some(2),
+        ),
+        ("[tracks]\nx = 1\n", "tracks", Some(1)),
+    ];
+    for (text, key, line) in cases {
+        match parse(text) {
+            Err(Error::Scenario {
+                key: k, line: l, ..
+            }) => {
+                assert_eq!(k, key, "{text}");
+                if line.is_some() {
+                    assert_eq!(l, line, "{text}");
+                }
+            }
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn spectra_models_and_tables() {
+    assert_eq!(
+        parse("[excitation]\nspectrum = \"fra-3\"")
+            .unwrap()
+            .spectrum,
+        Spectrum::Fra(3)
+    );
+    assert_eq!(
+        parse("[excitation]\nspectrum = \"german-high\"")
+            .unwrap()
+            .spectrum,
+        Spectrum::GermanHigh
+    );
+    assert_eq!(
+        parse("[analysis]\nmodel = \"fem\"\nfem_margin = 30")
+            .unwrap()
+            .analysis
+            .model,
+        TrackModel::Fem { margin: 30.0 }
+    );
+    assert_eq!(
+        parse("[analysis]\nmodel = \"rigid\"")
+            .unwrap()
+            .analysis
+            .model,
+        TrackModel::Rigid
+    );
+    let dir = std::env::temp_dir().join(format!("railvib-table-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("s.csv"),
+        "# measured\nwavenumber,psd\n0.1,1e-4\n1.0,1e-7\n10.0,1e-11\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("sc.toml"),
+        "[excitation]\nspectrum = { table = \"s.csv\" }\n",
+    )
+    .unwrap();
+    let s = Scenario::from_file(&dir.join("sc.toml")).unwrap();
+    let spec = s.spectrum.as_dyn();
+    assert!(common::rel(spec.psd(1.0), 1e-7) < 1e-12);
+    std::fs::write(dir.join("s.csv"), "1.0,1e-7\n0.5,1e-6\n").unwrap();
+    assert!(matches!(
+        Scenario::from_file(&dir.join("sc.toml")),
+        Err(Error::Scenario { .. })
+    ));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn with_sets_and_revalidates() {
+    let s = parse("[excitation]\nspeed_kmh = 100").unwrap();
+    let t = s.with("excitation.speed_kmh", 250.0).unwrap();
+    assert!((t.speed - 250.0 / 3.6).abs() < 1e-12);
+    let u = s.with("excitation.speed_m_s", 10.0).unwrap();
+    assert!((u.speed - 10.0).abs() < 1e-12);
+    let v = s.with("track.elements_per_span", 4.0).unwrap();
+    assert_eq!(v.track.elements_per_span, 4);
+    assert!(matches!(
+        s.with("track.loss_angle", -1.0),
+        Err(Error::Scenario { .. })
+    ));
+    assert!(matches!(s.with("nokey", 1.0), Err(Error::Scenario { .. })));
+    assert!(matches!(
+        s.with("track.no_such", 1.0),
+        Err(Error::Scenario { .. })
+    ));
+}
+
+#[test]
+fn log_grid_is_exactly_geometric() {
+    let s =
+        parse("[analysis]\nf_min_hz = 1\nf_max_hz = 1000\npoints = 4\nspacing = \"log\"").unwrap();
+    let g = s.grid();
+    assert_eq!(g.len(), 4);
+    for (a, b) in g.iter().zip([1.0, 10.0, 100.0, 1000.0]) {
+        assert!(common::rel(*a, b) < 1e-14, "{a} vs {b}");
+    }
+    assert_eq!(*g.last().unwrap(), 1000.0);
+}
+
+/// Parallel frequency sweeps give the same bits as serial ones.
+#[test]
+fn parallel_is_bit_identical() {
+    let s = parse("[analysis]\npoints = 400\nf_max_hz = 300").unwrap();
+    let a = s.run::<c64>(false, &|_, _| {}).unwrap();
+    let b = s.run::<c64>(true, &|_, _| {}).unwrap();
+    for (p, q) in a.psds.iter().zip(&b.psds) {
+        assert_eq!(p.values.len(), q.values.len());
+        for (x, y) in p.values.iter().zip(&q.values) {
+            assert_eq!(x.to_bits(), y.to_bits());
+        }
+    }
+}
+
+/// A run writes summary.json with the keys the issue names, psd.csv with units in the header,
+/// and the numbers agree with the Fig. 6 computation for the paper's scenario.
+#[test]
+fn run_outputs() {
+    let s = parse("").unwrap();
+    let r = s.run::<c64>(true, &|_, _| {}).unwrap();
+    let j = r.summary_json();
+    for k in [
+        "car_body_acceleration_m_s2",
+        "bogie1_acceleration_m_s2",
+        "bogie2_acceleration_m_s2",
+        "wheel1_force_n",
+        "wheel2_force_n",
+        "wheel3_force_n",
+        "wheel4_force_n",
+    ] {
+        assert!(j["std"][k].as_f64().unwrap() > 0.0, "{k}");
+    }
+    let (_, fig6) =
+        railvib::figures::fig6_symplectic::<c64>(&railvib::figures::PaperCase::default()).unwrap();
+    assert!(
+        common::rel(
+            j["std"]["car_body_acceleration_m_s2"].as_f64().unwrap(),
+            fig6.body_acc_std_m_s2
+        ) < 1e-12
+    );
+    assert!(
+        common::rel(
+            j["std"]["wheel1_force_n"].as_f64().unwrap(),
+            fig6.wheel1_force_std_n
+        ) < 1e-12
+    );
+    assert!(j["ride"]["sperling_wz_vertical"].as_f64().unwrap() > 0.0);
+    assert!(
+        j["wheel_rail_forces"][0]["dynamic_load_coefficient"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    assert_eq!(j["scenario"]["track"]["loss_angle"].as_f64(), Some(0.2));
+    let dir = std::env::temp_dir().join(format!("railvib-run-{}", std::process::id()));
+    r.write(&dir).unwrap();
+    let csv = std::fs::read_to_string(dir.join("psd.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("f_hz,car_body_acceleration_psd_(m/s^2)^2/Hz,"),
+        "{header}"
+    );
+    assert!(header.contains("wheel1_force_psd_(N)^2/Hz"));
+    assert!(dir.join("summary.json").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
