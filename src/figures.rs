@@ -867,10 +867,7 @@ pub struct TrackTables {
 ///
 /// # Errors
 /// As [`Track::new`] and [`Track::solve`].
-pub fn track_tables<A: Field>(
-    params: &TrackParams,
-    f_hz: &[f64],
-) -> Result<TrackTables> {
+pub fn track_tables<A: Field>(params: &TrackParams, f_hz: &[f64]) -> Result<TrackTables> {
     let track = Track::<A>::new(params)?;
     let l = params.sleeper_spacing;
     let mut prop = Vec::with_capacity(f_hz.len());
