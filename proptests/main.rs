@@ -3,6 +3,7 @@
 //! Inputs are generated valid by construction: every track parameter within ±50 % of Table 2,
 //! ν in [0, 0.5] including exactly 0, frequencies log-uniform in 0.1–3000 Hz.
 
+mod fast_props;
 mod pem_props;
 mod strategies;
 mod track_props;

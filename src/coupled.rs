@@ -425,10 +425,7 @@ impl<A: Field> CoupledModel<A> {
         responses: &[Response],
     ) -> Result<Vec<Psd>> {
         crate::error::positive("speed", speed)?;
-        let transfers = f_hz
-            .iter()
-            .map(|&f| self.transfer(2.0 * std::f64::consts::PI * f))
-            .collect::<Result<Vec<_>>>()?;
+        let transfers = crate::parallel::transfers(self, f_hz, false, &|_, _| {})?;
         Ok(psd_from_transfers(
             &transfers,
             &self.lags(speed),

@@ -17,6 +17,7 @@
 //! indices    band σ, 1/3-octave bands, ISO 2631-1 Wk, Sperling W_z, wheel–rail force statistics
 //! scenario   TOML scenario files (every key optional, the paper's defaults), runs and outputs
 //! parallel   rayon sweeps over frequencies and cases, bit-identical to serial
+//! fast       the allocation-free per-frequency core for 2-dof-interface track cells
 //! fem        the finite clamped FEM track of the paper's verification (banded)
 //! banded     banded LU (finite chains, FEM track)
 //! figures    the computations behind each figure
@@ -45,6 +46,7 @@
 pub mod banded;
 pub mod coupled;
 pub mod error;
+pub mod fast;
 pub mod fem;
 pub mod figures;
 pub mod indices;

@@ -12,7 +12,9 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Transfer matrices of `model` on the frequencies `f_hz` (Hz), in order, in parallel when
-/// `parallel`. `progress(done, total)` is called after each frequency.
+/// `parallel`. `progress(done, total)` is called after each frequency. On the symplectic track
+/// with a two-dof interface (every [`crate::track`] cell) this uses the allocation-free fast path
+/// of [`crate::fast`], which falls back to the general path where it declines.
 ///
 /// # Errors
 /// The first failure in frequency order, as [`CoupledModel::transfer`].
@@ -24,8 +26,13 @@ pub fn transfers<A: Field>(
 ) -> Result<Vec<Transfer<A>>> {
     let done = AtomicUsize::new(0);
     let n = f_hz.len();
+    let fast = crate::fast::FastCoupled::new(model).ok();
     let one = |f: &f64| {
-        let t = model.transfer(2.0 * std::f64::consts::PI * f);
+        let omega = 2.0 * std::f64::consts::PI * f;
+        let t = match &fast {
+            Some(fc) => fc.transfer_or_general(omega),
+            None => model.transfer(omega),
+        };
         progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
         t
     };

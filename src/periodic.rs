@@ -227,6 +227,16 @@ impl<A: Field> PeriodicCell<A> {
         &self.perm
     }
 
+    /// `e^{iν}K` in the order [a, b, i].
+    pub fn damped_stiffness(&self) -> &Array2<A> {
+        &self.ek
+    }
+
+    /// `M` (as complex) in the order [a, b, i].
+    pub fn mass(&self) -> &Array2<A> {
+        &self.mp
+    }
+
     /// `D(ω) = e^{iν}K − ω²M` in the order [a, b, i] (eq. 16).
     pub fn dynamic_stiffness(&self, omega: A::Real) -> Array2<A> {
         let w2 = omega * omega;

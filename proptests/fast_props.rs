@@ -1,0 +1,56 @@
+//! The allocation-free fast path against the general LAPACK path (its oracle).
+
+use crate::for_both;
+use crate::strategies::*;
+use proptest::prelude::*;
+use railvib::coupled::{CoupledModel, OUTPUTS};
+use railvib::fast::FastCoupled;
+use railvib::vehicle::VehicleParams;
+use railvib::Field;
+use std::f64::consts::PI;
+
+/// Every output row of the transfer matrix agrees with the general path, relative to the row's
+/// size, over random tracks (±50 % of Table 2, ν in [0, 0.5] with exact zeros), 1–4 elements
+/// per span, random wheel offsets and frequencies 0.1–3000 Hz. c64: both paths are backward
+/// stable on matrices with |μ|⁻¹ up to ~1e2, measured ≤ 3e-11; 1e-8 leaves room for the band
+/// edges where μ1 ≈ μ2. c32: 2e-2 (the vehicle block cancels ~1e3 at low frequency).
+fn fast_equals_general<A: Field>(
+    p: railvib::track::TrackParams,
+    ne: usize,
+    off: f64,
+    f: f64,
+) -> Result<(), TestCaseError> {
+    let p = railvib::track::TrackParams {
+        elements_per_span: ne,
+        ..p
+    };
+    let m = CoupledModel::<A>::new(&VehicleParams::default(), &p, off * p.sleeper_spacing).unwrap();
+    let fast = FastCoupled::new(&m).unwrap();
+    let w = 2.0 * PI * f;
+    let a = m.transfer(w).unwrap();
+    // In c64 the fast path never declines on these inputs; in c32 it may decline where a
+    // 2×2 basis block is singular to working precision, and then falls back to the general path.
+    let own = fast.transfer_array(w);
+    if railvib::scalar::eps::<A>() < 1e-10 {
+        prop_assert!(
+            own.is_ok(),
+            "c64 fast path declined at {f} Hz: {:?}",
+            own.err()
+        );
+    }
+    let b = fast.transfer_or_general(w).unwrap().h;
+    for r in 0..OUTPUTS {
+        let scale = (0..4)
+            .map(|c| c64_of(a.h[[r, c]]).norm())
+            .fold(1e-300, f64::max);
+        for c in 0..4 {
+            let d = (c64_of(a.h[[r, c]]) - c64_of(b[[r, c]])).norm();
+            prop_assert!(
+                d < tol::<A>(1e-8, 2e-2) * scale,
+                "row {r} col {c} at {f} Hz, ne {ne}: {d:e} of {scale:e}"
+            );
+        }
+    }
+    Ok(())
+}
+for_both!(256, fast_equals_general, (p in track_params(), ne in 1usize..5, off in 0.0..1.0f64, f in freq_hz(0.1, 3000.0)));

@@ -1,0 +1,53 @@
+//! The per-frequency inner loop of the fast path makes no heap allocation: a counting global
+//! allocator sees none while 2000 frequencies are computed into preallocated buffers.
+use railvib::c64;
+use railvib::coupled::{CoupledModel, OUTPUTS};
+use railvib::fast::FastCoupled;
+use railvib::irregularity::PaperComposite;
+use railvib::track::TrackParams;
+use railvib::vehicle::VehicleParams;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn fast_sweep_allocates_nothing_per_frequency() {
+    let t = TrackParams::default();
+    let m = CoupledModel::<c64>::new(&VehicleParams::default(), &t, 0.27).unwrap();
+    let fast = FastCoupled::new(&m).unwrap();
+    let speed = 100.0 / 3.6;
+    let lags = m.lags(speed);
+    let f: Vec<f64> = (0..2000).map(|i| 0.5 + 0.5 * i as f64).collect();
+    let mut out = vec![vec![0.0; f.len()]; OUTPUTS];
+    let spectrum = PaperComposite::new();
+    let before = ALLOCS.load(Ordering::SeqCst);
+    fast.psd_into(&spectrum, speed, &lags, &f, &mut out)
+        .unwrap();
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert_eq!(
+        after - before,
+        0,
+        "{} allocations in the sweep",
+        after - before
+    );
+    assert!(out[0].iter().all(|v| v.is_finite() && *v > 0.0));
+    // and the counter does count: one Vec is one allocation
+    let v: Vec<u8> = Vec::with_capacity(10);
+    assert!(ALLOCS.load(Ordering::SeqCst) > after);
+    drop(v);
+}
