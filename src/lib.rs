@@ -44,6 +44,7 @@
 #![deny(clippy::float_cmp)]
 
 pub mod banded;
+pub mod bench;
 pub mod coupled;
 pub mod error;
 pub mod fast;

@@ -70,3 +70,65 @@ pub fn single_threaded_blas() {
         openblas_set_num_threads(1)
     }
 }
+
+/// One-sided PSDs of `responses` on `f_hz` (Hz) for `model` at `speed` (m/s) under `spectrum`,
+/// the whole per-frequency work (transfer and PEM) done in parallel when `parallel`. On the
+/// fast path nothing is allocated per frequency but the output row. Bit-identical to serial.
+///
+/// # Errors
+/// The first failure in frequency order, as [`CoupledModel::transfer`].
+pub fn psds<A: Field>(
+    model: &CoupledModel<A>,
+    spectrum: &dyn crate::irregularity::IrregularitySpectrum,
+    speed: f64,
+    f_hz: &[f64],
+    responses: &[crate::coupled::Response],
+    parallel: bool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<crate::stats::Psd>> {
+    crate::error::positive("speed", speed)?;
+    let fast = crate::fast::FastCoupled::new(model).ok();
+    let lags = model.lags(speed);
+    let done = AtomicUsize::new(0);
+    let n = f_hz.len();
+    let one = |f: &f64| -> Result<[f64; crate::coupled::OUTPUTS]> {
+        let omega = 2.0 * std::f64::consts::PI * f;
+        let s = spectrum.temporal_psd(omega, speed);
+        let mut row = [0.0; crate::coupled::OUTPUTS];
+        let fast_ok = fast
+            .as_ref()
+            .is_some_and(|fc| fc.auto_psd_into(omega, &lags, s, &mut row).is_ok());
+        if !fast_ok {
+            let t = model.transfer(omega)?;
+            let pseudo =
+                crate::pem::pseudo_excitation::<A>(omega, &lags, &[1.0; crate::coupled::WHEELS], s);
+            for (r, v) in row.iter_mut().enumerate() {
+                *v = crate::scalar::to_f64::<A>(t.h.row(r).dot(&pseudo).square());
+            }
+        }
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
+        Ok(row)
+    };
+    let rows: Vec<[f64; crate::coupled::OUTPUTS]> = if parallel {
+        f_hz.par_iter().map(one).collect::<Result<_>>()?
+    } else {
+        f_hz.iter().map(one).collect::<Result<_>>()?
+    };
+    let omega: Vec<f64> = f_hz
+        .iter()
+        .map(|f| 2.0 * std::f64::consts::PI * f)
+        .collect();
+    Ok(responses
+        .iter()
+        .map(|r| crate::stats::Psd {
+            name: r.name(),
+            unit: r.unit().to_string(),
+            omega: omega.clone(),
+            values: rows
+                .iter()
+                .zip(&omega)
+                .map(|(row, &w)| row[r.row()] * r.psd_factor(w))
+                .collect(),
+        })
+        .collect())
+}

@@ -1,0 +1,80 @@
+//! Criterion benchmarks of the per-frequency core (c64). Run with `cargo bench`; CI does not.
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use railvib::bench::*;
+use railvib::fast::FastCoupled;
+use railvib::irregularity::{IrregularitySpectrum, PaperComposite};
+use railvib::track::TrackParams;
+use std::f64::consts::PI;
+use std::hint::black_box;
+
+const OMEGA: f64 = 2.0 * PI * 80.0;
+
+fn one_frequency(c: &mut Criterion) {
+    let m = paper_model(&TrackParams::default()).unwrap();
+    let fast = FastCoupled::new(&m).unwrap();
+    let lags = m.lags(100.0 / 3.6);
+    let s = PaperComposite::new().temporal_psd(OMEGA, 100.0 / 3.6);
+    let mut g = c.benchmark_group("one_frequency_all_responses");
+    g.bench_function("symplectic_fast", |b| {
+        b.iter(|| fast_all_responses(&fast, black_box(OMEGA), &lags, s).unwrap())
+    });
+    g.bench_function("symplectic_receptance_general", |b| {
+        b.iter(|| pem_all(&m.transfer(black_box(OMEGA)).unwrap().h, OMEGA, &lags, s))
+    });
+    g.bench_function("symplectic_26x26", |b| {
+        b.iter(|| pem_all(&m.transfer_26(black_box(OMEGA)).unwrap().h, OMEGA, &lags, s))
+    });
+    let fem = fem_model(20.0).unwrap();
+    g.bench_function("fem_banded_20m", |b| {
+        b.iter(|| pem_all(&fem.transfer(black_box(OMEGA)).unwrap().h, OMEGA, &lags, s))
+    });
+    g.finish();
+    let h = m.transfer(OMEGA).unwrap().h;
+    let mut g = c.benchmark_group("pem_vs_direct");
+    g.bench_function("pem", |b| {
+        b.iter(|| pem_all(black_box(&h), OMEGA, &lags, s))
+    });
+    g.bench_function("direct_hsht", |b| {
+        b.iter(|| direct_all(black_box(&h), OMEGA, &lags, s))
+    });
+    g.finish();
+    let mut g = c.benchmark_group("elements_per_span");
+    for ne in [1usize, 2, 4, 8] {
+        let m = paper_model(&TrackParams {
+            elements_per_span: ne,
+            ..TrackParams::default()
+        })
+        .unwrap();
+        let f = FastCoupled::new(&m).unwrap();
+        g.bench_with_input(BenchmarkId::from_parameter(ne), &ne, |b, _| {
+            b.iter(|| fast_all_responses(&f, black_box(OMEGA), &lags, s).unwrap())
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("fem_margin_m");
+    for margin in [20.0, 60.0, 200.0] {
+        let fem = fem_model(margin).unwrap();
+        g.bench_with_input(BenchmarkId::from_parameter(margin), &margin, |b, _| {
+            b.iter(|| fem.transfer(black_box(OMEGA)).unwrap())
+        });
+    }
+    g.finish();
+}
+
+fn sweeps(c: &mut Criterion) {
+    railvib::parallel::single_threaded_blas();
+    let m = paper_model(&TrackParams::default()).unwrap();
+    let f: Vec<f64> = railvib::stats::log_grid(0.5, 1000.0, 10_000);
+    let mut g = c.benchmark_group("sweep_10000_frequencies");
+    g.sample_size(10);
+    g.bench_function("serial", |b| {
+        b.iter(|| sweep(&m, black_box(&f), false).unwrap())
+    });
+    g.bench_function("parallel", |b| {
+        b.iter(|| sweep(&m, black_box(&f), true).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, one_frequency, sweeps);
+criterion_main!(benches);

@@ -1,0 +1,138 @@
+//! Measures the per-frequency costs of every formulation on this machine in one run and prints a
+//! table with the ratios the paper's method is about (FEM / symplectic, direct H*SHᵀ / PEM,
+//! serial / parallel) and how the cost grows with elements per span and FEM margin.
+//! With `--json` the standard output is exactly one JSON object:
+//! `{"per_frequency_us": {"symplectic_receptance": …, "symplectic_26x26": …, "fem_banded_20m": …,
+//!   "direct_hsht": …, "pem": …}, "parallel_speedup": …}`.
+//!
+//! (Timings here use `std::time::Instant`, the minimum over repeats; `cargo bench` gives the
+//! same measurements with criterion's statistics.)
+mod common;
+use railvib::bench::*;
+use railvib::fast::FastCoupled;
+use railvib::irregularity::{IrregularitySpectrum, PaperComposite};
+use railvib::track::TrackParams;
+use std::f64::consts::PI;
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Minimum over 5 repeats of the mean time of `n` calls, in µs.
+fn time_us(n: usize, mut f: impl FnMut()) -> f64 {
+    (0..5)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..n {
+                f();
+            }
+            t.elapsed().as_secs_f64() * 1e6 / n as f64
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn main() {
+    let args = common::args();
+    railvib::parallel::single_threaded_blas();
+    let w = 2.0 * PI * 80.0;
+    let m = common::or_fail(paper_model(&TrackParams::default()));
+    let fast = common::or_fail(FastCoupled::new(&m));
+    let lags = m.lags(100.0 / 3.6);
+    let s = PaperComposite::new().temporal_psd(w, 100.0 / 3.6);
+    let t_fast = time_us(20_000, || {
+        black_box(fast_all_responses(&fast, black_box(w), &lags, s).unwrap());
+    });
+    let t_gen = time_us(500, || {
+        black_box(pem_all(&m.transfer(black_box(w)).unwrap().h, w, &lags, s));
+    });
+    let t_26 = time_us(500, || {
+        black_box(pem_all(
+            &m.transfer_26(black_box(w)).unwrap().h,
+            w,
+            &lags,
+            s,
+        ));
+    });
+    let fems: Vec<(f64, f64)> = [20.0, 60.0, 200.0]
+        .iter()
+        .map(|&mg| {
+            let fem = common::or_fail(fem_model(mg));
+            (
+                mg,
+                time_us(100, || {
+                    black_box(pem_all(&fem.transfer(black_box(w)).unwrap().h, w, &lags, s));
+                }),
+            )
+        })
+        .collect();
+    let h = m.transfer(w).unwrap().h;
+    let t_pem = time_us(100_000, || {
+        black_box(pem_all(black_box(&h), w, &lags, s));
+    });
+    let t_dir = time_us(20_000, || {
+        black_box(direct_all(black_box(&h), w, &lags, s));
+    });
+    let nes: Vec<(usize, f64)> = [1usize, 2, 4, 8]
+        .iter()
+        .map(|&ne| {
+            let mm = common::or_fail(paper_model(&TrackParams {
+                elements_per_span: ne,
+                ..TrackParams::default()
+            }));
+            let f = common::or_fail(FastCoupled::new(&mm));
+            (
+                ne,
+                time_us(5000, || {
+                    black_box(fast_all_responses(&f, black_box(w), &lags, s).unwrap());
+                }),
+            )
+        })
+        .collect();
+    let grid = railvib::stats::log_grid(0.5, 1000.0, 10_000);
+    let t_ser = time_us(1, || {
+        black_box(sweep(&m, &grid, false).unwrap());
+    });
+    let t_par = time_us(1, || {
+        black_box(sweep(&m, &grid, true).unwrap());
+    });
+    let speedup = t_ser / t_par;
+    if args.json {
+        println!(
+            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}}}",
+            fems[0].1,
+            t_ser / 1e3,
+            t_par / 1e3
+        );
+        return;
+    }
+    println!(
+        "machine: {} cores (std::thread::available_parallelism), c64, frequency 80 Hz\n",
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
+    println!("| one frequency, all 18 responses | µs | ratio to fast path |\n|---|---|---|");
+    println!("| symplectic, fast path (receptance coupling, stack arithmetic) | {t_fast:.2} | 1 |");
+    println!(
+        "| symplectic, general LAPACK receptance path | {t_gen:.2} | {:.1} |",
+        t_gen / t_fast
+    );
+    println!(
+        "| symplectic, the paper's 26x26 system | {t_26:.2} | {:.1} |",
+        t_26 / t_fast
+    );
+    for (mg, t) in &fems {
+        println!(
+            "| FEM track, banded, {mg} m margins | {t:.2} | {:.1} |",
+            t / t_fast
+        );
+    }
+    println!("\n| PEM against the direct product (18 outputs, 4 inputs) | µs |\n|---|---|");
+    println!("| PEM (eq. 6) | {t_pem:.3} |\n| direct H* S_in H^T (eq. 4) | {t_dir:.3} |\n| ratio direct / PEM | {:.1} |", t_dir / t_pem);
+    println!("\n| elements per span (fast path) | µs |\n|---|---|");
+    for (ne, t) in &nes {
+        println!("| {ne} | {t:.2} |");
+    }
+    println!("\n| 10 000-frequency sweep, all responses | ms |\n|---|---|");
+    println!(
+        "| serial | {:.1} |\n| parallel | {:.1} |\n| speed-up | {speedup:.2} |",
+        t_ser / 1e3,
+        t_par / 1e3
+    );
+}
