@@ -5,5 +5,6 @@
 
 mod fast_props;
 mod pem_props;
+mod robust_props;
 mod strategies;
 mod track_props;

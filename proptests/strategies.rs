@@ -2,41 +2,8 @@
 #![allow(dead_code)]
 
 use proptest::prelude::*;
-use railvib::track::TrackParams;
 
-/// A factor in [0.5, 1.5].
-pub fn factor() -> impl Strategy<Value = f64> {
-    0.5..1.5f64
-}
-
-/// ν: exactly 0 in a quarter of the cases, else in [0.01, 0.5].
-pub fn loss_angle() -> impl Strategy<Value = f64> {
-    prop_oneof![1 => Just(0.0), 3 => 0.01..0.5f64]
-}
-
-/// A track with every parameter within ±50 % of Table 2.
-pub fn track_params() -> impl Strategy<Value = TrackParams> {
-    (
-        (factor(), factor(), factor(), factor()),
-        (factor(), factor(), factor(), factor()),
-        loss_angle(),
-    )
-        .prop_map(|((a, b, c, d), (e, f, g, h), nu)| {
-            let p = TrackParams::default();
-            TrackParams {
-                rail_mass_per_length: p.rail_mass_per_length * a,
-                rail_bending_stiffness: p.rail_bending_stiffness * b,
-                sleeper_mass: p.sleeper_mass * c,
-                ballast_mass: p.ballast_mass * d,
-                railpad_stiffness: p.railpad_stiffness * e,
-                ballast_stiffness: p.ballast_stiffness * f,
-                subgrade_stiffness: p.subgrade_stiffness * g,
-                sleeper_spacing: p.sleeper_spacing * h,
-                loss_angle: nu,
-                elements_per_span: 1,
-            }
-        })
-}
+pub use railvib::strategies::{track_params, track_params_wide};
 
 /// A frequency in Hz, log-uniform in [lo, hi].
 pub fn freq_hz(lo: f64, hi: f64) -> impl Strategy<Value = f64> {

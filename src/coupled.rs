@@ -203,6 +203,18 @@ impl<A: Field> CoupledModel<A> {
     /// # Errors
     /// See [`Track::solve`] and [`crate::fem::FemTrack::receptance_matrix`].
     pub fn rail_receptance(&self, omega: f64) -> Result<Array2<A>> {
+        let g = self.rail_receptance_unchecked(omega)?;
+        if crate::linalg::all_finite(&g) {
+            Ok(g)
+        } else {
+            Err(Error::NonFinite {
+                what: "rail receptance",
+                omega,
+            })
+        }
+    }
+
+    fn rail_receptance_unchecked(&self, omega: f64) -> Result<Array2<A>> {
         match (&self.kind, &self.fem) {
             (TrackModel::Fem { .. }, Some(fem)) => fem.receptance_matrix(omega),
             (TrackModel::Rigid, _) => Ok(Array2::zeros((WHEELS, WHEELS))),
@@ -424,15 +436,7 @@ impl<A: Field> CoupledModel<A> {
         f_hz: &[f64],
         responses: &[Response],
     ) -> Result<Vec<Psd>> {
-        crate::error::positive("speed", speed)?;
-        let transfers = crate::parallel::transfers(self, f_hz, false, &|_, _| {})?;
-        Ok(psd_from_transfers(
-            &transfers,
-            &self.lags(speed),
-            spectrum,
-            speed,
-            responses,
-        ))
+        crate::parallel::psds(self, spectrum, speed, f_hz, responses, false, &|_, _| {})
     }
 }
 
@@ -512,6 +516,30 @@ impl Response {
     /// Bogie-2 vertical acceleration.
     pub const BOGIE2_ACCELERATION: Response = Response::Acceleration(4);
 
+    /// Checks the index: vehicle dofs 0–9, wheelsets 0–3.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `response` for an index out of range.
+    pub fn validate(&self) -> Result<()> {
+        let (i, max) = match *self {
+            Response::Displacement(i) | Response::Velocity(i) | Response::Acceleration(i) => {
+                (i, VEHICLE_DOFS)
+            }
+            Response::WheelsetForce(i)
+            | Response::WheelForce(i)
+            | Response::RailDisplacement(i) => (i, WHEELS),
+        };
+        if i < max {
+            Ok(())
+        } else {
+            Err(Error::InvalidParameter {
+                name: "response",
+                value: i as f64,
+                allowed: "a vehicle dof index 0..=9 or a wheelset index 0..=3",
+            })
+        }
+    }
+
     /// Output row of the [`Transfer`] it derives from.
     pub fn row(&self) -> usize {
         match *self {
@@ -572,7 +600,7 @@ impl Response {
     }
 }
 
-/// PEM on precomputed transfer matrices: the pseudo excitation
+/// PEM on precomputed transfer matrices (each response checked by [`Response::validate`]): the pseudo excitation
 /// `r̃_j = e^{−iω t_j} √(S_r(ω/V)/V)` (eq. 9) applied to each [`Transfer`], auto-PSDs
 /// `|H r̃|²` (eq. 29) scaled per [`Response::psd_factor`]. The transfers do not depend on speed,
 /// so a speed sweep reuses them.
@@ -582,7 +610,10 @@ pub fn psd_from_transfers<A: Field>(
     spectrum: &dyn IrregularitySpectrum,
     speed: f64,
     responses: &[Response],
-) -> Vec<Psd> {
+) -> Result<Vec<Psd>> {
+    for r in responses {
+        r.validate()?;
+    }
     let omega: Vec<f64> = transfers.iter().map(|t| t.omega).collect();
     let mut values = vec![Vec::with_capacity(transfers.len()); responses.len()];
     for t in transfers {
@@ -593,7 +624,7 @@ pub fn psd_from_transfers<A: Field>(
             values[k].push(crate::scalar::to_f64::<A>(y.square()) * r.psd_factor(t.omega));
         }
     }
-    responses
+    Ok(responses
         .iter()
         .zip(values)
         .map(|(r, v)| Psd {
@@ -602,5 +633,5 @@ pub fn psd_from_transfers<A: Field>(
             omega: omega.clone(),
             values: v,
         })
-        .collect()
+        .collect())
 }

@@ -336,11 +336,14 @@ impl PaperCase {
     }
 
     /// PSDs of `responses` from precomputed transfers at this case's speed and spectrum.
+    ///
+    /// # Errors
+    /// As [`crate::coupled::psd_from_transfers`].
     pub fn psds<A: Field>(
         &self,
         transfers: &[crate::coupled::Transfer<A>],
         responses: &[crate::coupled::Response],
-    ) -> Vec<crate::stats::Psd> {
+    ) -> Result<Vec<crate::stats::Psd>> {
         let lags = self.vehicle.wheel_distances().map(|d| d / self.speed);
         crate::coupled::psd_from_transfers(transfers, &lags, &self.spectrum, self.speed, responses)
     }
@@ -353,7 +356,7 @@ impl PaperCase {
 /// As [`PaperCase::transfers`].
 pub fn fig6_symplectic<A: Field>(case: &PaperCase) -> Result<(Vec<crate::stats::Psd>, Sigmas)> {
     let tr = case.transfers::<A>()?;
-    let psds = case.psds(&tr, &FIG6_RESPONSES);
+    let psds = case.psds(&tr, &FIG6_RESPONSES)?;
     let s = Sigmas::from_psds(&psds, case.f_min_hz, case.f_max_hz);
     Ok((psds, s))
 }
@@ -398,8 +401,8 @@ pub fn fig7_rigid<A: Field>(
         track_model: crate::coupled::TrackModel::Rigid,
         ..*case
     };
-    let a = sym.psds(&sym.transfers_on::<A>(&grid)?, &FIG7_RESPONSES);
-    let b = rig.psds(&rig.transfers_on::<A>(&grid)?, &FIG7_RESPONSES);
+    let a = sym.psds(&sym.transfers_on::<A>(&grid)?, &FIG7_RESPONSES)?;
+    let b = rig.psds(&rig.transfers_on::<A>(&grid)?, &FIG7_RESPONSES)?;
     Ok((a, b))
 }
 
@@ -428,7 +431,7 @@ pub fn fig8_damping<A: Field>(case: &PaperCase, nus: &[f64]) -> Result<Vec<Curve
                 track: case.track.with_loss_angle(nu),
                 ..*case
             };
-            let psds = c.psds(&c.transfers_on::<A>(&grid)?, &FIG6_RESPONSES);
+            let psds = c.psds(&c.transfers_on::<A>(&grid)?, &FIG6_RESPONSES)?;
             let sigmas = Sigmas::from_psds(&psds, c.f_min_hz, c.f_max_hz);
             Ok(Curves {
                 value: nu,
@@ -482,22 +485,22 @@ pub fn fig9_velocity<A: Field>(case: &PaperCase, speeds_kmh: &[f64]) -> Result<V
     grid.sort_by(f64::total_cmp);
     grid.dedup();
     let tr = case.transfers_on::<A>(&grid)?;
-    Ok(speeds_kmh
+    speeds_kmh
         .iter()
         .map(|&v| {
             let c = PaperCase {
                 speed: v / 3.6,
                 ..*case
             };
-            let psds = c.psds(&tr, &FIG6_RESPONSES);
+            let psds = c.psds(&tr, &FIG6_RESPONSES)?;
             let sigmas = Sigmas::from_psds(&psds, c.f_min_hz, c.f_max_hz);
-            Curves {
+            Ok(Curves {
                 value: v,
                 psds,
                 sigmas,
-            }
+            })
         })
-        .collect())
+        .collect()
 }
 
 /// One row of the sensitivity study: a reading of the paper and the σ it gives.
@@ -526,8 +529,13 @@ pub fn sensitivity<A: Field>(base: &PaperCase) -> Result<Vec<SensitivityRow>> {
     let tr = wide.transfers::<A>()?;
     let m = wide.model::<A>()?;
     let lags = m.lags(base.speed);
-    let psds =
-        crate::coupled::psd_from_transfers(&tr, &lags, &base.spectrum, base.speed, &FIG6_RESPONSES);
+    let psds = crate::coupled::psd_from_transfers(
+        &tr,
+        &lags,
+        &base.spectrum,
+        base.speed,
+        &FIG6_RESPONSES,
+    )?;
     rows.push(SensitivityRow {
         reading: format!(
             "DESIGN.md reading: {}-{} Hz, mid-span, 1 element/span, eq. 30 per cycle/m",
@@ -549,7 +557,7 @@ pub fn sensitivity<A: Field>(base: &PaperCase) -> Result<Vec<SensitivityRow>> {
         &crate::irregularity::PaperComposite::literal(),
         base.speed,
         &FIG6_RESPONSES,
-    );
+    )?;
     rows.push(SensitivityRow {
         reading: "eq. 30 short-wave part literally per rad/m".into(),
         sigmas: Sigmas::from_psds(&lit, base.f_min_hz, base.f_max_hz),

@@ -62,6 +62,8 @@ pub mod plot;
 pub mod scalar;
 pub mod scenario;
 pub mod stats;
+#[cfg(feature = "proptest")]
+pub mod strategies;
 pub mod summary;
 pub mod track;
 pub mod vehicle;

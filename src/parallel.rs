@@ -87,6 +87,18 @@ pub fn psds<A: Field>(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<crate::stats::Psd>> {
     crate::error::positive("speed", speed)?;
+    for r in responses {
+        r.validate()?;
+    }
+    for (k, &f) in f_hz.iter().enumerate() {
+        if !(f.is_finite() && f > 0.0) || (k > 0 && f <= f_hz[k - 1]) {
+            return Err(crate::Error::InvalidParameter {
+                name: "f_hz",
+                value: f,
+                allowed: "finite, > 0 and strictly ascending",
+            });
+        }
+    }
     let fast = crate::fast::FastCoupled::new(model).ok();
     let lags = model.lags(speed);
     let done = AtomicUsize::new(0);
@@ -107,7 +119,14 @@ pub fn psds<A: Field>(
             }
         }
         progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
-        Ok(row)
+        if row.iter().all(|v| v.is_finite()) {
+            Ok(row)
+        } else {
+            Err(crate::Error::NonFinite {
+                what: "response PSD",
+                omega,
+            })
+        }
     };
     let rows: Vec<[f64; crate::coupled::OUTPUTS]> = if parallel {
         f_hz.par_iter().map(one).collect::<Result<_>>()?

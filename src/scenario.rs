@@ -382,11 +382,11 @@ impl Scenario {
         let dt = TrackParams::default();
         let t = &file.track;
         let ne = t.elements_per_span.unwrap_or(dt.elements_per_span as i64);
-        if !(1..=1024).contains(&ne) {
+        if !(1..=crate::track::MAX_ELEMENTS_PER_SPAN as i64).contains(&ne) {
             return Err(bad(
                 "track",
                 "elements_per_span",
-                format!("{ne} is not allowed: must be an integer in 1..=1024"),
+                format!("{ne} is not allowed: must be an integer in 1..=64"),
             ));
         }
         let track = TrackParams {
@@ -734,16 +734,17 @@ impl Scenario {
     ) -> Result<RunResult> {
         let model = self.model::<A>()?;
         let grid = self.grid();
-        let transfers = crate::parallel::transfers(&model, &grid, parallel, progress)?;
         let resp: Vec<Response> = run_responses().into_iter().map(|r| r.0).collect();
         let spec = self.spectrum.as_dyn();
-        let psds = crate::coupled::psd_from_transfers(
-            &transfers,
-            &model.lags(self.speed),
+        let psds = crate::parallel::psds(
+            &model,
             spec.as_ref(),
             self.speed,
+            &grid,
             &resp,
-        );
+            parallel,
+            progress,
+        )?;
         Ok(RunResult {
             scenario: self.clone(),
             psds,

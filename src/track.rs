@@ -50,6 +50,10 @@ pub mod defaults {
     pub const ELEMENTS_PER_SPAN: usize = 1;
 }
 
+/// The finest rail mesh accepted: 64 elements per sleeper span (an element of l/64 ≈ 8 mm resolves
+/// rail bending far beyond the 5 kHz the envelope covers; finer only costs time).
+pub const MAX_ELEMENTS_PER_SPAN: usize = 64;
+
 /// Track parameters (the paper's Table 2), SI units.
 ///
 /// | field | symbol | unit | default | source |
@@ -66,7 +70,7 @@ pub mod defaults {
 /// | `elements_per_span` | – | – | 1 | Section 4.2 |
 ///
 /// All masses, stiffnesses and the spacing must be finite and > 0; ν in [0, π/2);
-/// `elements_per_span` ≥ 1.
+/// `elements_per_span` in 1..=64.
 ///
 /// ```
 /// use railvib::track::{defaults, TrackParams};
@@ -131,11 +135,11 @@ impl TrackParams {
         positive("subgrade_stiffness", self.subgrade_stiffness)?;
         positive("sleeper_spacing", self.sleeper_spacing)?;
         crate::error::loss_angle("loss_angle", self.loss_angle)?;
-        if self.elements_per_span == 0 || self.elements_per_span > 1024 {
+        if self.elements_per_span == 0 || self.elements_per_span > MAX_ELEMENTS_PER_SPAN {
             return Err(Error::InvalidParameter {
                 name: "elements_per_span",
                 value: self.elements_per_span as f64,
-                allowed: "an integer in 1..=1024",
+                allowed: "an integer in 1..=64",
             });
         }
         Ok(())
@@ -325,7 +329,15 @@ impl<A: Field> Track<A> {
     pub fn point_receptance(&self, x: f64, omega: f64) -> Result<A> {
         let chain = self.solve(omega)?;
         let p = chain.prepare(&self.rail_point(x));
-        Ok(chain.receptance(&p, &p))
+        let g = chain.receptance(&p, &p);
+        if crate::scalar::finite(g) {
+            Ok(g)
+        } else {
+            Err(Error::NonFinite {
+                what: "rail point receptance",
+                omega,
+            })
+        }
     }
 
     /// The moduli of the `n` right-going propagation constants, ascending (the paper's Fig. 4).
@@ -341,6 +353,13 @@ impl<A: Field> Track<A> {
             .map(|z| crate::scalar::to_f64::<A>(ndarray_linalg::Scalar::abs(*z)))
             .collect();
         m.sort_by(f64::total_cmp);
-        Ok(m)
+        if m.iter().all(|v| v.is_finite()) {
+            Ok(m)
+        } else {
+            Err(Error::NonFinite {
+                what: "propagation constants",
+                omega,
+            })
+        }
     }
 }

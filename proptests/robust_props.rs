@@ -1,0 +1,186 @@
+//! Robustness (issue #7): hostile inputs give `Ok` or a typed `Err`, never a panic, never a NaN
+//! or ∞ inside an `Ok`; the numerical envelope keeps the invariants; conditioning is handled.
+
+use crate::strategies::*;
+use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
+use railvib::coupled::{CoupledModel, OUTPUTS};
+use railvib::fast::FastCoupled;
+use railvib::scenario::Scenario;
+use railvib::strategies::{
+    hostile_f64, hostile_track_params, hostile_vehicle_params, mutated_scenario_text, scenario_text,
+};
+use railvib::track::Track;
+use railvib::{c64, Error};
+use std::f64::consts::PI;
+use std::path::Path;
+
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_seed: RngSeed::Fixed(0x0B0B),
+        ..ProptestConfig::default()
+    }
+}
+
+fn typed(e: &Error) -> bool {
+    matches!(
+        e,
+        Error::InvalidParameter { .. }
+            | Error::InvalidInput { .. }
+            | Error::Singular { .. }
+            | Error::NonFinite { .. }
+            | Error::Linalg(_)
+            | Error::Scenario { .. }
+    )
+}
+
+proptest! {
+    #![proptest_config(config(512))]
+
+    /// Arbitrary values into the track, vehicle and coupled constructors, and the solvers at a
+    /// hostile frequency: typed errors or finite results.
+    #[test]
+    fn hostile_constructors(t in hostile_track_params(), v in hostile_vehicle_params(), off in hostile_f64(), f in hostile_f64()) {
+        match Track::<c64>::new(&t) {
+            Err(e) => prop_assert!(typed(&e), "{e:?}"),
+            Ok(track) => {
+                if let Ok(g) = track.point_receptance(0.1, 2.0 * PI * f) {
+                    prop_assert!(g.re.is_finite() && g.im.is_finite());
+                }
+                if let Ok(m) = track.propagation_moduli(2.0 * PI * f) {
+                    prop_assert!(m.iter().all(|x| x.is_finite()));
+                }
+            }
+        }
+        match CoupledModel::<c64>::new(&v, &t, off) {
+            Err(e) => prop_assert!(typed(&e), "{e:?}"),
+            Ok(m) => match m.transfer(2.0 * PI * f) {
+                Ok(tr) => prop_assert!(tr.h.iter().all(|z| z.re.is_finite() && z.im.is_finite())),
+                Err(e) => prop_assert!(typed(&e), "{e:?}"),
+            },
+        }
+        // the vehicle with a valid track
+        match CoupledModel::<c64>::new(&v, &railvib::track::TrackParams::default(), 0.27) {
+            Err(e) => prop_assert!(typed(&e), "{e:?}"),
+            Ok(m) => if let Ok(tr) = m.transfer(2.0 * PI * 50.0) {
+                prop_assert!(tr.h.iter().all(|z| z.re.is_finite() && z.im.is_finite()));
+            },
+        }
+    }
+
+    /// Random bytes into the scenario reader: a typed error or a valid scenario, never a panic.
+    #[test]
+    fn random_bytes_into_the_scenario_reader(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+        let text = String::from_utf8_lossy(&bytes);
+        if let Err(e) = Scenario::from_toml_str(&text, "fuzz.toml", Path::new(".")) {
+            prop_assert!(typed(&e), "{e:?}");
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(config(192))]
+
+    /// Mutated valid scenario files: rejected with a typed error naming the file, or accepted
+    /// and then run to finite PSDs (or a typed error).
+    #[test]
+    fn mutated_scenarios(text in mutated_scenario_text()) {
+        match Scenario::from_toml_str(&text, "fuzz.toml", Path::new(".")) {
+            Err(e) => {
+                prop_assert!(matches!(e, Error::Scenario { .. }), "{e:?}");
+                prop_assert!(e.to_string().starts_with("fuzz.toml"));
+            }
+            Ok(s) => match s.run::<c64>(false, &|_, _| {}) {
+                Ok(r) => prop_assert!(r.psds.iter().all(|p| p.values.iter().all(|v| v.is_finite() && *v >= 0.0))),
+                Err(e) => prop_assert!(typed(&e), "{e:?}"),
+            },
+        }
+    }
+
+    /// Valid scenario files always parse and run.
+    #[test]
+    fn valid_scenarios_run(text in scenario_text()) {
+        let s = Scenario::from_toml_str(&text, "ok.toml", Path::new(".")).unwrap();
+        let r = s.run::<c64>(false, &|_, _| {}).unwrap();
+        prop_assert!(r.psds.iter().all(|p| p.values.iter().all(|v| v.is_finite() && *v >= 0.0)));
+    }
+
+    /// The numerical envelope: every track parameter ±90 % of Table 2, ν in [0, 0.5] with exact
+    /// zeros, 1–4 elements per span, f 0.01–5000 Hz, V 1–600 km/h. No NaN or ∞; S stays
+    /// symplectic (1e-10); the PSDs are finite and ≥ 0; reciprocity and fast = general hold to
+    /// the accuracy the transfer-matrix method has: forming S puts e^{±kl} of the most evanescent
+    /// wave in one matrix, κ(S) ≈ |μ_min|⁻², so the tolerance is `max(1e-8, 100 ε |μ_min|⁻²)`
+    /// (1e-8 covers the vehicle block's 12 decades at 0.01 Hz). At the envelope's corner
+    /// (soft rail, long span, kHz: |μ_min| ~ 3e-6) that is ~1e-4 — a limit of the method,
+    /// reported in the README.
+    #[test]
+    fn numerical_envelope(t in track_params_wide(), off in 0.0..1.0f64, f in freq_hz(0.01, 5000.0), kmh in 1.0..600.0f64) {
+        let m = CoupledModel::<c64>::new(&railvib::vehicle::VehicleParams::default(), &t, off * t.sleeper_spacing).unwrap();
+        let w = 2.0 * PI * f;
+        let wv = m.track().cell().waves(w).unwrap();
+        prop_assert!(wv.symplectic_residual() < 1e-10, "symplectic residual {}", wv.symplectic_residual());
+        let mu_min = wv.mu().iter().map(|z| z.norm()).fold(1.0, f64::min);
+        let tl = (100.0 * f64::EPSILON / (mu_min * mu_min)).max(1e-8);
+        let h = m.physical_receptance(w).unwrap();
+        let scale = h.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        prop_assert!(h.iter().all(|z| z.re.is_finite() && z.im.is_finite()));
+        for r in 0..h.nrows() {
+            for c in 0..r {
+                prop_assert!((h[[r, c]] - h[[c, r]]).norm() < tl * scale, "({r},{c}) at {f} Hz, |mu_min| {mu_min:e}");
+            }
+        }
+        let a = m.transfer(w).unwrap();
+        let fast = FastCoupled::new(&m).unwrap();
+        let b = fast.transfer_or_general(w).unwrap();
+        for r in 0..OUTPUTS {
+            let sc = (0..4).map(|c| a.h[[r, c]].norm()).fold(1e-300, f64::max);
+            for c in 0..4 {
+                prop_assert!((a.h[[r, c]] - b.h[[r, c]]).norm() < 10.0 * tl * sc, "row {r} at {f} Hz, |mu_min| {mu_min:e}");
+            }
+        }
+        let p = m.psd(&railvib::irregularity::PaperComposite::new(), kmh / 3.6, &[f], &[railvib::coupled::Response::CAR_BODY_ACCELERATION, railvib::coupled::Response::WheelForce(0)]).unwrap();
+        prop_assert!(p.iter().all(|x| x.values[0].is_finite() && x.values[0] >= 0.0));
+    }
+}
+
+/// Conditioning: X_a (unit columns) is worst where a wave cuts on, at the 64.7 Hz edge of the
+/// pass band of Fig. 4 — condition ≈ 86 undamped, ~14 or less with ν ≥ 0.01 over 0.5–5000 Hz
+/// (where |μ1| = |μ2| the two waves are a conjugate pair with distinct eigenvectors, so that band
+/// is harmless for this track). With ν = 0.002 the receptances there, computed from orthonormal
+/// subspace bases rather than X_a⁻¹, match a long finite chain in c64 to 1e-9 relative; the chain
+/// is long enough for the slowest wave to decay below 1e-12 before it returns from the ends.
+#[test]
+fn conditioning_at_the_band_edge() {
+    let p = railvib::track::TrackParams::default().with_loss_angle(0.002);
+    let track = Track::<c64>::new(&p).unwrap();
+    let (f_worst, cond) = (0..600)
+        .map(|i| 63.5 + i as f64 * 0.005)
+        .map(|f| (f, track.cell().waves(2.0 * PI * f).unwrap().xa_condition()))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    // ≈ 20 at ν = 0.002, against ≈ 3 over most of the band
+    assert!(
+        cond > 10.0 && (64.0..65.5).contains(&f_worst),
+        "worst conditioning {cond} at {f_worst} Hz"
+    );
+    let w = 2.0 * PI * f_worst;
+    let ch = track.solve(w).unwrap();
+    let mu_max = ch.waves().mu().iter().map(|z| z.norm()).fold(0.0, f64::max);
+    // decay to 1e-12 on the way out and back, beyond the farthest point (cell 33)
+    let half = ((1e-12f64.ln() / mu_max.ln()) / 2.0).ceil() as i64 + 40;
+    assert!(half < 200_000, "{half}");
+    let fin = railvib::periodic::FiniteChain::new(track.cell().clone(), -half, (2 * half) as usize)
+        .unwrap();
+    let fs = fin.solve(w).unwrap();
+    for (x1, x2) in [(0.27, 0.27), (0.27, 2.67), (0.0, 18.27), (-1.1, 0.4)] {
+        let (a, b) = (track.rail_point(x1), track.rail_point(x2));
+        let gi = ch.receptance(&ch.prepare(&a), &ch.prepare(&b));
+        let gf = fs.receptance(&a, &b).unwrap();
+        let scale = ch.receptance(&ch.prepare(&a), &ch.prepare(&a)).norm();
+        assert!(
+            (gi - gf).norm() < 1e-9 * scale,
+            "f = {f_worst} Hz (cond {cond:.1e}), ({x1}, {x2}): {gi} vs {gf}"
+        );
+    }
+}
