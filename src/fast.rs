@@ -32,6 +32,9 @@ use ndarray::Array2;
 /// (up to 14 elements per span).
 pub const MAX_CELL_DOFS: usize = 32;
 
+/// Binary powers of the propagators kept: wheels up to 2^24 cells apart.
+const MAX_POW: usize = 24;
+
 type M2<A> = [[A; 2]; 2];
 type M4<A> = [[A; 4]; 4];
 
@@ -156,6 +159,17 @@ fn lu_solve<A: Field, const R: usize, const C: usize>(
     true
 }
 
+/// The condensed cell at one frequency: face blocks, condensed wheel loads, clamped-interior
+/// flexibility between wheel loads.
+struct Condensed<A: Field> {
+    kaa: M2<A>,
+    kab: M2<A>,
+    kba: M2<A>,
+    kbb: M2<A>,
+    loads: [[A; 4]; WHEELS],
+    gint: [[A; WHEELS]; WHEELS],
+}
+
 /// The frequency-independent data of the fast path for a [`CoupledModel`] on the symplectic
 /// track.
 #[derive(Debug, Clone)]
@@ -223,7 +237,28 @@ impl<A: Field> FastCoupled<A> {
                 shapes[w][pos] = re::<A>(orig[old]);
             }
         }
+        let span =
+            cells.iter().max().copied().unwrap_or(0) - cells.iter().min().copied().unwrap_or(0);
+        if span >= 1 << MAX_POW {
+            return Err(Error::InvalidInput {
+                name: "model",
+                reason: format!("wheels {span} cells apart: the fast path takes up to 2^{MAX_POW}"),
+            });
+        }
         let v = model.vehicle();
+        for a in [v.stiffness(), v.damping(), v.mass()] {
+            for i in 0..WHEELS {
+                for j in 0..WHEELS {
+                    if i != j && a[[WHEEL_DOF0 + i, WHEEL_DOF0 + j]] != 0.0 {
+                        return Err(Error::InvalidInput {
+                            name: "model",
+                            reason: "the fast path needs wheelsets coupled only through the bogies"
+                                .into(),
+                        });
+                    }
+                }
+            }
+        }
         let conv = |a: &Array2<f64>| {
             let mut o = [[re::<A>(0.0); VEHICLE_DOFS]; VEHICLE_DOFS];
             for r in 0..VEHICLE_DOFS {
@@ -265,57 +300,20 @@ impl<A: Field> FastCoupled<A> {
     /// As [`transfer_array`](Self::transfer_array).
     pub fn rail_receptance_array(&self, omega: f64) -> Result<[[A; WHEELS]; WHEELS]> {
         let sing = |what| Error::Singular { what, omega };
-        let nd = self.nd;
         let w2 = re::<A>(omega * omega);
-        // D = e^{iν}K − ω²M, and the four wheel loads as extra columns
-        let mut d = [[A::zero(); MAX_CELL_DOFS + WHEELS]; MAX_CELL_DOFS];
-        for r in 0..nd {
-            for c in 0..nd {
-                d[r][c] = self.ek[r][c] - A::from_real(self.m[r][c] * w2);
-            }
-            for w in 0..WHEELS {
-                d[r][MAX_CELL_DOFS + w] = A::from_real(self.shapes[w][r]);
-            }
-        }
-        // static condensation of the interior (rows/cols 4..nd), accumulating the clamped
-        // interior flexibility between wheel loads (v_iᵀ D_ii⁻¹ w_i = Σ ṽ_k w̃_k / d_k)
-        let mut gint = [[A::zero(); WHEELS]; WHEELS];
-        for k in (4..nd).rev() {
-            let piv = d[k][k];
-            let rowscale = (0..nd).map(|c| cabs1(d[k][c])).fold(0.0, f64::max);
-            if cabs1(piv).is_nan() || cabs1(piv) <= 1e-10 * rowscale {
-                return Err(sing("interior of the cell (fast path pivot)"));
-            }
-            let inv = A::one() / piv;
-            for i in 0..WHEELS {
-                for j in 0..WHEELS {
-                    gint[i][j] += d[k][MAX_CELL_DOFS + i] * d[k][MAX_CELL_DOFS + j] * inv;
-                }
-            }
-            for r in 0..k {
-                let l = d[r][k] * inv;
-                if l == A::zero() {
-                    continue;
-                }
-                for c in 0..k {
-                    let t = d[k][c];
-                    d[r][c] -= l * t;
-                }
-                for w in 0..WHEELS {
-                    let t = d[k][MAX_CELL_DOFS + w];
-                    d[r][MAX_CELL_DOFS + w] -= l * t;
-                }
-            }
-        }
-        let blk = |r0: usize, c0: usize| -> M2<A> {
-            [
-                [d[r0][c0], d[r0][c0 + 1]],
-                [d[r0 + 1][c0], d[r0 + 1][c0 + 1]],
-            ]
+        // the condensation works on a stack matrix sized to the cell (tiers of 8, 16, 32 dofs)
+        let Condensed {
+            kaa,
+            kab,
+            kba,
+            kbb,
+            loads,
+            gint,
+        } = match self.nd {
+            0..=8 => self.condense::<8, 12>(w2, omega)?,
+            9..=16 => self.condense::<16, 20>(w2, omega)?,
+            _ => self.condense::<MAX_CELL_DOFS, { MAX_CELL_DOFS + WHEELS }>(w2, omega)?,
         };
-        let (kaa, kab, kba, kbb) = (blk(0, 0), blk(0, 2), blk(2, 0), blk(2, 2));
-        let loads: [[A; 4]; WHEELS] =
-            std::array::from_fn(|w| std::array::from_fn(|r| d[r][MAX_CELL_DOFS + w]));
         // transfer matrix, scaled by κ
         let kab_inv = inv2(&kab).ok_or_else(|| sing("K_ab (fast path)"))?;
         let kappa = {
@@ -475,15 +473,15 @@ impl<A: Field> FastCoupled<A> {
             m
         };
         let bits = (64 - (maxd as u64).leading_zeros()) as usize;
-        let mut pow_a = [[[A::zero(); 2]; 2]; 64];
-        let mut pow_b = [[[A::zero(); 2]; 2]; 64];
+        let mut pow_a = [[[A::zero(); 2]; 2]; MAX_POW];
+        let mut pow_b = [[[A::zero(); 2]; 2]; MAX_POW];
         pow_a[0] = ta;
         pow_b[0] = tb;
         for k in 1..bits.max(1) {
             pow_a[k] = mul2(&pow_a[k - 1], &pow_a[k - 1]);
             pow_b[k] = mul2(&pow_b[k - 1], &pow_b[k - 1]);
         }
-        let apply = |pw: &[M2<A>; 64], mut v: [A; 2], mut e: i64| -> [A; 2] {
+        let apply = |pw: &[M2<A>; MAX_POW], mut v: [A; 2], mut e: i64| -> [A; 2] {
             let mut k = 0;
             while e > 0 {
                 if e & 1 == 1 {
@@ -517,6 +515,73 @@ impl<A: Field> FastCoupled<A> {
         Ok(g)
     }
 
+    /// Static condensation of the interior into the 2×2 face blocks (eq. 12), on a stack matrix
+    /// of `N` rows and `C = N + 4` columns (the four wheel loads ride along as extra columns),
+    /// accumulating the clamped-interior flexibility between wheel loads
+    /// (`v_iᵀ D_ii⁻¹ w_i = Σ ṽ_k w̃_k / d_k`).
+    fn condense<const N: usize, const C: usize>(
+        &self,
+        w2: A::Real,
+        omega: f64,
+    ) -> Result<Condensed<A>> {
+        let nd = self.nd;
+        let sing = |what| Error::Singular { what, omega };
+        // D = e^{iν}K − ω²M, and the four wheel loads as extra columns
+        let mut d = [[A::zero(); C]; N];
+        for r in 0..nd {
+            for c in 0..nd {
+                d[r][c] = self.ek[r][c] - A::from_real(self.m[r][c] * w2);
+            }
+            for w in 0..WHEELS {
+                d[r][N + w] = A::from_real(self.shapes[w][r]);
+            }
+        }
+        // static condensation of the interior (rows/cols 4..nd), accumulating the clamped
+        // interior flexibility between wheel loads (v_iᵀ D_ii⁻¹ w_i = Σ ṽ_k w̃_k / d_k)
+        let mut gint = [[A::zero(); WHEELS]; WHEELS];
+        for k in (4..nd).rev() {
+            let piv = d[k][k];
+            let rowscale = (0..nd).map(|c| cabs1(d[k][c])).fold(0.0, f64::max);
+            if cabs1(piv).is_nan() || cabs1(piv) <= 1e-10 * rowscale {
+                return Err(sing("interior of the cell (fast path pivot)"));
+            }
+            let inv = A::one() / piv;
+            for i in 0..WHEELS {
+                for j in 0..WHEELS {
+                    gint[i][j] += d[k][N + i] * d[k][N + j] * inv;
+                }
+            }
+            for r in 0..k {
+                let l = d[r][k] * inv;
+                if l == A::zero() {
+                    continue;
+                }
+                for c in 0..k {
+                    let t = d[k][c];
+                    d[r][c] -= l * t;
+                }
+                for w in 0..WHEELS {
+                    let t = d[k][N + w];
+                    d[r][N + w] -= l * t;
+                }
+            }
+        }
+        let blk = |r0: usize, c0: usize| -> M2<A> {
+            [
+                [d[r0][c0], d[r0][c0 + 1]],
+                [d[r0 + 1][c0], d[r0 + 1][c0 + 1]],
+            ]
+        };
+        Ok(Condensed {
+            kaa: blk(0, 0),
+            kab: blk(0, 2),
+            kba: blk(2, 0),
+            kbb: blk(2, 2),
+            loads: std::array::from_fn(|w| std::array::from_fn(|r| d[r][N + w])),
+            gint,
+        })
+    }
+
     /// Receptance coupling of the vehicle with the rail receptance `g` (eqs 17, 22).
     fn couple_array(
         &self,
@@ -525,25 +590,67 @@ impl<A: Field> FastCoupled<A> {
     ) -> Result<[[A; WHEELS]; OUTPUTS]> {
         let sing = |what| Error::Singular { what, omega };
         let w2 = re::<A>(omega * omega);
-        // vehicle: K_v^d with the four wheel unit loads as extra columns
-        let mut kv = [[A::zero(); VEHICLE_DOFS + WHEELS]; VEHICLE_DOFS];
+        // vehicle: H_v[:, wheels], the responses to unit wheel loads. The wheel block of K_v^d
+        // is diagonal (a wheelset touches only its bogie), so the wheels are eliminated first and
+        // a 6×6 Schur complement S = A − B D⁻¹ Bᵀ is solved for u = −S⁻¹ B D⁻¹; then
+        // w = D⁻¹ − D⁻¹ Bᵀ u.
         let om = re::<A>(omega);
+        let mut kd = [[A::zero(); VEHICLE_DOFS]; VEHICLE_DOFS];
         for r in 0..VEHICLE_DOFS {
             for c in 0..VEHICLE_DOFS {
-                kv[r][c] = A::complex(self.kv[r][c] - self.mv[r][c] * w2, self.cv[r][c] * om);
+                kd[r][c] = A::complex(self.kv[r][c] - self.mv[r][c] * w2, self.cv[r][c] * om);
             }
         }
+        let n6 = WHEEL_DOF0;
+        let mut dinv = [A::zero(); WHEELS];
         for w in 0..WHEELS {
-            kv[WHEEL_DOF0 + w][VEHICLE_DOFS + w] = A::one();
+            let d = kd[n6 + w][n6 + w];
+            if cabs1(d).is_nan() || cabs1(d) == 0.0 {
+                return Err(sing("vehicle wheelset block (fast path)"));
+            }
+            dinv[w] = A::one() / d;
         }
-        if !lu_solve(&mut kv, VEHICLE_DOFS, WHEELS) {
+        let mut sch = [[A::zero(); WHEEL_DOF0 + WHEELS]; WHEEL_DOF0];
+        for r in 0..n6 {
+            for c in 0..n6 {
+                sch[r][c] = kd[r][c];
+            }
+            for w in 0..WHEELS {
+                let b = kd[r][n6 + w];
+                if b == A::zero() {
+                    continue;
+                }
+                let bd = b * dinv[w];
+                for c in 0..n6 {
+                    sch[r][c] -= bd * kd[n6 + w][c];
+                }
+                sch[r][n6 + w] = -bd;
+            }
+        }
+        if !lu_solve(&mut sch, n6, WHEELS) {
             return Err(sing("vehicle dynamic stiffness (fast path)"));
+        }
+        let mut hv = [[A::zero(); WHEELS]; VEHICLE_DOFS];
+        for r in 0..n6 {
+            for k in 0..WHEELS {
+                hv[r][k] = sch[r][n6 + k];
+            }
+        }
+        for i in 0..WHEELS {
+            for k in 0..WHEELS {
+                let mut s = A::zero();
+                for r in 0..n6 {
+                    s += kd[n6 + i][r] * hv[r][k];
+                }
+                hv[n6 + i][k] = -dinv[i] * s;
+            }
+            hv[n6 + i][i] += dinv[i];
         }
         // contact system (G + H_ww + I/k_h) H_f = I
         let mut a = [[A::zero(); 2 * WHEELS]; WHEELS];
         for i in 0..WHEELS {
             for j in 0..WHEELS {
-                a[i][j] = g[i][j] + kv[WHEEL_DOF0 + i][VEHICLE_DOFS + j];
+                a[i][j] = g[i][j] + hv[WHEEL_DOF0 + i][j];
             }
             a[i][i] += self.kh_inv;
             a[i][WHEELS + i] = A::one();
@@ -556,7 +663,7 @@ impl<A: Field> FastCoupled<A> {
             for r in 0..VEHICLE_DOFS {
                 let mut s = A::zero();
                 for k in 0..WHEELS {
-                    s += kv[r][VEHICLE_DOFS + k] * a[k][WHEELS + c];
+                    s += hv[r][k] * a[k][WHEELS + c];
                 }
                 h[r][c] = s;
             }

@@ -656,15 +656,9 @@ pub fn write_family(
         .iter()
         .flat_map(|(_, psds)| panels.iter().map(|p| psds[p.index].per_hz()))
         .collect();
-    let rows: Vec<Vec<f64>> = (0..f.len())
-        .map(|i| {
-            std::iter::once(f[i])
-                .chain(cols.iter().map(|c| c[i]))
-                .collect()
-        })
-        .collect();
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
-    crate::output::write_csv(&dir.join(format!("{stem}_psd.csv")), &h, &rows)?;
+    let csv = crate::output::csv_columns(&h, &f, &cols);
+    crate::output::write_atomic(&dir.join(format!("{stem}_psd.csv")), csv.as_bytes())?;
     for p in panels {
         let s: Vec<(&str, Vec<(f64, f64)>)> = series
             .iter()

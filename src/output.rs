@@ -41,6 +41,21 @@ pub fn csv_string(header: &[&str], rows: &[Vec<f64>]) -> String {
     s
 }
 
+/// Formats a CSV table given by columns: `x` first, then each of `cols` (all of `x`'s length).
+///
+/// # Panics
+/// If a column is shorter than `x`.
+pub fn csv_columns(header: &[&str], x: &[f64], cols: &[Vec<f64>]) -> String {
+    let rows: Vec<Vec<f64>> = (0..x.len())
+        .map(|i| {
+            std::iter::once(x[i])
+                .chain(cols.iter().map(|c| c[i]))
+                .collect()
+        })
+        .collect();
+    csv_string(header, &rows)
+}
+
 /// Writes a CSV table atomically (see [`write_atomic`], [`csv_string`]).
 ///
 /// # Errors

@@ -867,16 +867,9 @@ impl RunResult {
             ));
         }
         let cols: Vec<Vec<f64>> = self.psds.iter().map(|p| p.per_hz()).collect();
-        let rows: Vec<Vec<f64>> = (0..f.len())
-            .map(|i| {
-                std::iter::once(f[i])
-                    .chain(cols.iter().map(|c| c[i]))
-                    .collect()
-            })
-            .collect();
         let h: Vec<&str> = header.iter().map(String::as_str).collect();
         let mut files: Vec<(&str, String)> =
-            vec![("psd.csv", crate::output::csv_string(&h, &rows))];
+            vec![("psd.csv", crate::output::csv_columns(&h, &f, &cols))];
         for (file, idx, title) in [
             (
                 "car_body_acceleration.svg",
