@@ -184,3 +184,32 @@ fn conditioning_at_the_band_edge() {
         );
     }
 }
+
+proptest! {
+    #![proptest_config(config(128))]
+
+    /// c32 against c64 over the ±90 % envelope, per output row of the transfer matrix. The
+    /// tolerance is the error model of each precision, `max(5e-2, 100 ε₃₂ |μ_min|⁻²)`: 5e-2
+    /// covers the low-frequency contact cancellation (u_rail + r − u_w ≪ r) that single
+    /// precision feels down to 0.01 Hz; the second term is κ(S). Where that model leaves c32
+    /// less than one significant digit (tolerance ≥ 0.5: very evanescent waves at kHz) there is
+    /// nothing to compare and the case is skipped.
+    #[test]
+    fn c32_agrees_with_c64_over_the_envelope(t in track_params_wide(), off in 0.0..1.0f64, f in freq_hz(0.01, 5000.0)) {
+        let v = railvib::vehicle::VehicleParams::default();
+        let m64 = CoupledModel::<c64>::new(&v, &t, off * t.sleeper_spacing).unwrap();
+        let mu_min = m64.track().cell().waves(2.0 * PI * f).unwrap().mu().iter().map(|z| z.norm()).fold(1.0, f64::min);
+        let tl = (100.0 * f32::EPSILON as f64 / (mu_min * mu_min)).max(5e-2);
+        prop_assume!(tl < 0.5);
+        let m32 = CoupledModel::<railvib::c32>::new(&v, &t, off * t.sleeper_spacing).unwrap();
+        let a = m64.transfer(2.0 * PI * f).unwrap();
+        let b = m32.transfer(2.0 * PI * f).unwrap();
+        for r in 0..OUTPUTS {
+            let sc = (0..4).map(|c| a.h[[r, c]].norm()).fold(1e-300, f64::max);
+            for c in 0..4 {
+                let z = c64::new(b.h[[r, c]].re as f64, b.h[[r, c]].im as f64);
+                prop_assert!((a.h[[r, c]] - z).norm() < tl * sc, "row {r} at {f} Hz: {} vs {z}, |mu_min| {mu_min:e}", a.h[[r, c]]);
+            }
+        }
+    }
+}
