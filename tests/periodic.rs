@@ -209,3 +209,44 @@ fn bad_input_is_a_typed_error() {
     assert!(msg.contains("omega") && msg.contains("-1"), "{msg}");
     let _ = Array1::<f64>::zeros(1);
 }
+
+/// Eq. 15 in physical form: the displacement of interface k under a load equals the receptance
+/// to a point at that interface, and `cell_response` observed through a shape equals the
+/// receptance to that shape (same cell and other cells).
+fn propagation_and_cell_response<A: Field>() {
+    let t = tol::<A>(1e-12, 1e-5);
+    let (k, m) = (1.0e6, 10.0);
+    let kk = array![[k, -k, 0.0], [-k, 2.0 * k, -k], [0.0, -k, k]].mapv(re::<A>);
+    let mm = array![[m / 2.0, 0.0, 0.0], [0.0, m, 0.0], [0.0, 0.0, m / 2.0]].mapv(re::<A>);
+    let part = Partition {
+        left: vec![0],
+        right: vec![2],
+        interior: vec![1],
+    };
+    let cell = PeriodicCell::<A>::new(kk, mm, re::<A>(0.05), part).unwrap();
+    let ch = cell.solve(re::<A>(300.0)).unwrap();
+    let load = ch.prepare(&cell.point(0, array![re::<A>(0.2), re::<A>(0.7), re::<A>(0.1)].view()));
+    for kidx in [-3_i64, -1, 0, 1, 2, 5] {
+        let u = c64_of(ch.interface_displacement(&load, kidx)[0]);
+        // interface k is dof 0 (the left face) of cell k
+        let obs = ch.prepare(&cell.point(
+            kidx,
+            array![re::<A>(1.0), re::<A>(0.0), re::<A>(0.0)].view(),
+        ));
+        let g = c64_of(ch.receptance(&obs, &load));
+        assert!(crel(u, g) < t, "interface {kidx}: {u} vs {g}");
+    }
+    let shape = array![0.3, 0.5, 0.2];
+    for c in [0_i64, 2, -2] {
+        let u = cell.unpermute(&ch.cell_response(c, &load));
+        let via_shape: railvib::c64 = u
+            .iter()
+            .zip(shape.iter())
+            .map(|(a, s)| c64_of(*a) * *s)
+            .sum();
+        let obs = ch.prepare(&cell.point(c, shape.mapv(re::<A>).view()));
+        let g = c64_of(ch.receptance(&obs, &load));
+        assert!(crel(via_shape, g) < t, "cell {c}: {via_shape} vs {g}");
+    }
+}
+both!(propagation_and_cell_response);
