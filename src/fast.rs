@@ -224,15 +224,8 @@ impl<A: Field> FastCoupled<A> {
         for (w, &x) in model.wheel_positions().iter().enumerate() {
             let (c, xi) = track.locate(x);
             cells[w] = c;
-            // shape in original order, then permuted to [a, b, i]
-            let ne = track.params().elements_per_span;
-            let le = track.params().sleeper_spacing / ne as f64;
-            let e = ((xi / le).floor().max(0.0) as usize).min(ne - 1);
-            let nsh = crate::track::shape_functions(xi - e as f64 * le, le);
-            let mut orig = [0.0; MAX_CELL_DOFS];
-            for (k, v) in nsh.iter().enumerate() {
-                orig[2 * e + k] = *v;
-            }
+            // the track's shape vector (original order), permuted to [a, b, i]
+            let orig = track.rail_shape(xi);
             for (pos, &old) in perm.iter().enumerate() {
                 shapes[w][pos] = re::<A>(orig[old]);
             }

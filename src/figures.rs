@@ -292,19 +292,12 @@ impl Default for PaperCase {
 impl PaperCase {
     /// The converged frequency grid of this case (Hz).
     pub fn grid(&self) -> Vec<f64> {
-        use crate::irregularity::IrregularitySpectrum;
         let dmax = self.vehicle.wheel_distances()[3];
-        let breaks: Vec<f64> = self
-            .spectrum
-            .breakpoints()
-            .iter()
-            .map(|om| om * self.speed / (2.0 * PI))
-            .collect();
         crate::stats::converged_grid(
             self.f_min_hz,
             self.f_max_hz,
             self.speed / dmax,
-            &breaks,
+            &crate::stats::breakpoints_hz(&self.spectrum, self.speed),
             self.grid_density,
         )
     }
@@ -466,24 +459,18 @@ pub fn body_peaks(psd: &crate::stats::Psd) -> Option<((f64, f64), (f64, f64))> {
 /// # Errors
 /// As [`PaperCase::transfers`].
 pub fn fig9_velocity<A: Field>(case: &PaperCase, speeds_kmh: &[f64]) -> Result<Vec<Curves>> {
-    use crate::irregularity::IrregularitySpectrum;
     let vmin = speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut grid = PaperCase {
-        speed: vmin / 3.6,
-        ..*case
-    }
-    .grid();
-    for &v in speeds_kmh {
-        for om in case.spectrum.breakpoints() {
-            let fb = om * (v / 3.6) / (2.0 * PI);
-            if fb > case.f_min_hz && fb < case.f_max_hz {
-                grid.push(fb * (1.0 - 1e-9));
-                grid.push(fb * (1.0 + 1e-9));
-            }
-        }
-    }
-    grid.sort_by(f64::total_cmp);
-    grid.dedup();
+    let breaks: Vec<f64> = speeds_kmh
+        .iter()
+        .flat_map(|&v| crate::stats::breakpoints_hz(&case.spectrum, v / 3.6))
+        .collect();
+    let grid = crate::stats::converged_grid(
+        case.f_min_hz,
+        case.f_max_hz,
+        (vmin / 3.6) / case.vehicle.wheel_distances()[3],
+        &breaks,
+        case.grid_density,
+    );
     let tr = case.transfers_on::<A>(&grid)?;
     speeds_kmh
         .iter()

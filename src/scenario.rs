@@ -603,13 +603,8 @@ impl Scenario {
             },
             None => {
                 let dmax = self.vehicle.wheel_distances()[3];
-                let breaks: Vec<f64> = self
-                    .spectrum
-                    .as_dyn()
-                    .breakpoints()
-                    .iter()
-                    .map(|om| om * self.speed / (2.0 * std::f64::consts::PI))
-                    .collect();
+                let breaks =
+                    crate::stats::breakpoints_hz(self.spectrum.as_dyn().as_ref(), self.speed);
                 crate::stats::converged_grid(
                     a.f_min_hz,
                     a.f_max_hz,

@@ -165,3 +165,16 @@ pub fn converged_grid(
     f.dedup();
     f
 }
+
+/// The frequencies (Hz) at which the temporal PSD of `spectrum` jumps at speed `speed` (m/s):
+/// its wavenumber breakpoints Ω_b seen as f = Ω_b V / 2π. For [`converged_grid`].
+pub fn breakpoints_hz(
+    spectrum: &dyn crate::irregularity::IrregularitySpectrum,
+    speed: f64,
+) -> Vec<f64> {
+    spectrum
+        .breakpoints()
+        .iter()
+        .map(|om| om * speed / (2.0 * PI))
+        .collect()
+}

@@ -316,12 +316,6 @@ impl PaperResults {
             g8[0] > g8[1] && g8[1] > g8[2] && g8[2] < 0.9 * g8[0],
         );
         // Fig. 9
-        let p = |v: f64| {
-            self.fig9_peaks
-                .iter()
-                .find(|p| (p.speed_kmh - v).abs() < 1e-9)
-                .copied()
-        };
         let dom = |v: f64| {
             self.at_speed(v).psds[0]
                 .peak_hz(0.5, 4.0)
@@ -424,7 +418,6 @@ impl PaperResults {
             "increasing",
             f1 < f2 && f2 < f3,
         );
-        let _ = p;
         out
     }
 

@@ -302,15 +302,22 @@ impl<A: Field> Track<A> {
 
     /// The rail point at offset `xi` ∈ [0, l] (m) from the left face of cell `cell`.
     pub fn rail_point_in_cell(&self, cell: i64, xi: f64) -> ChainPoint<A> {
+        let v = self.rail_shape(xi).mapv(re::<A>);
+        self.cell.point(cell, v.view())
+    }
+
+    /// The rail's shape vector at offset `xi` ∈ [0, l] (m) in a cell, over the cell's dofs in
+    /// their original order: the Hermite shape functions of the element containing `xi`.
+    pub fn rail_shape(&self, xi: f64) -> Array1<f64> {
         let ne = self.params.elements_per_span;
         let le = self.params.sleeper_spacing / ne as f64;
         let e = ((xi / le).floor().max(0.0) as usize).min(ne - 1);
         let n = shape_functions(xi - e as f64 * le, le);
-        let mut v = Array1::<A::Real>::zeros(self.cell.dofs());
+        let mut v = Array1::<f64>::zeros(self.cell.dofs());
         for (j, nj) in n.iter().enumerate() {
-            v[2 * e + j] = re::<A>(*nj);
+            v[2 * e + j] = *nj;
         }
-        self.cell.point(cell, v.view())
+        v
     }
 
     /// Solves the infinite track at angular frequency `omega` (rad/s).

@@ -117,16 +117,7 @@ fn banded_equals_dense_on_a_short_track() {
 
 /// The rail shape vector of the point at `x`, in the cell's original dof order.
 fn shape_of(track: &Track<c64>, x: f64) -> Vec<f64> {
-    let (_, xi) = track.locate(x);
-    let ne = track.params().elements_per_span;
-    let le = track.params().sleeper_spacing / ne as f64;
-    let e = ((xi / le).floor() as usize).min(ne - 1);
-    let nsh = railvib::track::shape_functions(xi - e as f64 * le, le);
-    let mut v = vec![0.0; track.cell().dofs()];
-    for k in 0..4 {
-        v[2 * e + k] = nsh[k];
-    }
-    v
+    track.rail_shape(track.locate(x).1).to_vec()
 }
 
 /// The rigid track: the wheel–rail force PSD peaks near √(k_h/M_w)/2π ≈ 201 Hz, the coupled one
