@@ -1,7 +1,8 @@
 //! Measures the per-frequency costs of every formulation on this machine in one run and prints a
 //! table with the ratios the paper's method is about (FEM / symplectic, direct H*SHᵀ / PEM,
 //! serial / parallel) and how the cost grows with elements per span and FEM margin.
-//! With `--json` the standard output is exactly one JSON object:
+//! `--quick` makes a hundredth of the repetitions (a smoke test). With `--json` the standard
+//! output is exactly one JSON object:
 //! `{"per_frequency_us": {"symplectic_receptance": …, "symplectic_26x26": …, "fem_banded_20m": …,
 //!   "direct_hsht": …, "pem": …}, "parallel_speedup": …}`.
 //!
@@ -31,19 +32,21 @@ fn time_us(n: usize, mut f: impl FnMut()) -> f64 {
 
 fn main() {
     let args = common::args();
+    // --quick: a hundredth of the repetitions (a smoke test; the timings are noisy)
+    let reps = |n: usize| if args.quick { (n / 100).max(1) } else { n };
     railvib::parallel::single_threaded_blas();
     let w = 2.0 * PI * 80.0;
     let m = common::or_fail(paper_model(&TrackParams::default()));
     let fast = common::or_fail(FastCoupled::new(&m));
     let lags = m.lags(100.0 / 3.6);
     let s = PaperComposite::new().temporal_psd(w, 100.0 / 3.6);
-    let t_fast = time_us(20_000, || {
+    let t_fast = time_us(reps(20_000), || {
         black_box(fast_all_responses(&fast, black_box(w), &lags, s).unwrap());
     });
-    let t_gen = time_us(500, || {
+    let t_gen = time_us(reps(500), || {
         black_box(pem_all(&m.transfer(black_box(w)).unwrap().h, w, &lags, s));
     });
-    let t_26 = time_us(500, || {
+    let t_26 = time_us(reps(500), || {
         black_box(pem_all(
             &m.transfer_26(black_box(w)).unwrap().h,
             w,
@@ -57,17 +60,17 @@ fn main() {
             let fem = common::or_fail(fem_model(mg));
             (
                 mg,
-                time_us(100, || {
+                time_us(reps(100), || {
                     black_box(pem_all(&fem.transfer(black_box(w)).unwrap().h, w, &lags, s));
                 }),
             )
         })
         .collect();
     let h = m.transfer(w).unwrap().h;
-    let t_pem = time_us(100_000, || {
+    let t_pem = time_us(reps(100_000), || {
         black_box(pem_all(black_box(&h), w, &lags, s));
     });
-    let t_dir = time_us(20_000, || {
+    let t_dir = time_us(reps(20_000), || {
         black_box(direct_all(black_box(&h), w, &lags, s));
     });
     let nes: Vec<(usize, f64)> = [1usize, 2, 4, 8]
@@ -80,7 +83,7 @@ fn main() {
             let f = common::or_fail(FastCoupled::new(&mm));
             (
                 ne,
-                time_us(5000, || {
+                time_us(reps(5000), || {
                     black_box(fast_all_responses(&f, black_box(w), &lags, s).unwrap());
                 }),
             )

@@ -5,12 +5,12 @@
 //! Writes `fig6_psd.csv` and `fig6{a_body,b_bogie,c_force}.svg` into `--out DIR`. With `--json`
 //! the standard output is exactly one JSON object `{"symplectic": {…}, "fem": {…}}`.
 mod common;
-use railvib::figures::{self, PaperCase};
+use railvib::figures;
 use railvib::{c64, fem};
 
 fn main() {
     let args = common::args();
-    let case = PaperCase::default();
+    let case = args.case();
     let (ps, ss) = common::or_fail(figures::fig6_symplectic::<c64>(&case));
     let (pf, sf) = common::or_fail(figures::fig6_fem::<c64>(&case, fem::DEFAULT_MARGIN));
     if args.json {

@@ -10,7 +10,7 @@ fn main() {
     let args = common::args();
     let case = PaperCase {
         speed: 160.0 / 3.6,
-        ..PaperCase::default()
+        ..args.case()
     };
     let (c, r) = common::or_fail(figures::fig7_rigid::<c64>(&case));
     common::or_fail(figures::write_fig7(&args.out, &c, &r));

@@ -4,14 +4,11 @@
 //! Writes `fig8_psd.csv` and `fig8{a_body,b_bogie,c_force}.svg` into `--out DIR`.
 mod common;
 use railvib::c64;
-use railvib::figures::{self, PaperCase};
+use railvib::figures;
 
 fn main() {
     let args = common::args();
-    let curves = common::or_fail(figures::fig8_damping::<c64>(
-        &PaperCase::default(),
-        &[0.1, 0.2, 0.3],
-    ));
+    let curves = common::or_fail(figures::fig8_damping::<c64>(&args.case(), &[0.1, 0.2, 0.3]));
     common::or_fail(figures::write_curves(
         &args.out, "fig8", "Fig. 8", "nu", &curves,
     ));

@@ -7,12 +7,12 @@
 //! `--out DIR`.
 mod common;
 use railvib::c64;
-use railvib::figures::{self, PaperCase};
+use railvib::figures;
 use railvib::summary::PaperResults;
 
 fn main() {
     let args = common::args();
-    let case = PaperCase::default();
+    let case = args.case();
     let sweep = common::or_fail(figures::fig9_velocity::<c64>(
         &case,
         &PaperResults::sweep_speeds(),

@@ -10,19 +10,23 @@
 //! - the sensitivity of the three σ to the readings the paper leaves implicit.
 //!
 //! Writes into `--out DIR` (default `target/figures`). With `--json` the standard output is
-//! exactly one JSON object with the three σ of Fig. 6 (symplectic).
+//! exactly one JSON object with the three σ of Fig. 6 (symplectic); `--quick` computes on a
+//! coarse grid (a smoke test: the numbers are not converged).
 mod common;
 use railvib::c64;
-use railvib::figures::{self, PaperCase};
+use railvib::figures;
 
 fn main() {
     let args = common::args();
     if args.json {
-        let (_, s) = common::or_fail(figures::fig6_symplectic::<c64>(&PaperCase::default()));
+        let (_, s) = common::or_fail(figures::fig6_symplectic::<c64>(&args.case()));
         println!("{}", s.to_json());
         return;
     }
-    let md = common::or_fail(railvib::summary::write_paper::<c64>(&args.out));
+    let md = common::or_fail(railvib::summary::write_paper_for::<c64>(
+        &args.out,
+        &args.case(),
+    ));
     println!("{md}");
     println!("wrote figures and summary.md into {}", args.out.display());
 }

@@ -12,8 +12,10 @@ use std::f64::consts::PI;
 /// Every output row of the transfer matrix agrees with the general path, relative to the row's
 /// size, over random tracks (±50 % of Table 2, ν in [0, 0.5] with exact zeros), 1–4 elements
 /// per span, random wheel offsets and frequencies 0.1–3000 Hz. c64: both paths are backward
-/// stable on matrices with |μ|⁻¹ up to ~1e2, measured ≤ 3e-11; 1e-8 leaves room for the band
-/// edges where μ1 ≈ μ2. c32: 2e-2 (the vehicle block cancels ~1e3 at low frequency).
+/// stable on matrices with |μ|⁻¹ up to ~1e2; measured worst 1.1e-10 (the car-body row at
+/// 2.9 kHz, ten decades below its low-frequency size, where the two paths' different orders of
+/// elimination differ in the last digits of the row's terms); asserted 1e-9. c32: 2e-2 (the
+/// vehicle block cancels ~1e3 at low frequency).
 fn fast_equals_general<A: Field>(
     p: railvib::track::TrackParams,
     ne: usize,
@@ -46,7 +48,7 @@ fn fast_equals_general<A: Field>(
         for c in 0..4 {
             let d = (c64_of(a.h[[r, c]]) - c64_of(b[[r, c]])).norm();
             prop_assert!(
-                d < tol::<A>(1e-8, 2e-2) * scale,
+                d < tol::<A>(1e-9, 2e-2) * scale,
                 "row {r} col {c} at {f} Hz, ne {ne}: {d:e} of {scale:e}"
             );
         }

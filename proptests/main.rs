@@ -3,8 +3,15 @@
 //! Inputs are generated valid by construction: every track parameter within ±50 % of Table 2,
 //! ν in [0, 0.5] including exactly 0, frequencies log-uniform in 0.1–3000 Hz.
 
+// index loops mirror the matrices' formulas
+#![allow(clippy::needless_range_loop)]
+
+mod extremes_props;
 mod fast_props;
+#[path = "../tests/common/independent.rs"]
+mod independent;
 mod pem_props;
 mod robust_props;
+mod rules;
 mod strategies;
 mod track_props;

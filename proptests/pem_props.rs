@@ -9,6 +9,7 @@ use proptest::prelude::*;
 use railvib::coupled::{CoupledModel, OUTPUTS};
 use railvib::pem::{direct_psd_matrix, input_psd_matrix, pem_psd_matrix, pseudo_excitation};
 use railvib::scalar::re;
+use railvib::strategies::vehicle_params;
 use railvib::vehicle::VehicleParams;
 use railvib::Field;
 use std::f64::consts::PI;
@@ -71,48 +72,145 @@ for_both!(128, pem_equals_direct, (
     s_ff in 1e-6..1e3f64,
 ));
 
-/// A random offset of wheelset 1 and a random frequency for the coupled model on a random track.
-fn model<A: Field>(p: railvib::track::TrackParams, off: f64) -> CoupledModel<A> {
-    CoupledModel::<A>::new(&VehicleParams::default(), &p, off * p.sleeper_spacing).unwrap()
+/// The coupled model for a random vehicle (±50 % of Table 1) on a random track (±50 % of
+/// Table 2) with 1–4 elements per span. `place` picks the wheel positions: below 0.8 the true
+/// geometry with wheelset 1 at a random offset in its span; above, four arbitrary positions
+/// (two may share a span) with the vehicle's own lags.
+fn model<A: Field>(
+    p: railvib::track::TrackParams,
+    v: VehicleParams,
+    ne: usize,
+    off: f64,
+    place: (f64, [f64; 4]),
+) -> CoupledModel<A> {
+    let p = railvib::track::TrackParams {
+        elements_per_span: ne,
+        ..p
+    };
+    if place.0 < 0.8 {
+        CoupledModel::<A>::new(&v, &p, off * p.sleeper_spacing).unwrap()
+    } else {
+        // cumulative, strictly increasing positions 0.05–3 spans apart
+        let l = p.sleeper_spacing;
+        let mut x = [0.0; 4];
+        let mut acc = off * l;
+        for i in 0..4 {
+            x[i] = acc;
+            acc += (0.05 + 2.95 * place.1[i]) * l;
+        }
+        CoupledModel::<A>::with_wheel_positions(&v, &p, x).unwrap()
+    }
 }
 
-/// Reciprocity: the coupled receptance in physical dofs (10 vehicle dofs + rail at 4 contacts) is
-/// complex-symmetric. Tolerance relative to the largest entry: 1e-9 (c64), 2e-2 (c32; the
-/// vehicle receptance entries span ~8 decades at low frequency).
+fn placement() -> impl Strategy<Value = (f64, [f64; 4])> {
+    (0.0..1.0f64, proptest::array::uniform4(0.0..1.0f64))
+}
+
+/// Reciprocity and equilibrium of the transfer that sweeps run (the fast path's
+/// `transfer_array`, which every `psd` and sweep uses on the symplectic track):
+/// - the wheel–rail force block is symmetric: the force at contact i due to the irregularity
+///   under wheel j is the force at j due to i (Maxwell–Betti for the contact gaps);
+/// - the contact law f = k_h (u_rail + r − u_w) holds row by row;
+/// - the vehicle rows are in equilibrium with the forces, K_v^d u_v = (0, f), for the vehicle
+///   matrices written independently in `independent.rs`.
+///
+/// c64: 1e-9 of each relation's largest term (the force block's terms cancel to 1e-3 at low
+/// frequency, where u_rail + r − u_w ≪ r); c32: 2e-2.
 fn coupled_reciprocity<A: Field>(
     p: railvib::track::TrackParams,
+    v: VehicleParams,
+    ne: usize,
     off: f64,
+    place: (f64, [f64; 4]),
     f: f64,
 ) -> Result<(), TestCaseError> {
-    let h = model::<A>(p, off)
-        .physical_receptance(2.0 * PI * f)
-        .unwrap();
-    let scale = h.iter().map(|z| c64_of(*z).norm()).fold(0.0, f64::max);
-    let n = h.nrows();
-    for r in 0..n {
-        for c in 0..r {
-            let d = (c64_of(h[[r, c]]) - c64_of(h[[c, r]])).norm();
+    let m = model::<A>(p, v, ne, off, place);
+    let fast = railvib::fast::FastCoupled::new(&m).unwrap();
+    let w = 2.0 * PI * f;
+    let h = match fast.transfer_array(w) {
+        Ok(h) => h,
+        Err(e) => {
+            // the fast path never declines in c64 over this envelope (fast_props asserts it)
             prop_assert!(
-                d < tol::<A>(1e-9, 2e-2) * scale,
-                "({r},{c}): {:?} vs {:?} at {f} Hz",
-                h[[r, c]],
-                h[[c, r]]
+                railvib::scalar::eps::<A>() > 1e-10,
+                "c64 fast path declined: {e:?}"
+            );
+            return Ok(());
+        }
+    };
+    let tl = tol::<A>(1e-9, 2e-2);
+    let c = |r: usize, j: usize| c64_of(h[r][j]);
+    let f0 = railvib::coupled::FORCE_ROW0;
+    let r0 = railvib::coupled::RAIL_ROW0;
+    let scale = (0..4)
+        .flat_map(|i| (0..4).map(move |j| (i, j)))
+        .map(|(i, j)| c(f0 + i, j).norm())
+        .fold(0.0, f64::max);
+    for i in 0..4 {
+        for j in 0..i {
+            let d = (c(f0 + i, j) - c(f0 + j, i)).norm();
+            prop_assert!(
+                d < tl * scale,
+                "force block ({i},{j}) at {f} Hz: {d:e} of {scale:e}"
+            );
+        }
+    }
+    let kh = m.vehicle().contact_stiffness();
+    for i in 0..4 {
+        for j in 0..4 {
+            let r = if i == j { 1.0 } else { 0.0 };
+            let law = (c(r0 + i, j) + r - c(6 + i, j)) * kh;
+            let big = kh * 1f64.max(c(r0 + i, j).norm()).max(c(6 + i, j).norm());
+            prop_assert!(
+                (law - c(f0 + i, j)).norm() < tl * big,
+                "contact law ({i},{j}) at {f} Hz"
+            );
+        }
+    }
+    let ind = crate::independent::Veh::from(&v);
+    let (kv, cv, mv) = (
+        ind.suspension(ind.kc, ind.kt),
+        ind.suspension(ind.cc, ind.ct),
+        ind.mass(),
+    );
+    for j in 0..4 {
+        for r in 0..10 {
+            let mut lhs = railvib::c64::new(0.0, 0.0);
+            let mut big = 0.0f64;
+            for s in 0..10 {
+                let mrs = if r == s { mv[r] } else { 0.0 };
+                let kd = railvib::c64::new(kv[r][s] - w * w * mrs, w * cv[r][s]);
+                lhs += kd * c(s, j);
+                big = big.max((kd * c(s, j)).norm());
+            }
+            let rhs = if r >= 6 {
+                c(f0 + r - 6, j)
+            } else {
+                railvib::c64::new(0.0, 0.0)
+            };
+            prop_assert!(
+                (lhs - rhs).norm() < tl * big.max(rhs.norm()),
+                "equilibrium row {r}, input {j} at {f} Hz: {lhs} vs {rhs}"
             );
         }
     }
     Ok(())
 }
-for_both!(64, coupled_reciprocity, (p in track_params(), off in 0.0..1.0f64, f in freq_hz(0.5, 2000.0)));
+for_both!(64, coupled_reciprocity, (p in track_params(), v in vehicle_params(), ne in 1usize..5, off in 0.0..1.0f64, place in placement(), f in freq_hz(0.5, 2000.0)));
 
 /// The paper's 26×26 system and the receptance coupling agree on every output, and the force
-/// block of the 26×26 path is symmetric (reciprocity, not built in there). Tolerances: 1e-8
-/// (c64: X_a can have condition ~1e2–1e3 near band edges), 5e-2 (c32) of each row's size.
+/// block of the 26×26 path is symmetric (reciprocity, not built in there), for random vehicles,
+/// wheel positions and meshes. Tolerances: 1e-8 (c64: X_a can have condition ~1e2–1e3 near band
+/// edges), 5e-2 (c32) of each row's size.
 fn formulations_agree<A: Field>(
     p: railvib::track::TrackParams,
+    v: VehicleParams,
+    ne: usize,
     off: f64,
+    place: (f64, [f64; 4]),
     f: f64,
 ) -> Result<(), TestCaseError> {
-    let m = model::<A>(p, off);
+    let m = model::<A>(p, v, ne, off, place);
     let w = 2.0 * PI * f;
     let (a, b) = (m.transfer(w).unwrap(), m.transfer_26(w).unwrap());
     for row in 0..OUTPUTS {
@@ -142,35 +240,54 @@ fn formulations_agree<A: Field>(
     }
     Ok(())
 }
-for_both!(64, formulations_agree, (p in track_params(), off in 0.0..1.0f64, f in freq_hz(0.5, 2000.0)));
+for_both!(64, formulations_agree, (p in track_params(), v in vehicle_params(), ne in 1usize..5, off in 0.0..1.0f64, place in placement(), f in freq_hz(0.5, 2000.0)));
 
-/// PEM on the coupled model itself equals the direct H* S_in Hᵀ with the wheel lags (eq. 4 vs
-/// eq. 6), for random speeds. The four lagged inputs can cancel in a row, so rounding is bounded
-/// by the size of the summed terms, (Σ_j |h_j|)² S: 1e-10 (c64), 1e-4 (c32) of that.
+/// The PSDs that `CoupledModel::psd` returns (the production path: fast transfer and PEM per
+/// frequency) equal the direct H* S_in Hᵀ (eq. 4) formed from the general path's transfer with
+/// the wheel lags, for random vehicles, speeds, positions and meshes. The four lagged inputs
+/// can cancel in a row, so rounding is bounded by the size of the summed terms,
+/// (Σ_j |h_j|)² S: 1e-10 (c64; the two transfers agree to ~1e-11), 2e-2 (c32) of that.
 fn coupled_pem_equals_direct<A: Field>(
     p: railvib::track::TrackParams,
+    v: VehicleParams,
+    ne: usize,
     off: f64,
+    place: (f64, [f64; 4]),
     f: f64,
     v_kmh: f64,
 ) -> Result<(), TestCaseError> {
-    let m = model::<A>(p, off);
+    use railvib::coupled::Response;
+    let m = model::<A>(p, v, ne, off, place);
     let w = 2.0 * PI * f;
     let t = m.transfer(w).unwrap();
     let speed = v_kmh / 3.6;
     let lags = m.lags(speed);
-    let s = railvib::irregularity::IrregularitySpectrum::temporal_psd(
-        &railvib::irregularity::PaperComposite::new(),
-        w,
-        speed,
-    );
-    let pem = pem_psd_matrix(&t.h, &pseudo_excitation::<A>(w, &lags, &[1.0; 4], s));
+    let sp = railvib::irregularity::PaperComposite::new();
+    let s = railvib::irregularity::IrregularitySpectrum::temporal_psd(&sp, w, speed);
     let dir = direct_psd_matrix(&t.h, &input_psd_matrix::<A>(w, &lags, &[1.0; 4], s));
+    let responses: Vec<Response> = (0..10)
+        .map(Response::Displacement)
+        .chain((0..4).map(Response::WheelsetForce))
+        .chain((0..4).map(Response::RailDisplacement))
+        .collect();
+    let got = m.psd(&sp, speed, &[f], &responses).unwrap();
+    for (r, psd) in got.iter().enumerate() {
+        let terms: f64 = (0..4).map(|c| c64_of(t.h[[r, c]]).norm()).sum();
+        let scale = (terms * terms * s).max(1e-300);
+        let d = (psd.values[0] - c64_of(dir[[r, r]]).re).abs();
+        prop_assert!(d < tol::<A>(1e-10, 2e-2) * scale, "row {r}: {d} of {scale}");
+    }
+    // and the whole-matrix PEM of eq. 6 on the same transfer
+    let pem = pem_psd_matrix(&t.h, &pseudo_excitation::<A>(w, &lags, &[1.0; 4], s));
     for r in 0..OUTPUTS {
         let terms: f64 = (0..4).map(|c| c64_of(t.h[[r, c]]).norm()).sum();
         let scale = (terms * terms * s).max(1e-300);
         let d = (c64_of(pem[[r, r]]) - c64_of(dir[[r, r]])).norm();
-        prop_assert!(d < tol::<A>(1e-10, 1e-4) * scale, "row {r}: {d} of {scale}");
+        prop_assert!(
+            d < tol::<A>(1e-12, 1e-4) * scale,
+            "eq. 6 row {r}: {d} of {scale}"
+        );
     }
     Ok(())
 }
-for_both!(64, coupled_pem_equals_direct, (p in track_params(), off in 0.0..1.0f64, f in freq_hz(0.5, 2000.0), v in 20.0..400.0f64));
+for_both!(64, coupled_pem_equals_direct, (p in track_params(), v in vehicle_params(), ne in 1usize..5, off in 0.0..1.0f64, place in placement(), f in freq_hz(0.5, 2000.0), v_kmh in 20.0..400.0f64));

@@ -1,6 +1,7 @@
 //! Robustness (issue #7): hostile inputs give `Ok` or a typed `Err`, never a panic, never a NaN
 //! or ∞ inside an `Ok`; the numerical envelope keeps the invariants; conditioning is handled.
 
+use crate::rules::{first_invalid_model, first_invalid_track};
 use crate::strategies::*;
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
@@ -15,6 +16,9 @@ use railvib::{c64, Error};
 use std::f64::consts::PI;
 use std::path::Path;
 
+/// The ceiling of the envelope's tolerance (see `numerical_envelope`).
+const CEILING: f64 = 1e-4;
+
 fn config(cases: u32) -> ProptestConfig {
     ProptestConfig {
         cases,
@@ -23,49 +27,90 @@ fn config(cases: u32) -> ProptestConfig {
     }
 }
 
-fn typed(e: &Error) -> bool {
+/// The numerical failures that a valid input may meet (each names the frequency).
+fn numerical(e: &Error) -> bool {
     matches!(
         e,
-        Error::InvalidParameter { .. }
-            | Error::InvalidInput { .. }
-            | Error::Singular { .. }
-            | Error::NonFinite { .. }
-            | Error::Linalg(_)
-            | Error::Scenario { .. }
+        Error::Singular { .. } | Error::NonFinite { .. } | Error::Linalg(_)
     )
+}
+
+/// Asserts that `r` is the refusal of exactly `expected` (or success when nothing is invalid).
+fn refused_as<T: std::fmt::Debug>(
+    r: &railvib::Result<T>,
+    expected: Option<&'static str>,
+) -> Result<(), TestCaseError> {
+    match (r, expected) {
+        (Err(Error::InvalidParameter { name, .. }), Some(n)) => prop_assert_eq!(*name, n),
+        (Ok(_), None) => {}
+        (other, _) => prop_assert!(false, "expected refusal of {:?}, got {:?}", expected, other),
+    }
+    Ok(())
+}
+
+/// A frequency argument `omega` is refused as `omega` iff it is not finite and > 0.
+fn omega_result<T>(
+    r: railvib::Result<T>,
+    omega: f64,
+    zero_ok: bool,
+) -> Result<Option<T>, TestCaseError> {
+    let valid = omega.is_finite() && (omega > 0.0 || (zero_ok && omega == 0.0));
+    match r {
+        Ok(v) => {
+            prop_assert!(valid, "omega = {omega} accepted");
+            Ok(Some(v))
+        }
+        Err(Error::InvalidParameter { name, .. }) => {
+            prop_assert!(
+                !valid && name == "omega",
+                "{name} refused at omega = {omega}"
+            );
+            Ok(None)
+        }
+        Err(e) => {
+            prop_assert!(valid && numerical(&e), "omega = {omega}: {e:?}");
+            Ok(None)
+        }
+    }
 }
 
 proptest! {
     #![proptest_config(config(512))]
 
     /// Arbitrary values into the track, vehicle and coupled constructors, and the solvers at a
-    /// hostile frequency: typed errors or finite results.
+    /// hostile frequency: each constructor refuses exactly the first field outside its documented
+    /// range (by name), or accepts; solvers refuse a bad ω by name, and otherwise give finite
+    /// results or a documented numerical error.
     #[test]
     fn hostile_constructors(t in hostile_track_params(), v in hostile_vehicle_params(), off in hostile_f64(), f in hostile_f64()) {
-        match Track::<c64>::new(&t) {
-            Err(e) => prop_assert!(typed(&e), "{e:?}"),
-            Ok(track) => {
-                if let Ok(g) = track.point_receptance(0.1, 2.0 * PI * f) {
-                    prop_assert!(g.re.is_finite() && g.im.is_finite());
-                }
-                if let Ok(m) = track.propagation_moduli(2.0 * PI * f) {
-                    prop_assert!(m.iter().all(|x| x.is_finite()));
-                }
+        let w = 2.0 * PI * f;
+        let track = Track::<c64>::new(&t);
+        refused_as(&track, first_invalid_track(&t))?;
+        if let Ok(track) = track {
+            // Track::point_receptance and propagation_moduli accept ω = 0 (the static limit)
+            if let Some(g) = omega_result(track.point_receptance(0.1, w), w, true)? {
+                prop_assert!(g.re.is_finite() && g.im.is_finite());
+            }
+            if let Some(m) = omega_result(track.propagation_moduli(w), w, true)? {
+                prop_assert!(m.iter().all(|x| x.is_finite()));
             }
         }
-        match CoupledModel::<c64>::new(&v, &t, off) {
-            Err(e) => prop_assert!(typed(&e), "{e:?}"),
-            Ok(m) => match m.transfer(2.0 * PI * f) {
-                Ok(tr) => prop_assert!(tr.h.iter().all(|z| z.re.is_finite() && z.im.is_finite())),
-                Err(e) => prop_assert!(typed(&e), "{e:?}"),
-            },
+        let expected = first_invalid_model(&v, &t, off);
+        let model = CoupledModel::<c64>::new(&v, &t, off);
+        refused_as(&model, expected)?;
+        if let Ok(m) = model {
+            if let Some(tr) = omega_result(m.transfer(w), w, false)? {
+                prop_assert!(tr.h.iter().all(|z| z.re.is_finite() && z.im.is_finite()));
+            }
         }
         // the vehicle with a valid track
-        match CoupledModel::<c64>::new(&v, &railvib::track::TrackParams::default(), 0.27) {
-            Err(e) => prop_assert!(typed(&e), "{e:?}"),
-            Ok(m) => if let Ok(tr) = m.transfer(2.0 * PI * 50.0) {
-                prop_assert!(tr.h.iter().all(|z| z.re.is_finite() && z.im.is_finite()));
-            },
+        let model = CoupledModel::<c64>::new(&v, &railvib::track::TrackParams::default(), 0.27);
+        refused_as(&model, first_invalid_model(&v, &railvib::track::TrackParams::default(), 0.27))?;
+        if let Ok(m) = model {
+            match m.transfer(2.0 * PI * 50.0) {
+                Ok(tr) => prop_assert!(tr.h.iter().all(|z| z.re.is_finite() && z.im.is_finite())),
+                Err(e) => prop_assert!(numerical(&e), "{e:?}"),
+            }
         }
     }
 
@@ -74,7 +119,8 @@ proptest! {
     fn random_bytes_into_the_scenario_reader(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
         let text = String::from_utf8_lossy(&bytes);
         if let Err(e) = Scenario::from_toml_str(&text, "fuzz.toml", Path::new(".")) {
-            prop_assert!(typed(&e), "{e:?}");
+            prop_assert!(matches!(e, Error::Scenario { .. }), "{e:?}");
+            prop_assert!(e.to_string().starts_with("fuzz.toml"), "{e}");
         }
     }
 }
@@ -93,7 +139,7 @@ proptest! {
             }
             Ok(s) => match s.run::<c64>(false, &|_, _| {}) {
                 Ok(r) => prop_assert!(r.psds.iter().all(|p| p.values.iter().all(|v| v.is_finite() && *v >= 0.0))),
-                Err(e) => prop_assert!(typed(&e), "{e:?}"),
+                Err(e) => prop_assert!(numerical(&e), "{e:?}"),
             },
         }
     }
@@ -108,12 +154,15 @@ proptest! {
 
     /// The numerical envelope: every track parameter ±90 % of Table 2, ν in [0, 0.5] with exact
     /// zeros, 1–4 elements per span, f 0.01–5000 Hz, V 1–600 km/h. No NaN or ∞; S stays
-    /// symplectic (1e-10); the PSDs are finite and ≥ 0; reciprocity and fast = general hold to
-    /// the accuracy the transfer-matrix method has: forming S puts e^{±kl} of the most evanescent
-    /// wave in one matrix, κ(S) ≈ |μ_min|⁻², so the tolerance is `max(1e-8, 100 ε |μ_min|⁻²)`
-    /// (1e-8 covers the vehicle block's 12 decades at 0.01 Hz). At the envelope's corner
-    /// (soft rail, long span, kHz: |μ_min| ~ 3e-6) that is ~1e-4 — a limit of the method,
-    /// reported in the README.
+    /// symplectic (1e-10); the PSDs are finite and ≥ 0; the fast path runs at every case (it
+    /// never declines in c64 here: zero fallbacks), and reciprocity and fast = general hold to
+    /// `clamp(100 ε |μ_min|⁻², 1e-8, CEILING)`. Forming S puts e^{±kl} of the most evanescent
+    /// wave in one matrix (κ(S) ≈ |μ_min|⁻²), which is where the first factor comes from; 1e-8
+    /// covers the vehicle block's 12 decades at 0.01 Hz; the fixed ceiling is what the method
+    /// keeps at the envelope's corner: over these 192 cases the worst is 1.5e-6 (reciprocity at
+    /// |μ_min| ≈ 3.5e-6, 4.6 kHz, a rail ten times softer on spans 1.8× longer; elsewhere
+    /// ≤ 1.4e-7), and inputs next to that case reach 2.1e-5 (fast against general, seen while
+    /// shrinking). Without the ceiling the error model allowed 2e-3 there.
     #[test]
     fn numerical_envelope(t in track_params_wide(), off in 0.0..1.0f64, f in freq_hz(0.01, 5000.0), kmh in 1.0..600.0f64) {
         let m = CoupledModel::<c64>::new(&railvib::vehicle::VehicleParams::default(), &t, off * t.sleeper_spacing).unwrap();
@@ -121,22 +170,24 @@ proptest! {
         let wv = m.track().cell().waves(w).unwrap();
         prop_assert!(wv.symplectic_residual() < 1e-10, "symplectic residual {}", wv.symplectic_residual());
         let mu_min = wv.mu().iter().map(|z| z.norm()).fold(1.0, f64::min);
-        let tl = (100.0 * f64::EPSILON / (mu_min * mu_min)).max(1e-8);
+        let tl = (100.0 * f64::EPSILON / (mu_min * mu_min)).clamp(1e-8, CEILING);
         let h = m.physical_receptance(w).unwrap();
         let scale = h.iter().map(|z| z.norm()).fold(0.0, f64::max);
         prop_assert!(h.iter().all(|z| z.re.is_finite() && z.im.is_finite()));
         for r in 0..h.nrows() {
             for c in 0..r {
-                prop_assert!((h[[r, c]] - h[[c, r]]).norm() < tl * scale, "({r},{c}) at {f} Hz, |mu_min| {mu_min:e}");
+                prop_assert!((h[[r, c]] - h[[c, r]]).norm() < tl * scale, "({r},{c}) at {f} Hz, |mu_min| {mu_min:e}: {:e}", (h[[r, c]] - h[[c, r]]).norm() / scale);
             }
         }
         let a = m.transfer(w).unwrap();
         let fast = FastCoupled::new(&m).unwrap();
-        let b = fast.transfer_or_general(w).unwrap();
+        let b = fast.transfer_array(w);
+        prop_assert!(b.is_ok(), "the fast path declined at {f} Hz, |mu_min| {mu_min:e}: {:?}", b.err());
+        let b = b.unwrap();
         for r in 0..OUTPUTS {
             let sc = (0..4).map(|c| a.h[[r, c]].norm()).fold(1e-300, f64::max);
             for c in 0..4 {
-                prop_assert!((a.h[[r, c]] - b.h[[r, c]]).norm() < 10.0 * tl * sc, "row {r} at {f} Hz, |mu_min| {mu_min:e}");
+                prop_assert!((a.h[[r, c]] - b[r][c]).norm() < tl * sc, "row {r} at {f} Hz, |mu_min| {mu_min:e}");
             }
         }
         let p = m.psd(&railvib::irregularity::PaperComposite::new(), kmh / 3.6, &[f], &[railvib::coupled::Response::CAR_BODY_ACCELERATION, railvib::coupled::Response::WheelForce(0)]).unwrap();
@@ -145,7 +196,8 @@ proptest! {
 }
 
 /// Conditioning: X_a (unit columns) is worst where a wave cuts on, at the 64.7 Hz edge of the
-/// pass band of Fig. 4 — condition ≈ 86 undamped, ~14 or less with ν ≥ 0.01 over 0.5–5000 Hz
+/// pass band of Fig. 4 — unbounded undamped at the cut-on itself, ~14 or less with ν ≥ 0.01
+/// over 0.5–5000 Hz, median ≈ 3 at ν = 0.2
 /// (where |μ1| = |μ2| the two waves are a conjugate pair with distinct eigenvectors, so that band
 /// is harmless for this track). With ν = 0.002 the receptances there, computed from orthonormal
 /// subspace bases rather than X_a⁻¹, match a long finite chain in c64 to 1e-9 relative; the chain
@@ -159,11 +211,31 @@ fn conditioning_at_the_band_edge() {
         .map(|f| (f, track.cell().waves(2.0 * PI * f).unwrap().xa_condition()))
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .unwrap();
-    // ≈ 20 at ν = 0.002, against ≈ 3 over most of the band
+    // ≈ 20 at ν = 0.002, against ≈ 3 over most of the band (the README's figures)
     assert!(
-        cond > 10.0 && (64.0..65.5).contains(&f_worst),
+        (15.0..30.0).contains(&cond) && (64.0..65.5).contains(&f_worst),
         "worst conditioning {cond} at {f_worst} Hz"
     );
+    let conds = |nu: f64, f0: f64, f1: f64, n: usize| -> Vec<f64> {
+        let t =
+            Track::<c64>::new(&railvib::track::TrackParams::default().with_loss_angle(nu)).unwrap();
+        (0..n)
+            .map(|i| f0 * (f1 / f0).powf(i as f64 / (n - 1) as f64))
+            .map(|f| t.cell().waves(2.0 * PI * f).unwrap().xa_condition())
+            .collect()
+    };
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    // undamped, the condition grows without bound at the cut-on itself (a double μ = −1): on
+    // a 5 mHz grid it reaches ~190; with ν ≥ 0.01 it stays ≤ 14 over 0.5–5000 Hz; at the
+    // paper's ν = 0.2 its median over the band is about 3
+    let undamped = max(&conds(0.0, 63.5, 66.5, 600));
+    let nu01 = max(&conds(0.01, 0.5, 5000.0, 2000));
+    let mut typical = conds(0.2, 0.5, 5000.0, 401);
+    typical.sort_by(f64::total_cmp);
+    let median = typical[200];
+    assert!(undamped > 100.0, "undamped worst {undamped}");
+    assert!(nu01 <= 14.0, "nu = 0.01 worst {nu01}");
+    assert!(median <= 4.0, "median at nu = 0.2: {median}");
     let w = 2.0 * PI * f_worst;
     let ch = track.solve(w).unwrap();
     let mu_max = ch.waves().mu().iter().map(|z| z.norm()).fold(0.0, f64::max);

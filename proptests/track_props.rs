@@ -13,7 +13,11 @@ use std::f64::consts::PI;
 /// ‖S'ᵀJS' − J‖/‖S'‖² of the scaled transfer matrix.
 /// c64: S' has entries up to ~1e2 at 3 kHz, and forming it costs a few ulps of ‖K‖: 1e-12.
 /// c32: the same in f32 arithmetic: 1e-4.
-fn symplectic<A: Field>(p: TrackParams, f: f64) -> Result<(), TestCaseError> {
+fn symplectic<A: Field>(p: TrackParams, ne: usize, f: f64) -> Result<(), TestCaseError> {
+    let p = TrackParams {
+        elements_per_span: ne,
+        ..p
+    };
     let t = Track::<A>::new(&p).unwrap();
     let w = t.cell().waves(re::<A>(2.0 * PI * f)).unwrap();
     let r = w.symplectic_residual();
@@ -23,18 +27,54 @@ fn symplectic<A: Field>(p: TrackParams, f: f64) -> Result<(), TestCaseError> {
     );
     Ok(())
 }
-for_both!(256, symplectic, (p in track_params(), f in freq_hz(0.1, 3000.0)));
+for_both!(256, symplectic, (p in track_params(), ne in 1usize..5, f in freq_hz(0.1, 3000.0)));
 
-/// μ ↔ 1/μ pairing and the chosen set |μ| ≤ 1 (strictly when ν > 0).
-/// The pairing error |μ μ_left − 1| is an eigenvalue error: ~1e-9 in c64 (‖S'‖ up to 1e2 and
-/// near-double eigenvalues at band edges lose half the digits), ~1e-2 in c32 for the same reason.
-fn pairing<A: Field>(p: TrackParams, f: f64) -> Result<(), TestCaseError> {
+/// μ ↔ 1/μ pairing measured on the eigenvalues of S(ω) alone (eq. 12; computed here by LAPACK
+/// from `transfer_matrix()`, not from the library's split): they can be matched into pairs with
+/// λ λ' = 1, and the n right-going constants the library returns are exactly the members with
+/// |λ| < 1 (for ν > 0), |λ| ≤ 1 on the unit circle (ν = 0).
+/// The pairing error |λ λ' − 1| is an eigenvalue error: of an S with ‖S'‖ up to ~1e2 whose
+/// near-double eigenvalues at band edges lose half the digits (1e-7 in c64, 3e-2 in c32), and of
+/// the smallest eigenvalue, whose relative error grows as ε κ(S) ≈ ε/|λ_min|² (λ_min from the
+/// eigenvalues computed here). Where that model exceeds 0.1 — only in c32, above ~2 kHz on soft
+/// tracks, |λ_min| < 1e-3 — single precision cannot resolve the pair and the case is skipped.
+fn pairing<A: Field>(p: TrackParams, ne: usize, f: f64) -> Result<(), TestCaseError> {
+    use ndarray_linalg::Eig;
+    let p = TrackParams {
+        elements_per_span: ne,
+        ..p
+    };
     let t = Track::<A>::new(&p).unwrap();
     let w = t.cell().waves(re::<A>(2.0 * PI * f)).unwrap();
     let tl = tol::<A>(1e-7, 3e-2);
-    for (m, ml) in w.mu().iter().zip(w.mu_left()) {
-        let (m, ml) = (c64_of(*m), c64_of(*ml));
-        prop_assert!((m * ml - 1.0).norm() < tl, "mu {m} left {ml} at f = {f}");
+    // eigenvalues of the scaled S' (similar to S, same eigenvalues, entries of order one)
+    let (lam, _) = w.scaled_transfer_matrix().eig().unwrap();
+    let mut pool: Vec<railvib::c64> = lam.iter().map(|z| c64_of(*z)).collect();
+    let lam_min = pool.iter().map(|z| z.norm()).fold(f64::INFINITY, f64::min);
+    let tl = tl.max(10.0 * railvib::scalar::eps::<A>() / (lam_min * lam_min));
+    prop_assume!(
+        tl < 0.1,
+        "not resolvable in this precision: |lambda_min| = {:e}",
+        lam_min
+    );
+    let n = pool.len() / 2;
+    prop_assert_eq!(n, 2);
+    let mut inside = Vec::new();
+    while let Some(a) = pool.pop() {
+        let (k, err) = pool
+            .iter()
+            .enumerate()
+            .map(|(k, b)| (k, (a * b - 1.0).norm()))
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .unwrap();
+        prop_assert!(
+            err < tl,
+            "no partner for {a}: best |mu mu' - 1| = {err:e} at f = {f}"
+        );
+        let b = pool.swap_remove(k);
+        inside.push(if a.norm() < b.norm() { a } else { b });
+    }
+    for m in w.mu().iter().map(|z| c64_of(*z)) {
         prop_assert!(m.norm() <= 1.0 + tl, "|mu| = {} at f = {f}", m.norm());
         if p.loss_angle > 0.0 {
             prop_assert!(
@@ -43,17 +83,35 @@ fn pairing<A: Field>(p: TrackParams, f: f64) -> Result<(), TestCaseError> {
                 m.norm(),
                 p.loss_angle
             );
+            let d = inside
+                .iter()
+                .map(|z| (z - m).norm())
+                .fold(f64::INFINITY, f64::min);
+            prop_assert!(
+                d < tl * m.norm().max(1e-3),
+                "mu {m} is not an inside eigenvalue of S: {inside:?}"
+            );
         }
     }
     Ok(())
 }
-for_both!(256, pairing, (p in track_params(), f in freq_hz(0.1, 3000.0)));
+for_both!(256, pairing, (p in track_params(), ne in 1usize..5, f in freq_hz(0.1, 3000.0)));
 
 /// Reciprocity G(x, x') = G(x', x) of the infinite track for random pairs of points up to
 /// ~5 cells apart. Propagating across cells uses T_a one way and T_b the other, so the two sides
 /// are computed by different products: 1e-8 (c64), 2e-2 (c32) relative.
-fn reciprocity<A: Field>(p: TrackParams, f: f64, x1: f64, x2: f64) -> Result<(), TestCaseError> {
+fn reciprocity<A: Field>(
+    p: TrackParams,
+    ne: usize,
+    f: f64,
+    x1: f64,
+    x2: f64,
+) -> Result<(), TestCaseError> {
     // ν = 0 is covered too; an exact pass-band edge is a measure-zero event.
+    let p = TrackParams {
+        elements_per_span: ne,
+        ..p
+    };
     let t = Track::<A>::new(&p).unwrap();
     let ch = t.solve(2.0 * PI * f).unwrap();
     let l = p.sleeper_spacing;
@@ -70,20 +128,25 @@ fn reciprocity<A: Field>(p: TrackParams, f: f64, x1: f64, x2: f64) -> Result<(),
     );
     Ok(())
 }
-for_both!(256, reciprocity, (p in track_params(), f in freq_hz(0.1, 3000.0), x1 in -5.0..5.0f64, x2 in -5.0..5.0f64));
+for_both!(256, reciprocity, (p in track_params(), ne in 1usize..5, f in freq_hz(0.1, 3000.0), x1 in -5.0..5.0f64, x2 in -5.0..5.0f64));
 
 /// The periodic (infinite) solution against a long finite chain of the same cells with clamped
-/// ends. The chain is made long enough that the slowest wave decays by 1e-10 (c64) / 1e-5 (c32)
-/// before reaching an end and back; what remains is rounding in a banded LU of a few thousand
-/// unknowns: tolerance 1e-7 (c64), 5e-3 (c32) relative to the point receptance.
+/// ends, for 1–3 elements per span. The chain is made long enough that the slowest wave decays by
+/// 1e-10 (c64) / 1e-5 (c32) before reaching an end and back; what remains is that truncation and
+/// rounding in a banded LU of a few thousand unknowns: measured worst 1.3e-10 (957 Hz, ν = 0.05,
+/// 724 cells each side), asserted 1e-9 (c64); 5e-3 (c32) relative to the point receptance.
 fn against_finite_chain<A: Field>(
     p0: TrackParams,
+    ne: usize,
     nu: f64,
     f: f64,
     x1: f64,
     x2: f64,
 ) -> Result<(), TestCaseError> {
-    let p = p0.with_loss_angle(nu);
+    let p = TrackParams {
+        elements_per_span: ne,
+        ..p0.with_loss_angle(nu)
+    };
     let t = Track::<A>::new(&p).unwrap();
     let omega = 2.0 * PI * f;
     let ch = t.solve(omega).unwrap();
@@ -104,12 +167,12 @@ fn against_finite_chain<A: Field>(
     let gf = c64_of(fs.receptance(&pa, &pb).unwrap());
     let scale = c64_of(ch.receptance(&ch.prepare(&pa), &ch.prepare(&pa))).norm();
     prop_assert!(
-        (gi - gf).norm() < tol::<A>(1e-7, 5e-3) * scale,
+        (gi - gf).norm() < tol::<A>(1e-9, 5e-3) * scale,
         "infinite {gi} vs finite {gf} at f = {f} Hz, nu = {nu}, {half} cells each side"
     );
     Ok(())
 }
-for_both!(64, against_finite_chain, (p in track_params(), nu in 0.05..0.5f64, f in freq_hz(0.1, 3000.0), x1 in -3.0..3.0f64, x2 in -3.0..3.0f64));
+for_both!(64, against_finite_chain, (p in track_params(), ne in 1usize..4, nu in 0.05..0.5f64, f in freq_hz(0.1, 3000.0), x1 in -3.0..3.0f64, x2 in -3.0..3.0f64));
 
 /// Refinement: the mid-span point receptance near 1500 Hz with n = 1, 2, 4, 8 elements per span
 /// converges to the n = 32 value with the rate of cubic Hermite elements, error ∝ h⁴ (the

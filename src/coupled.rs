@@ -15,7 +15,7 @@
 //!
 //! **The paper's 26×26 system (eqs 25–28).** Unknowns `(u_v, b_1, a_1, …, b_4, a_4)`: the
 //! vehicle dofs and the wave coefficients of the four loaded cells; the loaded-cell equations
-//! (eq. 19) are coupled through the propagation matrices `w^{ij}` (eq. 21, read as DESIGN.md
+//! (eq. 19) are coupled through the propagation matrices `w^{ij}` (eq. 21, read as docs/conventions.md
 //! says: the rail displacement in wheel `i`'s cell sums the waves of every loaded cell `j`) and
 //! the contact springs. The last block of eq. 28 is read `−N(ξ_4)ᵀ` like the others. For rail
 //! meshes with interior nodes the contact gains a clamped-interior flexibility `G_int` and `k_h`
@@ -46,6 +46,12 @@ pub const FORCE_ROW0: usize = VEHICLE_DOFS;
 pub const RAIL_ROW0: usize = VEHICLE_DOFS + WHEELS;
 /// Number of output rows of a [`Transfer`].
 pub const OUTPUTS: usize = VEHICLE_DOFS + 2 * WHEELS;
+/// The most sleeper spans between the first and the last wheelset: the work per frequency of
+/// propagating waves between contacts grows with their distance in spans, so it is bounded here.
+pub const MAX_SPANS_APART: f64 = 1e5;
+/// The largest |x| / l of a contact point: cell indices stay exact integers and offsets in a
+/// span keep their digits.
+pub const MAX_CELL_INDEX: f64 = 1e12;
 
 /// Which track the vehicle runs on.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,11 +84,11 @@ impl<A: Field> CoupledModel<A> {
     /// The vehicle with wheelset 1 at `first_wheel_offset` (m) from the sleeper at the start of
     /// its span, and the other wheelsets at their true distances behind it
     /// (`2l_t`, `2l_c`, `2l_c + 2l_t`), in the direction of increasing track coordinate.
-    /// DESIGN.md's default is mid-span, `l/2`.
+    /// The default of docs/conventions.md is mid-span, `l/2`.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for bad vehicle or track parameters, or an offset outside
-    /// `[0, l]`.
+    /// [`Error::InvalidParameter`] for bad vehicle or track parameters, an offset outside
+    /// `[0, l]`, or a vehicle longer than [`MAX_SPANS_APART`] spans (named `sleeper_spacing`).
     ///
     /// ```
     /// use railvib::{c64, coupled::CoupledModel, track::TrackParams, vehicle::VehicleParams};
@@ -106,6 +112,14 @@ impl<A: Field> CoupledModel<A> {
         }
         vehicle.validate()?;
         let d = vehicle.wheel_distances();
+        let spans = d[3] / l;
+        if spans.is_nan() || spans > MAX_SPANS_APART {
+            return Err(Error::InvalidParameter {
+                name: "sleeper_spacing",
+                value: l,
+                allowed: "at least 2 (l_c + l_t) / 100000: the wheelsets must be at most 100000 spans apart",
+            });
+        }
         let x = [0, 1, 2, 3].map(|i| first_wheel_offset + d[i]);
         Self::with_wheel_positions(vehicle, track, x)
     }
@@ -115,8 +129,9 @@ impl<A: Field> CoupledModel<A> {
     /// cell.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for bad parameters, non-finite positions, or two wheels at
-    /// the same point.
+    /// [`Error::InvalidParameter`] for bad parameters, non-finite positions, positions beyond
+    /// [`MAX_CELL_INDEX`] spans from x = 0 or more than [`MAX_SPANS_APART`] spans apart, or two
+    /// wheels at the same point.
     pub fn with_wheel_positions(
         vehicle: &VehicleParams,
         track: &TrackParams,
@@ -124,12 +139,26 @@ impl<A: Field> CoupledModel<A> {
     ) -> Result<Self> {
         let vehicle = Vehicle::new(vehicle)?;
         let track = Track::<A>::new(track)?;
+        let l = track.params().sleeper_spacing;
+        let (lo, hi) = x
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
         for i in 0..WHEELS {
-            if !x[i].is_finite() {
+            if !(x[i].is_finite() && (x[i] / l).abs() <= MAX_CELL_INDEX) {
                 return Err(Error::InvalidParameter {
                     name: "wheel_position",
                     value: x[i],
-                    allowed: "finite (m)",
+                    allowed: "finite and within 1e12 sleeper spacings of x = 0 (m)",
+                });
+            }
+            let apart = (hi - lo) / l;
+            if apart.is_nan() || apart > MAX_SPANS_APART {
+                return Err(Error::InvalidParameter {
+                    name: "wheel_position",
+                    value: x[i],
+                    allowed: "at most 100000 sleeper spacings from every other wheelset (m)",
                 });
             }
             for j in 0..i {

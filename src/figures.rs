@@ -264,7 +264,7 @@ pub struct PaperCase {
     pub f_min_hz: f64,
     /// Upper band limit, Hz (default 1000).
     pub f_max_hz: f64,
-    /// The excitation (default: eq. 30 as DESIGN.md reads it).
+    /// The excitation (default: eq. 30 as docs/conventions.md reads it).
     pub spectrum: crate::irregularity::PaperComposite,
     /// Grid density factor of [`crate::stats::converged_grid`] (default 0.5).
     pub grid_density: f64,
@@ -502,7 +502,7 @@ pub struct SensitivityRow {
 /// The sensitivity of the three σ of Fig. 6 to the readings the paper leaves implicit: the band
 /// limits (0.5 or 1 Hz to 100, 500, 1000, 2000 Hz), the wheel offset (mid-span or over a
 /// sleeper), the elements per span (1, 2, 4) and the literal unit of eq. 30's short-wave part.
-/// The first row is DESIGN.md's reading.
+/// The first row is the reading of docs/conventions.md.
 ///
 /// # Errors
 /// As [`fig6_symplectic`].
@@ -525,7 +525,7 @@ pub fn sensitivity<A: Field>(base: &PaperCase) -> Result<Vec<SensitivityRow>> {
     )?;
     rows.push(SensitivityRow {
         reading: format!(
-            "DESIGN.md reading: {}-{} Hz, mid-span, 1 element/span, eq. 30 per cycle/m",
+            "reading of docs/conventions.md: {}-{} Hz, mid-span, 1 element/span, eq. 30 per cycle/m",
             base.f_min_hz, base.f_max_hz
         ),
         sigmas: Sigmas::from_psds(&psds, base.f_min_hz, base.f_max_hz),

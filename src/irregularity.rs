@@ -6,7 +6,7 @@
 //!
 //! | spectrum | formula | source |
 //! |---|---|---|
-//! | [`PaperComposite`] | eq. 30, read as in DESIGN.md | the paper |
+//! | [`PaperComposite`] | eq. 30, read as in docs/conventions.md | the paper |
 //! | [`Fra`] grade 1–6 | `k A_v Ω_c² / (Ω² (Ω² + Ω_c²))` cm²/(rad/m) | FRA (USA) |
 //! | [`German`] low / high | `A_v Ω_c² / ((Ω² + Ω_r²)(Ω² + Ω_c²))` m²/(rad/m) | ERRI B176 |
 //! | [`Tabulated`] | log–log interpolation of measured points | user data |
@@ -36,7 +36,7 @@ pub trait IrregularitySpectrum: Send + Sync + std::fmt::Debug {
 const CM2: f64 = 1e-4;
 const MM2: f64 = 1e-6;
 
-/// The paper's composite spectrum (eq. 30), read as in DESIGN.md:
+/// The paper's composite spectrum (eq. 30), read as in docs/conventions.md:
 /// ```text
 ///   Ω ≤ 2π rad/m:  S = k A_v Ω_c² / (Ω²(Ω² + Ω_c²))  cm²/(rad/m),  k = 0.25, A_v = 0.0339, Ω_c = 0.8245
 ///   Ω > 2π rad/m:  S = 0.036 (Ω/2π)^−3.15 mm²/(cycle/m)  → ÷ 2π for per rad/m
@@ -51,7 +51,7 @@ pub struct PaperComposite {
 }
 
 impl PaperComposite {
-    /// The reading of DESIGN.md (short-wave part per cycle/m, converted to per rad/m).
+    /// The reading of docs/conventions.md (short-wave part per cycle/m, converted to per rad/m).
     pub fn new() -> Self {
         Self {
             literal_short_wave_unit: false,

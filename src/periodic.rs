@@ -504,6 +504,16 @@ impl<A: Field> Waves<A> {
         };
         let (mu, xa, na) = pick(&right);
         let (mu_left, xb, nb) = pick(&left);
+        // The right-going waves decay (|μ| ≤ 1, = 1 within rounding on the unit circle). Where
+        // S is too ill-conditioned for its eigenvalues to mean anything (|μ_min| far below
+        // ε^{1/2}: e.g. a rail mass of 1e27 kg/m), the split comes out violating this; refuse it
+        // rather than return waves that grow.
+        if mu.iter().any(|z| to_f64::<A>(z.abs()) > 1.0 + 10.0 * tau) {
+            return Err(Error::Singular {
+                what: "wave split (transfer matrix S too ill-conditioned: a right-going |mu| > 1)",
+                omega,
+            });
+        }
         // Semi-infinite stiffnesses from orthonormal bases of the invariant subspaces.
         let pa = subspace_stiffness(&ss, &mu_left, n, omega)?.mapv(|z| z.mul_real(kap));
         let pb = -subspace_stiffness(&ss, &mu, n, omega)?.mapv(|z| z.mul_real(kap));

@@ -136,7 +136,7 @@ struct ScenarioFile {
 /// The excitation spectrum of a scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Spectrum {
-    /// The paper's eq. 30 (DESIGN.md reading).
+    /// The paper's eq. 30 (the reading of docs/conventions.md).
     Paper,
     /// FRA grade 1–6.
     Fra(u8),

@@ -6,7 +6,6 @@ use crate::error::Result;
 use crate::figures::{self, Curves, PaperCase, PeakPair, PropagationRow, ReceptanceRow, Sigmas};
 use crate::scalar::Field;
 use crate::stats::Psd;
-use crate::track::TrackParams;
 use std::fmt::Write as _;
 
 /// All computed figures of the paper (Figs 4–9).
@@ -68,13 +67,22 @@ impl PaperResults {
         (8..=25).map(|i| 10.0 * i as f64).collect()
     }
 
-    /// Computes every figure with the paper's parameters and DESIGN.md's readings.
+    /// Computes every figure with the paper's parameters and the readings of docs/conventions.md.
     ///
     /// # Errors
     /// Any numerical failure of the models (none is expected with the defaults).
     pub fn compute<A: Field>() -> Result<Self> {
-        let track = TrackParams::default();
-        let case = PaperCase::default();
+        Self::compute_for::<A>(&PaperCase::default())
+    }
+
+    /// Computes every figure for `case` (the paper's case is [`PaperCase::default`]; a coarser
+    /// `grid_density` gives a quick, less converged run).
+    ///
+    /// # Errors
+    /// Any numerical failure of the models.
+    pub fn compute_for<A: Field>(case: &PaperCase) -> Result<Self> {
+        let track = case.track;
+        let case = *case;
         let fig4 = figures::fig4_propagation::<A>(&track, &figures::uniform_hz(0.5, 100.0, 0.5))?;
         let fig5 = figures::fig5_receptance::<A>(&track, &figures::uniform_hz(0.5, 200.0, 0.5))?;
         let fig6_symplectic = figures::fig6_symplectic::<A>(&case)?;
@@ -202,7 +210,7 @@ impl PaperResults {
                 &format!("{}: {} {}", names[k], p, units[k]),
                 format!("{o:.5} {} ({:+.2} %)", units[k], 100.0 * d),
                 &format!(
-                    "within {} % (issue #3's expectation for DESIGN.md's readings)",
+                    "within {} % (issue #3's expectation for the readings of docs/conventions.md)",
                     100.0 * limits[k]
                 ),
                 d.abs() <= limits[k],
@@ -425,7 +433,7 @@ impl PaperResults {
     pub fn markdown(&self) -> String {
         let mut s =
             String::from("# railvib against Lu, Kennedy, Williams, Lin (2008), Section 6\n\n");
-        s.push_str("Readings of the paper as in DESIGN.md (eq. 30 short-wave part per cycle/m, wheelset 1 at mid-span, one beam element per span, band 0.5-1000 Hz, one-sided PSDs). Nothing is tuned to the paper's numbers.\n\n");
+        s.push_str("Readings of the paper as in docs/conventions.md (eq. 30 short-wave part per cycle/m, wheelset 1 at mid-span, one beam element per span, band 0.5-1000 Hz, one-sided PSDs). Nothing is tuned to the paper's numbers.\n\n");
         s.push_str("| figure | the paper says | railvib gives | criterion | verdict |\n|---|---|---|---|---|\n");
         for st in self.statements() {
             let v = match st.verdict {
@@ -461,7 +469,15 @@ fn count_peaks(psd: &Psd, lo: f64, hi: f64) -> usize {
 /// # Errors
 /// Any numerical failure, or [`crate::Error::Io`] when a file cannot be written.
 pub fn write_paper<A: Field>(dir: &std::path::Path) -> Result<String> {
-    let r = PaperResults::compute::<A>()?;
+    write_paper_for::<A>(dir, &PaperCase::default())
+}
+
+/// [`write_paper`] for another case (e.g. a coarser grid for a quick run).
+///
+/// # Errors
+/// As [`write_paper`].
+pub fn write_paper_for<A: Field>(dir: &std::path::Path, case: &PaperCase) -> Result<String> {
+    let r = PaperResults::compute_for::<A>(case)?;
     figures::write_fig4(dir, &r.fig4)?;
     figures::write_fig5(dir, &r.fig5)?;
     figures::write_fig6(
@@ -510,7 +526,7 @@ pub fn write_paper<A: Field>(dir: &std::path::Path) -> Result<String> {
         "\n## Sensitivity of the three sigmas to the readings the paper leaves implicit\n\n",
     );
     md.push_str("| reading | body (m/s^2) | bogie 1 (m/s^2) | wheel 1 (kN) |\n|---|---|---|---|\n");
-    for row in figures::sensitivity::<A>(&PaperCase::default())? {
+    for row in figures::sensitivity::<A>(case)? {
         let a = row.sigmas.as_array();
         let _ = writeln!(
             md,

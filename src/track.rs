@@ -70,7 +70,8 @@ pub const MAX_ELEMENTS_PER_SPAN: usize = 64;
 /// | `elements_per_span` | – | – | 1 | Section 4.2 |
 ///
 /// All masses, stiffnesses and the spacing must be finite and > 0; ν in [0, π/2);
-/// `elements_per_span` in 1..=64.
+/// `elements_per_span` in 1..=64; and the cell's matrices must be representable in `f64`
+/// (`12 EI / l_e³`, `m_r l_e³`, `k_p + k_b`, `k_b + k_f` finite, `l_e = l / elements_per_span`).
 ///
 /// ```
 /// use railvib::track::{defaults, TrackParams};
@@ -141,6 +142,49 @@ impl TrackParams {
                 value: self.elements_per_span as f64,
                 allowed: "an integer in 1..=64",
             });
+        }
+        self.representable()
+    }
+
+    /// The cell's matrices must be representable: each field is finite on its own, but
+    /// `12 EI / l_e³`, the consistent-mass entries `m_r l_e³` and the sums `k_p + k_b`,
+    /// `k_b + k_f` of the cell's stiffness must be finite too (`l_e = l / elements_per_span`).
+    fn representable(&self) -> Result<()> {
+        let le = self.sleeper_spacing / self.elements_per_span as f64;
+        let checks = [
+            (
+                "rail_bending_stiffness",
+                self.rail_bending_stiffness,
+                12.0 * self.rail_bending_stiffness / le.powi(3),
+                "finite, > 0 and such that 12 EI / l_e^3 is finite (l_e = l / elements_per_span)",
+            ),
+            (
+                "rail_mass_per_length",
+                self.rail_mass_per_length,
+                156.0 * self.rail_mass_per_length * le.max(le.powi(3)),
+                "finite, > 0 and such that the element masses m_r l_e and m_r l_e^3 are finite",
+            ),
+            (
+                "railpad_stiffness",
+                self.railpad_stiffness,
+                self.railpad_stiffness + self.ballast_stiffness,
+                "finite, > 0 and such that k_p + k_b is finite",
+            ),
+            (
+                "subgrade_stiffness",
+                self.subgrade_stiffness,
+                self.ballast_stiffness + self.subgrade_stiffness,
+                "finite, > 0 and such that k_b + k_f is finite",
+            ),
+        ];
+        for (name, value, derived, allowed) in checks {
+            if !derived.is_finite() {
+                return Err(Error::InvalidParameter {
+                    name,
+                    value,
+                    allowed,
+                });
+            }
         }
         Ok(())
     }

@@ -16,7 +16,7 @@
 //! with `f_i` the wheel–rail force on wheelset `i` (upward, compression positive).
 //!
 //! The contact spring of one wheelset on the pair of rails is `k_h = 3 P_0^{1/3} / G` with
-//! `P_0 = (M_c + 2 M_t + 4 M_w) g / 8` the static load of one wheel on one rail (DESIGN:
+//! `P_0 = (M_c + 2 M_t + 4 M_w) g / 8` the static load of one wheel on one rail (docs/conventions.md:
 //! √(k_h/M_w)/2π ≈ 201 Hz, the paper's check).
 //!
 //! With the default parameters and the wheelsets held fixed, the body's undamped bounce and
@@ -76,7 +76,8 @@ pub mod defaults {
 /// | `gravity` | g | m/s² | 9.81 | standard |
 ///
 /// Masses, inertias, stiffnesses, lengths and `G`, `g` must be finite and > 0; dampings finite
-/// and ≥ 0; `l_c > l_t` so that the two bogies' wheelsets do not overlap.
+/// and ≥ 0; `l_c > l_t` so that the two bogies' wheelsets do not overlap; the vehicle's length
+/// `2 (l_c + l_t)` and the contact stiffness `k_h` must be finite (and `k_h` > 0).
 ///
 /// ```
 /// use railvib::vehicle::{defaults, VehicleParams};
@@ -158,6 +159,21 @@ impl VehicleParams {
                 value: self.half_bogie_spacing,
                 allowed:
                     "greater than half_wheelbase (wheelsets of the two bogies must not coincide)",
+            });
+        }
+        if !(2.0 * (self.half_bogie_spacing + self.half_wheelbase)).is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "half_bogie_spacing",
+                value: self.half_bogie_spacing,
+                allowed: "such that the vehicle's length 2 (l_c + l_t) is finite",
+            });
+        }
+        let kh = self.contact_stiffness();
+        if !(kh.is_finite() && kh > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "contact_constant",
+                value: self.contact_constant,
+                allowed: "such that k_h = 3 P0^(1/3) / G is finite and > 0, P0 = (M_c + 2 M_t + 4 M_w) g / 8",
             });
         }
         Ok(())

@@ -1,5 +1,5 @@
 //! The coupled vehicle–track model: the two formulations agree, the grid is converged, the
-//! Fig. 6 numbers are pinned, and a single-dof oscillator checks PEM + integration.
+//! Fig. 6 numbers against the paper, and a single-dof oscillator checks PEM + integration.
 mod common;
 use common::{c64_of, rel, tol};
 use railvib::coupled::{CoupledModel, Response, OUTPUTS};
@@ -107,15 +107,12 @@ fn sigma_is_grid_independent() {
     assert!(rel(p[0].std(), s1.wheel1_force_std_n) > 1e-3);
 }
 
-/// The three σ of Fig. 6, pinned to this implementation (4 significant digits), and set beside
-/// the paper's: body within 1 %, bogie and force within 5 % (issue #3's expectation). These pins
-/// are regression values of the DESIGN.md reading, not tuned to the paper.
+/// The three σ of Fig. 6 set beside the paper's (the last layer of the oracles: the paper
+/// itself): body within 1 %, bogie and force within 5 % (issue #3's expectation), and the
+/// paper's words on where the PSDs peak. The σ themselves are pinned in `regression.rs`.
 #[test]
-fn fig6_sigmas() {
+fn fig6_against_the_paper() {
     let (psds, s) = fig6_symplectic::<c64>(&PaperCase::default()).unwrap();
-    assert!(rel(s.body_acc_std_m_s2, 0.11228) < 2e-4, "{s:?}");
-    assert!(rel(s.bogie1_acc_std_m_s2, 0.40714) < 2e-4, "{s:?}");
-    assert!(rel(s.wheel1_force_std_n, 19356.9) < 2e-4, "{s:?}");
     let p = Sigmas::PAPER;
     assert!(rel(s.body_acc_std_m_s2, p.body_acc_std_m_s2) < 0.01);
     assert!(rel(s.bogie1_acc_std_m_s2, p.bogie1_acc_std_m_s2) < 0.05);

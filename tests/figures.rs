@@ -11,9 +11,11 @@ use railvib::vehicle::VehicleParams;
 use railvib::{c64, Field};
 use std::f64::consts::PI;
 
-/// The FEM track converges to the infinite (symplectic) track as the margins grow; at the paper's
-/// 20 m the three σ agree to ≤ 1e-4 relative. On a coarser grid (same for both, so the grid
-/// cancels) to keep the test short.
+/// The FEM track converges to the infinite (symplectic) track as the margins grow. The largest
+/// relative difference of the three σ is the reflection from the clamped ends, a deterministic
+/// function of the margin: measured 2.3e-3 at 5 m, 2.8e-5 at 10 m and 8.6e-8 at the paper's 20 m
+/// (the README's figures); asserted at twice those (rounding is 1e-13 of them). On a coarser
+/// grid than the default (the same for both, so the grid cancels) to keep the test short.
 #[test]
 fn fem_converges_to_the_symplectic_track() {
     let case = PaperCase {
@@ -21,8 +23,7 @@ fn fem_converges_to_the_symplectic_track() {
         ..PaperCase::default()
     };
     let (_, s) = figures::fig6_symplectic::<c64>(&case).unwrap();
-    let mut last = f64::INFINITY;
-    for margin in [5.0, 10.0, 20.0] {
+    for (margin, claimed) in [(5.0, 2.3e-3), (10.0, 2.8e-5), (20.0, 8.6e-8)] {
         let (_, f) = figures::fig6_fem::<c64>(&case, margin).unwrap();
         let d = s
             .as_array()
@@ -30,11 +31,10 @@ fn fem_converges_to_the_symplectic_track() {
             .zip(f.as_array())
             .map(|(a, b)| rel(*a, b))
             .fold(0.0, f64::max);
-        assert!(d < last, "margin {margin}: {d} not below {last}");
-        if margin == 20.0 {
-            assert!(d <= 1e-4, "20 m: {d}");
-        }
-        last = d;
+        assert!(
+            d <= 2.0 * claimed && d >= 0.5 * claimed,
+            "margin {margin} m: sigma differs by {d:e}, the README says {claimed:e}"
+        );
     }
 }
 
@@ -139,27 +139,82 @@ fn rigid_track<A: Field>() {
 }
 both!(rigid_track);
 
-/// The rigid model's rail does not move; its receptance is zero.
+/// The rigid track against its closed form, written independently of the library: on a rigid
+/// rail the wheelsets ride on the contact springs alone, so
+/// `(K_v + iωC_v − ω²M_v + k_h E Eᵀ) u_v = k_h E r` and `f = k_h (r − u_w)`, with the vehicle
+/// matrices of `common::independent`. The rail rows are zero. c64, a 10×10 solve on either side:
+/// 1e-10 relative to each row's size.
 #[test]
-fn rigid_rail_is_still() {
+#[allow(clippy::needless_range_loop)]
+fn rigid_track_matches_its_closed_form() {
+    use common::independent::Veh;
+    use ndarray::Array2;
+    let v = VehicleParams {
+        half_wheelbase: 1.35,
+        primary_damping: 20e3,
+        ..VehicleParams::default()
+    };
     let tp = TrackParams::default();
-    let m = CoupledModel::<c64>::new(&VehicleParams::default(), &tp, 0.27)
+    let m = CoupledModel::<c64>::new(&v, &tp, 0.1)
         .unwrap()
         .with_track_model(TrackModel::Rigid)
         .unwrap();
-    let t = m.transfer(2.0 * PI * 50.0).unwrap();
-    for i in 0..4 {
+    let ind = Veh::from(&v);
+    let (k, c, mm) = (
+        ind.suspension(ind.kc, ind.kt),
+        ind.suspension(ind.cc, ind.ct),
+        ind.mass(),
+    );
+    let kh = ind.kh();
+    for f in [0.7, 1.9, 12.0, 95.0, 201.0, 640.0] {
+        let w = 2.0 * PI * f;
+        let mut a = Array2::<c64>::zeros((10, 10));
+        for i in 0..10 {
+            for j in 0..10 {
+                a[[i, j]] = c64::new(k[i][j], w * c[i][j]);
+            }
+            a[[i, i]] -= c64::new(w * w * mm[i], 0.0);
+        }
+        let mut rhs = Array2::<c64>::zeros((10, 4));
         for j in 0..4 {
-            assert_eq!(
-                t.h[[railvib::coupled::RAIL_ROW0 + i, j]],
-                c64::new(0.0, 0.0)
-            );
+            a[[6 + j, 6 + j]] += c64::new(kh, 0.0);
+            rhs[[6 + j, j]] = c64::new(kh, 0.0);
+        }
+        let mut uv = Array2::<c64>::zeros((10, 4));
+        for j in 0..4 {
+            let col = a.solve(&rhs.column(j).to_owned()).unwrap();
+            uv.column_mut(j).assign(&col);
+        }
+        let t = m.transfer(w).unwrap();
+        for row in 0..18 {
+            let expect: Vec<c64> = (0..4)
+                .map(|j| match row {
+                    0..=9 => uv[[row, j]],
+                    10..=13 => {
+                        let i = row - 10;
+                        let r = if i == j { 1.0 } else { 0.0 };
+                        (c64::new(r, 0.0) - uv[[6 + i, j]]) * kh
+                    }
+                    _ => c64::new(0.0, 0.0),
+                })
+                .collect();
+            let scale = expect.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            for j in 0..4 {
+                let d = (t.h[[row, j]] - expect[j]).norm();
+                assert!(
+                    d <= 1e-10 * scale,
+                    "f = {f} Hz, row {row}, input {j}: {} vs {}",
+                    t.h[[row, j]],
+                    expect[j]
+                );
+            }
         }
     }
 }
 
 /// Every statement of the paper's Section 6 that `summary.md` lists agrees under its criterion,
-/// and the Fig. 9 numbers the tests rely on are pinned: A and B cross near 190 km/h.
+/// and the paper's Fig. 9 words: A and B cross near 190 km/h, and the peaks are not monotone
+/// with speed.
 #[test]
 fn section6_statements() {
     let r = PaperResults::compute::<c64>().unwrap();
@@ -174,8 +229,10 @@ fn section6_statements() {
             s.criterion
         );
     }
+    // the paper: "of equal height at approximately V = 190 km/h" (the railvib value, 190.8 km/h,
+    // is pinned in `regression.rs`)
     let v = r.equal_peak_speed().unwrap();
-    assert!((v - 191.0).abs() < 3.0, "{v}");
+    assert!((v - 190.0).abs() < 5.0, "{v}");
     // not monotone with speed: body peak at 160 km/h below 120's, 250's far above both
     let dmax = |v: f64| {
         let c = r.fig9.iter().find(|c| c.value == v).unwrap();

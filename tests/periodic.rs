@@ -210,11 +210,17 @@ fn bad_input_is_a_typed_error() {
     let _ = Array1::<f64>::zeros(1);
 }
 
-/// Eq. 15 in physical form: the displacement of interface k under a load equals the receptance
-/// to a point at that interface, and `cell_response` observed through a shape equals the
-/// receptance to that shape (same cell and other cells).
+/// Eq. 15 in physical form: the displacement of interface k under a load (propagated by
+/// `T_a`, `T_b` from the loaded cell) equals that interface's displacement in a long clamped
+/// finite chain assembled directly (no waves), and `cell_response` observed through a shape
+/// equals the receptance to that shape (same cell and other cells; the two compute the interior
+/// by different routes: `−D_ii⁻¹ D_if u_f` against the condensed load).
+/// c64: at ω = 300 rad/s, ν = 0.05 the wave decays by ~e^{-0.0046} per cell, so 6000 cells to
+/// each side make the end reflections ~e^{-55}; the banded solve of 12 000 unknowns is
+/// backward stable: 1e-9. c32: 1e-3 (the chain's sum of 12 000 cells in f32).
 fn propagation_and_cell_response<A: Field>() {
     let t = tol::<A>(1e-12, 1e-5);
+    let t_chain = tol::<A>(1e-9, 1e-3);
     let (k, m) = (1.0e6, 10.0);
     let kk = array![[k, -k, 0.0], [-k, 2.0 * k, -k], [0.0, -k, k]].mapv(re::<A>);
     let mm = array![[m / 2.0, 0.0, 0.0], [0.0, m, 0.0], [0.0, 0.0, m / 2.0]].mapv(re::<A>);
@@ -224,17 +230,25 @@ fn propagation_and_cell_response<A: Field>() {
         interior: vec![1],
     };
     let cell = PeriodicCell::<A>::new(kk, mm, re::<A>(0.05), part).unwrap();
-    let ch = cell.solve(re::<A>(300.0)).unwrap();
-    let load = ch.prepare(&cell.point(0, array![re::<A>(0.2), re::<A>(0.7), re::<A>(0.1)].view()));
-    for kidx in [-3_i64, -1, 0, 1, 2, 5] {
+    let omega = 300.0;
+    let ch = cell.solve(re::<A>(omega)).unwrap();
+    let shape_load = array![re::<A>(0.2), re::<A>(0.7), re::<A>(0.1)];
+    let load = ch.prepare(&cell.point(0, shape_load.view()));
+    let fin = FiniteChain::new(cell.clone(), -6000, 12000).unwrap();
+    let fs = fin.solve(re::<A>(omega)).unwrap();
+    let u_fin = fs.response(&cell.point(0, shape_load.view())).unwrap();
+    for kidx in [-3_i64, -1, 0, 1, 2, 5, 40] {
         let u = c64_of(ch.interface_displacement(&load, kidx)[0]);
         // interface k is dof 0 (the left face) of cell k
-        let obs = ch.prepare(&cell.point(
+        let at = cell.point(
             kidx,
             array![re::<A>(1.0), re::<A>(0.0), re::<A>(0.0)].view(),
-        ));
-        let g = c64_of(ch.receptance(&obs, &load));
-        assert!(crel(u, g) < t, "interface {kidx}: {u} vs {g}");
+        );
+        let g = c64_of(fs.observe(&u_fin, &at).unwrap());
+        assert!(
+            crel(u, g) < t_chain,
+            "interface {kidx}: {u} vs finite chain {g}"
+        );
     }
     let shape = array![0.3, 0.5, 0.2];
     for c in [0_i64, 2, -2] {

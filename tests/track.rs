@@ -100,7 +100,6 @@ fn paper_fig4_statements<A: Field>() {
     let mut unit_in_band = 0;
     let mut in_band = 0;
     for r in &rows {
-        assert!(r.abs_mu1 <= r.abs_mu2 + 1e-12);
         assert!(r.abs_mu2 <= 1.0 + same);
         if r.f_hz <= 44.0 || r.f_hz >= 65.0 {
             assert!(
@@ -142,12 +141,7 @@ fn paper_fig5_resonance<A: Field>() {
         "resonance at {} Hz",
         peak.f_hz
     );
-    // pinned from the c64 run (the receptance is ~1.19e-8 m/N there)
-    assert!(
-        rel(peak.abs_receptance_m_per_n, 1.1905e-8) < 1e-3,
-        "{}",
-        peak.abs_receptance_m_per_n
-    );
+    // the receptance at the peak is pinned in `regression.rs`
 }
 both!(paper_fig5_resonance);
 

@@ -53,8 +53,7 @@ fn matrices_are_symmetric_with_rigid_body_modes() {
 }
 
 /// Undamped body modes with the wheelsets held fixed: the generalised eigenproblem of the
-/// 6 upper dofs. Bounce 0.929 Hz, pitch 1.020 Hz (stated in the `vehicle` docs); by hand, with
-/// bogie masses neglected, bounce ≈ √(2 k_eq / M_c)/2π with k_eq = (1/k_c + 1/(2k_t))⁻¹, 0.935 Hz,
+/// 6 upper dofs against the hand calculation: with the bogie masses neglected, bounce ≈ √(2 k_eq / M_c)/2π with k_eq = (1/k_c + 1/(2k_t))⁻¹, 0.935 Hz,
 /// pitch ≈ √(2 k_eq l_c² / J_c)/2π, 1.028 Hz; the bogie masses lower both a little.
 #[test]
 fn body_modes() {
@@ -81,16 +80,7 @@ fn body_modes() {
             vecs[[1, c]].abs() > 0.9 * vecs.column(c).iter().map(|x| x.abs()).fold(0.0, f64::max)
         })
         .unwrap();
-    assert!(
-        (freqs[bounce] - 0.929).abs() < 0.001,
-        "bounce {} Hz",
-        freqs[bounce]
-    );
-    assert!(
-        (freqs[pitch] - 1.020).abs() < 0.001,
-        "pitch {} Hz",
-        freqs[pitch]
-    );
+    // the two frequencies themselves (0.929, 1.020 Hz) are pinned in `regression.rs`
     let keq: f64 = 1.0 / (1.0 / 800e3 + 1.0 / 2.2e6);
     let hand = (2.0 * keq / 34e3).sqrt() / (2.0 * PI);
     assert!(
@@ -204,6 +194,79 @@ fn vehicle_parameters_are_validated() {
                 );
             }
             other => panic!("{name}: {other:?}"),
+        }
+    }
+}
+
+/// The library's M_v, C_v, K_v and K_v^d(ω) (eq. 17) against the matrices written entry by entry
+/// from the suspension's potential energy in `common::independent` (which shares no code with
+/// `railvib::vehicle`), for the default vehicle and two others. Both are sums of a few products:
+/// 1e-13 relative to the largest entry.
+#[test]
+fn matrices_match_an_independent_assembly() {
+    use common::independent::Veh;
+    let d = VehicleParams::default();
+    let others = [
+        d,
+        VehicleParams {
+            half_bogie_spacing: 6.3,
+            half_wheelbase: 1.45,
+            secondary_damping: 0.0,
+            bogie_pitch_inertia: 1900.0,
+            ..d
+        },
+        VehicleParams {
+            car_body_mass: 51_000.0,
+            primary_stiffness: 1.7e6,
+            primary_damping: 30e3,
+            contact_constant: 4.1e-8,
+            gravity: 9.80665,
+            ..d
+        },
+    ];
+    for p in others {
+        let v = Vehicle::new(&p).unwrap();
+        let ind = Veh::from(&p);
+        let (k, c, m) = (
+            ind.suspension(ind.kc, ind.kt),
+            ind.suspension(ind.cc, ind.ct),
+            ind.mass(),
+        );
+        let kmax = k.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs()));
+        let cmax = c
+            .iter()
+            .flatten()
+            .fold(0.0f64, |a, b| a.max(b.abs()))
+            .max(1.0);
+        for i in 0..10 {
+            for j in 0..10 {
+                assert!(
+                    (v.stiffness()[[i, j]] - k[i][j]).abs() <= 1e-13 * kmax,
+                    "K ({i},{j})"
+                );
+                assert!(
+                    (v.damping()[[i, j]] - c[i][j]).abs() <= 1e-13 * cmax,
+                    "C ({i},{j})"
+                );
+                let mij = if i == j { m[i] } else { 0.0 };
+                assert!(
+                    (v.mass()[[i, j]] - mij).abs() <= 1e-13 * mij.abs().max(1.0),
+                    "M ({i},{j})"
+                );
+            }
+        }
+        assert!(rel(v.contact_stiffness(), ind.kh()) < 1e-14);
+        let w = 2.0 * PI * 7.3;
+        let kd = v.dynamic_stiffness::<railvib::c64>(w);
+        for i in 0..10 {
+            for j in 0..10 {
+                let mij = if i == j { m[i] } else { 0.0 };
+                let e = railvib::c64::new(k[i][j] - w * w * mij, w * c[i][j]);
+                assert!(
+                    (kd[[i, j]] - e).norm() <= 1e-13 * kmax.max(w * w * m[1]),
+                    "K^d ({i},{j})"
+                );
+            }
         }
     }
 }

@@ -1,5 +1,6 @@
-//! Shared argument handling for the examples: `--out DIR` (default `target/figures`) and
-//! `--json`.
+//! Shared argument handling for the examples: `--out DIR` (default `target/figures`),
+//! `--json` and `--quick` (a coarse frequency grid, for smoke tests: the numbers are not
+//! converged).
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -7,11 +8,28 @@ use std::path::PathBuf;
 pub struct Args {
     pub out: PathBuf,
     pub json: bool,
+    pub quick: bool,
+}
+
+impl Args {
+    /// The paper's case, on a coarse grid with `--quick`.
+    pub fn case(&self) -> railvib::figures::PaperCase {
+        let case = railvib::figures::PaperCase::default();
+        if self.quick {
+            railvib::figures::PaperCase {
+                grid_density: 0.02,
+                ..case
+            }
+        } else {
+            case
+        }
+    }
 }
 
 pub fn args() -> Args {
     let mut out = PathBuf::from("target/figures");
     let mut json = false;
+    let mut quick = false;
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -20,14 +38,17 @@ pub fn args() -> Args {
                 None => fail("--out needs a folder"),
             },
             "--json" => json = true,
+            "--quick" => quick = true,
             "-h" | "--help" => {
-                println!("options: --out DIR (default target/figures), --json");
+                println!(
+                    "options: --out DIR (default target/figures), --json, --quick (coarse grid)"
+                );
                 std::process::exit(0);
             }
             other => fail(&format!("unknown argument `{other}` (try --help)")),
         }
     }
-    Args { out, json }
+    Args { out, json, quick }
 }
 
 pub fn fail(msg: &str) -> ! {

@@ -2,6 +2,8 @@
 //! runs a generic test for both c64 and c32.
 #![allow(dead_code)]
 
+pub mod independent;
+
 use railvib::scalar::eps;
 use railvib::Field;
 

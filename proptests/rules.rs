@@ -1,0 +1,123 @@
+//! The documented input rules, stated again independently of the library (which field is
+//! refused first, in the order the docs give), for the robustness properties.
+
+use railvib::track::TrackParams;
+use railvib::vehicle::VehicleParams;
+
+fn bad_positive(x: f64) -> bool {
+    !(x.is_finite() && x > 0.0)
+}
+
+/// The first field of `t` outside its documented range, in the order `TrackParams::validate`
+/// documents (an independent statement of the rules, not a call into them).
+pub fn first_invalid_track(t: &TrackParams) -> Option<&'static str> {
+    let positive = [
+        ("rail_mass_per_length", t.rail_mass_per_length),
+        ("rail_bending_stiffness", t.rail_bending_stiffness),
+        ("sleeper_mass", t.sleeper_mass),
+        ("ballast_mass", t.ballast_mass),
+        ("railpad_stiffness", t.railpad_stiffness),
+        ("ballast_stiffness", t.ballast_stiffness),
+        ("subgrade_stiffness", t.subgrade_stiffness),
+        ("sleeper_spacing", t.sleeper_spacing),
+    ];
+    if let Some((n, _)) = positive.iter().find(|(_, x)| bad_positive(*x)) {
+        return Some(n);
+    }
+    if !(t.loss_angle.is_finite()
+        && t.loss_angle >= 0.0
+        && t.loss_angle < std::f64::consts::FRAC_PI_2)
+    {
+        return Some("loss_angle");
+    }
+    if !(1..=64).contains(&t.elements_per_span) {
+        return Some("elements_per_span");
+    }
+    // the cell's matrices must be representable
+    let le = t.sleeper_spacing / t.elements_per_span as f64;
+    let ei = t.rail_bending_stiffness;
+    if !(12.0 * ei / (le * le * le)).is_finite() {
+        return Some("rail_bending_stiffness");
+    }
+    if !(156.0 * t.rail_mass_per_length * le).is_finite()
+        || !(156.0 * t.rail_mass_per_length * le * le * le).is_finite()
+    {
+        return Some("rail_mass_per_length");
+    }
+    if !(t.railpad_stiffness + t.ballast_stiffness).is_finite() {
+        return Some("railpad_stiffness");
+    }
+    if !(t.ballast_stiffness + t.subgrade_stiffness).is_finite() {
+        return Some("subgrade_stiffness");
+    }
+    None
+}
+
+/// The same for a vehicle (`VehicleParams::validate`'s order; dampings may be 0).
+pub fn first_invalid_vehicle(v: &VehicleParams) -> Option<&'static str> {
+    let fields = [
+        ("car_body_mass", v.car_body_mass, false),
+        ("car_body_pitch_inertia", v.car_body_pitch_inertia, false),
+        ("bogie_mass", v.bogie_mass, false),
+        ("bogie_pitch_inertia", v.bogie_pitch_inertia, false),
+        ("wheelset_mass", v.wheelset_mass, false),
+        ("secondary_stiffness", v.secondary_stiffness, false),
+        ("secondary_damping", v.secondary_damping, true),
+        ("primary_stiffness", v.primary_stiffness, false),
+        ("primary_damping", v.primary_damping, true),
+        ("half_bogie_spacing", v.half_bogie_spacing, false),
+        ("half_wheelbase", v.half_wheelbase, false),
+        ("contact_constant", v.contact_constant, false),
+        ("gravity", v.gravity, false),
+    ];
+    for (n, x, may_be_zero) in fields {
+        let bad = if may_be_zero {
+            !(x.is_finite() && x >= 0.0)
+        } else {
+            bad_positive(x)
+        };
+        if bad {
+            return Some(n);
+        }
+    }
+    if v.half_bogie_spacing <= v.half_wheelbase {
+        return Some("half_bogie_spacing");
+    }
+    if !(2.0 * (v.half_bogie_spacing + v.half_wheelbase)).is_finite() {
+        return Some("half_bogie_spacing");
+    }
+    let p0 = (v.car_body_mass + 2.0 * v.bogie_mass + 4.0 * v.wheelset_mass) * v.gravity / 8.0;
+    let kh = 3.0 * p0.cbrt() / v.contact_constant;
+    if !(kh.is_finite() && kh > 0.0) {
+        return Some("contact_constant");
+    }
+    None
+}
+
+/// What `CoupledModel::new(v, t, off)` must refuse first: the track, the offset in [0, l], the
+/// vehicle, then a vehicle more than 100000 spans long (named `sleeper_spacing`).
+pub fn first_invalid_model(v: &VehicleParams, t: &TrackParams, off: f64) -> Option<&'static str> {
+    first_invalid_track(t)
+        .or_else(|| {
+            (!(off.is_finite() && off >= 0.0 && off <= t.sleeper_spacing))
+                .then_some("first_wheel_offset")
+        })
+        .or_else(|| first_invalid_vehicle(v))
+        .or_else(|| {
+            let len = 2.0 * v.half_bogie_spacing + 2.0 * v.half_wheelbase;
+            let spans = len / t.sleeper_spacing;
+            (spans.is_nan() || spans > 1e5).then_some("sleeper_spacing")
+        })
+        .or_else(|| {
+            // contact points at least 1e-9 m apart
+            let (lt, lc) = (v.half_wheelbase, v.half_bogie_spacing);
+            let x = [
+                off,
+                off + 2.0 * lt,
+                off + 2.0 * lc,
+                off + 2.0 * lc + 2.0 * lt,
+            ];
+            let close = (0..4).any(|i| (0..i).any(|j| (x[i] - x[j]).abs() < 1e-9));
+            close.then_some("wheel_position")
+        })
+}

@@ -1,0 +1,228 @@
+//! Every example runs (with `--quick`: a coarse grid, so the numbers are not converged), writes
+//! the files its header documents with the documented CSV headers, and every `--json` output is
+//! exactly one JSON object with the documented keys.
+//!
+//! The example binaries are the ones `cargo test` builds next to this test (target/…/examples).
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The folder of the example binaries of this build profile.
+fn examples_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    // target/<profile>/deps/examples-<hash>
+    exe.parent().unwrap().parent().unwrap().join("examples")
+}
+
+fn run(name: &str, args: &[&str]) -> String {
+    let bin = examples_dir().join(name);
+    assert!(
+        bin.exists(),
+        "{} is missing: run the suite with `cargo test` (which builds the examples)",
+        bin.display()
+    );
+    let o = Command::new(&bin)
+        .args(args)
+        .env("OPENBLAS_NUM_THREADS", "1")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{name} {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("railvib-example-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn header(dir: &Path, file: &str) -> String {
+    let text = std::fs::read_to_string(dir.join(file))
+        .unwrap_or_else(|e| panic!("{file} not written: {e}"));
+    assert!(text.lines().count() > 2, "{file} has no rows");
+    text.lines().next().unwrap().to_string()
+}
+
+fn exists(dir: &Path, files: &[&str]) {
+    for f in files {
+        let p = dir.join(f);
+        let len = std::fs::metadata(&p)
+            .unwrap_or_else(|e| panic!("{} not written: {e}", p.display()))
+            .len();
+        assert!(len > 0, "{} is empty", p.display());
+    }
+}
+
+/// Exactly one JSON object on standard output, with these top-level keys (and no others).
+fn one_json_object(stdout: &str, keys: &[&str]) -> serde_json::Value {
+    let mut it = serde_json::Deserializer::from_str(stdout).into_iter::<serde_json::Value>();
+    let v = it.next().expect("no JSON").expect("not JSON");
+    assert!(it.next().is_none(), "more than one JSON value: {stdout}");
+    let obj = v.as_object().expect("not an object");
+    let mut got: Vec<&str> = obj.keys().map(|k| k.as_str()).collect();
+    got.sort_unstable();
+    let mut want = keys.to_vec();
+    want.sort_unstable();
+    assert_eq!(got, want, "{stdout}");
+    v
+}
+
+const PSD_HEADER: [&str; 3] = [
+    "body_acc_psd_(m/s^2)^2/Hz",
+    "bogie1_acc_psd_(m/s^2)^2/Hz",
+    "wheel1_force_psd_(N)^2/Hz",
+];
+
+fn psd_header(prefixes: &[&str]) -> String {
+    let mut h = vec!["f_hz".to_string()];
+    for p in prefixes {
+        for c in PSD_HEADER {
+            h.push(format!("{p}_{c}"));
+        }
+    }
+    h.join(",")
+}
+
+#[test]
+fn fig4_and_fig5() {
+    let d = out_dir("fig45");
+    let ds = d.to_str().unwrap();
+    run("fig4_propagation", &["--quick", "--out", ds]);
+    assert_eq!(header(&d, "fig4_propagation.csv"), "f_hz,abs_mu1,abs_mu2");
+    run("fig5_receptance", &["--quick", "--out", ds]);
+    assert_eq!(
+        header(&d, "fig5_receptance.csv"),
+        "f_hz,abs_receptance_m_per_n,phase_rad"
+    );
+    exists(&d, &["fig4_propagation.svg", "fig5_receptance.svg"]);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn fig6_files_and_json() {
+    let d = out_dir("fig6");
+    run(
+        "fig6_fem_comparison",
+        &["--quick", "--out", d.to_str().unwrap()],
+    );
+    assert_eq!(
+        header(&d, "fig6_psd.csv"),
+        psd_header(&["symplectic", "fem"])
+    );
+    exists(
+        &d,
+        &["fig6a_body.svg", "fig6b_bogie.svg", "fig6c_force.svg"],
+    );
+    let v = one_json_object(
+        &run("fig6_fem_comparison", &["--quick", "--json"]),
+        &["symplectic", "fem"],
+    );
+    for k in ["symplectic", "fem"] {
+        for s in [
+            "body_acc_std_m_s2",
+            "bogie1_acc_std_m_s2",
+            "wheel1_force_std_n",
+        ] {
+            assert!(v[k][s].as_f64().unwrap() > 0.0, "{k}.{s}");
+        }
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn fig7_fig8_fig9() {
+    let d = out_dir("fig789");
+    let ds = d.to_str().unwrap();
+    run("fig7_rigid_track", &["--quick", "--out", ds]);
+    assert_eq!(
+        header(&d, "fig7_psd.csv"),
+        "f_hz,coupled_body_acc_psd_(m/s^2)^2/Hz,coupled_wheel1_force_psd_(N)^2/Hz,rigid_body_acc_psd_(m/s^2)^2/Hz,rigid_wheel1_force_psd_(N)^2/Hz"
+    );
+    exists(&d, &["fig7a_body.svg", "fig7b_force.svg"]);
+    run("fig8_track_damping", &["--quick", "--out", ds]);
+    assert_eq!(
+        header(&d, "fig8_psd.csv"),
+        psd_header(&["nu=0.1", "nu=0.2", "nu=0.3"])
+    );
+    exists(
+        &d,
+        &["fig8a_body.svg", "fig8b_bogie.svg", "fig8c_force.svg"],
+    );
+    run("fig9_velocity", &["--quick", "--out", ds]);
+    assert_eq!(
+        header(&d, "fig9_psd.csv"),
+        psd_header(&["V_kmh=120", "V_kmh=160", "V_kmh=250"])
+    );
+    assert_eq!(
+        header(&d, "fig9_sweep.csv"),
+        "speed_kmh,body_std_m_s2,bogie1_std_m_s2,wheel1_force_std_n,peak_a_hz,peak_b_hz"
+    );
+    exists(
+        &d,
+        &["fig9a_body.svg", "fig9b_bogie.svg", "fig9c_force.svg"],
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn paper_writes_everything_and_json() {
+    let d = out_dir("paper");
+    run("paper", &["--quick", "--out", d.to_str().unwrap()]);
+    exists(
+        &d,
+        &[
+            "fig4_propagation.csv",
+            "fig5_receptance.csv",
+            "fig6_psd.csv",
+            "fig7_psd.csv",
+            "fig8_psd.csv",
+            "fig9_psd.csv",
+            "fig9_sweep.csv",
+            "fig6a_body.svg",
+            "fig9c_force.svg",
+        ],
+    );
+    let md = std::fs::read_to_string(d.join("summary.md")).unwrap();
+    for heading in [
+        "## Fig. 6 standard deviations",
+        "## Sensitivity of the three sigmas",
+    ] {
+        assert!(md.contains(heading), "summary.md lacks {heading}");
+    }
+    let v = one_json_object(
+        &run("paper", &["--quick", "--json"]),
+        &[
+            "body_acc_std_m_s2",
+            "bogie1_acc_std_m_s2",
+            "wheel1_force_std_n",
+        ],
+    );
+    assert!(v["wheel1_force_std_n"].as_f64().unwrap() > 0.0);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn bench_report_json() {
+    let v = one_json_object(
+        &run("bench_report", &["--quick", "--json"]),
+        &["per_frequency_us", "sweep_10000_ms", "parallel_speedup"],
+    );
+    let per = v["per_frequency_us"].as_object().unwrap();
+    for k in [
+        "symplectic_receptance",
+        "symplectic_receptance_general",
+        "symplectic_26x26",
+        "fem_banded_20m",
+        "direct_hsht",
+        "pem",
+    ] {
+        assert!(per[k].as_f64().unwrap() > 0.0, "{k}");
+    }
+    assert!(v["parallel_speedup"].as_f64().unwrap() > 0.0);
+    // and the table form
+    let table = run("bench_report", &["--quick"]);
+    assert!(table.contains('|'), "{table}");
+}
