@@ -222,3 +222,84 @@ fn coupled_inputs_are_validated() {
         Err(Error::InvalidParameter { name: "speed", .. })
     ));
 }
+
+/// The physical receptance (14 × 14: vehicle dofs and the rail under each wheel, under external
+/// forces) against the transfer from the irregularity: the irregularity r_j acts as the force
+/// pair +k_h r_j on wheelset j and −k_h r_j on the rail under it, so column j of the transfer is
+/// `k_h (H_c[:, w_j] − H_c[:, t_j])` on the vehicle and rail rows. Two different routes through
+/// the coupling algebra; c64 to 1e-9 of each row's size (the pair's two terms cancel at low
+/// frequency, where u_w ≈ u_rail + r).
+#[test]
+fn physical_receptance_reproduces_the_transfer() {
+    let v = VehicleParams {
+        half_wheelbase: 1.3,
+        ..VehicleParams::default()
+    };
+    let m = CoupledModel::<c64>::new(&v, &TrackParams::default(), 0.11).unwrap();
+    let kh = m.vehicle().contact_stiffness();
+    for f in [0.8, 6.0, 43.0, 120.0, 700.0] {
+        let w = 2.0 * PI * f;
+        let hc = m.physical_receptance(w).unwrap();
+        let t = m.transfer(w).unwrap();
+        for (row_c, row_t) in (0..10)
+            .map(|r| (r, r))
+            .chain((0..4).map(|i| (10 + i, 14 + i)))
+        {
+            let scale = (0..4).map(|j| t.h[[row_t, j]].norm()).fold(0.0, f64::max);
+            for j in 0..4 {
+                let via = (hc[[row_c, 6 + j]] - hc[[row_c, 10 + j]]) * kh;
+                let d = (via - t.h[[row_t, j]]).norm();
+                assert!(
+                    d <= 1e-9 * scale,
+                    "f = {f} Hz, row {row_t}, input {j}: {via} vs {}",
+                    t.h[[row_t, j]]
+                );
+            }
+        }
+    }
+}
+
+/// Eq. 7: the velocity and acceleration PSDs are ω² and ω⁴ times the displacement PSD, and the
+/// per-wheel force PSD a quarter of the wheelset's, for every vehicle dof and wheelset (computed
+/// here from the displacement and wheelset-force PSDs that `psd` returns). 1e-12 relative: one
+/// product each.
+#[test]
+fn eq7_velocity_acceleration_and_per_wheel_factors() {
+    let m =
+        CoupledModel::<c64>::new(&VehicleParams::default(), &TrackParams::default(), 0.27).unwrap();
+    let f = [0.7, 3.0, 41.0, 260.0];
+    let sp = PaperComposite::new();
+    let mut resp = Vec::new();
+    for i in 0..10 {
+        resp.extend([
+            Response::Displacement(i),
+            Response::Velocity(i),
+            Response::Acceleration(i),
+        ]);
+    }
+    for i in 0..4 {
+        resp.extend([Response::WheelsetForce(i), Response::WheelForce(i)]);
+    }
+    let p = m.psd(&sp, 120.0 / 3.6, &f, &resp).unwrap();
+    for (k, &fk) in f.iter().enumerate() {
+        let w = 2.0 * PI * fk;
+        for i in 0..10 {
+            let d = p[3 * i].values[k];
+            assert!(
+                rel(p[3 * i + 1].values[k], w * w * d) < 1e-12,
+                "velocity {i} at {fk} Hz"
+            );
+            assert!(
+                rel(p[3 * i + 2].values[k], w.powi(4) * d) < 1e-12,
+                "acceleration {i}"
+            );
+        }
+        for i in 0..4 {
+            let s = p[30 + 2 * i].values[k];
+            assert!(
+                rel(p[31 + 2 * i].values[k], 0.25 * s) < 1e-12,
+                "per-wheel force {i}"
+            );
+        }
+    }
+}

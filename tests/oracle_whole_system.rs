@@ -521,7 +521,18 @@ fn railvib_free_log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
 /// The paper's case (Fig. 6): 100 km/h, wheelset 1 at mid-span.
 #[test]
 fn whole_system_fem_matches_the_production_path_papers_case() {
-    compare(&VehicleParams::default(), 0.27, 100.0 / 3.6, &grid());
+    compare(&VehicleParams::default(), 0.27, 100.0 / 3.6, &every(1));
+}
+
+/// The grid, or every `k`-th point of it; mutation runs (`RAILVIB_MUTANTS` set, see
+/// docs/mutation-testing.md) take every fourth point more, to keep each mutant's run short.
+fn every(k: usize) -> Vec<f64> {
+    let k = if std::env::var_os("RAILVIB_MUTANTS").is_some() {
+        4 * k
+    } else {
+        k
+    };
+    grid().into_iter().step_by(k).collect()
 }
 
 /// Two wheelsets in one span (a 0.4 m wheelbase) at 160 km/h: the contact pairs share an
@@ -532,6 +543,5 @@ fn whole_system_fem_matches_the_production_path_two_wheels_in_one_span() {
         half_wheelbase: 0.2,
         ..VehicleParams::default()
     };
-    let f: Vec<f64> = grid().into_iter().step_by(3).collect();
-    compare(&v, 0.05, 160.0 / 3.6, &f);
+    compare(&v, 0.05, 160.0 / 3.6, &every(3));
 }
