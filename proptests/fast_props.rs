@@ -9,6 +9,15 @@ use railvib::vehicle::VehicleParams;
 use railvib::Field;
 use std::f64::consts::PI;
 
+// Tolerances of this file, (c64, c32), each with its reason.
+/// Fast against general path, relative to each row: both backward stable; measured 1.1e-10 in
+/// c64 (the car-body row at 2.9 kHz, ten decades below its low-frequency size); in c32 the
+/// vehicle block cancels ~1e3 at low frequency.
+const FAST_GENERAL: Tol = Tol {
+    c64: 1e-9,
+    c32: 2e-2,
+};
+
 /// Every output row of the transfer matrix agrees with the general path, relative to the row's
 /// size, over random tracks (±50 % of Table 2, ν in [0, 0.5] with exact zeros), 1–4 elements
 /// per span, random wheel offsets and frequencies 0.1–3000 Hz. c64: both paths are backward
@@ -48,7 +57,7 @@ fn fast_equals_general<A: Field>(
         for c in 0..4 {
             let d = (c64_of(a.h[[r, c]]) - c64_of(b[[r, c]])).norm();
             prop_assert!(
-                d < tol::<A>(1e-9, 2e-2) * scale,
+                d < FAST_GENERAL.of::<A>() * scale,
                 "row {r} col {c} at {f} Hz, ne {ne}: {d:e} of {scale:e}"
             );
         }

@@ -14,6 +14,37 @@ use railvib::vehicle::VehicleParams;
 use railvib::Field;
 use std::f64::consts::PI;
 
+// Tolerances of this file, (c64, c32), each with its reason.
+/// PEM against the direct product, relative to the summed terms (Σ a_j |h_rj|)² S: exact
+/// formulas whose difference is rounding in sums of m² products.
+const PEM_DIRECT: Tol = Tol {
+    c64: 1e-12,
+    c32: 1e-4,
+};
+/// Hermitian symmetry of the PEM matrix: conj(y_r) y_c against conj(y_c) y_r, one rounding.
+const HERMITIAN: Tol = Tol {
+    c64: 1e-14,
+    c32: 1e-6,
+};
+/// Reciprocity, contact law and equilibrium of the fast transfer, relative to each relation's
+/// largest term (the force block cancels to 1e-3 at low frequency).
+const RECIPROCITY: Tol = Tol {
+    c64: 1e-9,
+    c32: 2e-2,
+};
+/// The 26×26 system against receptance coupling: X_a can have condition ~1e2–1e3 near band
+/// edges.
+const FORMULATIONS: Tol = Tol {
+    c64: 1e-8,
+    c32: 5e-2,
+};
+/// Production PSDs against the direct sum on the general transfer: the two transfers agree to
+/// ~1e-11, relative to the summed terms (Σ |h_j|)² S.
+const PRODUCTION_DIRECT: Tol = Tol {
+    c64: 1e-10,
+    c32: 2e-2,
+};
+
 fn random_h<A: Field>(rows: usize, cols: usize, vals: &[(f64, f64)]) -> Array2<A> {
     Array2::from_shape_fn((rows, cols), |(r, c)| {
         let (a, b) = vals[(r * cols + c) % vals.len()];
@@ -45,7 +76,7 @@ fn pem_equals_direct<A: Field>(
         .fold(1e-300, f64::max);
     for (a, b) in pem.iter().zip(dir.iter()) {
         prop_assert!(
-            (c64_of(*a) - c64_of(*b)).norm() < tol::<A>(1e-12, 1e-4) * scale,
+            (c64_of(*a) - c64_of(*b)).norm() < PEM_DIRECT.of::<A>() * scale,
             "{a:?} vs {b:?}"
         );
     }
@@ -54,13 +85,13 @@ fn pem_equals_direct<A: Field>(
         for c in 0..rows {
             prop_assert!(
                 (c64_of(pem[[r, c]]) - c64_of(pem[[c, r]]).conj()).norm()
-                    <= tol::<A>(1e-14, 1e-6) * scale
+                    <= HERMITIAN.of::<A>() * scale
             );
         }
     }
     let (ev, _) = pem.eigh(UPLO::Lower).unwrap();
     for e in ev.iter() {
-        prop_assert!(railvib::scalar::to_f64::<A>(*e) > -tol::<A>(1e-12, 1e-4) * scale);
+        prop_assert!(railvib::scalar::to_f64::<A>(*e) > -PEM_DIRECT.of::<A>() * scale);
     }
     Ok(())
 }
@@ -138,7 +169,7 @@ fn coupled_reciprocity<A: Field>(
             return Ok(());
         }
     };
-    let tl = tol::<A>(1e-9, 2e-2);
+    let tl = RECIPROCITY.of::<A>();
     let c = |r: usize, j: usize| c64_of(h[r][j]);
     let f0 = railvib::coupled::FORCE_ROW0;
     let r0 = railvib::coupled::RAIL_ROW0;
@@ -220,7 +251,7 @@ fn formulations_agree<A: Field>(
         for c in 0..4 {
             let d = (c64_of(a.h[[row, c]]) - c64_of(b.h[[row, c]])).norm();
             prop_assert!(
-                d < tol::<A>(1e-8, 5e-2) * scale,
+                d < FORMULATIONS.of::<A>() * scale,
                 "row {row} col {c} at {f} Hz: {d}"
             );
         }
@@ -233,7 +264,7 @@ fn formulations_agree<A: Field>(
         for j in 0..i {
             let d = (c64_of(b.h[[f0 + i, j]]) - c64_of(b.h[[f0 + j, i]])).norm();
             prop_assert!(
-                d < tol::<A>(1e-8, 5e-2) * scale,
+                d < FORMULATIONS.of::<A>() * scale,
                 "force block ({i},{j}) at {f} Hz"
             );
         }
@@ -275,7 +306,10 @@ fn coupled_pem_equals_direct<A: Field>(
         let terms: f64 = (0..4).map(|c| c64_of(t.h[[r, c]]).norm()).sum();
         let scale = (terms * terms * s).max(1e-300);
         let d = (psd.values[0] - c64_of(dir[[r, r]]).re).abs();
-        prop_assert!(d < tol::<A>(1e-10, 2e-2) * scale, "row {r}: {d} of {scale}");
+        prop_assert!(
+            d < PRODUCTION_DIRECT.of::<A>() * scale,
+            "row {r}: {d} of {scale}"
+        );
     }
     // and the whole-matrix PEM of eq. 6 on the same transfer
     let pem = pem_psd_matrix(&t.h, &pseudo_excitation::<A>(w, &lags, &[1.0; 4], s));
@@ -284,7 +318,7 @@ fn coupled_pem_equals_direct<A: Field>(
         let scale = (terms * terms * s).max(1e-300);
         let d = (c64_of(pem[[r, r]]) - c64_of(dir[[r, r]])).norm();
         prop_assert!(
-            d < tol::<A>(1e-12, 1e-4) * scale,
+            d < PEM_DIRECT.of::<A>() * scale,
             "eq. 6 row {r}: {d} of {scale}"
         );
     }

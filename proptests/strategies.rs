@@ -19,6 +19,22 @@ pub fn tol<A: railvib::Field>(c64: f64, c32: f64) -> f64 {
     }
 }
 
+/// A tolerance per scalar type, declared once per file with its reason.
+#[derive(Debug, Clone, Copy)]
+pub struct Tol {
+    /// For `c64`.
+    pub c64: f64,
+    /// For `c32`.
+    pub c32: f64,
+}
+
+impl Tol {
+    /// The tolerance for the scalar type `A`.
+    pub fn of<A: railvib::Field>(self) -> f64 {
+        tol::<A>(self.c64, self.c32)
+    }
+}
+
 /// Complex value as c64.
 pub fn c64_of<A: railvib::Field>(z: A) -> railvib::c64 {
     use railvib::scalar::to_f64;

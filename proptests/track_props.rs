@@ -10,6 +10,34 @@ use railvib::track::{Track, TrackParams};
 use railvib::Field;
 use std::f64::consts::PI;
 
+// Tolerances of this file, (c64, c32), each with its reason.
+/// ‖S'ᵀJS' − J‖/‖S'‖² of the scaled S: entries up to ~1e2 at 3 kHz, a few ulps of ‖K‖.
+const SYMPLECTIC: Tol = Tol {
+    c64: 1e-12,
+    c32: 1e-4,
+};
+/// |λλ' − 1|: eigenvalue errors of an S whose near-double eigenvalues at band edges lose half
+/// the digits (plus the conditioning model in `pairing`).
+const PAIRING: Tol = Tol {
+    c64: 1e-7,
+    c32: 3e-2,
+};
+/// G(a, b) against G(b, a): propagated by T_a one way and T_b the other.
+const RECIPROCITY: Tol = Tol {
+    c64: 1e-8,
+    c32: 2e-2,
+};
+/// The decay the finite chain must give the slowest wave before its ends.
+const CHAIN_DECAY: Tol = Tol {
+    c64: 1e-10,
+    c32: 1e-5,
+};
+/// Infinite against finite chain: that truncation and the banded LU; measured 1.3e-10 in c64.
+const FINITE_CHAIN: Tol = Tol {
+    c64: 1e-9,
+    c32: 5e-3,
+};
+
 /// ‖S'ᵀJS' − J‖/‖S'‖² of the scaled transfer matrix.
 /// c64: S' has entries up to ~1e2 at 3 kHz, and forming it costs a few ulps of ‖K‖: 1e-12.
 /// c32: the same in f32 arithmetic: 1e-4.
@@ -22,7 +50,7 @@ fn symplectic<A: Field>(p: TrackParams, ne: usize, f: f64) -> Result<(), TestCas
     let w = t.cell().waves(re::<A>(2.0 * PI * f)).unwrap();
     let r = w.symplectic_residual();
     prop_assert!(
-        r < tol::<A>(1e-12, 1e-4),
+        r < SYMPLECTIC.of::<A>(),
         "residual {r} at f = {f} Hz, {p:?}"
     );
     Ok(())
@@ -46,7 +74,7 @@ fn pairing<A: Field>(p: TrackParams, ne: usize, f: f64) -> Result<(), TestCaseEr
     };
     let t = Track::<A>::new(&p).unwrap();
     let w = t.cell().waves(re::<A>(2.0 * PI * f)).unwrap();
-    let tl = tol::<A>(1e-7, 3e-2);
+    let tl = PAIRING.of::<A>();
     // eigenvalues of the scaled S' (similar to S, same eigenvalues, entries of order one)
     let (lam, _) = w.scaled_transfer_matrix().eig().unwrap();
     let mut pool: Vec<railvib::c64> = lam.iter().map(|z| c64_of(*z)).collect();
@@ -123,7 +151,7 @@ fn reciprocity<A: Field>(
         .norm()
         .max(c64_of(ch.receptance(&b, &b)).norm());
     prop_assert!(
-        (gab - gba).norm() < tol::<A>(1e-8, 2e-2) * scale,
+        (gab - gba).norm() < RECIPROCITY.of::<A>() * scale,
         "G(a,b) = {gab}, G(b,a) = {gba} at f = {f} Hz"
     );
     Ok(())
@@ -156,7 +184,7 @@ fn against_finite_chain<A: Field>(
         .iter()
         .map(|z| to_f64::<A>(z.abs()))
         .fold(0.0, f64::max);
-    let decay = tol::<A>(1e-10, 1e-5);
+    let decay = CHAIN_DECAY.of::<A>();
     let half = ((decay.ln() / mu_max.ln()) / 2.0).ceil().max(10.0) as i64 + 6;
     prop_assume!(half < 4000);
     let fin = FiniteChain::new(t.cell().clone(), -half, (2 * half) as usize).unwrap();
@@ -167,7 +195,7 @@ fn against_finite_chain<A: Field>(
     let gf = c64_of(fs.receptance(&pa, &pb).unwrap());
     let scale = c64_of(ch.receptance(&ch.prepare(&pa), &ch.prepare(&pa))).norm();
     prop_assert!(
-        (gi - gf).norm() < tol::<A>(1e-9, 5e-3) * scale,
+        (gi - gf).norm() < FINITE_CHAIN.of::<A>() * scale,
         "infinite {gi} vs finite {gf} at f = {f} Hz, nu = {nu}, {half} cells each side"
     );
     Ok(())

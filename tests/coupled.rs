@@ -1,7 +1,7 @@
 //! The coupled vehicle–track model: the two formulations agree, the grid is converged, the
 //! Fig. 6 numbers against the paper, and a single-dof oscillator checks PEM + integration.
 mod common;
-use common::{c64_of, rel, tol};
+use common::{c64_of, rel, Tol};
 use railvib::coupled::{CoupledModel, Response, OUTPUTS};
 use railvib::figures::{fig6_symplectic, PaperCase, Sigmas};
 use railvib::irregularity::PaperComposite;
@@ -10,6 +10,15 @@ use railvib::track::TrackParams;
 use railvib::vehicle::VehicleParams;
 use railvib::{c64, Error, Field};
 use std::f64::consts::PI;
+
+// Tolerances of this file, (c64, c32), each with its reason.
+/// 26×26 against receptance coupling: both are direct solves of well-conditioned systems except
+/// where X_a is ill-conditioned (Fig. 4 band edges), measured ≤ 4e-12 in c64; in c32 the
+/// low-frequency vehicle block cancels ~1e3 between H_ww and the contact terms.
+const FORMULATIONS: Tol = Tol {
+    c64: 1e-9,
+    c32: 1e-2,
+};
 
 fn max_rel_diff<A: Field>(a: &ndarray::Array2<A>, b: &ndarray::Array2<A>, row: usize) -> f64 {
     let scale = (0..4)
@@ -26,7 +35,7 @@ fn max_rel_diff<A: Field>(a: &ndarray::Array2<A>, b: &ndarray::Array2<A>, row: u
 /// (Fig. 4 band edges), measured ≤ 4e-12; 1e-9 leaves room. c32: 1e-2 — the low-frequency
 /// vehicle block cancels ~1e3 between H_ww and the contact terms.
 fn formulations_agree<A: Field>() {
-    let t = tol::<A>(1e-9, 1e-2);
+    let t = FORMULATIONS.of::<A>();
     let tp = TrackParams::default();
     for offset in [0.27, 0.0, 0.5] {
         let m = CoupledModel::<A>::new(&VehicleParams::default(), &tp, offset).unwrap();

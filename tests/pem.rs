@@ -6,7 +6,7 @@
 //! Tolerances: every quantity here is a handful of products of O(1) numbers, so c64 agrees to
 //! 1e-14 relative and c32 to 1e-6 (a few ulps of f32).
 mod common;
-use common::{c64_of, tol};
+use common::{c64_of, Tol};
 use ndarray::{array, Array2};
 use railvib::pem::{
     direct_psd_matrix, input_psd_matrix, pem_auto_psd, pem_psd_matrix, pseudo_excitation,
@@ -14,13 +14,25 @@ use railvib::pem::{
 use railvib::scalar::re;
 use railvib::{c64, Field};
 
+// Tolerances of this file, (c64, c32), each with its reason.
+/// Hand values: a handful of products of O(1) numbers, a few ulps.
+const BY_HAND: Tol = Tol {
+    c64: 1e-14,
+    c32: 1e-6,
+};
+/// Eq. 4 against eq. 6: sums of nine products of O(1) numbers.
+const SUMS: Tol = Tol {
+    c64: 1e-13,
+    c32: 1e-5,
+};
+
 fn close(a: c64, b: c64, t: f64) -> bool {
     (a - b).norm() <= t * b.norm().max(1.0)
 }
 
 /// Eq. 5 by hand: f̃_j = a_j e^{−iωt_j} √S_FF, for three inputs.
 fn pseudo_excitation_by_hand<A: Field>() {
-    let t = tol::<A>(1e-14, 1e-6);
+    let t = BY_HAND.of::<A>();
     let (omega, s) = (3.0, 4.0);
     let lags = [0.0, 0.5, 1.25];
     let amps = [1.0, 2.0, 0.5];
@@ -42,7 +54,7 @@ both!(pseudo_excitation_by_hand);
 
 /// Eq. 3 by hand: S_in[j,k] = a_j a_k e^{iω(t_j − t_k)} S_FF.
 fn input_psd_matrix_by_hand<A: Field>() {
-    let t = tol::<A>(1e-14, 1e-6);
+    let t = BY_HAND.of::<A>();
     let (omega, s) = (2.0, 0.5);
     let lags = [0.1, 0.7];
     let amps = [1.5, 0.25];
@@ -70,7 +82,7 @@ fn h_example<A: Field>() -> Array2<A> {
 /// Eq. 4 as the explicit double sum S_out[r,c] = Σ_j Σ_k H*_rj S_in[j,k] H_ck, and PEM (eq. 6)
 /// giving the same matrix; its diagonal is `pem_auto_psd`.
 fn direct_and_pem_by_hand<A: Field>() {
-    let t = tol::<A>(1e-13, 1e-5);
+    let t = SUMS.of::<A>();
     let h = h_example::<A>();
     let (omega, s) = (5.0, 2.0);
     let lags = [0.0, 0.3, 0.9];

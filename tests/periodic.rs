@@ -1,10 +1,37 @@
 //! The generic periodic layer against closed forms (mass–spring chains) and the finite chain.
 mod common;
-use common::{c64_of, crel, tol};
+use common::{c64_of, crel, Tol};
 use ndarray::{array, Array1};
 use railvib::periodic::{FiniteChain, Partition, PeriodicCell};
 use railvib::scalar::re;
 use railvib::{c64, Error, Field};
+
+// Tolerances of this file, (c64, c32), each with its reason.
+/// Monatomic chain against its closed form: a few ulps of the 2×2 eigenproblem and 1×1 subspace.
+const CLOSED_FORM: Tol = Tol {
+    c64: 1e-10,
+    c32: 2e-4,
+};
+/// ν = 0 against ν = 1e-6: the receptance moves by O(ν) ≈ 1e-6 between the two.
+const SMALL_DAMPING_LIMIT: Tol = Tol {
+    c64: 1e-5,
+    c32: 1e-2,
+};
+/// Against a 2000-cell finite chain: end reflections ~e^{-32}, then rounding of the banded LU.
+const FINITE_CHAIN: Tol = Tol {
+    c64: 1e-9,
+    c32: 1e-3,
+};
+/// `cell_response` against `receptance`: the same cell solved by two routes, a few ulps.
+const CELL_RESPONSE: Tol = Tol {
+    c64: 1e-12,
+    c32: 1e-5,
+};
+/// Propagation against a 12 000-cell finite chain: reflections ~e^{-55}, rounding of the LU.
+const PROPAGATION: Tol = Tol {
+    c64: 1e-9,
+    c32: 1e-3,
+};
 
 /// Monatomic chain: masses m at the interfaces, springs k between; one cell = one spring with
 /// half a mass at each end.
@@ -46,7 +73,7 @@ fn closed_form(k: f64, m: f64, nu: f64, omega: f64) -> (c64, c64) {
 
 fn monatomic_matches_closed_form<A: Field>() {
     // c64: a few ulps of the 2×2 eigenproblem and the 1×1 subspace; c32: same in f32.
-    let t = tol::<A>(1e-10, 2e-4);
+    let t = CLOSED_FORM.of::<A>();
     let (k, m): (f64, f64) = (2.0e6, 50.0);
     let cutoff = 2.0 * (k / m).sqrt();
     for &nu in &[0.0, 0.01, 0.2] {
@@ -80,7 +107,7 @@ both!(monatomic_matches_closed_form);
 
 /// ν = 0 in the pass band: the power-flow choice equals the limit of small damping.
 fn undamped_choice_is_small_damping_limit<A: Field>() {
-    let t = tol::<A>(1e-5, 1e-2);
+    let t = SMALL_DAMPING_LIMIT.of::<A>();
     let (k, m): (f64, f64) = (2.0e6, 50.0);
     let omega = 0.5 * 2.0 * (k / m).sqrt();
     let g0 = {
@@ -107,7 +134,7 @@ both!(undamped_choice_is_small_damping_limit);
 fn interior_dofs_against_finite_chain<A: Field>() {
     // At ω = 50 rad/s the wave decays by only ~e^{-0.016} per cell (ν = 0.1): 1000 cells to
     // each side make the end reflections ~e^{-32}; what remains is rounding.
-    let t = tol::<A>(1e-9, 1e-3);
+    let t = FINITE_CHAIN.of::<A>();
     let (k, m) = (1.0e6, 10.0);
     let kk = array![[k, -k, 0.0], [-k, 2.0 * k, -k], [0.0, -k, k]].mapv(re::<A>);
     let mm = array![[m / 2.0, 0.0, 0.0], [0.0, m, 0.0], [0.0, 0.0, m / 2.0]].mapv(re::<A>);
@@ -219,8 +246,8 @@ fn bad_input_is_a_typed_error() {
 /// each side make the end reflections ~e^{-55}; the banded solve of 12 000 unknowns is
 /// backward stable: 1e-9. c32: 1e-3 (the chain's sum of 12 000 cells in f32).
 fn propagation_and_cell_response<A: Field>() {
-    let t = tol::<A>(1e-12, 1e-5);
-    let t_chain = tol::<A>(1e-9, 1e-3);
+    let t = CELL_RESPONSE.of::<A>();
+    let t_chain = PROPAGATION.of::<A>();
     let (k, m) = (1.0e6, 10.0);
     let kk = array![[k, -k, 0.0], [-k, 2.0 * k, -k], [0.0, -k, k]].mapv(re::<A>);
     let mm = array![[m / 2.0, 0.0, 0.0], [0.0, m, 0.0], [0.0, 0.0, m / 2.0]].mapv(re::<A>);

@@ -1,11 +1,27 @@
 //! The track model: the beam element against closed forms, and the paper's words on Figs 4–5.
 mod common;
-use common::{c64_of, crel, rel, tol};
+use common::{c64_of, crel, rel, Tol};
 use railvib::figures::{fig4_propagation, fig5_receptance, uniform_hz};
 use railvib::track::{
     beam_mass, beam_stiffness, cell_matrices, shape_functions, Track, TrackParams,
 };
 use railvib::{c64, Error, Field};
+
+// Tolerances of this file, (c64, c32), each with its reason.
+/// Static limit: 801 cells of receptance summed at 1e-3 rad/s (ω²m/k ~ 1e-12 from static). The
+/// static wave decays by ≈ e^{-βl} ≈ 0.5 per cell (β = (k/4EI)^{1/4}), so the tails beyond
+/// ±400 cells vanish; what remains is rounding of the 801-term sum, with generous headroom in
+/// c64; c32 rounds each term.
+const STATIC: Tol = Tol {
+    c64: 1e-6,
+    c32: 2e-3,
+};
+/// |μ1| = |μ2| outside the 44–65 Hz band: the pair is conjugate, equal moduli to eigenvalue
+/// accuracy of the 4×4 S.
+const EQUAL_MODULI: Tol = Tol {
+    c64: 1e-6,
+    c32: 1e-3,
+};
 
 #[test]
 fn cantilever_tip_load_is_exact_with_one_element() {
@@ -78,7 +94,7 @@ fn cell_matrices_are_the_papers_for_one_element() {
 /// F (1/k_p + 1/k_b + 1/k_f) per cell; here a point load's receptance summed over all
 /// cells (the response to one unit load per cell) gives that.
 fn static_limit<A: Field>() {
-    let t = tol::<A>(1e-6, 2e-3);
+    let t = STATIC.of::<A>();
     let p = TrackParams::default().with_loss_angle(0.0);
     let track = Track::<A>::new(&p).unwrap();
     let chain = track.solve(1e-3).unwrap();
@@ -96,7 +112,7 @@ both!(static_limit);
 fn paper_fig4_statements<A: Field>() {
     let f = uniform_hz(0.5, 100.0, 0.5);
     let rows = fig4_propagation::<A>(&TrackParams::default(), &f).unwrap();
-    let same = tol::<A>(1e-6, 1e-3);
+    let same = EQUAL_MODULI.of::<A>();
     let mut unit_in_band = 0;
     let mut in_band = 0;
     for r in &rows {

@@ -270,3 +270,52 @@ fn matrices_match_an_independent_assembly() {
         }
     }
 }
+
+/// Fields valid one by one whose combination is not representable are refused by name: a
+/// vehicle whose length 2 (l_c + l_t) overflows, and a contact stiffness k_h = 3 P0^{1/3}/G that
+/// is infinite or zero — with the cases at the edges where a misplaced operator would pass them.
+#[test]
+fn unrepresentable_vehicles_are_refused_by_name() {
+    let b = VehicleParams::default();
+    let long = [
+        (1e308, 1.0),
+        (1.5e308, 1e308),
+        (1e308, 1e-300),
+        (5e307, 4e307),
+    ];
+    for (lc, lt) in long {
+        let p = VehicleParams {
+            half_bogie_spacing: lc,
+            half_wheelbase: lt,
+            ..b
+        };
+        match Vehicle::new(&p) {
+            Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "half_bogie_spacing"),
+            other => panic!("l_c = {lc}, l_t = {lt}: {other:?}"),
+        }
+    }
+    // 2 (l_c + l_t) just below the largest double is fine
+    let p = VehicleParams {
+        half_bogie_spacing: 4e307,
+        half_wheelbase: 4e307 * 0.999,
+        ..b
+    };
+    assert!(p.validate().is_ok());
+    let infinite_kh = VehicleParams {
+        contact_constant: 5e-324,
+        ..b
+    };
+    let zero_kh = VehicleParams {
+        car_body_mass: 5e-324,
+        bogie_mass: 5e-324,
+        wheelset_mass: 5e-324,
+        gravity: 5e-324,
+        ..b
+    };
+    for p in [infinite_kh, zero_kh] {
+        match Vehicle::new(&p) {
+            Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "contact_constant"),
+            other => panic!("k_h = {}: {other:?}", p.contact_stiffness()),
+        }
+    }
+}

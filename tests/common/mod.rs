@@ -16,6 +16,22 @@ pub fn tol<A: Field>(c64: f64, c32: f64) -> f64 {
     }
 }
 
+/// A tolerance per scalar type, declared once per test file with its reason.
+#[derive(Debug, Clone, Copy)]
+pub struct Tol {
+    /// For `c64`.
+    pub c64: f64,
+    /// For `c32`.
+    pub c32: f64,
+}
+
+impl Tol {
+    /// The tolerance for the scalar type `A`.
+    pub fn of<A: Field>(self) -> f64 {
+        tol::<A>(self.c64, self.c32)
+    }
+}
+
 /// Relative difference |a − b| / max(|a|, |b|, tiny).
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs()).max(1e-300)
