@@ -312,3 +312,39 @@ fn eq7_velocity_acceleration_and_per_wheel_factors() {
         }
     }
 }
+
+/// ν = 0: the fast path's choice of the right-going wave on the unit circle (power flow) against
+/// the general path's own choice, across the pass band of Fig. 4 (45–65 Hz) and up to 2.5 kHz,
+/// for 1, 2 and 3 elements per span: every output row to 1e-9 of its size (as the property test
+/// `fast_equals_general`, which meets ν = 0 in a pass band only in a few of its cases).
+#[test]
+fn fast_path_picks_the_same_waves_undamped() {
+    use railvib::fast::FastCoupled;
+    for ne in 1..=3 {
+        let tp = TrackParams {
+            loss_angle: 0.0,
+            elements_per_span: ne,
+            ..TrackParams::default()
+        };
+        let m = CoupledModel::<c64>::new(&VehicleParams::default(), &tp, 0.2).unwrap();
+        let fast = FastCoupled::new(&m).unwrap();
+        for f in [
+            46.0, 50.0, 55.0, 60.0, 64.0, 150.0, 420.0, 900.0, 1500.0, 2500.0,
+        ] {
+            let w = 2.0 * PI * f;
+            let (Ok(a), Ok(b)) = (m.transfer(w), fast.transfer_array(w)) else {
+                panic!("a path failed at {f} Hz, ne {ne}");
+            };
+            for r in 0..OUTPUTS {
+                let scale = (0..4).map(|c| a.h[[r, c]].norm()).fold(1e-300, f64::max);
+                for c in 0..4 {
+                    let d = (a.h[[r, c]] - b[r][c]).norm();
+                    assert!(
+                        d < 1e-9 * scale,
+                        "f = {f} Hz, ne {ne}, row {r}: {d:e} of {scale:e}"
+                    );
+                }
+            }
+        }
+    }
+}
