@@ -1,7 +1,7 @@
 //! The per-frequency inner loop of the fast path makes no heap allocation: a counting global
 //! allocator sees none while 2000 frequencies are computed into preallocated buffers.
 use railvib::c64;
-use railvib::coupled::{CoupledModel, OUTPUTS};
+use railvib::coupled::{CoupledModel, Response, OUTPUTS};
 use railvib::fast::FastCoupled;
 use railvib::irregularity::PaperComposite;
 use railvib::track::TrackParams;
@@ -46,6 +46,25 @@ fn fast_sweep_allocates_nothing_per_frequency() {
         after - before
     );
     assert!(out[0].iter().all(|v| v.is_finite() && *v > 0.0));
+    // the allocation-free buffers hold what `CoupledModel::psd` returns (displacement and
+    // wheelset-force rows per rad/s), to rounding
+    let resp: Vec<Response> = (0..10)
+        .map(Response::Displacement)
+        .chain((0..4).map(Response::WheelsetForce))
+        .chain((0..4).map(Response::RailDisplacement))
+        .collect();
+    let every: Vec<f64> = f.iter().copied().step_by(97).collect();
+    let p = m.psd(&spectrum, speed, &every, &resp).unwrap();
+    for (row, psd) in p.iter().enumerate() {
+        for (k, v) in psd.values.iter().enumerate() {
+            let o = out[row][97 * k];
+            assert!(
+                (o - v).abs() <= 1e-12 * v.abs(),
+                "row {row}, f = {} Hz: {o} vs {v}",
+                every[k]
+            );
+        }
+    }
     // and the counter does count: one Vec is one allocation
     let v: Vec<u8> = Vec::with_capacity(10);
     assert!(ALLOCS.load(Ordering::SeqCst) > after);
