@@ -73,3 +73,16 @@ fn tabulated_is_log_log_linear() {
     assert!(Tabulated::new(&[(1.0, 1.0), (2.0, -1.0)]).is_err());
     assert!(Tabulated::new(&[(1.0, 1.0), (2.0, f64::NAN)]).is_err());
 }
+
+/// Each FRA grade remembers which it is, and grades outside 1–6 are refused by name.
+#[test]
+fn fra_grade_round_trips() {
+    for g in 1..=6u8 {
+        let s = Fra::new(g).unwrap();
+        assert_eq!(s.grade(), g);
+        assert!(s.name().contains(&g.to_string()), "{}", s.name());
+    }
+    for g in [0u8, 7, 255] {
+        assert!(Fra::new(g).is_err(), "grade {g}");
+    }
+}
