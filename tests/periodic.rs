@@ -291,3 +291,22 @@ fn propagation_and_cell_response<A: Field>() {
     }
 }
 both!(propagation_and_cell_response);
+
+/// The cell reports what it was built with: interface and total dofs, the loss angle, and a
+/// permutation that lists every dof once in the order [a, b, i].
+#[test]
+fn cell_accessors() {
+    let (k, m) = (1.0e6, 10.0);
+    let kk = array![[k, -k, 0.0], [-k, 2.0 * k, -k], [0.0, -k, k]];
+    let mm = array![[m / 2.0, 0.0, 0.0], [0.0, m, 0.0], [0.0, 0.0, m / 2.0]];
+    let part = Partition {
+        left: vec![0],
+        right: vec![2],
+        interior: vec![1],
+    };
+    let cell = PeriodicCell::<c64>::new(kk, mm, 0.125, part).unwrap();
+    assert_eq!(cell.interface_dofs(), 1);
+    assert_eq!(cell.dofs(), 3);
+    assert_eq!(cell.loss_angle(), 0.125);
+    assert_eq!(cell.perm(), &[0, 2, 1]);
+}
