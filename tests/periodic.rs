@@ -310,3 +310,38 @@ fn cell_accessors() {
     assert_eq!(cell.loss_angle(), 0.125);
     assert_eq!(cell.perm(), &[0, 2, 1]);
 }
+
+/// The wave basis of the paper's track cell: it reports its frequency, its right-going
+/// constants in the order of increasing |μ| (undamped in the pass band of Fig. 4 the evanescent
+/// wave first, then the propagating one with |μ| = 1), and its scaled transfer matrix is
+/// `diag(I, I/κ) S diag(I, κ I)` with κ = ‖K_ab‖_F / n.
+#[test]
+fn waves_report_order_and_scaling() {
+    let p = railvib::track::TrackParams::default().with_loss_angle(0.0);
+    let track = railvib::track::Track::<c64>::new(&p).unwrap();
+    let omega = 2.0 * std::f64::consts::PI * 55.0;
+    let w = track.cell().waves(omega).unwrap();
+    assert_eq!(w.omega(), omega);
+    let m: Vec<f64> = w.mu().iter().map(|z| z.norm()).collect();
+    assert!(m[0] < 0.9 && (m[1] - 1.0).abs() < 1e-9, "{m:?}");
+    let kab = w.condensed().kab();
+    let n = kab.nrows() as f64;
+    let kappa = kab.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt() / n;
+    assert!((w.force_scale() - kappa).abs() <= 1e-14 * kappa);
+    let (s, ss) = (w.transfer_matrix(), w.scaled_transfer_matrix());
+    let nn = kab.nrows();
+    for r in 0..2 * nn {
+        for c in 0..2 * nn {
+            let f = match (r < nn, c < nn) {
+                (true, false) => kappa,
+                (false, true) => 1.0 / kappa,
+                _ => 1.0,
+            };
+            let e = s[[r, c]] * f;
+            assert!(
+                (ss[[r, c]] - e).norm() <= 1e-14 * e.norm().max(1e-300),
+                "({r},{c})"
+            );
+        }
+    }
+}
