@@ -318,6 +318,7 @@ fn eq7_velocity_acceleration_and_per_wheel_factors() {
 /// for 1, 2 and 3 elements per span: every output row to 1e-9 of its size (as the property test
 /// `fast_equals_general`, which meets ν = 0 in a pass band only in a few of its cases).
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn fast_path_picks_the_same_waves_undamped() {
     use railvib::fast::FastCoupled;
     for ne in 1..=3 {
