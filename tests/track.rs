@@ -243,3 +243,57 @@ fn track_parameters_are_validated() {
         }
     }
 }
+
+/// Fields valid one by one whose combination would put ∞ into the cell's matrices are refused
+/// naming the field, at the edges where a misplaced operator in the check would pass them.
+#[test]
+fn unrepresentable_tracks_are_refused_by_name() {
+    let b = TrackParams::default();
+    let cases = [
+        (
+            "rail_bending_stiffness",
+            TrackParams {
+                rail_bending_stiffness: 1e308,
+                elements_per_span: 64,
+                ..b
+            },
+        ),
+        (
+            "rail_mass_per_length",
+            TrackParams {
+                rail_mass_per_length: 1e306,
+                sleeper_spacing: 2.0,
+                ..b
+            },
+        ),
+        (
+            "railpad_stiffness",
+            TrackParams {
+                railpad_stiffness: 1e308,
+                ballast_stiffness: 1e308,
+                ..b
+            },
+        ),
+        (
+            "subgrade_stiffness",
+            TrackParams {
+                ballast_stiffness: 1e308,
+                subgrade_stiffness: 1e308,
+                ..b
+            },
+        ),
+    ];
+    for (name, p) in cases {
+        match Track::<c64>::new(&p) {
+            Err(Error::InvalidParameter { name: n, .. }) => assert_eq!(n, name),
+            other => panic!("{name}: {:?}", other.map(|_| ())),
+        }
+    }
+    // just inside: 156 m_r l_e^3 finite
+    let ok = TrackParams {
+        rail_mass_per_length: 1e305,
+        sleeper_spacing: 2.0,
+        ..b
+    };
+    assert!(ok.validate().is_ok());
+}
