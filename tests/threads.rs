@@ -1,0 +1,47 @@
+//! The public model types are `Send + Sync` (asserted at compile time), and one model shared by
+//! several threads gives the same bits as one thread.
+use railvib::coupled::{CoupledModel, Response, Transfer};
+use railvib::fast::FastCoupled;
+use railvib::irregularity::PaperComposite;
+use railvib::track::{Track, TrackParams};
+use railvib::vehicle::{Vehicle, VehicleParams};
+use railvib::{c32, c64};
+
+const fn send_sync<T: Send + Sync>() {}
+
+const _: () = {
+    send_sync::<CoupledModel<c64>>();
+    send_sync::<CoupledModel<c32>>();
+    send_sync::<FastCoupled<c64>>();
+    send_sync::<Track<c64>>();
+    send_sync::<Vehicle>();
+    send_sync::<Transfer<c64>>();
+    send_sync::<railvib::periodic::PeriodicCell<c64>>();
+    send_sync::<railvib::scenario::Scenario>();
+    send_sync::<railvib::Error>();
+};
+
+#[test]
+fn a_model_shared_by_threads_gives_the_same_bits() {
+    let m =
+        CoupledModel::<c64>::new(&VehicleParams::default(), &TrackParams::default(), 0.27).unwrap();
+    let f: Vec<f64> = (1..=200).map(|i| 0.5 * i as f64).collect();
+    let resp = [Response::CAR_BODY_ACCELERATION, Response::WheelForce(0)];
+    let sp = PaperComposite::new();
+    let one = m.psd(&sp, 100.0 / 3.6, &f, &resp).unwrap();
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..4)
+            .map(|_| s.spawn(|| m.psd(&sp, 100.0 / 3.6, &f, &resp).unwrap()))
+            .collect();
+        for h in handles {
+            let other = h.join().unwrap();
+            for (a, b) in one.iter().zip(&other) {
+                assert!(a
+                    .values
+                    .iter()
+                    .zip(&b.values)
+                    .all(|(x, y)| x.to_bits() == y.to_bits()));
+            }
+        }
+    });
+}
