@@ -9,7 +9,7 @@
 //!   give `Ok` with finite values or one of the documented numerical errors
 //!   (`Singular` or `NonFinite` naming the frequency, or a LAPACK failure).
 
-use crate::rules::{first_invalid_model, first_invalid_track};
+use crate::rules::{first_invalid_model, first_invalid_track, numerical};
 use crate::strategies::freq_hz;
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
@@ -306,14 +306,6 @@ fn valid_extreme_vehicle() -> impl Strategy<Value = VehicleParams> {
         })
 }
 
-/// The numerical failures a valid input may meet, all naming the frequency.
-fn documented_numerical(e: &Error) -> bool {
-    matches!(
-        e,
-        Error::Singular { .. } | Error::NonFinite { .. } | Error::Linalg(_)
-    )
-}
-
 fn finite(z: c64) -> bool {
     z.re.is_finite() && z.im.is_finite()
 }
@@ -349,11 +341,11 @@ proptest! {
         let w = 2.0 * PI * f;
         match track.point_receptance(0.3 * t.sleeper_spacing, w) {
             Ok(g) => prop_assert!(finite(g)),
-            Err(e) => prop_assert!(documented_numerical(&e), "{e:?}"),
+            Err(e) => prop_assert!(numerical(&e), "{e:?}"),
         }
         match track.propagation_moduli(w) {
             Ok(m) => prop_assert!(m.iter().all(|x| x.is_finite() && *x <= 1.0 + 1e-6), "{m:?}"),
-            Err(e) => prop_assert!(documented_numerical(&e), "{e:?}"),
+            Err(e) => prop_assert!(numerical(&e), "{e:?}"),
         }
         let off = off * t.sleeper_spacing;
         let model = CoupledModel::<c64>::new(&v, &t, off);
@@ -368,11 +360,11 @@ proptest! {
         let model = model.unwrap();
         match model.transfer(w) {
             Ok(tr) => prop_assert!(tr.h.iter().all(|z| finite(*z))),
-            Err(e) => prop_assert!(documented_numerical(&e), "{e:?}"),
+            Err(e) => prop_assert!(numerical(&e), "{e:?}"),
         }
         match model.psd(&PaperComposite::new(), kmh / 3.6, &[0.5 * f, f], &[Response::CAR_BODY_ACCELERATION, Response::WheelForce(0), Response::RailDisplacement(3)]) {
             Ok(p) => prop_assert!(p.iter().all(|x| x.values.iter().all(|v| v.is_finite() && *v >= 0.0))),
-            Err(e) => prop_assert!(documented_numerical(&e), "{e:?}"),
+            Err(e) => prop_assert!(numerical(&e), "{e:?}"),
         }
     }
 }

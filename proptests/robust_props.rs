@@ -1,7 +1,7 @@
 //! Robustness (issue #7): hostile inputs give `Ok` or a typed `Err`, never a panic, never a NaN
 //! or ∞ inside an `Ok`; the numerical envelope keeps the invariants; conditioning is handled.
 
-use crate::rules::{first_invalid_model, first_invalid_track};
+use crate::rules::{first_invalid_model, first_invalid_track, numerical};
 use crate::strategies::*;
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
@@ -25,14 +25,6 @@ fn config(cases: u32) -> ProptestConfig {
         rng_seed: RngSeed::Fixed(0x0B0B),
         ..ProptestConfig::default()
     }
-}
-
-/// The numerical failures that a valid input may meet (each names the frequency).
-fn numerical(e: &Error) -> bool {
-    matches!(
-        e,
-        Error::Singular { .. } | Error::NonFinite { .. } | Error::Linalg(_)
-    )
 }
 
 /// Asserts that `r` is the refusal of exactly `expected` (or success when nothing is invalid).

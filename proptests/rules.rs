@@ -3,6 +3,7 @@
 
 use railvib::track::TrackParams;
 use railvib::vehicle::VehicleParams;
+use railvib::Error;
 
 fn bad_positive(x: f64) -> bool {
     !(x.is_finite() && x > 0.0)
@@ -120,4 +121,13 @@ pub fn first_invalid_model(v: &VehicleParams, t: &TrackParams, off: f64) -> Opti
             let close = (0..4).any(|i| (0..i).any(|j| (x[i] - x[j]).abs() < 1e-9));
             close.then_some("wheel_position")
         })
+}
+
+/// The numerical failures that a valid input may meet, each naming the frequency: a singular or
+/// non-finite system, or a LAPACK failure.
+pub fn numerical(e: &Error) -> bool {
+    matches!(
+        e,
+        Error::Singular { .. } | Error::NonFinite { .. } | Error::Linalg(_)
+    )
 }
