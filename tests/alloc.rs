@@ -12,9 +12,17 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    // Only allocations made by the thread that runs the sweep count: the test harness's own
+    // threads (output capture, timing) allocate at times of their choosing.
+    static COUNTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        if COUNTED.try_with(|c| c.get()).unwrap_or(false) {
+            ALLOCS.fetch_add(1, Ordering::SeqCst);
+        }
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
@@ -35,10 +43,12 @@ fn fast_sweep_allocates_nothing_per_frequency() {
     let f: Vec<f64> = (0..2000).map(|i| 0.5 + 0.5 * i as f64).collect();
     let mut out = vec![vec![0.0; f.len()]; OUTPUTS];
     let spectrum = PaperComposite::new();
+    COUNTED.with(|c| c.set(true));
     let before = ALLOCS.load(Ordering::SeqCst);
-    fast.psd_into(&spectrum, speed, &lags, &f, &mut out)
-        .unwrap();
+    let swept = fast.psd_into(&spectrum, speed, &lags, &f, &mut out);
     let after = ALLOCS.load(Ordering::SeqCst);
+    COUNTED.with(|c| c.set(false));
+    swept.unwrap();
     assert_eq!(
         after - before,
         0,
@@ -66,7 +76,9 @@ fn fast_sweep_allocates_nothing_per_frequency() {
         }
     }
     // and the counter does count: one Vec is one allocation
+    COUNTED.with(|c| c.set(true));
     let v: Vec<u8> = Vec::with_capacity(10);
+    COUNTED.with(|c| c.set(false));
     assert!(ALLOCS.load(Ordering::SeqCst) > after);
     drop(v);
 }
