@@ -1,7 +1,7 @@
 //! Criterion benchmarks of the per-frequency core (c64). Run with `cargo bench`; CI does not.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use railvib::bench::*;
-use railvib::fast::FastCoupled;
+mod common;
+use common::*;
 use railvib::irregularity::{IrregularitySpectrum, PaperComposite};
 use railvib::track::TrackParams;
 use std::f64::consts::PI;
@@ -11,15 +11,22 @@ const OMEGA: f64 = 2.0 * PI * 80.0;
 
 fn one_frequency(c: &mut Criterion) {
     let m = paper_model(&TrackParams::default()).unwrap();
-    let fast = FastCoupled::new(&m).unwrap();
+    let general = lapack_model(&TrackParams::default()).unwrap();
     let lags = m.lags(100.0 / 3.6);
     let s = PaperComposite::new().temporal_psd(OMEGA, 100.0 / 3.6);
     let mut g = c.benchmark_group("one_frequency_all_responses");
     g.bench_function("symplectic_fast", |b| {
-        b.iter(|| fast_all_responses(&fast, black_box(OMEGA), &lags, s).unwrap())
+        b.iter(|| all_responses(&m, black_box(OMEGA), &lags, s).unwrap())
     });
     g.bench_function("symplectic_receptance_general", |b| {
-        b.iter(|| pem_all(&m.transfer(black_box(OMEGA)).unwrap().h, OMEGA, &lags, s))
+        b.iter(|| {
+            pem_all(
+                &general.transfer(black_box(OMEGA)).unwrap().h,
+                OMEGA,
+                &lags,
+                s,
+            )
+        })
     });
     g.bench_function("symplectic_26x26", |b| {
         b.iter(|| pem_all(&m.transfer_26(black_box(OMEGA)).unwrap().h, OMEGA, &lags, s))
@@ -45,9 +52,8 @@ fn one_frequency(c: &mut Criterion) {
             ..TrackParams::default()
         })
         .unwrap();
-        let f = FastCoupled::new(&m).unwrap();
         g.bench_with_input(BenchmarkId::from_parameter(ne), &ne, |b, _| {
-            b.iter(|| fast_all_responses(&f, black_box(OMEGA), &lags, s).unwrap())
+            b.iter(|| all_responses(&m, black_box(OMEGA), &lags, s).unwrap())
         });
     }
     g.finish();
@@ -62,7 +68,7 @@ fn one_frequency(c: &mut Criterion) {
 }
 
 fn sweeps(c: &mut Criterion) {
-    railvib::parallel::single_threaded_blas();
+    railvib::single_threaded_blas();
     let m = paper_model(&TrackParams::default()).unwrap();
     let f: Vec<f64> = railvib::stats::log_grid(0.5, 1000.0, 10_000);
     let mut g = c.benchmark_group("sweep_10000_frequencies");

@@ -9,13 +9,14 @@
 //! (Timings here use `std::time::Instant`, the minimum over repeats; `cargo bench` gives the
 //! same measurements with criterion's statistics.)
 mod common;
-use railvib::bench::*;
-use railvib::fast::FastCoupled;
+#[path = "../benches/common/mod.rs"]
+mod workloads;
 use railvib::irregularity::{IrregularitySpectrum, PaperComposite};
 use railvib::track::TrackParams;
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Instant;
+use workloads::*;
 
 /// Minimum over 5 repeats of the mean time of `n` calls, in µs.
 fn time_us(n: usize, mut f: impl FnMut()) -> f64 {
@@ -34,17 +35,22 @@ fn main() {
     let args = common::args();
     // --quick: a hundredth of the repetitions (a smoke test; the timings are noisy)
     let reps = |n: usize| if args.quick { (n / 100).max(1) } else { n };
-    railvib::parallel::single_threaded_blas();
+    railvib::single_threaded_blas();
     let w = 2.0 * PI * 80.0;
     let m = common::or_fail(paper_model(&TrackParams::default()));
-    let fast = common::or_fail(FastCoupled::new(&m));
+    let general = common::or_fail(lapack_model(&TrackParams::default()));
     let lags = m.lags(100.0 / 3.6);
     let s = PaperComposite::new().temporal_psd(w, 100.0 / 3.6);
     let t_fast = time_us(reps(20_000), || {
-        black_box(fast_all_responses(&fast, black_box(w), &lags, s).unwrap());
+        black_box(all_responses(&m, black_box(w), &lags, s).unwrap());
     });
     let t_gen = time_us(reps(500), || {
-        black_box(pem_all(&m.transfer(black_box(w)).unwrap().h, w, &lags, s));
+        black_box(pem_all(
+            &general.transfer(black_box(w)).unwrap().h,
+            w,
+            &lags,
+            s,
+        ));
     });
     let t_26 = time_us(reps(500), || {
         black_box(pem_all(
@@ -80,11 +86,10 @@ fn main() {
                 elements_per_span: ne,
                 ..TrackParams::default()
             }));
-            let f = common::or_fail(FastCoupled::new(&mm));
             (
                 ne,
                 time_us(reps(5000), || {
-                    black_box(fast_all_responses(&f, black_box(w), &lags, s).unwrap());
+                    black_box(all_responses(&mm, black_box(w), &lags, s).unwrap());
                 }),
             )
         })

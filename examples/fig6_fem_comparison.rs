@@ -6,7 +6,7 @@
 //! the standard output is exactly one JSON object `{"symplectic": {…}, "fem": {…}}`.
 mod common;
 use railvib::figures;
-use railvib::{c64, fem};
+use railvib::{c64, track::fem};
 
 fn main() {
     let args = common::args();

@@ -326,7 +326,7 @@ proptest! {
         // OpenBLAS 0.3.21's threaded zgetrf crashed (SIGSEGV) on a 126-dof cell with a subnormal
         // rail mass; railvib's matrices are far too small for BLAS threads, and sweeps run it
         // single-threaded anyway.
-        railvib::parallel::single_threaded_blas();
+        railvib::single_threaded_blas();
         // the documented refusals of valid fields whose combination is not representable
         let track = Track::<c64>::new(&t);
         match (&track, first_invalid_track(&t)) {
@@ -363,7 +363,7 @@ proptest! {
             Err(e) => prop_assert!(numerical(&e), "{e:?}"),
         }
         match model.psd(&PaperComposite::new(), kmh / 3.6, &[0.5 * f, f], &[Response::CAR_BODY_ACCELERATION, Response::WheelForce(0), Response::RailDisplacement(3)]) {
-            Ok(p) => prop_assert!(p.iter().all(|x| x.values.iter().all(|v| v.is_finite() && *v >= 0.0))),
+            Ok(p) => prop_assert!(p.psds.iter().all(|x| x.values.iter().all(|v| v.is_finite() && *v >= 0.0))),
             Err(e) => prop_assert!(numerical(&e), "{e:?}"),
         }
     }

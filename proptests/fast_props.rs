@@ -4,7 +4,7 @@ use crate::for_both;
 use crate::strategies::*;
 use proptest::prelude::*;
 use railvib::coupled::{CoupledModel, OUTPUTS};
-use railvib::fast::FastCoupled;
+use railvib::coupled::{Solver, SolverChoice};
 use railvib::vehicle::VehicleParams;
 use railvib::Field;
 use std::f64::consts::PI;
@@ -36,20 +36,24 @@ fn fast_equals_general<A: Field>(
         ..p
     };
     let m = CoupledModel::<A>::new(&VehicleParams::default(), &p, off * p.sleeper_spacing).unwrap();
-    let fast = FastCoupled::new(&m).unwrap();
+    let lapack = m.clone().with_solver(SolverChoice::Lapack).unwrap();
+    prop_assert_eq!(m.plan().solver(), Solver::TwoDofKernel);
     let w = 2.0 * PI * f;
-    let a = m.transfer(w).unwrap();
+    let a = lapack.transfer(w).unwrap();
+    prop_assert_eq!(a.solver, Solver::Lapack);
     // In c64 the fast path never declines on these inputs; in c32 it may decline where a
-    // 2×2 basis block is singular to working precision, and then falls back to the general path.
-    let own = fast.transfer_array(w);
+    // 2×2 basis block is singular to working precision, and then falls back to the general
+    // path, which the transfer reports.
+    let t = m.transfer(w).unwrap();
     if railvib::scalar::eps::<A>() < 1e-10 {
         prop_assert!(
-            own.is_ok(),
+            t.fallback.is_none() && t.solver == Solver::TwoDofKernel,
             "c64 fast path declined at {f} Hz: {:?}",
-            own.err()
+            t.fallback
         );
     }
-    let b = fast.transfer_or_general(w).unwrap().h;
+    prop_assert_eq!(t.fallback.is_some(), t.solver == Solver::Lapack);
+    let b = t.h;
     for r in 0..OUTPUTS {
         let scale = (0..4)
             .map(|c| c64_of(a.h[[r, c]]).norm())

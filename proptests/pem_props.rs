@@ -156,10 +156,13 @@ fn coupled_reciprocity<A: Field>(
     f: f64,
 ) -> Result<(), TestCaseError> {
     let m = model::<A>(p, v, ne, off, place);
-    let fast = railvib::fast::FastCoupled::new(&m).unwrap();
+    let kernel = m
+        .clone()
+        .with_solver(railvib::coupled::SolverChoice::TwoDofKernel)
+        .unwrap();
     let w = 2.0 * PI * f;
-    let h = match fast.transfer_array(w) {
-        Ok(h) => h,
+    let h = match kernel.transfer_array(w) {
+        Ok((h, _)) => h,
         Err(e) => {
             // the fast path never declines in c64 over this envelope (fast_props asserts it)
             prop_assert!(
@@ -302,7 +305,8 @@ fn coupled_pem_equals_direct<A: Field>(
         .chain((0..4).map(Response::RailDisplacement))
         .collect();
     let got = m.psd(&sp, speed, &[f], &responses).unwrap();
-    for (r, psd) in got.iter().enumerate() {
+    prop_assert!(got.fallbacks.is_empty() || railvib::scalar::eps::<A>() > 1e-10);
+    for (r, psd) in got.psds.iter().enumerate() {
         let terms: f64 = (0..4).map(|c| c64_of(t.h[[r, c]]).norm()).sum();
         let scale = (terms * terms * s).max(1e-300);
         let d = (psd.values[0] - c64_of(dir[[r, r]]).re).abs();

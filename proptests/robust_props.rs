@@ -5,8 +5,8 @@ use crate::rules::{first_invalid_model, first_invalid_track, numerical};
 use crate::strategies::*;
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
+use railvib::coupled::SolverChoice;
 use railvib::coupled::{CoupledModel, OUTPUTS};
-use railvib::fast::FastCoupled;
 use railvib::scenario::Scenario;
 use railvib::strategies::{
     hostile_f64, hostile_track_params, hostile_vehicle_params, mutated_scenario_text, scenario_text,
@@ -163,7 +163,8 @@ proptest! {
         prop_assert!(wv.symplectic_residual() < 1e-10, "symplectic residual {}", wv.symplectic_residual());
         let mu_min = wv.mu().iter().map(|z| z.norm()).fold(1.0, f64::min);
         let tl = (100.0 * f64::EPSILON / (mu_min * mu_min)).clamp(1e-8, CEILING);
-        let h = m.physical_receptance(w).unwrap();
+        let lapack = m.clone().with_solver(SolverChoice::Lapack).unwrap();
+        let h = lapack.physical_receptance(w).unwrap();
         let scale = h.iter().map(|z| z.norm()).fold(0.0, f64::max);
         prop_assert!(h.iter().all(|z| z.re.is_finite() && z.im.is_finite()));
         for r in 0..h.nrows() {
@@ -171,11 +172,11 @@ proptest! {
                 prop_assert!((h[[r, c]] - h[[c, r]]).norm() < tl * scale, "({r},{c}) at {f} Hz, |mu_min| {mu_min:e}: {:e}", (h[[r, c]] - h[[c, r]]).norm() / scale);
             }
         }
-        let a = m.transfer(w).unwrap();
-        let fast = FastCoupled::new(&m).unwrap();
-        let b = fast.transfer_array(w);
+        let a = lapack.transfer(w).unwrap();
+        let kernel = m.clone().with_solver(SolverChoice::TwoDofKernel).unwrap();
+        let b = kernel.transfer_array(w);
         prop_assert!(b.is_ok(), "the fast path declined at {f} Hz, |mu_min| {mu_min:e}: {:?}", b.err());
-        let b = b.unwrap();
+        let (b, _) = b.unwrap();
         for r in 0..OUTPUTS {
             let sc = (0..4).map(|c| a.h[[r, c]].norm()).fold(1e-300, f64::max);
             for c in 0..4 {
@@ -183,7 +184,8 @@ proptest! {
             }
         }
         let p = m.psd(&railvib::irregularity::PaperComposite::new(), kmh / 3.6, &[f], &[railvib::coupled::Response::CAR_BODY_ACCELERATION, railvib::coupled::Response::WheelForce(0)]).unwrap();
-        prop_assert!(p.iter().all(|x| x.values[0].is_finite() && x.values[0] >= 0.0));
+        prop_assert!(p.fallbacks.is_empty(), "fallbacks {:?}", p.fallbacks);
+        prop_assert!(p.psds.iter().all(|x| x.values[0].is_finite() && x.values[0] >= 0.0));
     }
 }
 
@@ -267,8 +269,8 @@ proptest! {
         let f = railvib::stats::log_grid(0.5, 500.0, 300);
         let resp = [railvib::coupled::Response::CAR_BODY_ACCELERATION, railvib::coupled::Response::BOGIE1_ACCELERATION, railvib::coupled::Response::WheelForce(0)];
         let sp = railvib::irregularity::PaperComposite::new();
-        let a = CoupledModel::<c64>::new(&v, &t, off * t.sleeper_spacing).unwrap().psd(&sp, kmh / 3.6, &f, &resp).unwrap();
-        let b = CoupledModel::<railvib::c32>::new(&v, &t, off * t.sleeper_spacing).unwrap().psd(&sp, kmh / 3.6, &f, &resp).unwrap();
+        let a = CoupledModel::<c64>::new(&v, &t, off * t.sleeper_spacing).unwrap().psd(&sp, kmh / 3.6, &f, &resp).unwrap().psds;
+        let b = CoupledModel::<railvib::c32>::new(&v, &t, off * t.sleeper_spacing).unwrap().psd(&sp, kmh / 3.6, &f, &resp).unwrap().psds;
         for (k, tl) in [1e-2, 1e-2, 5e-2].iter().enumerate() {
             let (x, y) = (a[k].std(), b[k].std());
             prop_assert!((x - y).abs() < tl * x, "{}: c64 {x} vs c32 {y}", a[k].name);

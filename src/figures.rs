@@ -325,7 +325,7 @@ impl PaperCase {
     /// As [`crate::coupled::CoupledModel::transfer`].
     pub fn transfers_on<A: Field>(&self, f_hz: &[f64]) -> Result<Vec<crate::coupled::Transfer<A>>> {
         let m = self.model::<A>()?;
-        crate::parallel::transfers(&m, f_hz, false, &|_, _| {})
+        crate::coupled::sweep::transfers(&m, f_hz, false, &|_, _| {})
     }
 
     /// PSDs of `responses` from precomputed transfers at this case's speed and spectrum.

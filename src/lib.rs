@@ -43,18 +43,13 @@
 #![deny(rustdoc::broken_intra_doc_links)]
 #![deny(clippy::float_cmp)]
 
-pub mod banded;
-pub mod bench;
 pub mod coupled;
 pub mod error;
-pub mod fast;
-pub mod fem;
 pub mod figures;
 pub mod indices;
 pub mod irregularity;
 mod linalg;
 pub mod output;
-pub mod parallel;
 pub mod pem;
 pub mod periodic;
 #[cfg(feature = "plot")]
@@ -68,5 +63,6 @@ pub mod summary;
 pub mod track;
 pub mod vehicle;
 
+pub use coupled::sweep::single_threaded_blas;
 pub use error::{Error, Result};
 pub use scalar::{c32, c64, Field};

@@ -26,10 +26,39 @@ pub fn pseudo_excitation<A: Field>(
 ) -> Array1<A> {
     assert_eq!(lags.len(), amplitudes.len(), "one amplitude per lag");
     let r = s_ff.max(0.0).sqrt();
-    Array1::from_iter(lags.iter().zip(amplitudes).map(|(&t, &a)| {
-        let ph = -omega * t;
-        A::complex(re::<A>(a * r * ph.cos()), re::<A>(a * r * ph.sin()))
-    }))
+    Array1::from_iter(
+        lags.iter()
+            .zip(amplitudes)
+            .map(|(&t, &a)| pseudo_component(omega, t, a * r)),
+    )
+}
+
+/// The pseudo excitation of eq. 5 for `M` inputs of unit amplitude, on the stack (no heap
+/// allocation): `f̃_j = e^{−iω t_j} √S_FF`.
+pub fn pseudo_excitation_array<A: Field, const M: usize>(
+    omega: f64,
+    lags: &[f64; M],
+    s_ff: f64,
+) -> [A; M] {
+    let r = s_ff.max(0.0).sqrt();
+    std::array::from_fn(|j| pseudo_component(omega, lags[j], r))
+}
+
+/// `a e^{−iω t}` (eq. 5, one input).
+#[inline]
+fn pseudo_component<A: Field>(omega: f64, t: f64, a: f64) -> A {
+    let ph = -omega * t;
+    A::complex(re::<A>(a * ph.cos()), re::<A>(a * ph.sin()))
+}
+
+/// One auto-PSD of eq. 6: `|ỹ_r|² = |Σ_j h_rj f̃_j|²` for the row `h_r` of `H`.
+#[inline]
+pub fn auto_psd_row<'a, A: Field>(row: impl IntoIterator<Item = &'a A>, pseudo: &[A]) -> f64 {
+    let y = row
+        .into_iter()
+        .zip(pseudo)
+        .fold(A::zero(), |acc, (&h, &f)| acc + h * f);
+    crate::scalar::to_f64::<A>(y.square())
 }
 
 /// The input PSD matrix of eq. 3.
@@ -64,8 +93,6 @@ pub fn pem_psd_matrix<A: Field>(h: &Array2<A>, pseudo: &Array1<A>) -> Array2<A> 
 
 /// Auto-PSDs only (the diagonal of eq. 6): `|ỹ_r|²` for each output row of `H`.
 pub fn pem_auto_psd<A: Field>(h: &Array2<A>, pseudo: &Array1<A>) -> Vec<f64> {
-    h.dot(pseudo)
-        .iter()
-        .map(|z| crate::scalar::to_f64::<A>(z.square()))
-        .collect()
+    let f = pseudo.to_vec();
+    h.rows().into_iter().map(|r| auto_psd_row(r, &f)).collect()
 }

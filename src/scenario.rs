@@ -492,7 +492,7 @@ impl Scenario {
                 ))
             }
         };
-        let margin = a.fem_margin.unwrap_or(crate::fem::DEFAULT_MARGIN);
+        let margin = a.fem_margin.unwrap_or(crate::track::fem::DEFAULT_MARGIN);
         if !(margin.is_finite() && margin > 0.0 && margin <= 1e4) {
             return Err(bad(
                 "analysis",
@@ -715,6 +715,10 @@ pub struct RunResult {
     pub scenario: Scenario,
     /// PSDs, in the order of [`run_responses`].
     pub psds: Vec<Psd>,
+    /// The plan that solved the rail, and why it was chosen.
+    pub plan: crate::coupled::Plan,
+    /// Frequencies the planned kernel declined (solved by LAPACK), with the reason.
+    pub fallbacks: Vec<crate::coupled::Fallback>,
 }
 
 impl Scenario {
@@ -731,7 +735,7 @@ impl Scenario {
         let grid = self.grid();
         let resp: Vec<Response> = run_responses().into_iter().map(|r| r.0).collect();
         let spec = self.spectrum.as_dyn();
-        let psds = crate::parallel::psds(
+        let sweep = crate::coupled::sweep::psds(
             &model,
             spec.as_ref(),
             self.speed,
@@ -742,7 +746,9 @@ impl Scenario {
         )?;
         Ok(RunResult {
             scenario: self.clone(),
-            psds,
+            psds: sweep.psds,
+            plan: sweep.plan,
+            fallbacks: sweep.fallbacks,
         })
     }
 }

@@ -86,7 +86,7 @@ impl PaperResults {
         let fig4 = figures::fig4_propagation::<A>(&track, &figures::uniform_hz(0.5, 100.0, 0.5))?;
         let fig5 = figures::fig5_receptance::<A>(&track, &figures::uniform_hz(0.5, 200.0, 0.5))?;
         let fig6_symplectic = figures::fig6_symplectic::<A>(&case)?;
-        let fig6_fem = figures::fig6_fem::<A>(&case, crate::fem::DEFAULT_MARGIN)?;
+        let fig6_fem = figures::fig6_fem::<A>(&case, crate::track::fem::DEFAULT_MARGIN)?;
         let fig7 = figures::fig7_rigid::<A>(&PaperCase {
             speed: 160.0 / 3.6,
             ..case

@@ -2,7 +2,6 @@
 //! allocator sees none while 2000 frequencies are computed into preallocated buffers.
 use railvib::c64;
 use railvib::coupled::{CoupledModel, Response, OUTPUTS};
-use railvib::fast::FastCoupled;
 use railvib::irregularity::PaperComposite;
 use railvib::track::TrackParams;
 use railvib::vehicle::VehicleParams;
@@ -37,18 +36,16 @@ static GLOBAL: Counting = Counting;
 fn fast_sweep_allocates_nothing_per_frequency() {
     let t = TrackParams::default();
     let m = CoupledModel::<c64>::new(&VehicleParams::default(), &t, 0.27).unwrap();
-    let fast = FastCoupled::new(&m).unwrap();
     let speed = 100.0 / 3.6;
-    let lags = m.lags(speed);
     let f: Vec<f64> = (0..2000).map(|i| 0.5 + 0.5 * i as f64).collect();
     let mut out = vec![vec![0.0; f.len()]; OUTPUTS];
     let spectrum = PaperComposite::new();
     COUNTED.with(|c| c.set(true));
     let before = ALLOCS.load(Ordering::SeqCst);
-    let swept = fast.psd_into(&spectrum, speed, &lags, &f, &mut out);
+    let swept = m.psd_into(&spectrum, speed, &f, &mut out);
     let after = ALLOCS.load(Ordering::SeqCst);
     COUNTED.with(|c| c.set(false));
-    swept.unwrap();
+    assert!(swept.unwrap().is_empty(), "the kernel declined a frequency");
     assert_eq!(
         after - before,
         0,
@@ -64,7 +61,7 @@ fn fast_sweep_allocates_nothing_per_frequency() {
         .chain((0..4).map(Response::RailDisplacement))
         .collect();
     let every: Vec<f64> = f.iter().copied().step_by(97).collect();
-    let p = m.psd(&spectrum, speed, &every, &resp).unwrap();
+    let p = m.psd(&spectrum, speed, &every, &resp).unwrap().psds;
     for (row, psd) in p.iter().enumerate() {
         for (k, v) in psd.values.iter().enumerate() {
             let o = out[row][97 * k];

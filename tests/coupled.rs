@@ -112,7 +112,8 @@ fn sigma_is_grid_independent() {
             &coarse,
             &[Response::WheelForce(0)],
         )
-        .unwrap();
+        .unwrap()
+        .psds;
     assert!(rel(p[0].std(), s1.wheel1_force_std_n) > 1e-3);
 }
 
@@ -289,7 +290,7 @@ fn eq7_velocity_acceleration_and_per_wheel_factors() {
     for i in 0..4 {
         resp.extend([Response::WheelsetForce(i), Response::WheelForce(i)]);
     }
-    let p = m.psd(&sp, 120.0 / 3.6, &f, &resp).unwrap();
+    let p = m.psd(&sp, 120.0 / 3.6, &f, &resp).unwrap().psds;
     for (k, &fk) in f.iter().enumerate() {
         let w = 2.0 * PI * fk;
         for i in 0..10 {
@@ -320,7 +321,7 @@ fn eq7_velocity_acceleration_and_per_wheel_factors() {
 #[test]
 #[allow(clippy::needless_range_loop)]
 fn fast_path_picks_the_same_waves_undamped() {
-    use railvib::fast::FastCoupled;
+    use railvib::coupled::SolverChoice;
     for ne in 1..=3 {
         let tp = TrackParams {
             loss_angle: 0.0,
@@ -328,12 +329,13 @@ fn fast_path_picks_the_same_waves_undamped() {
             ..TrackParams::default()
         };
         let m = CoupledModel::<c64>::new(&VehicleParams::default(), &tp, 0.2).unwrap();
-        let fast = FastCoupled::new(&m).unwrap();
+        let lapack = m.clone().with_solver(SolverChoice::Lapack).unwrap();
+        let kernel = m.with_solver(SolverChoice::TwoDofKernel).unwrap();
         for f in [
             46.0, 50.0, 55.0, 60.0, 64.0, 150.0, 420.0, 900.0, 1500.0, 2500.0,
         ] {
             let w = 2.0 * PI * f;
-            let (Ok(a), Ok(b)) = (m.transfer(w), fast.transfer_array(w)) else {
+            let (Ok(a), Ok((b, _))) = (lapack.transfer(w), kernel.transfer_array(w)) else {
                 panic!("a path failed at {f} Hz, ne {ne}");
             };
             for r in 0..OUTPUTS {

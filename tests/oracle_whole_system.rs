@@ -455,7 +455,8 @@ fn compare(v: &VehicleParams, x1: f64, speed: f64, f_hz: &[f64]) {
     let responses: Vec<Response> = outs.iter().map(|o| o.0).collect();
     let got = model
         .psd(&PaperComposite::new(), speed, f_hz, &responses)
-        .unwrap();
+        .unwrap()
+        .psds;
     let omega: Vec<f64> = f_hz.iter().map(|f| 2.0 * PI * f).collect();
     let mut oracle = vec![vec![0.0; f_hz.len()]; outs.len()];
     for (k, &w) in omega.iter().enumerate() {

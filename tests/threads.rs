@@ -1,7 +1,6 @@
 //! The public model types are `Send + Sync` (asserted at compile time), and one model shared by
 //! several threads gives the same bits as one thread.
 use railvib::coupled::{CoupledModel, Response, Transfer};
-use railvib::fast::FastCoupled;
 use railvib::irregularity::PaperComposite;
 use railvib::track::{Track, TrackParams};
 use railvib::vehicle::{Vehicle, VehicleParams};
@@ -12,7 +11,9 @@ const fn send_sync<T: Send + Sync>() {}
 const _: () = {
     send_sync::<CoupledModel<c64>>();
     send_sync::<CoupledModel<c32>>();
-    send_sync::<FastCoupled<c64>>();
+    send_sync::<railvib::coupled::PsdSweep>();
+    send_sync::<railvib::coupled::Plan>();
+    send_sync::<railvib::coupled::rail::SymplecticRail<c64>>();
     send_sync::<Track<c64>>();
     send_sync::<Vehicle>();
     send_sync::<Transfer<c64>>();
@@ -35,7 +36,7 @@ fn a_model_shared_by_threads_gives_the_same_bits() {
             .collect();
         for h in handles {
             let other = h.join().unwrap();
-            for (a, b) in one.iter().zip(&other) {
+            for (a, b) in one.psds.iter().zip(&other.psds) {
                 assert!(a
                     .values
                     .iter()

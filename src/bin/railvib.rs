@@ -71,7 +71,7 @@ enum Cmd {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    railvib::parallel::single_threaded_blas();
+    railvib::single_threaded_blas();
     match run(cli) {
         Ok(msg) => {
             println!("{msg}");
@@ -217,7 +217,7 @@ fn sweep(scenario: &Path, sets: &[String], out: &Path, parallel: bool) -> railvi
     }
     let b = bar(cases.len(), "cases");
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let results = railvib::parallel::map(&cases, parallel, |(_, sc)| {
+    let results = railvib::coupled::sweep::map(&cases, parallel, |(_, sc)| {
         let r = sc.run::<c64>(false, &|_, _| {});
         b.set_position(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) as u64 + 1);
         r

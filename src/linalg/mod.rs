@@ -1,4 +1,6 @@
-//! Small dense helpers on top of ndarray-linalg (internal).
+//! Small dense helpers on top of ndarray-linalg, and the fixed-size stack kernels (internal).
+
+pub(crate) mod small;
 
 use crate::error::{Error, Result};
 use crate::scalar::{to_f64, Field};

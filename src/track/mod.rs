@@ -21,6 +21,8 @@
 //! The track coordinate `x` (m) runs along the rail; cell `c` covers `[c l, (c+1) l)`, and its
 //! left face `x = c l` is over a sleeper (the sleeper of cell `c − 1`).
 
+pub mod fem;
+
 use crate::error::{positive, Error, Result};
 use crate::periodic::{ChainPoint, InfiniteChain, Partition, PeriodicCell};
 use crate::scalar::{re, Field};

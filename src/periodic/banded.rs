@@ -29,11 +29,6 @@ impl<A: Field> BandMatrix<A> {
         }
     }
 
-    /// Order of the matrix.
-    pub fn n(&self) -> usize {
-        self.n
-    }
-
     #[inline]
     fn idx(&self, i: usize, j: usize) -> usize {
         debug_assert!(j + self.kl >= i && j <= i + self.kl + self.ku);

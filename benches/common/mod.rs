@@ -1,0 +1,92 @@
+//! The workloads of `benches/core.rs` and the `bench_report` example, shared so both time the
+//! same work (included by each with `#[path]`).
+#![allow(dead_code)]
+
+use ndarray::Array2;
+use railvib::coupled::{CoupledModel, Response, TrackModel, OUTPUTS};
+use railvib::error::Result;
+use railvib::scalar::c64;
+use railvib::track::TrackParams;
+use railvib::vehicle::VehicleParams;
+
+/// The paper's model (c64, wheelset 1 at mid-span) on the track `track`.
+///
+/// # Errors
+/// As `CoupledModel::new`.
+pub fn paper_model(track: &TrackParams) -> Result<CoupledModel<c64>> {
+    CoupledModel::new(
+        &VehicleParams::default(),
+        track,
+        0.5 * track.sleeper_spacing,
+    )
+}
+
+/// The paper's model solved by LAPACK only (the general path).
+///
+/// # Errors
+/// As `CoupledModel::new`.
+pub fn lapack_model(track: &TrackParams) -> Result<CoupledModel<c64>> {
+    paper_model(track)?.with_solver(railvib::coupled::SolverChoice::Lapack)
+}
+
+/// The same model on the FEM track with `margin` m.
+///
+/// # Errors
+/// As `CoupledModel::with_track_model`.
+pub fn fem_model(margin: f64) -> Result<CoupledModel<c64>> {
+    paper_model(&TrackParams::default())?.with_track_model(TrackModel::Fem { margin })
+}
+
+/// All 18 auto-PSDs at one frequency by the model's plan (the full coupled solve of every
+/// response, and PEM).
+///
+/// # Errors
+/// As `CoupledModel::transfer_array`.
+pub fn all_responses(
+    m: &CoupledModel<c64>,
+    omega: f64,
+    lags: &[f64; 4],
+    s: f64,
+) -> Result<[f64; OUTPUTS]> {
+    let (h, _) = m.transfer_array(omega)?;
+    let p: [c64; 4] = railvib::pem::pseudo_excitation_array(omega, lags, s);
+    Ok(std::array::from_fn(|r| {
+        railvib::pem::auto_psd_row(&h[r], &p)
+    }))
+}
+
+/// All 18 auto-PSDs at one frequency by a general-path transfer (receptance, 26×26 or FEM).
+pub fn pem_all(h: &Array2<c64>, omega: f64, lags: &[f64; 4], s: f64) -> Vec<f64> {
+    let p = railvib::pem::pseudo_excitation::<c64>(omega, lags, &[1.0; 4], s);
+    railvib::pem::pem_auto_psd(h, &p)
+}
+
+/// The same auto-PSDs by the direct `H* S_in Hᵀ` (eq. 4), diagonal taken.
+pub fn direct_all(h: &Array2<c64>, omega: f64, lags: &[f64; 4], s: f64) -> Vec<f64> {
+    let s_in = railvib::pem::input_psd_matrix::<c64>(omega, lags, &[1.0; 4], s);
+    let m = railvib::pem::direct_psd_matrix(h, &s_in);
+    (0..m.nrows()).map(|i| m[[i, i]].re).collect()
+}
+
+/// A full PSD sweep of every response on `f_hz` through `railvib::coupled::sweep::psds` (the
+/// planned path and PEM); returns the σ of the car-body acceleration (to keep the work alive).
+///
+/// # Errors
+/// As `railvib::coupled::sweep::psds`.
+pub fn sweep(model: &CoupledModel<c64>, f_hz: &[f64], parallel: bool) -> Result<f64> {
+    let speed = 100.0 / 3.6;
+    let resp: Vec<Response> = railvib::scenario::run_responses()
+        .into_iter()
+        .map(|r| r.0)
+        .collect();
+    let p = railvib::coupled::sweep::psds(
+        model,
+        &railvib::irregularity::PaperComposite::new(),
+        speed,
+        f_hz,
+        &resp,
+        parallel,
+        &|_, _| {},
+    )?;
+    Ok(p.psds[0].std())
+}

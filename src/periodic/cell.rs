@@ -1,0 +1,287 @@
+//! The periodic cell and its dof partition (eqs 10, 16), and points of the chain.
+
+use super::*;
+use crate::error::{loss_angle, Error, Result};
+use crate::linalg::{all_finite, inv};
+use crate::scalar::{to_f64, Field};
+use ndarray::{s, Array1, Array2, ArrayView1};
+
+/// The split of a cell's dofs into left interface, right interface and interior (indices into the
+/// cell's `K` and `M`). `left[j]` and `right[j]` must be the same physical dof on the two faces.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Partition {
+    /// Left-interface dofs `a`.
+    pub left: Vec<usize>,
+    /// Right-interface dofs `b`, in the same order as `left`.
+    pub right: Vec<usize>,
+    /// Interior dofs `i`.
+    pub interior: Vec<usize>,
+}
+
+/// One cell of a periodic chain: `K`, `M`, loss angle ν and the partition of its dofs.
+///
+/// Validated at construction; every later computation is per frequency.
+#[derive(Debug, Clone)]
+pub struct PeriodicCell<A: Field> {
+    pub(super) n: usize,
+    pub(super) ni: usize,
+    pub(super) dofs: usize,
+    /// `perm[new] = old`: the order [a, b, i].
+    pub(super) perm: Vec<usize>,
+    /// `inv_perm[old] = new`.
+    pub(super) inv_perm: Vec<usize>,
+    /// `e^{iν} K` in the order [a, b, i].
+    pub(super) ek: Array2<A>,
+    /// `M` in the order [a, b, i].
+    pub(super) mp: Array2<A>,
+    pub(super) nu: f64,
+}
+
+impl<A: Field> PeriodicCell<A> {
+    /// A cell from its stiffness `k`, mass `m` (both real symmetric, in SI units consistent
+    /// with each other), hysteretic loss angle `nu` (rad, in [0, π/2)) and dof partition.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for non-square, mismatched or non-symmetric matrices, non-finite
+    /// entries, or a partition that does not cover each dof exactly once or has `left` and
+    /// `right` of different sizes or empty; [`Error::InvalidParameter`] for ν outside [0, π/2).
+    ///
+    /// # Example
+    /// ```
+    /// use ndarray::array;
+    /// use railvib::periodic::{Partition, PeriodicCell};
+    /// use railvib::c64;
+    /// // a mass–spring chain: two masses per cell, springs between them
+    /// let (k, m) = (1.0e6, 10.0);
+    /// let kk = array![[k, -k, 0.0], [-k, 2.0 * k, -k], [0.0, -k, k]];
+    /// let mm = array![[m / 2.0, 0.0, 0.0], [0.0, m, 0.0], [0.0, 0.0, m / 2.0]];
+    /// let part = Partition { left: vec![0], right: vec![2], interior: vec![1] };
+    /// let cell = PeriodicCell::<c64>::new(kk, mm, 0.05, part).unwrap();
+    /// let waves = cell.waves(100.0).unwrap();
+    /// assert!(waves.mu()[0].norm() < 1.0);
+    /// ```
+    pub fn new(
+        k: Array2<A::Real>,
+        m: Array2<A::Real>,
+        nu: A::Real,
+        partition: Partition,
+    ) -> Result<Self> {
+        let nu = loss_angle("nu", to_f64::<A>(nu))?;
+        let dofs = k.nrows();
+        if k.ncols() != dofs || m.nrows() != dofs || m.ncols() != dofs {
+            return Err(Error::InvalidInput {
+                name: "K, M",
+                reason: format!(
+                    "K is {}x{} and M is {}x{}: both must be square and of the same size",
+                    k.nrows(),
+                    k.ncols(),
+                    m.nrows(),
+                    m.ncols()
+                ),
+            });
+        }
+        for (name, mat) in [("K", &k), ("M", &m)] {
+            let scale = mat
+                .iter()
+                .map(|&x| to_f64::<A>(x).abs())
+                .fold(0.0_f64, f64::max);
+            for r in 0..dofs {
+                for c in 0..dofs {
+                    let (x, y) = (to_f64::<A>(mat[[r, c]]), to_f64::<A>(mat[[c, r]]));
+                    if !x.is_finite() {
+                        return Err(Error::InvalidInput {
+                            name,
+                            reason: format!("entry ({r}, {c}) is {x}"),
+                        });
+                    }
+                    if (x - y).abs() > 1e-5 * scale {
+                        return Err(Error::InvalidInput {
+                            name,
+                            reason: format!("not symmetric: ({r},{c}) = {x} but ({c},{r}) = {y}"),
+                        });
+                    }
+                }
+            }
+        }
+        let n = partition.left.len();
+        if n == 0 || partition.right.len() != n {
+            return Err(Error::InvalidInput {
+                name: "partition",
+                reason: format!(
+                    "left has {} dofs and right has {}: both must be equal and non-zero",
+                    n,
+                    partition.right.len()
+                ),
+            });
+        }
+        let perm: Vec<usize> = partition
+            .left
+            .iter()
+            .chain(&partition.right)
+            .chain(&partition.interior)
+            .copied()
+            .collect();
+        let mut seen = vec![false; dofs];
+        for &d in &perm {
+            if d >= dofs || seen[d] {
+                return Err(Error::InvalidInput {
+                    name: "partition",
+                    reason: format!("dof {d} is out of range (0..{dofs}) or listed twice"),
+                });
+            }
+            seen[d] = true;
+        }
+        if perm.len() != dofs {
+            return Err(Error::InvalidInput {
+                name: "partition",
+                reason: format!("covers {} of the {dofs} dofs", perm.len()),
+            });
+        }
+        let mut inv_perm = vec![0; dofs];
+        for (new, &old) in perm.iter().enumerate() {
+            inv_perm[old] = new;
+        }
+        let eiv = A::complex(nu.cos(), nu.sin());
+        let ek = Array2::from_shape_fn((dofs, dofs), |(r, c)| eiv.mul_real(k[[perm[r], perm[c]]]));
+        let mp = Array2::from_shape_fn((dofs, dofs), |(r, c)| A::from_real(m[[perm[r], perm[c]]]));
+        Ok(Self {
+            n,
+            ni: dofs - 2 * n,
+            dofs,
+            perm,
+            inv_perm,
+            ek,
+            mp,
+            nu,
+        })
+    }
+
+    /// Number of dofs on each interface, `n`.
+    pub fn interface_dofs(&self) -> usize {
+        self.n
+    }
+
+    /// Total number of dofs of the cell.
+    pub fn dofs(&self) -> usize {
+        self.dofs
+    }
+
+    /// The loss angle ν in rad.
+    pub fn loss_angle(&self) -> f64 {
+        self.nu
+    }
+
+    /// Permutation: `perm()[j]` is the original dof at position `j` of the order [a, b, i].
+    pub fn perm(&self) -> &[usize] {
+        &self.perm
+    }
+
+    /// `e^{iν}K` in the order [a, b, i].
+    pub fn damped_stiffness(&self) -> &Array2<A> {
+        &self.ek
+    }
+
+    /// `M` (as complex) in the order [a, b, i].
+    pub fn mass(&self) -> &Array2<A> {
+        &self.mp
+    }
+
+    /// `D(ω) = e^{iν}K − ω²M` in the order [a, b, i] (eq. 16).
+    pub fn dynamic_stiffness(&self, omega: A::Real) -> Array2<A> {
+        let w2 = omega * omega;
+        let mut d = self.ek.clone();
+        d.zip_mut_with(&self.mp, |x, &m| *x -= m.mul_real(w2));
+        d
+    }
+
+    /// Condenses the interior dofs at angular frequency `omega` (rad/s, ≥ 0) (eq. 12).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite `omega`; [`Error::Singular`]
+    /// when the interior is at a resonance with both faces clamped.
+    pub fn condense(&self, omega: A::Real) -> Result<Condensed<A>> {
+        let w = to_f64::<A>(omega);
+        crate::error::non_negative("omega", w)?;
+        let d = self.dynamic_stiffness(omega);
+        let nf = 2 * self.n;
+        let dff = d.slice(s![..nf, ..nf]).to_owned();
+        let dfi = d.slice(s![..nf, nf..]).to_owned();
+        let dii = d.slice(s![nf.., nf..]).to_owned();
+        let dii_inv = inv(&dii, "interior dynamic stiffness D_ii", w)?;
+        let kff = if self.ni > 0 {
+            &dff - &dfi.dot(&dii_inv).dot(&dfi.t())
+        } else {
+            dff
+        };
+        if !all_finite(&kff) {
+            return Err(Error::NonFinite {
+                what: "condensed dynamic stiffness",
+                omega: w,
+            });
+        }
+        Ok(Condensed {
+            omega: w,
+            n: self.n,
+            kff,
+            dfi,
+            dii_inv,
+        })
+    }
+
+    /// The transfer matrix `S(ω)` (eq. 12), in the state `(u, p)` of an interface.
+    ///
+    /// # Errors
+    /// As [`condense`](Self::condense), and [`Error::Singular`] when `K_ab` is singular.
+    pub fn transfer_matrix(&self, omega: A::Real) -> Result<Array2<A>> {
+        self.condense(omega)?.transfer_matrix()
+    }
+
+    /// The wave basis at `omega` (eqs 11, 13): see [`Waves`].
+    ///
+    /// # Errors
+    /// As [`transfer_matrix`](Self::transfer_matrix), plus LAPACK failures and
+    /// [`Error::Singular`] when the waves cannot be split (an undamped cut-off frequency, where
+    /// μ = 1/μ = ±1).
+    pub fn waves(&self, omega: A::Real) -> Result<Waves<A>> {
+        let cond = self.condense(omega)?;
+        Waves::from_condensed(cond)
+    }
+
+    /// Solves the infinite chain at `omega`: waves, semi-infinite stiffnesses and the loaded
+    /// cell, ready for receptances between any points (see [`InfiniteChain`]).
+    ///
+    /// # Errors
+    /// As [`waves`](Self::waves), and [`Error::Singular`] at a resonance of the infinite chain.
+    pub fn solve(&self, omega: A::Real) -> Result<InfiniteChain<A>> {
+        InfiniteChain::new(self.waves(omega)?)
+    }
+
+    /// Prepares a point of the chain: `shape` is a load (and observation) distribution over the
+    /// cell's dofs in their *original* order (for a beam, its shape functions at the point), and
+    /// `cell` is the index of the cell the point lies in.
+    ///
+    /// # Panics
+    /// If `shape.len()` is not the number of dofs of the cell.
+    pub fn point(&self, cell: i64, shape: ArrayView1<A::Real>) -> ChainPoint<A> {
+        assert_eq!(shape.len(), self.dofs, "shape vector has the wrong length");
+        let permuted = Array1::from_shape_fn(self.dofs, |j| shape[self.perm[j]]);
+        ChainPoint {
+            cell,
+            shape: permuted,
+        }
+    }
+
+    /// Maps a vector in the order [a, b, i] back to the original dof order.
+    pub fn unpermute(&self, v: &Array1<A>) -> Array1<A> {
+        Array1::from_shape_fn(self.dofs, |old| v[self.inv_perm[old]])
+    }
+}
+
+/// A point of the chain: its cell index and its load distribution over the cell's dofs (stored in
+/// the order [a, b, i]). Made by [`PeriodicCell::point`].
+#[derive(Debug, Clone)]
+pub struct ChainPoint<A: Field> {
+    /// Index of the cell.
+    pub cell: i64,
+    pub(super) shape: Array1<A::Real>,
+}

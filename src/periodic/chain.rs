@@ -1,0 +1,181 @@
+//! The infinite chain at one frequency: the loaded cell (eq. 14) and propagation between
+//! interfaces (eq. 15), by LAPACK.
+
+use super::*;
+use crate::error::Result;
+use crate::linalg::{dotu, inv};
+use crate::scalar::Field;
+use ndarray::{concatenate, s, Array1, Array2, Axis};
+
+/// The infinite chain solved at one frequency: loaded-cell matrix (eq. 14) and the interface
+/// propagators `T_a`, `T_b` (eq. 15). Made by [`PeriodicCell::solve`].
+#[derive(Debug, Clone)]
+pub struct InfiniteChain<A: Field> {
+    pub(super) waves: Waves<A>,
+    pub(super) z_inv: Array2<A>,
+    pub(super) ta: Array2<A>,
+    pub(super) tb: Array2<A>,
+}
+
+/// A load prepared at one frequency: its cell, condensed load vector and clamped-interior response.
+#[derive(Debug, Clone)]
+pub struct PreparedPoint<A: Field> {
+    pub(super) cell: i64,
+    /// Condensed load vector `p*` (2n), order [a, b].
+    pub(super) load: Array1<A>,
+    /// Interior response with clamped faces, `D_ii⁻¹ p_i`.
+    pub(super) interior: Array1<A>,
+    /// The interior part of the shape (for observation).
+    pub(super) shape_i: Array1<A>,
+}
+
+impl<A: Field> PreparedPoint<A> {
+    /// Index of the cell of the point.
+    pub fn cell(&self) -> i64 {
+        self.cell
+    }
+    /// The condensed load vector `p*` (eq. 14), faces [a, b].
+    pub fn load(&self) -> &Array1<A> {
+        &self.load
+    }
+}
+
+impl<A: Field> InfiniteChain<A> {
+    pub(super) fn new(waves: Waves<A>) -> Result<Self> {
+        let n = waves.cond.n;
+        let omega = waves.omega();
+        let mut z = waves.cond.kff.clone();
+        {
+            let mut zaa = z.slice_mut(s![..n, ..n]);
+            zaa += &waves.pb;
+        }
+        {
+            let mut zbb = z.slice_mut(s![n.., n..]);
+            zbb += &waves.pa;
+        }
+        let z_inv = inv(&z, "loaded-cell stiffness (eq. 14)", omega)?;
+        let kbb_pa = waves.cond.kbb() + &waves.pa;
+        let kaa_pb = waves.cond.kaa() + &waves.pb;
+        let ta = -inv(&kbb_pa, "K_bb + P_a", omega)?.dot(&waves.cond.kba());
+        let tb = -inv(&kaa_pb, "K_aa + P_b", omega)?.dot(&waves.cond.kab());
+        Ok(Self {
+            waves,
+            z_inv,
+            ta,
+            tb,
+        })
+    }
+
+    /// The waves at this frequency.
+    pub fn waves(&self) -> &Waves<A> {
+        &self.waves
+    }
+    /// Angular frequency in rad/s.
+    pub fn omega(&self) -> f64 {
+        self.waves.omega()
+    }
+    /// `T_a = −(K_bb + P_a)⁻¹ K_ba`: `u_{k+1} = T_a u_k` right of a load.
+    pub fn ta(&self) -> &Array2<A> {
+        &self.ta
+    }
+    /// `T_b = −(K_aa + P_b)⁻¹ K_ab`: `u_{k−1} = T_b u_k` left of a load.
+    pub fn tb(&self) -> &Array2<A> {
+        &self.tb
+    }
+
+    /// Prepares a point for use as load or observation at this frequency.
+    pub fn prepare(&self, p: &ChainPoint<A>) -> PreparedPoint<A> {
+        let (load, interior) = self.waves.cond.condensed_load(&p.shape);
+        let nf = 2 * self.waves.cond.n;
+        PreparedPoint {
+            cell: p.cell,
+            load,
+            interior,
+            shape_i: p.shape.slice(s![nf..]).mapv(A::from_real),
+        }
+    }
+
+    /// The part of the same-cell receptance that the faces do not carry: `obs_iᵀ D_ii⁻¹ load_i`,
+    /// the interior response with both faces clamped (zero when the load has no interior part,
+    /// as for the paper's one-element rail). Zero for points in different cells.
+    pub fn clamped_interior_receptance(
+        &self,
+        obs: &PreparedPoint<A>,
+        load: &PreparedPoint<A>,
+    ) -> A {
+        if obs.cell == load.cell {
+            dotu(obs.shape_i.view(), load.interior.view())
+        } else {
+            A::zero()
+        }
+    }
+
+    /// Face displacements `[u_a; u_b]` of the loaded cell under a unit load at `p` (eq. 14).
+    pub fn loaded_faces(&self, p: &PreparedPoint<A>) -> Array1<A> {
+        self.z_inv.dot(&p.load)
+    }
+
+    /// Displacement of interface `k` (the left face of cell `k`) under a unit load at `p`
+    /// (eq. 15).
+    pub fn interface_displacement(&self, p: &PreparedPoint<A>, k: i64) -> Array1<A> {
+        let q = self.loaded_faces(p);
+        self.interface_from_faces(&q, p.cell, k)
+    }
+
+    fn interface_from_faces(&self, q: &Array1<A>, cell: i64, k: i64) -> Array1<A> {
+        let n = self.waves.cond.n;
+        if k > cell {
+            let mut u = q.slice(s![n..]).to_owned();
+            for _ in 0..(k - cell - 1) {
+                u = self.ta.dot(&u);
+            }
+            u
+        } else {
+            let mut u = q.slice(s![..n]).to_owned();
+            for _ in 0..(cell - k) {
+                u = self.tb.dot(&u);
+            }
+            u
+        }
+    }
+
+    /// Receptance: the response measured by `obs` to a unit load at `load` (both prepared at
+    /// this frequency). For beam shape functions this is the displacement at one point due to a
+    /// unit force at another. By reciprocity it is symmetric in its two arguments.
+    pub fn receptance(&self, obs: &PreparedPoint<A>, load: &PreparedPoint<A>) -> A {
+        let n = self.waves.cond.n;
+        let q = self.loaded_faces(load);
+        if obs.cell == load.cell {
+            return dotu(obs.load.view(), q.view())
+                + dotu(obs.shape_i.view(), load.interior.view());
+        }
+        let ul = self.interface_from_faces(&q, load.cell, obs.cell);
+        let ur = self.interface_from_faces(&q, load.cell, obs.cell + 1);
+        dotu(obs.load.slice(s![..n]), ul.view()) + dotu(obs.load.slice(s![n..]), ur.view())
+    }
+
+    /// The receptance matrix between a set of prepared points, `G[i][j] = receptance(i, j)`.
+    pub fn receptance_matrix(&self, pts: &[PreparedPoint<A>]) -> Array2<A> {
+        let m = pts.len();
+        Array2::from_shape_fn((m, m), |(i, j)| self.receptance(&pts[i], &pts[j]))
+    }
+
+    /// Full dof response of the cell `obs_cell` to a unit load at `load`, in the order
+    /// [a, b, i] (map it back with [`PeriodicCell::unpermute`]).
+    pub fn cell_response(&self, obs_cell: i64, load: &PreparedPoint<A>) -> Array1<A> {
+        let q = self.loaded_faces(load);
+        let faces = if obs_cell == load.cell {
+            q.clone()
+        } else {
+            let ul = self.interface_from_faces(&q, load.cell, obs_cell);
+            let ur = self.interface_from_faces(&q, load.cell, obs_cell + 1);
+            concatenate![Axis(0), ul, ur]
+        };
+        let c = &self.waves.cond;
+        let mut interior = -c.dii_inv.dot(&c.dfi.t().dot(&faces));
+        if obs_cell == load.cell {
+            interior += &load.interior;
+        }
+        concatenate![Axis(0), faces, interior]
+    }
+}

@@ -1,0 +1,276 @@
+//! The wave basis μ, 1/μ, X_a, N_a, X_b, N_b and the semi-infinite stiffnesses P_a, P_b
+//! (eqs 11, 13), by LAPACK: the implementation for interfaces of any size.
+
+use super::*;
+use crate::error::{Error, Result};
+use crate::linalg::{all_finite, eye, fro, inv};
+use crate::scalar::{re, to_f64, Field};
+use ndarray::{s, Array1, Array2};
+use ndarray_linalg::{Eig, SVD};
+
+/// The wave basis of a cell at one frequency (eqs 11, 13).
+#[derive(Debug, Clone)]
+pub struct Waves<A: Field> {
+    pub(super) cond: Condensed<A>,
+    pub(super) s: Array2<A>,
+    pub(super) s_scaled: Array2<A>,
+    pub(super) kappa: f64,
+    pub(super) mu: Array1<A>,
+    pub(super) mu_left: Array1<A>,
+    pub(super) xa: Array2<A>,
+    pub(super) na: Array2<A>,
+    pub(super) xb: Array2<A>,
+    pub(super) nb: Array2<A>,
+    pub(super) pa: Array2<A>,
+    pub(super) pb: Array2<A>,
+}
+
+impl<A: Field> Waves<A> {
+    /// Computes the waves from a condensed cell.
+    ///
+    /// # Errors
+    /// As [`PeriodicCell::waves`].
+    pub fn from_condensed(cond: Condensed<A>) -> Result<Self> {
+        let n = cond.n;
+        let omega = cond.omega;
+        let s = cond.transfer_matrix()?;
+        // Scale the force half of the state so that both halves are O(1):
+        // S' = diag(I, I/κ) S diag(I, κI).
+        let kappa = (fro(cond.kab().view()) / n as f64).max(f64::MIN_POSITIVE);
+        let kap = re::<A>(kappa);
+        let mut ss = s.clone();
+        for r in 0..2 * n {
+            for c in 0..2 * n {
+                if r < n && c >= n {
+                    ss[[r, c]] = ss[[r, c]].mul_real(kap);
+                } else if r >= n && c < n {
+                    ss[[r, c]] = ss[[r, c]].div_real(kap);
+                }
+            }
+        }
+        if !all_finite(&ss) {
+            return Err(Error::NonFinite {
+                what: "transfer matrix",
+                omega,
+            });
+        }
+        let (lam, vecs) = ss.eig()?;
+        // Classify: modulus first, power flow on the unit circle.
+        let tau = crate::scalar::eps::<A>().sqrt();
+        let keys: Vec<f64> = (0..2 * n)
+            .map(|j| {
+                let lnr = to_f64::<A>(lam[j].abs()).ln();
+                if lnr.abs() > tau {
+                    return lnr;
+                }
+                let x = vecs.slice(s![..n, j]);
+                let f = vecs.slice(s![n.., j]);
+                let xf: A = x.iter().zip(f.iter()).map(|(a, b)| a.conj() * *b).sum();
+                let nx = x
+                    .iter()
+                    .map(|z| to_f64::<A>(z.square()))
+                    .sum::<f64>()
+                    .sqrt();
+                let nf = f
+                    .iter()
+                    .map(|z| to_f64::<A>(z.square()))
+                    .sum::<f64>()
+                    .sqrt();
+                let p = to_f64::<A>(xf.im()) / (nx * nf).max(f64::MIN_POSITIVE);
+                if p.abs() > tau {
+                    -0.5 * tau * p.signum()
+                } else {
+                    lnr
+                }
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..2 * n).collect();
+        order.sort_by(|&i, &j| keys[i].total_cmp(&keys[j]));
+        let right: Vec<usize> = order[..n].to_vec();
+        // Pair each right-going μ with the left-going eigenvalue nearest to 1/μ.
+        let mut left_pool: Vec<usize> = order[n..].to_vec();
+        let mut left = Vec::with_capacity(n);
+        for &r in &right {
+            let (pos, _) = left_pool
+                .iter()
+                .enumerate()
+                .map(|(p, &l)| (p, to_f64::<A>((lam[l] * lam[r] - A::one()).abs())))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .expect("left pool is not empty");
+            left.push(left_pool.swap_remove(pos));
+        }
+        let pick = |idx: &[usize]| -> (Array1<A>, Array2<A>, Array2<A>) {
+            let mu = Array1::from_iter(idx.iter().map(|&j| lam[j]));
+            let x = Array2::from_shape_fn((n, idx.len()), |(r, c)| vecs[[r, idx[c]]]);
+            let f =
+                Array2::from_shape_fn((n, idx.len()), |(r, c)| vecs[[n + r, idx[c]]].mul_real(kap));
+            (mu, x, f)
+        };
+        let (mu, xa, na) = pick(&right);
+        let (mu_left, xb, nb) = pick(&left);
+        // The right-going waves decay (|μ| ≤ 1, = 1 within rounding on the unit circle). Where
+        // S is too ill-conditioned for its eigenvalues to mean anything (|μ_min| far below
+        // ε^{1/2}: e.g. a rail mass of 1e27 kg/m), the split comes out violating this; refuse it
+        // rather than return waves that grow.
+        if mu.iter().any(|z| to_f64::<A>(z.abs()) > 1.0 + 10.0 * tau) {
+            return Err(Error::Singular {
+                what: "wave split (transfer matrix S too ill-conditioned: a right-going |mu| > 1)",
+                omega,
+            });
+        }
+        // Semi-infinite stiffnesses from orthonormal bases of the invariant subspaces.
+        let pa = subspace_stiffness(&ss, &mu_left, n, omega)?.mapv(|z| z.mul_real(kap));
+        let pb = -subspace_stiffness(&ss, &mu, n, omega)?.mapv(|z| z.mul_real(kap));
+        Ok(Self {
+            cond,
+            s,
+            s_scaled: ss,
+            kappa,
+            mu,
+            mu_left,
+            xa,
+            na,
+            xb,
+            nb,
+            pa,
+            pb,
+        })
+    }
+
+    /// Angular frequency in rad/s.
+    pub fn omega(&self) -> f64 {
+        self.cond.omega
+    }
+    /// The condensed cell.
+    pub fn condensed(&self) -> &Condensed<A> {
+        &self.cond
+    }
+    /// The transfer matrix `S(ω)` (eq. 12).
+    pub fn transfer_matrix(&self) -> &Array2<A> {
+        &self.s
+    }
+    /// The `n` right-going propagation constants μ (|μ| ≤ 1, strictly when ν > 0), in the
+    /// order of increasing |μ|.
+    pub fn mu(&self) -> &Array1<A> {
+        &self.mu
+    }
+    /// Their partners, the eigenvalues ≈ 1/μ of the left-going waves, in the same order.
+    pub fn mu_left(&self) -> &Array1<A> {
+        &self.mu_left
+    }
+    /// `X_a`: displacement parts of the right-going eigenvectors (columns), eq. 13.
+    pub fn xa(&self) -> &Array2<A> {
+        &self.xa
+    }
+    /// `N_a`: force parts of the right-going eigenvectors, eq. 13.
+    pub fn na(&self) -> &Array2<A> {
+        &self.na
+    }
+    /// `X_b`: displacement parts of the left-going eigenvectors, eq. 13.
+    pub fn xb(&self) -> &Array2<A> {
+        &self.xb
+    }
+    /// `N_b`: force parts of the left-going eigenvectors, eq. 13.
+    pub fn nb(&self) -> &Array2<A> {
+        &self.nb
+    }
+    /// `P_a = N_a X_a⁻¹`: dynamic stiffness of the chain to the right of an interface (eq. 11b).
+    pub fn pa(&self) -> &Array2<A> {
+        &self.pa
+    }
+    /// `P_b = −N_b X_b⁻¹`: dynamic stiffness of the chain to the left of an interface (eq. 11b).
+    pub fn pb(&self) -> &Array2<A> {
+        &self.pb
+    }
+
+    /// 2-norm condition number of `X_a` with unit columns: large where μ1 ≈ μ2 (the paper's
+    /// Fig. 4), which is why `P_a`, `P_b` are not computed from `X_a⁻¹` here.
+    pub fn xa_condition(&self) -> f64 {
+        condition_unit_columns(&self.xa)
+    }
+
+    /// The transfer matrix in the scaled state `(u, p/κ)`, `S' = diag(I, I/κ) S diag(I, κI)`,
+    /// which is symplectic as well and has entries of order one; κ is
+    /// [`force_scale`](Self::force_scale).
+    pub fn scaled_transfer_matrix(&self) -> &Array2<A> {
+        &self.s_scaled
+    }
+
+    /// The force scale κ (N/m, the mean size of `K_ab`) of [`scaled_transfer_matrix`](Self::scaled_transfer_matrix).
+    pub fn force_scale(&self) -> f64 {
+        self.kappa
+    }
+
+    /// `‖S'ᵀJS' − J‖_F / ‖S'‖_F²` of the scaled transfer matrix: zero for an exactly
+    /// symplectic `S`. (The unscaled `S` mixes metres and newtons, and its norm would hide the
+    /// residual.)
+    pub fn symplectic_residual(&self) -> f64 {
+        symplectic_residual(&self.s_scaled)
+    }
+}
+
+/// `‖SᵀJS − J‖_F / ‖S‖_F²` for a `2n × 2n` matrix `S`, `J = [[0, I], [−I, 0]]`.
+pub fn symplectic_residual<A: Field>(s: &Array2<A>) -> f64 {
+    let n = s.nrows() / 2;
+    let mut j = Array2::<A>::zeros((2 * n, 2 * n));
+    for i in 0..n {
+        j[[i, n + i]] = A::one();
+        j[[n + i, i]] = -A::one();
+    }
+    let r = s.t().dot(&j).dot(s) - &j;
+    let ns = fro(s.view());
+    fro(r.view()) / (ns * ns)
+}
+
+fn condition_unit_columns<A: Field>(x: &Array2<A>) -> f64 {
+    let mut xn = x.clone();
+    for mut col in xn.columns_mut() {
+        let nrm = col
+            .iter()
+            .map(|z| to_f64::<A>(z.square()))
+            .sum::<f64>()
+            .sqrt();
+        if nrm > 0.0 {
+            col.mapv_inplace(|z| z.div_real(re::<A>(nrm)));
+        }
+    }
+    match xn.svd(false, false) {
+        Ok((_, sv, _)) => {
+            let smax = to_f64::<A>(sv[0]);
+            let smin = to_f64::<A>(sv[sv.len() - 1]);
+            if smin > 0.0 {
+                smax / smin
+            } else {
+                f64::INFINITY
+            }
+        }
+        Err(_) => f64::INFINITY,
+    }
+}
+
+/// For the invariant subspace of `S` complementary to the eigenvalues `other` (n of them),
+/// returns `Q₂ Q₁⁻¹` where `[Q₁; Q₂]` is an orthonormal basis of that subspace: the range of
+/// `∏_j (S − other_j I)`.
+fn subspace_stiffness<A: Field>(
+    s: &Array2<A>,
+    other: &Array1<A>,
+    n: usize,
+    omega: f64,
+) -> Result<Array2<A>> {
+    let id = eye::<A>(2 * n);
+    let mut w = id.clone();
+    for &l in other.iter() {
+        w = w.dot(&(s - &id.mapv(|z| z * l)));
+        // keep the product O(1)
+        let nw = fro(w.view());
+        if nw > 0.0 && nw.is_finite() {
+            w.mapv_inplace(|z| z.div_real(re::<A>(nw)));
+        }
+    }
+    let (u, _, _) = w.svd(true, false)?;
+    let u = u.expect("U was requested");
+    let q1 = u.slice(s![..n, ..n]).to_owned();
+    let q2 = u.slice(s![n.., ..n]).to_owned();
+    let q1i = inv(&q1, "wave basis X (no semi-infinite stiffness)", omega)?;
+    Ok(q2.dot(&q1i))
+}
