@@ -351,3 +351,93 @@ fn fast_path_picks_the_same_waves_undamped() {
         }
     }
 }
+
+/// No silent fallback. Undamped (ν = 0), the ballast's own pivot `k_b + k_f − ω² m_b` of the
+/// kernel's elimination order vanishes at `ω² = (k_b + k_f)/m_b` (106.4 Hz) although the
+/// interior is not singular there: the two-dof kernel declines that frequency, LAPACK (with
+/// pivoting) solves it, and every way of asking says so — the transfer, a sweep's fallbacks,
+/// the allocation-free sweep — while the strict kernel returns the error.
+#[test]
+fn a_declined_frequency_is_reported_not_hidden() {
+    use railvib::coupled::{Solver, SolverChoice};
+
+    let t = TrackParams {
+        loss_angle: 0.0,
+        ..TrackParams::default()
+    };
+    let m = CoupledModel::<c64>::new(&VehicleParams::default(), &t, 0.27).unwrap();
+    assert_eq!(m.plan().solver(), Solver::TwoDofKernel);
+    let w = ((t.ballast_stiffness + t.subgrade_stiffness) / t.ballast_mass).sqrt();
+    let f = w / (2.0 * PI);
+    let got = m.transfer(w).unwrap();
+    assert_eq!(got.solver, Solver::Lapack);
+    let reason = got.fallback.clone().expect("the fallback is reported");
+    assert!(reason.contains("interior"), "{reason}");
+    // the fallback is the LAPACK path itself, to the bit
+    let lapack = m.clone().with_solver(SolverChoice::Lapack).unwrap();
+    assert_eq!(lapack.plan().solver(), Solver::Lapack);
+    let direct = lapack.transfer(w).unwrap();
+    assert!(direct.fallback.is_none());
+    assert!(got.h.iter().zip(&direct.h).all(|(a, b)| a == b));
+    // a neighbouring frequency is the kernel's
+    let near = m.transfer(w * 1.01).unwrap();
+    assert_eq!((near.solver, near.fallback), (Solver::TwoDofKernel, None));
+    // the strict kernel refuses, naming the matrix and the frequency
+    let strict = m.clone().with_solver(SolverChoice::TwoDofKernel).unwrap();
+    match strict.transfer(w) {
+        Err(Error::Singular { what, omega }) => {
+            assert!(what.contains("interior"), "{what}");
+            assert_eq!(omega, w);
+        }
+        other => panic!(
+            "expected the kernel's refusal, got {:?}",
+            other.map(|t| t.solver)
+        ),
+    }
+    // sweeps count it
+    let grid = [0.5 * f, f, 2.0 * f];
+    let sp = PaperComposite::new();
+    let sweep = m
+        .psd(&sp, 30.0, &grid, &[Response::CAR_BODY_ACCELERATION])
+        .unwrap();
+    assert_eq!(sweep.fallbacks.len(), 1, "{:?}", sweep.fallbacks);
+    assert_eq!(sweep.fallbacks[0].omega, 2.0 * PI * f);
+    assert_eq!(sweep.plan.solver(), Solver::TwoDofKernel);
+    let mut out = vec![vec![0.0; grid.len()]; railvib::coupled::OUTPUTS];
+    let fb = m.psd_into(&sp, 30.0, &grid, &mut out).unwrap();
+    assert_eq!(fb, sweep.fallbacks);
+    // and the strict kernel's sweep is an error, not a silent substitute
+    assert!(strict
+        .psd(&sp, 30.0, &grid, &[Response::CAR_BODY_ACCELERATION])
+        .is_err());
+}
+
+/// The plan says why: LAPACK for a mesh beyond the kernel's stack size, with the reason; the
+/// strict kernel refused there by name.
+#[test]
+fn the_plan_says_which_solver_and_why() {
+    use railvib::coupled::{Solver, SolverChoice};
+
+    let t = TrackParams {
+        elements_per_span: 20,
+        ..TrackParams::default()
+    };
+    let m = CoupledModel::<c64>::new(&VehicleParams::default(), &t, 0.27).unwrap();
+    assert_eq!(m.plan().solver(), Solver::Lapack);
+    assert!(m.plan().reason().contains("44 dofs"), "{}", m.plan());
+    let tr = m.transfer(2.0 * PI * 50.0).unwrap();
+    assert_eq!((tr.solver, tr.fallback), (Solver::Lapack, None));
+    match m.with_solver(SolverChoice::TwoDofKernel) {
+        Err(Error::InvalidInput { name, reason }) => {
+            assert_eq!(name, "solver");
+            assert!(reason.contains("44 dofs"), "{reason}");
+        }
+        other => panic!("expected a refusal, got {:?}", other.map(|m| m.plan())),
+    }
+    let rigid = CoupledModel::<c64>::new(&VehicleParams::default(), &TrackParams::default(), 0.27)
+        .unwrap()
+        .with_track_model(railvib::coupled::TrackModel::Rigid)
+        .unwrap();
+    assert_eq!(rigid.plan().solver(), Solver::Rigid);
+    assert_eq!(rigid.transfer(100.0).unwrap().solver, Solver::Rigid);
+}

@@ -45,7 +45,7 @@ impl<A: Field> Condensed<A> {
     /// The transfer matrix `S` (eq. 12).
     ///
     /// # Errors
-    /// [`Error::Singular`] when `K_ab` is singular.
+    /// [`Error::Singular`](crate::Error::Singular) when `K_ab` is singular.
     pub fn transfer_matrix(&self) -> Result<Array2<A>> {
         let (kaa, kab, kba, kbb) = (self.kaa(), self.kab(), self.kba(), self.kbb());
         let kab_inv = inv(&kab, "K_ab", self.omega)?;
