@@ -4,7 +4,7 @@
 //! Writes `fig4_propagation.csv` (`f_hz,abs_mu1,abs_mu2`) and `fig4_propagation.svg` into
 //! `--out DIR` (default `target/figures`).
 mod common;
-use railvib::{c64, figures, track::TrackParams};
+use railvib::{c64, paper::figures, track::TrackParams};
 
 fn main() {
     let args = common::args();

@@ -4,7 +4,7 @@
 //! Writes `fig5_receptance.csv` (`f_hz,abs_receptance_m_per_n,phase_rad`) and
 //! `fig5_receptance.svg` into `--out DIR` (default `target/figures`).
 mod common;
-use railvib::{c64, figures, track::TrackParams};
+use railvib::{c64, paper::figures, track::TrackParams};
 
 fn main() {
     let args = common::args();

@@ -5,7 +5,7 @@
 //! Writes `fig6_psd.csv` and `fig6{a_body,b_bogie,c_force}.svg` into `--out DIR`. With `--json`
 //! the standard output is exactly one JSON object `{"symplectic": {…}, "fem": {…}}`.
 mod common;
-use railvib::figures;
+use railvib::paper::figures;
 use railvib::{c64, track::fem};
 
 fn main() {

@@ -4,7 +4,7 @@
 //! Writes `fig7_psd.csv`, `fig7a_body.svg`, `fig7b_force.svg` into `--out DIR`.
 mod common;
 use railvib::c64;
-use railvib::figures::{self, PaperCase};
+use railvib::paper::figures::{self, PaperCase};
 
 fn main() {
     let args = common::args();

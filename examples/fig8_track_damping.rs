@@ -4,7 +4,7 @@
 //! Writes `fig8_psd.csv` and `fig8{a_body,b_bogie,c_force}.svg` into `--out DIR`.
 mod common;
 use railvib::c64;
-use railvib::figures;
+use railvib::paper::figures;
 
 fn main() {
     let args = common::args();

@@ -7,8 +7,8 @@
 //! `--out DIR`.
 mod common;
 use railvib::c64;
-use railvib::figures;
-use railvib::summary::PaperResults;
+use railvib::paper::figures;
+use railvib::paper::summary::PaperResults;
 
 fn main() {
     let args = common::args();

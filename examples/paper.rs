@@ -14,7 +14,7 @@
 //! coarse grid (a smoke test: the numbers are not converged).
 mod common;
 use railvib::c64;
-use railvib::figures;
+use railvib::paper::figures;
 
 fn main() {
     let args = common::args();
@@ -23,7 +23,7 @@ fn main() {
         println!("{}", s.to_json());
         return;
     }
-    let md = common::or_fail(railvib::summary::write_paper_for::<c64>(
+    let md = common::or_fail(railvib::paper::summary::write_paper_for::<c64>(
         &args.out,
         &args.case(),
     ));

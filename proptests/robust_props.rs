@@ -7,10 +7,10 @@ use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use railvib::coupled::SolverChoice;
 use railvib::coupled::{CoupledModel, OUTPUTS};
-use railvib::scenario::Scenario;
 use railvib::strategies::{
     hostile_f64, hostile_track_params, hostile_vehicle_params, mutated_scenario_text, scenario_text,
 };
+use railvib::study::scenario::Scenario;
 use railvib::track::Track;
 use railvib::{c64, Error};
 use std::f64::consts::PI;

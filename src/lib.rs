@@ -45,21 +45,19 @@
 
 pub mod coupled;
 pub mod error;
-pub mod figures;
 pub mod indices;
 pub mod irregularity;
 mod linalg;
-pub mod output;
+#[cfg(feature = "study")]
+pub mod paper;
 pub mod pem;
 pub mod periodic;
-#[cfg(feature = "plot")]
-pub mod plot;
 pub mod scalar;
-pub mod scenario;
 pub mod stats;
 #[cfg(feature = "proptest")]
 pub mod strategies;
-pub mod summary;
+#[cfg(feature = "study")]
+pub mod study;
 pub mod track;
 pub mod vehicle;
 

@@ -3,8 +3,8 @@
 mod common;
 use common::{c64_of, rel, Tol};
 use railvib::coupled::{CoupledModel, Response, OUTPUTS};
-use railvib::figures::{fig6_symplectic, PaperCase, Sigmas};
 use railvib::irregularity::PaperComposite;
+use railvib::paper::figures::{fig6_symplectic, PaperCase, Sigmas};
 use railvib::stats::Psd;
 use railvib::track::TrackParams;
 use railvib::vehicle::VehicleParams;

@@ -15,8 +15,8 @@
 mod common;
 use common::rel;
 use railvib::c64;
-use railvib::figures::{self, PaperCase};
-use railvib::summary::PaperResults;
+use railvib::paper::figures::{self, PaperCase};
+use railvib::paper::summary::PaperResults;
 use railvib::vehicle::{Vehicle, VehicleParams};
 use std::sync::OnceLock;
 

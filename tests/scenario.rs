@@ -2,7 +2,7 @@
 //! parallel = serial bit for bit.
 mod common;
 use railvib::coupled::TrackModel;
-use railvib::scenario::{Scenario, Spectrum};
+use railvib::study::scenario::{Scenario, Spectrum};
 use railvib::track::TrackParams;
 use railvib::vehicle::VehicleParams;
 use railvib::{c64, Error};
@@ -27,7 +27,7 @@ fn empty_file_is_the_paper() {
 /// The module doc's complete example parses to the defaults (it lists every key at its default).
 #[test]
 fn documented_example_parses() {
-    let doc = include_str!("../src/scenario.rs");
+    let doc = include_str!("../src/study/scenario.rs");
     let start = doc.find("//! ```toml").unwrap();
     let end = start + doc[start..].find("//! ```\n").unwrap();
     let text: String = doc[start..end]
@@ -257,8 +257,10 @@ fn run_outputs() {
     ] {
         assert!(j["std"][k].as_f64().unwrap() > 0.0, "{k}");
     }
-    let (_, fig6) =
-        railvib::figures::fig6_symplectic::<c64>(&railvib::figures::PaperCase::default()).unwrap();
+    let (_, fig6) = railvib::paper::figures::fig6_symplectic::<c64>(
+        &railvib::paper::figures::PaperCase::default(),
+    )
+    .unwrap();
     assert!(
         common::rel(
             j["std"]["car_body_acceleration_m_s2"].as_f64().unwrap(),

@@ -18,7 +18,7 @@ const _: () = {
     send_sync::<Vehicle>();
     send_sync::<Transfer<c64>>();
     send_sync::<railvib::periodic::PeriodicCell<c64>>();
-    send_sync::<railvib::scenario::Scenario>();
+    send_sync::<railvib::study::scenario::Scenario>();
     send_sync::<railvib::Error>();
 };
 

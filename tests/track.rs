@@ -1,7 +1,7 @@
 //! The track model: the beam element against closed forms, and the paper's words on Figs 4–5.
 mod common;
 use common::{c64_of, crel, rel, Tol};
-use railvib::figures::{fig4_propagation, fig5_receptance, uniform_hz};
+use railvib::paper::figures::{fig4_propagation, fig5_receptance, uniform_hz};
 use railvib::track::{
     beam_mass, beam_stiffness, cell_matrices, shape_functions, Track, TrackParams,
 };

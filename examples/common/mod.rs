@@ -13,10 +13,10 @@ pub struct Args {
 
 impl Args {
     /// The paper's case, on a coarse grid with `--quick`.
-    pub fn case(&self) -> railvib::figures::PaperCase {
-        let case = railvib::figures::PaperCase::default();
+    pub fn case(&self) -> railvib::paper::figures::PaperCase {
+        let case = railvib::paper::figures::PaperCase::default();
         if self.quick {
-            railvib::figures::PaperCase {
+            railvib::paper::figures::PaperCase {
                 grid_density: 0.02,
                 ..case
             }

@@ -10,7 +10,7 @@
 //! the exit code is non-zero and nothing is written.
 use clap::{Parser, Subcommand};
 use railvib::c64;
-use railvib::scenario::{run_responses, Scenario};
+use railvib::study::scenario::{run_responses, Scenario};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -122,13 +122,13 @@ fn run(cli: Cli) -> railvib::Result<String> {
         }
         Cmd::Track { scenario, out } => {
             let sc = Scenario::from_file(&scenario)?;
-            let t = railvib::figures::track_tables::<c64>(&sc.track, &sc.grid())?;
-            railvib::output::write_csv(
+            let t = railvib::paper::figures::track_tables::<c64>(&sc.track, &sc.grid())?;
+            railvib::study::output::write_csv(
                 &out.join("propagation.csv"),
                 &["f_hz", "mu1_re", "mu1_im", "mu2_re", "mu2_im"],
                 &t.propagation,
             )?;
-            railvib::output::write_csv(
+            railvib::study::output::write_csv(
                 &out.join("receptance.csv"),
                 &[
                     "f_hz",
@@ -152,7 +152,7 @@ fn run(cli: Cli) -> railvib::Result<String> {
             serial,
         } => sweep(&scenario, &sets, &out, !serial),
         Cmd::Paper { out } => {
-            railvib::summary::write_paper::<c64>(&out)?;
+            railvib::paper::summary::write_paper::<c64>(&out)?;
             Ok(format!(
                 "wrote every figure and {}",
                 out.join("summary.md").display()
@@ -256,7 +256,7 @@ fn sweep(scenario: &Path, sets: &[String], out: &Path, parallel: bool) -> railvi
         rows.push(row);
     }
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
-    railvib::output::write_csv(&out.join("sweep.csv"), &h, &rows)?;
+    railvib::study::output::write_csv(&out.join("sweep.csv"), &h, &rows)?;
     Ok(format!(
         "{} cases; wrote {}",
         rows.len(),

@@ -19,7 +19,7 @@
 //! - **Loaded cell (eq. 14)** by a 4×4 LU with the point loads as right-hand sides, and
 //!   **propagation (eq. 15)** by binary powers of the 2×2 propagators `T_a`, `T_b`.
 //!
-//! [`crate::coupled::Plan`] chooses this kernel once per model; where it declines a frequency
+//! The coupled model's plan chooses this kernel once per model; where it declines a frequency
 //! (a pivot too small for elimination without LAPACK's safeguards) the caller is told, and the
 //! LAPACK path solves that frequency.
 

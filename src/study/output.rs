@@ -63,3 +63,68 @@ pub fn csv_columns(header: &[&str], x: &[f64], cols: &[Vec<f64>]) -> String {
 pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<f64>]) -> Result<()> {
     write_atomic(path, csv_string(header, rows).as_bytes())
 }
+
+/// Renders one PSD (per Hz, log–log) as an SVG document, or `None` without the `plot` feature.
+///
+/// # Errors
+/// [`crate::Error::Io`] when drawing fails.
+#[allow(unused_variables)]
+pub fn render_psd_chart(title: &str, psd: &crate::stats::Psd) -> Result<Option<String>> {
+    #[cfg(feature = "plot")]
+    {
+        let pts: Vec<(f64, f64)> = psd.f_hz().into_iter().zip(psd.per_hz()).collect();
+        let unit = psd.psd_unit(crate::stats::PsdBasis::PerHz);
+        let y = format!("PSD ({unit})");
+        return crate::study::plot::render_svg(
+            &crate::study::plot::Chart {
+                title,
+                x_label: "frequency (Hz)",
+                y_label: &y,
+                log_x: true,
+                log_y: true,
+            },
+            &[crate::study::plot::Series {
+                label: &psd.name,
+                points: &pts,
+            }],
+        )
+        .map(Some);
+    }
+    #[allow(unreachable_code)]
+    Ok(None)
+}
+
+/// Draws a chart if the `plot` feature is on (no-op otherwise).
+#[allow(unused_variables)]
+pub(crate) fn chart(
+    path: &std::path::Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    log: (bool, bool),
+    series: &[(&str, Vec<(f64, f64)>)],
+) -> Result<()> {
+    #[cfg(feature = "plot")]
+    {
+        use crate::study::plot::{line_chart, Chart, Series};
+        let s: Vec<Series> = series
+            .iter()
+            .map(|(l, p)| Series {
+                label: l,
+                points: p,
+            })
+            .collect();
+        line_chart(
+            path,
+            &Chart {
+                title,
+                x_label,
+                y_label,
+                log_x: log.0,
+                log_y: log.1,
+            },
+            &s,
+        )?;
+    }
+    Ok(())
+}

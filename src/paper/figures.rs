@@ -3,6 +3,7 @@
 
 use crate::error::Result;
 use crate::scalar::{to_f64, Field};
+use crate::study::output::chart;
 use crate::track::{Track, TrackParams};
 use std::f64::consts::PI;
 
@@ -76,77 +77,12 @@ pub fn uniform_hz(f0: f64, f1: f64, df: f64) -> Vec<f64> {
     (0..=n).map(|i| f0 + i as f64 * df).collect()
 }
 
-/// Renders one PSD (per Hz, log–log) as an SVG document, or `None` without the `plot` feature.
-///
-/// # Errors
-/// [`crate::Error::Io`] when drawing fails.
-#[allow(unused_variables)]
-pub fn render_psd_chart(title: &str, psd: &crate::stats::Psd) -> Result<Option<String>> {
-    #[cfg(feature = "plot")]
-    {
-        let pts: Vec<(f64, f64)> = psd.f_hz().into_iter().zip(psd.per_hz()).collect();
-        let unit = psd.psd_unit(crate::stats::PsdBasis::PerHz);
-        let y = format!("PSD ({unit})");
-        return crate::plot::render_svg(
-            &crate::plot::Chart {
-                title,
-                x_label: "frequency (Hz)",
-                y_label: &y,
-                log_x: true,
-                log_y: true,
-            },
-            &[crate::plot::Series {
-                label: &psd.name,
-                points: &pts,
-            }],
-        )
-        .map(Some);
-    }
-    #[allow(unreachable_code)]
-    Ok(None)
-}
-
-/// Draws a chart if the `plot` feature is on (no-op otherwise).
-#[allow(unused_variables)]
-pub(crate) fn chart(
-    path: &std::path::Path,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    log: (bool, bool),
-    series: &[(&str, Vec<(f64, f64)>)],
-) -> Result<()> {
-    #[cfg(feature = "plot")]
-    {
-        use crate::plot::{line_chart, Chart, Series};
-        let s: Vec<Series> = series
-            .iter()
-            .map(|(l, p)| Series {
-                label: l,
-                points: p,
-            })
-            .collect();
-        line_chart(
-            path,
-            &Chart {
-                title,
-                x_label,
-                y_label,
-                log_x: log.0,
-                log_y: log.1,
-            },
-            &s,
-        )?;
-    }
-    Ok(())
-}
-
 /// Writes `fig4_propagation.csv` (`f_hz,abs_mu1,abs_mu2`) and `fig4_propagation.svg` into `dir`.
 ///
 /// # Errors
 /// [`crate::Error::Io`] when a file cannot be written.
 pub fn write_fig4(dir: &std::path::Path, rows: &[PropagationRow]) -> Result<()> {
-    crate::output::write_csv(
+    crate::study::output::write_csv(
         &dir.join("fig4_propagation.csv"),
         &["f_hz", "abs_mu1", "abs_mu2"],
         &rows
@@ -173,7 +109,7 @@ pub fn write_fig4(dir: &std::path::Path, rows: &[PropagationRow]) -> Result<()> 
 /// # Errors
 /// [`crate::Error::Io`] when a file cannot be written.
 pub fn write_fig5(dir: &std::path::Path, rows: &[ReceptanceRow]) -> Result<()> {
-    crate::output::write_csv(
+    crate::study::output::write_csv(
         &dir.join("fig5_receptance.csv"),
         &["f_hz", "abs_receptance_m_per_n", "phase_rad"],
         &rows
@@ -644,8 +580,8 @@ pub fn write_family(
         .flat_map(|(_, psds)| panels.iter().map(|p| psds[p.index].per_hz()))
         .collect();
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
-    let csv = crate::output::csv_columns(&h, &f, &cols);
-    crate::output::write_atomic(&dir.join(format!("{stem}_psd.csv")), csv.as_bytes())?;
+    let csv = crate::study::output::csv_columns(&h, &f, &cols);
+    crate::study::output::write_atomic(&dir.join(format!("{stem}_psd.csv")), csv.as_bytes())?;
     for p in panels {
         let s: Vec<(&str, Vec<(f64, f64)>)> = series
             .iter()
@@ -775,7 +711,7 @@ pub fn write_fig9_sweep(dir: &std::path::Path, curves: &[Curves]) -> Result<()> 
             ]
         })
         .collect();
-    crate::output::write_csv(
+    crate::study::output::write_csv(
         &dir.join("fig9_sweep.csv"),
         &[
             "speed_kmh",

@@ -870,7 +870,7 @@ impl RunResult {
         let cols: Vec<Vec<f64>> = self.psds.iter().map(|p| p.per_hz()).collect();
         let h: Vec<&str> = header.iter().map(String::as_str).collect();
         let mut files: Vec<(&str, String)> =
-            vec![("psd.csv", crate::output::csv_columns(&h, &f, &cols))];
+            vec![("psd.csv", crate::study::output::csv_columns(&h, &f, &cols))];
         for (file, idx, title) in [
             (
                 "car_body_acceleration.svg",
@@ -888,13 +888,13 @@ impl RunResult {
                 "wheel-1 wheel-rail force PSD (per wheel)",
             ),
         ] {
-            if let Some(svg) = crate::figures::render_psd_chart(title, &self.psds[idx])? {
+            if let Some(svg) = crate::study::output::render_psd_chart(title, &self.psds[idx])? {
                 files.push((file, svg));
             }
         }
         files.push(("summary.json", summary));
         for (name, body) in files {
-            crate::output::write_atomic(&dir.join(name), body.as_bytes())?;
+            crate::study::output::write_atomic(&dir.join(name), body.as_bytes())?;
         }
         Ok(())
     }

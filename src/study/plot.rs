@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
 fn register_font() {
@@ -69,7 +69,7 @@ fn fmt_tick(v: f64) -> String {
 /// [`Error::Io`] when drawing or writing fails, or when no point can be drawn.
 pub fn line_chart(path: &Path, chart: &Chart, series: &[Series]) -> Result<()> {
     let svg = render_svg(chart, series)?;
-    crate::output::write_atomic(path, svg.as_bytes())
+    crate::study::output::write_atomic(path, svg.as_bytes())
 }
 
 /// Draws the series into an SVG document in memory.

@@ -3,7 +3,9 @@
 //! them and [`PaperResults::statements`] as `summary.md`.
 
 use crate::error::Result;
-use crate::figures::{self, Curves, PaperCase, PeakPair, PropagationRow, ReceptanceRow, Sigmas};
+use crate::paper::figures::{
+    self, Curves, PaperCase, PeakPair, PropagationRow, ReceptanceRow, Sigmas,
+};
 use crate::scalar::Field;
 use crate::stats::Psd;
 use std::fmt::Write as _;
@@ -537,6 +539,6 @@ pub fn write_paper_for<A: Field>(dir: &std::path::Path, case: &PaperCase) -> Res
             a[2] * 1e-3
         );
     }
-    crate::output::write_atomic(&dir.join("summary.md"), md.as_bytes())?;
+    crate::study::output::write_atomic(&dir.join("summary.md"), md.as_bytes())?;
     Ok(md)
 }
