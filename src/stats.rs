@@ -4,6 +4,21 @@
 //! frequencies; [`Psd::per_hz`] gives `S(f) = 2π S(ω)`. Variances are `σ² = ∫ S(ω) dω`
 //! (trapezoidal rule on the grid), the same number as `∫ S(f) df`.
 
+/// The analysis of the paper's Section 6: its band, its speed, and the density of the grid on
+/// which σ converges. Every default of the study and paper layers comes from here.
+pub mod defaults {
+    /// Lower band limit, Hz (the irregularity PSDs are singular at 0).
+    pub const F_MIN_HZ: f64 = 0.5;
+    /// Upper band limit, Hz.
+    pub const F_MAX_HZ: f64 = 1000.0;
+    /// Vehicle speed, km/h.
+    pub const SPEED_KMH: f64 = 100.0;
+    /// Vehicle speed, m/s.
+    pub const SPEED: f64 = SPEED_KMH / 3.6;
+    /// Density factor of [`super::converged_grid`].
+    pub const GRID_DENSITY: f64 = 0.5;
+}
+
 use std::f64::consts::PI;
 
 /// Whether PSD values are per rad/s or per Hz.

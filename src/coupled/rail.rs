@@ -95,7 +95,7 @@ impl<A: Field> SymplecticRail<A> {
     }
 
     fn by_lapack(&self, omega: f64) -> Result<ContactReceptance<A>> {
-        let chain = self.track.solve(omega)?;
+        let chain = self.track.solve_unchecked(omega)?;
         let pts: Vec<_> = self.points.iter().map(|p| chain.prepare(p)).collect();
         Ok(std::array::from_fn(|i| {
             std::array::from_fn(|j| chain.receptance(&pts[i], &pts[j]))

@@ -215,11 +215,11 @@ impl Default for PaperCase {
             vehicle: crate::vehicle::VehicleParams::default(),
             track,
             first_wheel_offset: 0.5 * track.sleeper_spacing,
-            speed: 100.0 / 3.6,
-            f_min_hz: 0.5,
-            f_max_hz: 1000.0,
+            speed: crate::stats::defaults::SPEED,
+            f_min_hz: crate::stats::defaults::F_MIN_HZ,
+            f_max_hz: crate::stats::defaults::F_MAX_HZ,
             spectrum: crate::irregularity::PaperComposite::new(),
-            grid_density: 0.5,
+            grid_density: crate::stats::defaults::GRID_DENSITY,
             track_model: crate::coupled::TrackModel::Symplectic,
         }
     }

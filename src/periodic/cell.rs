@@ -200,8 +200,13 @@ impl<A: Field> PeriodicCell<A> {
     /// [`Error::InvalidParameter`] for a negative or non-finite `omega`; [`Error::Singular`]
     /// when the interior is at a resonance with both faces clamped.
     pub fn condense(&self, omega: A::Real) -> Result<Condensed<A>> {
+        crate::error::non_negative("omega", to_f64::<A>(omega))?;
+        self.condense_unchecked(omega)
+    }
+
+    /// [`condense`](Self::condense) for an `omega` the caller has validated.
+    pub(crate) fn condense_unchecked(&self, omega: A::Real) -> Result<Condensed<A>> {
         let w = to_f64::<A>(omega);
-        crate::error::non_negative("omega", w)?;
         let d = self.dynamic_stiffness(omega);
         let nf = 2 * self.n;
         let dff = d.slice(s![..nf, ..nf]).to_owned();
@@ -253,7 +258,13 @@ impl<A: Field> PeriodicCell<A> {
     /// # Errors
     /// As [`waves`](Self::waves), and [`Error::Singular`] at a resonance of the infinite chain.
     pub fn solve(&self, omega: A::Real) -> Result<InfiniteChain<A>> {
-        InfiniteChain::new(self.waves(omega)?)
+        crate::error::non_negative("omega", to_f64::<A>(omega))?;
+        self.solve_unchecked(omega)
+    }
+
+    /// [`solve`](Self::solve) for an `omega` the caller has validated (the sweeps' inner loop).
+    pub(crate) fn solve_unchecked(&self, omega: A::Real) -> Result<InfiniteChain<A>> {
+        InfiniteChain::new(Waves::from_condensed(self.condense_unchecked(omega)?)?)
     }
 
     /// Prepares a point of the chain: `shape` is a load (and observation) distribution over the

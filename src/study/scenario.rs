@@ -52,45 +52,11 @@ use crate::coupled::{CoupledModel, Response, TrackModel};
 use crate::error::{Error, Result};
 use crate::irregularity::{Fra, German, IrregularitySpectrum, PaperComposite, Tabulated};
 use crate::scalar::Field;
-use crate::stats::Psd;
+use crate::stats::{defaults, Psd};
 use crate::track::TrackParams;
 use crate::vehicle::VehicleParams;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-struct FileVehicle {
-    car_body_mass: Option<f64>,
-    car_body_pitch_inertia: Option<f64>,
-    bogie_mass: Option<f64>,
-    bogie_pitch_inertia: Option<f64>,
-    wheelset_mass: Option<f64>,
-    secondary_stiffness: Option<f64>,
-    secondary_damping: Option<f64>,
-    primary_stiffness: Option<f64>,
-    primary_damping: Option<f64>,
-    half_bogie_spacing: Option<f64>,
-    half_wheelbase: Option<f64>,
-    contact_constant: Option<f64>,
-    gravity: Option<f64>,
-}
-
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-struct FileTrack {
-    rail_mass_per_length: Option<f64>,
-    rail_bending_stiffness: Option<f64>,
-    sleeper_mass: Option<f64>,
-    ballast_mass: Option<f64>,
-    railpad_stiffness: Option<f64>,
-    ballast_stiffness: Option<f64>,
-    subgrade_stiffness: Option<f64>,
-    sleeper_spacing: Option<f64>,
-    loss_angle: Option<f64>,
-    elements_per_span: Option<i64>,
-    first_wheel_offset: Option<f64>,
-}
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(untagged)]
@@ -120,13 +86,16 @@ struct FileAnalysis {
     bands: Option<Vec<Vec<f64>>>,
 }
 
+/// The file's shape. `[vehicle]` and `[track]` are read into [`VehicleParams`] and
+/// [`TrackParams`] themselves (their serde derive is the one list of their keys and defaults),
+/// key by key so that a message names the key; `[track]` also holds `first_wheel_offset`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct ScenarioFile {
     #[serde(default)]
-    vehicle: FileVehicle,
+    vehicle: toml::Table,
     #[serde(default)]
-    track: FileTrack,
+    track: toml::Table,
     #[serde(default)]
     excitation: FileExcitation,
     #[serde(default)]
@@ -361,51 +330,28 @@ impl Scenario {
             ),
             other => other,
         };
-        let d = VehicleParams::default();
-        let v = &file.vehicle;
-        let vehicle = VehicleParams {
-            car_body_mass: v.car_body_mass.unwrap_or(d.car_body_mass),
-            car_body_pitch_inertia: v.car_body_pitch_inertia.unwrap_or(d.car_body_pitch_inertia),
-            bogie_mass: v.bogie_mass.unwrap_or(d.bogie_mass),
-            bogie_pitch_inertia: v.bogie_pitch_inertia.unwrap_or(d.bogie_pitch_inertia),
-            wheelset_mass: v.wheelset_mass.unwrap_or(d.wheelset_mass),
-            secondary_stiffness: v.secondary_stiffness.unwrap_or(d.secondary_stiffness),
-            secondary_damping: v.secondary_damping.unwrap_or(d.secondary_damping),
-            primary_stiffness: v.primary_stiffness.unwrap_or(d.primary_stiffness),
-            primary_damping: v.primary_damping.unwrap_or(d.primary_damping),
-            half_bogie_spacing: v.half_bogie_spacing.unwrap_or(d.half_bogie_spacing),
-            half_wheelbase: v.half_wheelbase.unwrap_or(d.half_wheelbase),
-            contact_constant: v.contact_constant.unwrap_or(d.contact_constant),
-            gravity: v.gravity.unwrap_or(d.gravity),
-        };
+        let section_err =
+            |section: &str, (key, reason): (String, String)| bad(section, &key, reason);
+        let vehicle: VehicleParams =
+            read_section(&file.vehicle, &[]).map_err(|e| section_err("vehicle", e))?;
         vehicle.validate().map_err(|e| from_param("vehicle", e))?;
-        let dt = TrackParams::default();
-        let t = &file.track;
-        let ne = t.elements_per_span.unwrap_or(dt.elements_per_span as i64);
-        if !(1..=crate::track::MAX_ELEMENTS_PER_SPAN as i64).contains(&ne) {
-            return Err(bad(
-                "track",
-                "elements_per_span",
-                format!("{ne} is not allowed: must be an integer in 1..=64"),
-            ));
-        }
-        let track = TrackParams {
-            rail_mass_per_length: t.rail_mass_per_length.unwrap_or(dt.rail_mass_per_length),
-            rail_bending_stiffness: t
-                .rail_bending_stiffness
-                .unwrap_or(dt.rail_bending_stiffness),
-            sleeper_mass: t.sleeper_mass.unwrap_or(dt.sleeper_mass),
-            ballast_mass: t.ballast_mass.unwrap_or(dt.ballast_mass),
-            railpad_stiffness: t.railpad_stiffness.unwrap_or(dt.railpad_stiffness),
-            ballast_stiffness: t.ballast_stiffness.unwrap_or(dt.ballast_stiffness),
-            subgrade_stiffness: t.subgrade_stiffness.unwrap_or(dt.subgrade_stiffness),
-            sleeper_spacing: t.sleeper_spacing.unwrap_or(dt.sleeper_spacing),
-            loss_angle: t.loss_angle.unwrap_or(dt.loss_angle),
-            elements_per_span: ne as usize,
-        };
+        let track: TrackParams = read_section(&file.track, &["first_wheel_offset"])
+            .map_err(|e| section_err("track", e))?;
         track.validate().map_err(|e| from_param("track", e))?;
         let l = track.sleeper_spacing;
-        let first_wheel_offset = t.first_wheel_offset.unwrap_or(0.5 * l);
+        let first_wheel_offset = match file.track.get("first_wheel_offset") {
+            None => 0.5 * l,
+            Some(v) => v
+                .as_float()
+                .or_else(|| v.as_integer().map(|i| i as f64))
+                .ok_or_else(|| {
+                    bad(
+                        "track",
+                        "first_wheel_offset",
+                        format!("{v} is not a number (m)"),
+                    )
+                })?,
+        };
         if !(first_wheel_offset.is_finite() && (0.0..=l).contains(&first_wheel_offset)) {
             return Err(bad(
                 "track",
@@ -426,7 +372,7 @@ impl Scenario {
             }
             (Some(k), None) => (k, k / 3.6, "speed_kmh"),
             (None, Some(m)) => (m, m, "speed_m_s"),
-            (None, None) => (100.0, 100.0 / 3.6, "speed_kmh"),
+            (None, None) => (defaults::SPEED_KMH, defaults::SPEED, "speed_kmh"),
         };
         if !(speed.1.is_finite() && speed.1 > 0.0 && speed.1 <= 1000.0) {
             return Err(bad(
@@ -456,8 +402,8 @@ impl Scenario {
             }
         };
         let a = &file.analysis;
-        let f_min = a.f_min_hz.unwrap_or(0.5);
-        let f_max = a.f_max_hz.unwrap_or(1000.0);
+        let f_min = a.f_min_hz.unwrap_or(defaults::F_MIN_HZ);
+        let f_max = a.f_max_hz.unwrap_or(defaults::F_MAX_HZ);
         if !(f_min.is_finite() && f_min > 0.0) {
             return Err(bad("analysis", "f_min_hz", format!("{f_min} is not allowed: must be > 0 Hz (the irregularity PSDs are singular at 0)")));
         }
@@ -512,7 +458,7 @@ impl Scenario {
                 ))
             }
         };
-        let grid_density = a.grid_density.unwrap_or(0.5);
+        let grid_density = a.grid_density.unwrap_or(defaults::GRID_DENSITY);
         if !(grid_density.is_finite() && (0.01..=100.0).contains(&grid_density)) {
             return Err(bad(
                 "analysis",
@@ -627,26 +573,14 @@ impl Scenario {
 
     /// The scenario as resolved, every key explicit, as a JSON value.
     pub fn resolved_json(&self) -> serde_json::Value {
-        let v = &self.vehicle;
-        let t = &self.track;
         let a = &self.analysis;
+        let mut track = serde_json::to_value(self.track).unwrap_or_default();
+        if let Some(t) = track.as_object_mut() {
+            t.insert("first_wheel_offset".into(), self.first_wheel_offset.into());
+        }
         serde_json::json!({
-            "vehicle": {
-                "car_body_mass": v.car_body_mass, "car_body_pitch_inertia": v.car_body_pitch_inertia,
-                "bogie_mass": v.bogie_mass, "bogie_pitch_inertia": v.bogie_pitch_inertia,
-                "wheelset_mass": v.wheelset_mass, "secondary_stiffness": v.secondary_stiffness,
-                "secondary_damping": v.secondary_damping, "primary_stiffness": v.primary_stiffness,
-                "primary_damping": v.primary_damping, "half_bogie_spacing": v.half_bogie_spacing,
-                "half_wheelbase": v.half_wheelbase, "contact_constant": v.contact_constant, "gravity": v.gravity,
-            },
-            "track": {
-                "rail_mass_per_length": t.rail_mass_per_length, "rail_bending_stiffness": t.rail_bending_stiffness,
-                "sleeper_mass": t.sleeper_mass, "ballast_mass": t.ballast_mass,
-                "railpad_stiffness": t.railpad_stiffness, "ballast_stiffness": t.ballast_stiffness,
-                "subgrade_stiffness": t.subgrade_stiffness, "sleeper_spacing": t.sleeper_spacing,
-                "loss_angle": t.loss_angle, "elements_per_span": t.elements_per_span,
-                "first_wheel_offset": self.first_wheel_offset,
-            },
+            "vehicle": serde_json::to_value(self.vehicle).unwrap_or_default(),
+            "track": track,
             "excitation": { "speed_m_s": self.speed, "speed_kmh": self.speed * 3.6, "spectrum": self.spectrum.key() },
             "analysis": {
                 "f_min_hz": a.f_min_hz, "f_max_hz": a.f_max_hz, "points": a.points,
@@ -658,6 +592,35 @@ impl Scenario {
             }
         })
     }
+}
+
+/// Reads a parameter section into `T` (whose serde derive has defaults and refuses unknown
+/// fields), key by key so that an error names its key; `extra` keys belong to the section but
+/// not to `T`. Errors are `(key, reason)`.
+fn read_section<T>(table: &toml::Table, extra: &[&str]) -> std::result::Result<T, (String, String)>
+where
+    T: serde::de::DeserializeOwned + Serialize + Default,
+{
+    let known = toml::Table::try_from(T::default()).unwrap_or_default();
+    let mut own = toml::Table::new();
+    for (key, value) in table {
+        if extra.contains(&key.as_str()) {
+            continue;
+        }
+        if !known.contains_key(key) {
+            let mut keys: Vec<&str> = known.keys().map(String::as_str).collect();
+            keys.extend(extra);
+            return Err((
+                key.clone(),
+                format!("unknown key; expected one of {}", keys.join(", ")),
+            ));
+        }
+        let mut one = toml::Table::new();
+        one.insert(key.clone(), value.clone());
+        T::deserialize(one).map_err(|e| (key.clone(), e.message().trim().to_string()))?;
+        own.insert(key.clone(), value.clone());
+    }
+    T::deserialize(own).map_err(|e| ("-".to_string(), e.message().trim().to_string()))
 }
 
 fn read_table(path: &Path) -> std::result::Result<Tabulated, String> {

@@ -81,7 +81,15 @@ pub const MAX_ELEMENTS_PER_SPAN: usize = 64;
 /// assert_eq!(p.sleeper_spacing, defaults::SLEEPER_SPACING);
 /// assert_eq!(p.elements_per_span, 1);
 /// ```
+///
+/// With the `serde` feature it (de)serialises with every field optional (absent fields take the
+/// defaults above) and unknown fields refused: the `[track]` section of a scenario file.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
 pub struct TrackParams {
     /// Mass of the pair of rails per length `m_r`, kg/m.
     pub rail_mass_per_length: f64,
@@ -372,7 +380,12 @@ impl<A: Field> Track<A> {
     /// See [`PeriodicCell::solve`].
     pub fn solve(&self, omega: f64) -> Result<InfiniteChain<A>> {
         crate::error::non_negative("omega", omega)?;
-        self.cell.solve(re::<A>(omega))
+        self.solve_unchecked(omega)
+    }
+
+    /// [`solve`](Self::solve) for an `omega` the caller has validated.
+    pub(crate) fn solve_unchecked(&self, omega: f64) -> Result<InfiniteChain<A>> {
+        self.cell.solve_unchecked(re::<A>(omega))
     }
 
     /// Point receptance of the rail (m/N) at track coordinate `x` at angular frequency `omega`.

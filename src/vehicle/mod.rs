@@ -83,7 +83,15 @@ pub mod defaults {
 /// use railvib::vehicle::{defaults, VehicleParams};
 /// assert_eq!(VehicleParams::default().car_body_mass, defaults::CAR_BODY_MASS);
 /// ```
+///
+/// With the `serde` feature it (de)serialises with every field optional (absent fields take the
+/// defaults above) and unknown fields refused: the `[vehicle]` section of a scenario file.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
 pub struct VehicleParams {
     /// Car-body mass `M_c`, kg.
     pub car_body_mass: f64,
