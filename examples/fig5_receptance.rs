@@ -1,16 +1,36 @@
-//! Fig. 5 of Lu et al. (2008): rail receptance at the middle of a cell under a unit harmonic
-//! force at the same point, track loss angle ν = 0.2 (eqs 14–16), f = 0.5 … 200 Hz.
+//! Fig. 5 of Lu et al. (2008): the rail's point receptance at mid-span of the infinite periodic
+//! track with hysteretic damping ν = 0.2, 0.5 … 200 Hz.
 //!
-//! Writes `fig5_receptance.csv` (`f_hz,abs_receptance_m_per_n,phase_rad`) and
-//! `fig5_receptance.svg` into `--out DIR` (default `target/figures`).
+//! The receptance is the rail's displacement under a unit harmonic force at the same point: the
+//! loaded cell is solved with the semi-infinite track on each side as the dynamic stiffnesses
+//! P_b and P_a of its waves (eqs 11, 14).
+//!
+//! Writes `fig5_receptance.csv` and `fig5_receptance.svg` into `--out DIR`.
 mod common;
-use railvib::{c64, paper::figures, track::TrackParams};
+use railvib::paper::figures::{uniform_hz, write_fig5, ReceptanceRow};
+use railvib::track::{Track, TrackParams};
+use railvib::{c64, Result};
+use std::f64::consts::PI;
 
 fn main() {
     let args = common::args();
-    let f = figures::uniform_hz(0.5, 200.0, 0.5);
-    let rows = common::or_fail(figures::fig5_receptance::<c64>(&TrackParams::default(), &f));
-    common::or_fail(figures::write_fig5(&args.out, &rows));
+    common::or_fail(run(&args));
+}
+
+fn run(args: &common::Args) -> Result<()> {
+    let params = TrackParams::default(); // Table 2, ν = 0.2
+    let track = Track::<c64>::new(&params)?;
+    let mid_span = 0.5 * params.sleeper_spacing; // m from a sleeper
+    let mut rows = Vec::new();
+    for f_hz in uniform_hz(0.5, 200.0, 0.5) {
+        let g = track.point_receptance(mid_span, 2.0 * PI * f_hz)?; // m/N, complex
+        rows.push(ReceptanceRow {
+            f_hz,
+            abs_receptance_m_per_n: g.norm(),
+            phase_rad: g.arg(),
+        });
+    }
+    write_fig5(&args.out, &rows)?;
     let peak = rows
         .iter()
         .max_by(|a, b| {
@@ -22,4 +42,5 @@ fn main() {
         "wrote {} (resonance at {peak} Hz)",
         args.out.join("fig5_receptance.csv").display()
     );
+    Ok(())
 }

@@ -120,16 +120,60 @@ fn fig6_files_and_json() {
         &run("fig6_fem_comparison", &["--quick", "--json"]),
         &["symplectic", "fem"],
     );
-    for k in ["symplectic", "fem"] {
-        for s in [
-            "body_acc_std_m_s2",
-            "bogie1_acc_std_m_s2",
-            "wheel1_force_std_n",
-        ] {
-            assert!(v[k][s].as_f64().unwrap() > 0.0, "{k}.{s}");
-        }
+    // the example builds its models from the public types; `railvib paper` computes the same
+    // figure through `paper::figures`: the numbers are the same (to rounding of the JSON text)
+    let case = quick_case();
+    let (_, ss) = figures::fig6_symplectic::<c64>(&case).unwrap();
+    let (_, sf) = figures::fig6_fem::<c64>(&case, railvib::track::fem::DEFAULT_MARGIN).unwrap();
+    for (k, want) in [("symplectic", ss), ("fem", sf)] {
+        same_sigmas(&v[k], &want, k);
     }
     std::fs::remove_dir_all(&d).ok();
+}
+
+use railvib::c64;
+use railvib::paper::figures::{self, PaperCase, Sigmas};
+
+/// The case the examples' `--quick` grid is for.
+fn quick_case() -> PaperCase {
+    PaperCase {
+        grid_density: 0.02,
+        ..PaperCase::default()
+    }
+}
+
+/// The three σ of a JSON object equal those of `want`, to 1e-12 relative (the examples and
+/// `paper::figures` run the same per-frequency code; JSON carries 17 digits).
+fn same_sigmas(got: &serde_json::Value, want: &Sigmas, what: &str) {
+    for (key, w) in [
+        ("body_acc_std_m_s2", want.body_acc_std_m_s2),
+        ("bogie1_acc_std_m_s2", want.bogie1_acc_std_m_s2),
+        ("wheel1_force_std_n", want.wheel1_force_std_n),
+    ] {
+        let g = got[key].as_f64().unwrap();
+        assert!(
+            w > 0.0 && (g - w).abs() <= 1e-12 * w,
+            "{what}.{key}: {g} vs {w}"
+        );
+    }
+}
+
+/// The Fig. 8 example, written against the public core types, gives the numbers of
+/// `paper::figures::fig8_damping` (which `railvib paper` and the summary use).
+#[test]
+fn fig8_example_equals_the_paper_layer() {
+    let v = one_json_object(
+        &run("fig8_track_damping", &["--quick", "--json"]),
+        &["0.1", "0.2", "0.3"],
+    );
+    let curves = figures::fig8_damping::<c64>(&quick_case(), &[0.1, 0.2, 0.3]).unwrap();
+    for c in &curves {
+        same_sigmas(
+            &v[c.value.to_string()],
+            &c.sigmas,
+            &format!("nu {}", c.value),
+        );
+    }
 }
 
 #[test]

@@ -26,6 +26,32 @@ impl Args {
     }
 }
 
+/// The frequency grid (Hz) on which σ converges for this vehicle at the speeds `speeds` (m/s):
+/// geometric, refined at the spectrum's breakpoints and fine enough for the ripple
+/// `V / (2l_c + 2l_t)` that the wheelsets' time lags put on the PSDs. With `--quick`, a coarse
+/// grid (density 0.02 instead of 0.5): a smoke test, not converged.
+pub fn grid(args: &Args, vehicle: &railvib::vehicle::VehicleParams, speeds: &[f64]) -> Vec<f64> {
+    use railvib::stats::{breakpoints_hz, converged_grid, defaults};
+    let spectrum = railvib::irregularity::PaperComposite::new();
+    let slowest = speeds.iter().copied().fold(f64::INFINITY, f64::min);
+    let breaks: Vec<f64> = speeds
+        .iter()
+        .flat_map(|&v| breakpoints_hz(&spectrum, v))
+        .collect();
+    let density = if args.quick {
+        0.02
+    } else {
+        defaults::GRID_DENSITY
+    };
+    converged_grid(
+        defaults::F_MIN_HZ,
+        defaults::F_MAX_HZ,
+        slowest / vehicle.wheel_distances()[3],
+        &breaks,
+        density,
+    )
+}
+
 pub fn args() -> Args {
     let mut out = PathBuf::from("target/figures");
     let mut json = false;
