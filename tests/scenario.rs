@@ -293,3 +293,49 @@ fn run_outputs() {
     assert!(dir.join("summary.json").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A sweep is every combination of its axes, validated before anything runs; its table has the
+/// axis columns then the σ columns, one row per case; a sweep beyond MAX_CASES is refused.
+#[test]
+fn sweep_cases_and_table() {
+    use railvib::study::sweep::{Sweep, MAX_CASES, SWEEP_SIGMAS};
+    let base = Scenario::from_toml_str(
+        "[analysis]\npoints = 40\nf_max_hz = 100.0\n",
+        "test.toml",
+        std::path::Path::new("."),
+    )
+    .unwrap();
+    let sets = [
+        "excitation.speed_kmh=80:120:20".to_string(),
+        "track.loss_angle=0.1,0.3".to_string(),
+    ];
+    let sweep = Sweep::new(&base, &sets).unwrap();
+    assert_eq!(sweep.cases().len(), 6);
+    assert_eq!(sweep.cases()[5].0, vec![120.0, 0.3]);
+    let t = sweep.run::<c64>(false, &|_, _| {}).unwrap();
+    assert_eq!(t.header.len(), 2 + SWEEP_SIGMAS.len() + 2);
+    assert_eq!(t.header[2], "car_body_acceleration_m_s2");
+    assert_eq!(t.rows.len(), 6);
+    // each row is that case's own run
+    let one = sweep.cases()[4].1.run::<c64>(false, &|_, _| {}).unwrap();
+    let want = one
+        .sigma(railvib::coupled::Response::CAR_BODY_ACCELERATION)
+        .unwrap();
+    assert_eq!(t.rows[4][2], want);
+    // a bad value is refused by key before anything is computed
+    let bad = ["track.loss_angle=0.1,2.0".to_string()];
+    match Sweep::new(&base, &bad) {
+        Err(Error::Scenario { key, .. }) => assert_eq!(key, "track.loss_angle"),
+        other => panic!("{other:?}"),
+    }
+    let huge = [
+        "excitation.speed_kmh=10:400:1".to_string(),
+        "track.loss_angle=0:0.5:0.001".to_string(),
+    ];
+    match Sweep::new(&base, &huge) {
+        Err(Error::Scenario { reason, .. }) => {
+            assert!(reason.contains(&MAX_CASES.to_string()), "{reason}")
+        }
+        other => panic!("{:?}", other.map(|s| s.cases().len())),
+    }
+}

@@ -75,7 +75,7 @@ pub fn direct_all(h: &Array2<c64>, omega: f64, lags: &[f64; 4], s: f64) -> Vec<f
 /// As `railvib::coupled::sweep::psds`.
 pub fn sweep(model: &CoupledModel<c64>, f_hz: &[f64], parallel: bool) -> Result<f64> {
     let speed = 100.0 / 3.6;
-    let resp: Vec<Response> = railvib::study::scenario::run_responses()
+    let resp: Vec<Response> = railvib::study::run_responses()
         .into_iter()
         .map(|r| r.0)
         .collect();

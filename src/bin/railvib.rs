@@ -10,7 +10,8 @@
 //! the exit code is non-zero and nothing is written.
 use clap::{Parser, Subcommand};
 use railvib::c64;
-use railvib::study::scenario::{run_responses, Scenario};
+use railvib::coupled::Response;
+use railvib::study::{Scenario, Sweep};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -110,35 +111,25 @@ fn run(cli: Cli) -> railvib::Result<String> {
             let r = sc.run::<c64>(!serial, &|d, _| b.set_position(d as u64))?;
             b.finish_and_clear();
             r.write(&out)?;
-            let s = r.summary_json();
+            let sigma = |resp| r.sigma(resp).unwrap_or(f64::NAN);
             Ok(format!(
-                "car-body acceleration sigma {:.4} m/s^2, bogie-1 {:.4} m/s^2, wheel-1 force {:.0} N, Sperling Wz {:.2}; wrote {}",
-                s["std"]["car_body_acceleration_m_s2"].as_f64().unwrap_or(f64::NAN),
-                s["std"]["bogie1_acceleration_m_s2"].as_f64().unwrap_or(f64::NAN),
-                s["std"]["wheel1_force_n"].as_f64().unwrap_or(f64::NAN),
-                s["ride"]["sperling_wz_vertical"].as_f64().unwrap_or(f64::NAN),
+                "car-body acceleration sigma {:.4} m/s^2, bogie-1 {:.4} m/s^2, wheel-1 force {:.0} N, Sperling Wz {:.2}; {}wrote {}",
+                sigma(Response::CAR_BODY_ACCELERATION),
+                sigma(Response::BOGIE1_ACCELERATION),
+                sigma(Response::WheelForce(0)),
+                r.sperling_wz(),
+                if r.fallbacks.is_empty() {
+                    String::new()
+                } else {
+                    format!("{} frequencies fell back from the two-dof kernel to LAPACK (see summary.json); ", r.fallbacks.len())
+                },
                 out.join("summary.json").display()
             ))
         }
         Cmd::Track { scenario, out } => {
             let sc = Scenario::from_file(&scenario)?;
             let t = railvib::paper::figures::track_tables::<c64>(&sc.track, &sc.grid())?;
-            railvib::study::output::write_csv(
-                &out.join("propagation.csv"),
-                &["f_hz", "mu1_re", "mu1_im", "mu2_re", "mu2_im"],
-                &t.propagation,
-            )?;
-            railvib::study::output::write_csv(
-                &out.join("receptance.csv"),
-                &[
-                    "f_hz",
-                    "mid_span_re",
-                    "mid_span_im",
-                    "over_sleeper_re",
-                    "over_sleeper_im",
-                ],
-                &t.receptance,
-            )?;
+            t.write(&out)?;
             Ok(format!(
                 "wrote {} and {}",
                 out.join("propagation.csv").display(),
@@ -161,105 +152,16 @@ fn run(cli: Cli) -> railvib::Result<String> {
     }
 }
 
-fn parse_spec(key: &str, spec: &str) -> railvib::Result<Vec<f64>> {
-    let bad = |r: &str| railvib::Error::Scenario {
-        file: "--set".into(),
-        key: key.into(),
-        reason: r.into(),
-        line: None,
-    };
-    let num = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| bad(&format!("`{s}` is not a number")))
-    };
-    if let Some((a, rest)) = spec.split_once(':') {
-        let (b, step) = rest
-            .split_once(':')
-            .ok_or_else(|| bad("a range is a:b:step"))?;
-        let (a, b, step) = (num(a)?, num(b)?, num(step)?);
-        if !(step > 0.0 && b >= a) || (b - a) / step > 1e5 {
-            return Err(bad(
-                "a range a:b:step needs b >= a, step > 0 and at most 1e5 values",
-            ));
-        }
-        let n = ((b - a) / step + 1e-9).floor() as usize;
-        Ok((0..=n).map(|i| a + i as f64 * step).collect())
-    } else {
-        spec.split(',').map(num).collect()
-    }
-}
-
 fn sweep(scenario: &Path, sets: &[String], out: &Path, parallel: bool) -> railvib::Result<String> {
     let base = Scenario::from_file(scenario)?;
-    let mut axes: Vec<(String, Vec<f64>)> = Vec::new();
-    for s in sets {
-        let (k, v) = s.split_once('=').ok_or_else(|| railvib::Error::Scenario {
-            file: "--set".into(),
-            key: s.clone(),
-            reason: "expected KEY=SPEC, e.g. excitation.speed_kmh=80:250:10".into(),
-            line: None,
-        })?;
-        axes.push((k.trim().to_string(), parse_spec(k.trim(), v)?));
-    }
-    // every case, validated before anything is computed
-    let mut cases: Vec<(Vec<f64>, Scenario)> = vec![(vec![], base.clone())];
-    for (k, vals) in &axes {
-        let mut next = Vec::new();
-        for (vs, sc) in &cases {
-            for &v in vals {
-                let mut vs2 = vs.clone();
-                vs2.push(v);
-                next.push((vs2, sc.with(k, v)?));
-            }
-        }
-        cases = next;
-    }
-    let b = bar(cases.len(), "cases");
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let results = railvib::coupled::sweep::map(&cases, parallel, |(_, sc)| {
-        let r = sc.run::<c64>(false, &|_, _| {});
-        b.set_position(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) as u64 + 1);
-        r
-    });
+    let sweep = Sweep::new(&base, sets)?; // every case validated before anything is computed
+    let b = bar(sweep.cases().len(), "cases");
+    let table = sweep.run::<c64>(parallel, &|d, _| b.set_position(d as u64))?;
     b.finish_and_clear();
-    let mut header: Vec<String> = axes.iter().map(|(k, _)| k.clone()).collect();
-    let stds = [
-        "car_body_acceleration",
-        "bogie1_acceleration",
-        "bogie2_acceleration",
-        "wheel1_force",
-        "wheel2_force",
-        "wheel3_force",
-        "wheel4_force",
-    ];
-    for s in stds {
-        header.push(format!(
-            "{s}_{}",
-            if s.ends_with("force") { "n" } else { "m_s2" }
-        ));
-    }
-    header.push("sperling_wz".into());
-    header.push("iso2631_wk_rms_m_s2".into());
-    let names: Vec<&str> = run_responses().iter().map(|r| r.1).collect();
-    let mut rows = Vec::new();
-    for ((vals, _), r) in cases.iter().zip(results) {
-        let r = r?;
-        let all = r.stds();
-        let mut row = vals.clone();
-        for s in stds {
-            let i = names.iter().position(|n| *n == s).expect("known response");
-            row.push(all[i].1);
-        }
-        row.push(railvib::indices::sperling_index(&r.psds[0]));
-        row.push(railvib::indices::iso2631_weighted_rms(&r.psds[0]));
-        rows.push(row);
-    }
-    let h: Vec<&str> = header.iter().map(String::as_str).collect();
-    railvib::study::output::write_csv(&out.join("sweep.csv"), &h, &rows)?;
+    table.write_csv(&out.join("sweep.csv"))?;
     Ok(format!(
         "{} cases; wrote {}",
-        rows.len(),
+        table.rows.len(),
         out.join("sweep.csv").display()
     ))
 }

@@ -786,6 +786,31 @@ pub struct TrackTables {
     pub receptance: Vec<Vec<f64>>,
 }
 
+impl TrackTables {
+    /// Writes `propagation.csv` and `receptance.csv` into `dir`, atomically.
+    ///
+    /// # Errors
+    /// [`crate::Error::Io`] when a file cannot be written.
+    pub fn write(&self, dir: &std::path::Path) -> Result<()> {
+        crate::study::output::write_csv(
+            &dir.join("propagation.csv"),
+            &["f_hz", "mu1_re", "mu1_im", "mu2_re", "mu2_im"],
+            &self.propagation,
+        )?;
+        crate::study::output::write_csv(
+            &dir.join("receptance.csv"),
+            &[
+                "f_hz",
+                "mid_span_re",
+                "mid_span_im",
+                "over_sleeper_re",
+                "over_sleeper_im",
+            ],
+            &self.receptance,
+        )
+    }
+}
+
 /// The tables of `railvib track`: rows `f_hz, mu1_re, mu1_im, mu2_re, mu2_im` (|μ| ascending,
 /// the track's own ν) and `f_hz, mid_span_re, mid_span_im, over_sleeper_re, over_sleeper_im`
 /// (rail point receptances, m/N) at the frequencies `f_hz`.

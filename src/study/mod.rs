@@ -1,9 +1,15 @@
 //! The study layer, above the core: scenario files (TOML, every key optional with the paper's
-//! defaults), runs of a scenario, and their outputs (CSV, JSON, SVG/PNG figures). Behind the
-//! `study` feature (serde, toml, serde_json) and, for figures, the `plot` feature (plotters);
-//! the core modules depend on none of them.
+//! defaults), runs of a scenario, sweeps over scenario keys, and their outputs (CSV, JSON,
+//! SVG/PNG figures). Behind the `study` feature (serde, toml, serde_json) and, for figures, the
+//! `plot` feature (plotters); the core modules depend on none of them.
 
-pub mod output;
+pub(crate) mod output;
 #[cfg(feature = "plot")]
-pub mod plot;
+pub(crate) mod plot;
+pub mod run;
 pub mod scenario;
+pub mod sweep;
+
+pub use run::{run_responses, RunResult};
+pub use scenario::Scenario;
+pub use sweep::{Sweep, SweepResult};
