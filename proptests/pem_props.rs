@@ -162,7 +162,7 @@ fn coupled_reciprocity<A: Field>(
         .unwrap();
     let w = 2.0 * PI * f;
     let h = match kernel.transfer_array(w) {
-        Ok((h, _)) => h,
+        Ok(t) => t.h,
         Err(e) => {
             // the fast path never declines in c64 over this envelope (fast_props asserts it)
             prop_assert!(

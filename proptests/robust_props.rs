@@ -176,7 +176,7 @@ proptest! {
         let kernel = m.clone().with_solver(SolverChoice::TwoDofKernel).unwrap();
         let b = kernel.transfer_array(w);
         prop_assert!(b.is_ok(), "the fast path declined at {f} Hz, |mu_min| {mu_min:e}: {:?}", b.err());
-        let (b, _) = b.unwrap();
+        let b = b.unwrap().h;
         for r in 0..OUTPUTS {
             let sc = (0..4).map(|c| a.h[[r, c]].norm()).fold(1e-300, f64::max);
             for c in 0..4 {

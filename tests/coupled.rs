@@ -335,7 +335,7 @@ fn fast_path_picks_the_same_waves_undamped() {
             46.0, 50.0, 55.0, 60.0, 64.0, 150.0, 420.0, 900.0, 1500.0, 2500.0,
         ] {
             let w = 2.0 * PI * f;
-            let (Ok(a), Ok((b, _))) = (lapack.transfer(w), kernel.transfer_array(w)) else {
+            let (Ok(a), Ok(b)) = (lapack.transfer(w), kernel.transfer_array(w).map(|t| t.h)) else {
                 panic!("a path failed at {f} Hz, ne {ne}");
             };
             for r in 0..OUTPUTS {

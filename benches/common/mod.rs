@@ -48,7 +48,7 @@ pub fn all_responses(
     lags: &[f64; 4],
     s: f64,
 ) -> Result<[f64; OUTPUTS]> {
-    let (h, _) = m.transfer_array(omega)?;
+    let h = m.transfer_array(omega)?.h;
     let p: [c64; 4] = railvib::pem::pseudo_excitation_array(omega, lags, s);
     Ok(std::array::from_fn(|r| {
         railvib::pem::auto_psd_row(&h[r], &p)

@@ -45,7 +45,7 @@ pub mod sweep;
 pub use model::{CoupledModel, TrackModel};
 pub use plan::{Plan, Solver, SolverChoice};
 pub use rail::{ContactReceptance, RailReceptance, RailSolution};
-pub use response::{Response, Transfer};
+pub use response::{Response, Transfer, TransferArray};
 pub use sweep::{psd_from_transfers, Fallback, PsdSweep};
 
 use crate::error::{Error, Result};
@@ -69,7 +69,7 @@ pub const MAX_SPANS_APART: f64 = 1e5;
 pub const MAX_CELL_INDEX: f64 = 1e12;
 
 /// The transfer matrix as a fixed-size array `[output][input]` (rows as [`Transfer`]).
-pub type TransferArray<A> = [[A; WHEELS]; OUTPUTS];
+pub(crate) type StackMatrix<A> = [[A; WHEELS]; OUTPUTS];
 
 fn check_finite<A: Field>(h: &Array2<A>, omega: f64) -> Result<()> {
     if crate::linalg::all_finite(h) {

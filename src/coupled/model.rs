@@ -4,8 +4,8 @@
 use super::coupling::Coupling;
 use super::rail::{RailSolution, RigidRail, SymplecticRail};
 use super::{
-    Plan, RailReceptance, Solver, SolverChoice, Transfer, TransferArray, MAX_CELL_INDEX,
-    MAX_SPANS_APART, OUTPUTS, WHEELS,
+    Plan, RailReceptance, Solver, SolverChoice, StackMatrix, Transfer, TransferArray,
+    MAX_CELL_INDEX, MAX_SPANS_APART, OUTPUTS, WHEELS,
 };
 use crate::error::{Error, Result};
 use crate::linalg::inv;
@@ -318,16 +318,22 @@ impl<A: Field> CoupledModel<A> {
     ///
     /// # Errors
     /// As [`transfer`](Self::transfer).
-    pub fn transfer_array(&self, omega: f64) -> Result<(TransferArray<A>, RailSolution<A>)> {
+    pub fn transfer_array(&self, omega: f64) -> Result<TransferArray<A>> {
         crate::error::positive("omega", omega)?;
-        self.transfer_array_unchecked(omega)
+        let (h, rail) = self.transfer_array_unchecked(omega)?;
+        Ok(TransferArray {
+            omega,
+            h,
+            solver: rail.solver,
+            fallback: rail.fallback,
+        })
     }
 
     /// The per-frequency work of every sweep: `omega` is validated by the caller.
     pub(super) fn transfer_array_unchecked(
         &self,
         omega: f64,
-    ) -> Result<(TransferArray<A>, RailSolution<A>)> {
+    ) -> Result<(StackMatrix<A>, RailSolution<A>)> {
         let rail = self.rail().contact_receptance(omega)?;
         let h = self.coupling.couple(omega, &rail.g)?;
         Ok((h, rail))

@@ -23,6 +23,19 @@ pub struct Transfer<A: Field> {
     pub fallback: Option<String>,
 }
 
+/// As [`Transfer`], on the stack: what the allocation-free paths use.
+#[derive(Debug, Clone)]
+pub struct TransferArray<A: Field> {
+    /// Angular frequency, rad/s.
+    pub omega: f64,
+    /// `[output][input]`, rows as [`Transfer`].
+    pub h: [[A; WHEELS]; super::OUTPUTS],
+    /// The algorithm that computed the rail receptance at this frequency.
+    pub solver: Solver,
+    /// Why the planned kernel declined this frequency, when it did.
+    pub fallback: Option<String>,
+}
+
 /// One response of the coupled system.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Response {
