@@ -57,6 +57,7 @@ impl<A: Field> Coupling<A> {
     /// # Errors
     /// [`Error::Singular`] at a singular vehicle or contact system, [`Error::NonFinite`] when
     /// the result overflows.
+    #[inline]
     pub(crate) fn couple(
         &self,
         omega: f64,

@@ -334,7 +334,12 @@ impl<A: Field> CoupledModel<A> {
         &self,
         omega: f64,
     ) -> Result<(StackMatrix<A>, RailSolution<A>)> {
-        let rail = self.rail().contact_receptance(omega)?;
+        // the symplectic track is called statically (the hot path of every sweep), the others
+        // through the trait
+        let rail = match self.kind {
+            TrackModel::Symplectic => self.symplectic.contact_receptance(omega)?,
+            _ => self.rail().contact_receptance(omega)?,
+        };
         let h = self.coupling.couple(omega, &rail.g)?;
         Ok((h, rail))
     }

@@ -73,6 +73,7 @@ pub(crate) fn t2<A: Field>(a: &M2<A>) -> M2<A> {
     [[a[0][0], a[1][0]], [a[0][1], a[1][1]]]
 }
 
+#[inline]
 pub(crate) fn mul4<A: Field>(a: &M4<A>, b: &M4<A>) -> M4<A> {
     let mut c = [[A::zero(); 4]; 4];
     for i in 0..4 {
@@ -88,6 +89,7 @@ pub(crate) fn mul4<A: Field>(a: &M4<A>, b: &M4<A>) -> M4<A> {
 
 /// In-place LU with partial pivoting of an `n × n` leading block, then solves for `m` right-hand
 /// sides stored as columns `n..n+m` of the same rows. Returns false on a (numerically) zero pivot.
+#[inline]
 pub(crate) fn lu_solve<A: Field, const R: usize, const C: usize>(
     a: &mut [[A; C]; R],
     n: usize,

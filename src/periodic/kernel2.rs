@@ -140,6 +140,7 @@ impl<A: Field> TwoDofKernel<A> {
     /// # Errors
     /// [`Error::Singular`] where an elimination meets a pivot too small for this kernel (the
     /// LAPACK path of [`super::InfiniteChain`] has the safeguards for those frequencies).
+    #[inline]
     pub(crate) fn receptance(&self, omega: f64) -> Result<[[A; POINTS]; POINTS]> {
         let sing = |what| Error::Singular { what, omega };
         let w2 = re::<A>(omega * omega);
@@ -361,6 +362,7 @@ impl<A: Field> TwoDofKernel<A> {
     /// of `N` rows and `C = N + 4` columns (the four wheel loads ride along as extra columns),
     /// accumulating the clamped-interior flexibility between wheel loads
     /// (`v_iᵀ D_ii⁻¹ w_i = Σ ṽ_k w̃_k / d_k`).
+    #[inline]
     fn condense<const N: usize, const C: usize>(
         &self,
         w2: A::Real,
