@@ -4,8 +4,9 @@ mod common;
 use common::{c64_of, rel, Tol};
 use railvib::coupled::{CoupledModel, Response, OUTPUTS};
 use railvib::irregularity::PaperComposite;
-use railvib::paper::figures::{fig6_symplectic, PaperCase, Sigmas};
+use railvib::paper::figures::{fig6_symplectic, Sigmas};
 use railvib::stats::Psd;
+use railvib::study::Scenario;
 use railvib::track::TrackParams;
 use railvib::vehicle::VehicleParams;
 use railvib::{c64, Error, Field};
@@ -92,13 +93,10 @@ fn same_cell_and_over_sleeper() {
 /// by more than 1e-4 relative.
 #[test]
 fn sigma_is_grid_independent() {
-    let base = PaperCase::default();
+    let base = Scenario::paper();
     let (_, s1) = fig6_symplectic::<c64>(&base).unwrap();
-    let (_, s2) = fig6_symplectic::<c64>(&PaperCase {
-        grid_density: 2.0 * base.grid_density,
-        ..base
-    })
-    .unwrap();
+    let (_, s2) =
+        fig6_symplectic::<c64>(&base.with_grid_density(2.0 * base.analysis.grid_density)).unwrap();
     for (a, b) in s1.as_array().iter().zip(s2.as_array()) {
         assert!(rel(*a, b) < 1e-4, "{a} vs {b}");
     }
@@ -122,7 +120,7 @@ fn sigma_is_grid_independent() {
 /// paper's words on where the PSDs peak. The σ themselves are pinned in `regression.rs`.
 #[test]
 fn fig6_against_the_paper() {
-    let (psds, s) = fig6_symplectic::<c64>(&PaperCase::default()).unwrap();
+    let (psds, s) = fig6_symplectic::<c64>(&Scenario::paper()).unwrap();
     let p = Sigmas::PAPER;
     assert!(rel(s.body_acc_std_m_s2, p.body_acc_std_m_s2) < 0.01);
     assert!(rel(s.bogie1_acc_std_m_s2, p.bogie1_acc_std_m_s2) < 0.05);
@@ -141,10 +139,7 @@ fn fig6_against_the_paper() {
 /// accelerations, 1e-2 on the force.
 #[test]
 fn c32_agrees_with_c64() {
-    let case = PaperCase {
-        grid_density: 0.25,
-        ..PaperCase::default()
-    };
+    let case = Scenario::paper().with_grid_density(0.25);
     let (_, a) = fig6_symplectic::<c64>(&case).unwrap();
     let (_, b) = fig6_symplectic::<railvib::c32>(&case).unwrap();
     assert!(

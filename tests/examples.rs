@@ -132,14 +132,12 @@ fn fig6_files_and_json() {
 }
 
 use railvib::c64;
-use railvib::paper::figures::{self, PaperCase, Sigmas};
+use railvib::paper::figures::{self, Sigmas};
+use railvib::study::Scenario;
 
 /// The case the examples' `--quick` grid is for.
-fn quick_case() -> PaperCase {
-    PaperCase {
-        grid_density: 0.02,
-        ..PaperCase::default()
-    }
+fn quick_case() -> Scenario {
+    Scenario::paper().with_grid_density(0.02)
 }
 
 /// The three σ of a JSON object equal those of `want`, to 1e-12 relative (the examples and

@@ -3,8 +3,9 @@ mod common;
 use common::rel;
 use ndarray_linalg::Solve;
 use railvib::coupled::{CoupledModel, TrackModel};
-use railvib::paper::figures::{self, PaperCase};
+use railvib::paper::figures;
 use railvib::paper::summary::{PaperResults, Verdict};
+use railvib::study::Scenario;
 use railvib::track::fem::FemTrack;
 use railvib::track::{Track, TrackParams};
 use railvib::vehicle::VehicleParams;
@@ -18,10 +19,7 @@ use std::f64::consts::PI;
 /// grid than the default (the same for both, so the grid cancels) to keep the test short.
 #[test]
 fn fem_converges_to_the_symplectic_track() {
-    let case = PaperCase {
-        grid_density: 0.25,
-        ..PaperCase::default()
-    };
+    let case = Scenario::paper().with_grid_density(0.25);
     let (_, s) = figures::fig6_symplectic::<c64>(&case).unwrap();
     for (margin, claimed) in [(5.0, 2.3e-3), (10.0, 2.8e-5), (20.0, 8.6e-8)] {
         let (_, f) = figures::fig6_fem::<c64>(&case, margin).unwrap();
@@ -123,10 +121,9 @@ fn shape_of(track: &Track<c64>, x: f64) -> Vec<f64> {
 /// The rigid track: the wheel–rail force PSD peaks near √(k_h/M_w)/2π ≈ 201 Hz, the coupled one
 /// near 80 Hz, and below 20 Hz the body σ of the two agree within a few per cent (160 km/h).
 fn rigid_track<A: Field>() {
-    let case = PaperCase {
+    let case = Scenario {
         speed: 160.0 / 3.6,
-        grid_density: 0.25,
-        ..PaperCase::default()
+        ..Scenario::paper().with_grid_density(0.25)
     };
     let (c, r) = figures::fig7_rigid::<A>(&case).unwrap();
     let pr = r[1].peak_hz(20.0, 1000.0).unwrap();

@@ -15,8 +15,9 @@
 mod common;
 use common::rel;
 use railvib::c64;
-use railvib::paper::figures::{self, PaperCase};
+use railvib::paper::figures;
 use railvib::paper::summary::PaperResults;
+use railvib::study::Scenario;
 use railvib::vehicle::{Vehicle, VehicleParams};
 use std::sync::OnceLock;
 
@@ -28,7 +29,7 @@ fn paper() -> &'static PaperResults {
 
 fn sensitivity() -> &'static Vec<figures::SensitivityRow> {
     static R: OnceLock<Vec<figures::SensitivityRow>> = OnceLock::new();
-    R.get_or_init(|| figures::sensitivity::<c64>(&PaperCase::default()).unwrap())
+    R.get_or_init(|| figures::sensitivity::<c64>(&Scenario::paper()).unwrap())
 }
 
 fn print() -> bool {

@@ -257,10 +257,7 @@ fn run_outputs() {
     ] {
         assert!(j["std"][k].as_f64().unwrap() > 0.0, "{k}");
     }
-    let (_, fig6) = railvib::paper::figures::fig6_symplectic::<c64>(
-        &railvib::paper::figures::PaperCase::default(),
-    )
-    .unwrap();
+    let (_, fig6) = railvib::paper::figures::fig6_symplectic::<c64>(&Scenario::paper()).unwrap();
     assert!(
         common::rel(
             j["std"]["car_body_acceleration_m_s2"].as_f64().unwrap(),
@@ -338,4 +335,23 @@ fn sweep_cases_and_table() {
         }
         other => panic!("{:?}", other.map(|s| s.cases().len())),
     }
+}
+
+/// The fields are the truth: a scenario changed field by field keeps the change through
+/// `with` (which edits `to_table` and re-validates), and `to_table` reads back to the same
+/// scenario.
+#[test]
+fn fields_survive_with_and_to_table_round_trips() {
+    let mut s = Scenario::paper();
+    s.track.loss_angle = 0.31;
+    s.vehicle.bogie_mass = 2900.0;
+    s.analysis.points = Some(300);
+    let t = s.with("excitation.speed_kmh", 150.0).unwrap();
+    assert_eq!(t.track.loss_angle, 0.31);
+    assert_eq!(t.vehicle.bogie_mass, 2900.0);
+    assert_eq!(t.analysis.points, Some(300));
+    assert!((t.speed - 150.0 / 3.6).abs() < 1e-15);
+    let text = toml::to_string(&s.to_table()).unwrap();
+    let back = Scenario::from_toml_str(&text, &s.source, std::path::Path::new("")).unwrap();
+    assert_eq!(back, s);
 }

@@ -13,13 +13,10 @@ pub struct Args {
 
 impl Args {
     /// The paper's case, on a coarse grid with `--quick`.
-    pub fn case(&self) -> railvib::paper::figures::PaperCase {
-        let case = railvib::paper::figures::PaperCase::default();
+    pub fn case(&self) -> railvib::study::Scenario {
+        let case = railvib::study::Scenario::paper();
         if self.quick {
-            railvib::paper::figures::PaperCase {
-                grid_density: 0.02,
-                ..case
-            }
+            case.with_grid_density(0.02)
         } else {
             case
         }

@@ -4,6 +4,7 @@
 use crate::error::Result;
 use crate::scalar::{to_f64, Field};
 use crate::study::output::chart;
+use crate::study::Scenario;
 use crate::track::{Track, TrackParams};
 use std::f64::consts::PI;
 
@@ -185,108 +186,15 @@ pub const FIG6_RESPONSES: [crate::coupled::Response; 3] = [
     crate::coupled::Response::WheelForce(0),
 ];
 
-/// One case of the paper's Section 6: vehicle, track, wheel placement, speed, band and spectrum.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PaperCase {
-    /// Vehicle (Table 1).
-    pub vehicle: crate::vehicle::VehicleParams,
-    /// Track (Table 2), with its loss angle and elements per span.
-    pub track: TrackParams,
-    /// Offset of wheelset 1 from the sleeper at the start of its span, m (default mid-span).
-    pub first_wheel_offset: f64,
-    /// Speed, m/s (default 100 km/h).
-    pub speed: f64,
-    /// Lower band limit, Hz (default 0.5).
-    pub f_min_hz: f64,
-    /// Upper band limit, Hz (default 1000).
-    pub f_max_hz: f64,
-    /// The excitation (default: eq. 30 as docs/conventions.md reads it).
-    pub spectrum: crate::irregularity::PaperComposite,
-    /// Grid density factor of [`crate::stats::converged_grid`] (default 0.5).
-    pub grid_density: f64,
-    /// The track model (default: the symplectic infinite track).
-    pub track_model: crate::coupled::TrackModel,
-}
-
-impl Default for PaperCase {
-    fn default() -> Self {
-        let track = TrackParams::default();
-        Self {
-            vehicle: crate::vehicle::VehicleParams::default(),
-            track,
-            first_wheel_offset: 0.5 * track.sleeper_spacing,
-            speed: crate::stats::defaults::SPEED,
-            f_min_hz: crate::stats::defaults::F_MIN_HZ,
-            f_max_hz: crate::stats::defaults::F_MAX_HZ,
-            spectrum: crate::irregularity::PaperComposite::new(),
-            grid_density: crate::stats::defaults::GRID_DENSITY,
-            track_model: crate::coupled::TrackModel::Symplectic,
-        }
-    }
-}
-
-impl PaperCase {
-    /// The converged frequency grid of this case (Hz).
-    pub fn grid(&self) -> Vec<f64> {
-        let dmax = self.vehicle.wheel_distances()[3];
-        crate::stats::converged_grid(
-            self.f_min_hz,
-            self.f_max_hz,
-            self.speed / dmax,
-            &crate::stats::breakpoints_hz(&self.spectrum, self.speed),
-            self.grid_density,
-        )
-    }
-
-    /// The coupled model of this case.
-    ///
-    /// # Errors
-    /// As [`crate::coupled::CoupledModel::new`].
-    pub fn model<A: Field>(&self) -> Result<crate::coupled::CoupledModel<A>> {
-        crate::coupled::CoupledModel::new(&self.vehicle, &self.track, self.first_wheel_offset)?
-            .with_track_model(self.track_model)
-    }
-
-    /// The transfer matrices of this case's model on its grid.
-    ///
-    /// # Errors
-    /// As [`crate::coupled::CoupledModel::transfer`].
-    pub fn transfers<A: Field>(&self) -> Result<Vec<crate::coupled::Transfer<A>>> {
-        self.transfers_on::<A>(&self.grid())
-    }
-
-    /// The transfer matrices of this case's model on the frequencies `f_hz`.
-    ///
-    /// # Errors
-    /// As [`crate::coupled::CoupledModel::transfer`].
-    pub fn transfers_on<A: Field>(&self, f_hz: &[f64]) -> Result<Vec<crate::coupled::Transfer<A>>> {
-        let m = self.model::<A>()?;
-        crate::coupled::sweep::transfers(&m, f_hz, false, &|_, _| {})
-    }
-
-    /// PSDs of `responses` from precomputed transfers at this case's speed and spectrum.
-    ///
-    /// # Errors
-    /// As [`crate::coupled::psd_from_transfers`].
-    pub fn psds<A: Field>(
-        &self,
-        transfers: &[crate::coupled::Transfer<A>],
-        responses: &[crate::coupled::Response],
-    ) -> Result<Vec<crate::stats::Psd>> {
-        let lags = self.vehicle.wheel_distances().map(|d| d / self.speed);
-        crate::coupled::psd_from_transfers(transfers, &lags, &self.spectrum, self.speed, responses)
-    }
-}
-
 /// Fig. 6 by the symplectic model: the three PSDs of [`FIG6_RESPONSES`] and their σ over the
 /// case's band.
 ///
 /// # Errors
-/// As [`PaperCase::transfers`].
-pub fn fig6_symplectic<A: Field>(case: &PaperCase) -> Result<(Vec<crate::stats::Psd>, Sigmas)> {
+/// As [`Scenario::transfers`].
+pub fn fig6_symplectic<A: Field>(case: &Scenario) -> Result<(Vec<crate::stats::Psd>, Sigmas)> {
     let tr = case.transfers::<A>()?;
     let psds = case.psds(&tr, &FIG6_RESPONSES)?;
-    let s = Sigmas::from_psds(&psds, case.f_min_hz, case.f_max_hz);
+    let s = Sigmas::from_psds(&psds, case.analysis.f_min_hz, case.analysis.f_max_hz);
     Ok((psds, s))
 }
 
@@ -294,15 +202,12 @@ pub fn fig6_symplectic<A: Field>(case: &PaperCase) -> Result<(Vec<crate::stats::
 /// the three PSDs and σ, on the same grid as [`fig6_symplectic`]. `case.track_model` is ignored.
 ///
 /// # Errors
-/// As [`PaperCase::transfers`].
+/// As [`Scenario::transfers`].
 pub fn fig6_fem<A: Field>(
-    case: &PaperCase,
+    case: &Scenario,
     margin: f64,
 ) -> Result<(Vec<crate::stats::Psd>, Sigmas)> {
-    let c = PaperCase {
-        track_model: crate::coupled::TrackModel::Fem { margin },
-        ..*case
-    };
+    let c = case.with_track_model(crate::coupled::TrackModel::Fem { margin });
     fig6_symplectic::<A>(&c)
 }
 
@@ -317,19 +222,13 @@ pub const FIG7_RESPONSES: [crate::coupled::Response; 2] = [
 /// [`FIG7_RESPONSES`].
 ///
 /// # Errors
-/// As [`PaperCase::transfers`].
+/// As [`Scenario::transfers`].
 pub fn fig7_rigid<A: Field>(
-    case: &PaperCase,
+    case: &Scenario,
 ) -> Result<(Vec<crate::stats::Psd>, Vec<crate::stats::Psd>)> {
     let grid = case.grid();
-    let sym = PaperCase {
-        track_model: crate::coupled::TrackModel::Symplectic,
-        ..*case
-    };
-    let rig = PaperCase {
-        track_model: crate::coupled::TrackModel::Rigid,
-        ..*case
-    };
+    let sym = case.with_track_model(crate::coupled::TrackModel::Symplectic);
+    let rig = case.with_track_model(crate::coupled::TrackModel::Rigid);
     let a = sym.psds(&sym.transfers_on::<A>(&grid)?, &FIG7_RESPONSES)?;
     let b = rig.psds(&rig.transfers_on::<A>(&grid)?, &FIG7_RESPONSES)?;
     Ok((a, b))
@@ -351,17 +250,17 @@ pub struct Curves {
 /// ν = 0.1, 0.2, 0.3 at 100 km/h).
 ///
 /// # Errors
-/// As [`PaperCase::transfers`].
-pub fn fig8_damping<A: Field>(case: &PaperCase, nus: &[f64]) -> Result<Vec<Curves>> {
+/// As [`Scenario::transfers`].
+pub fn fig8_damping<A: Field>(case: &Scenario, nus: &[f64]) -> Result<Vec<Curves>> {
     let grid = case.grid();
     nus.iter()
         .map(|&nu| {
-            let c = PaperCase {
+            let c = Scenario {
                 track: case.track.with_loss_angle(nu),
-                ..*case
+                ..case.clone()
             };
             let psds = c.psds(&c.transfers_on::<A>(&grid)?, &FIG6_RESPONSES)?;
-            let sigmas = Sigmas::from_psds(&psds, c.f_min_hz, c.f_max_hz);
+            let sigmas = Sigmas::from_psds(&psds, c.analysis.f_min_hz, c.analysis.f_max_hz);
             Ok(Curves {
                 value: nu,
                 psds,
@@ -393,30 +292,30 @@ pub fn body_peaks(psd: &crate::stats::Psd) -> Option<((f64, f64), (f64, f64))> {
 /// spectrum breakpoints added).
 ///
 /// # Errors
-/// As [`PaperCase::transfers`].
-pub fn fig9_velocity<A: Field>(case: &PaperCase, speeds_kmh: &[f64]) -> Result<Vec<Curves>> {
+/// As [`Scenario::transfers`].
+pub fn fig9_velocity<A: Field>(case: &Scenario, speeds_kmh: &[f64]) -> Result<Vec<Curves>> {
     let vmin = speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min);
     let breaks: Vec<f64> = speeds_kmh
         .iter()
-        .flat_map(|&v| crate::stats::breakpoints_hz(&case.spectrum, v / 3.6))
+        .flat_map(|&v| crate::stats::breakpoints_hz(case.spectrum.as_dyn().as_ref(), v / 3.6))
         .collect();
     let grid = crate::stats::converged_grid(
-        case.f_min_hz,
-        case.f_max_hz,
+        case.analysis.f_min_hz,
+        case.analysis.f_max_hz,
         (vmin / 3.6) / case.vehicle.wheel_distances()[3],
         &breaks,
-        case.grid_density,
+        case.analysis.grid_density,
     );
     let tr = case.transfers_on::<A>(&grid)?;
     speeds_kmh
         .iter()
         .map(|&v| {
-            let c = PaperCase {
+            let c = Scenario {
                 speed: v / 3.6,
-                ..*case
+                ..case.clone()
             };
             let psds = c.psds(&tr, &FIG6_RESPONSES)?;
-            let sigmas = Sigmas::from_psds(&psds, c.f_min_hz, c.f_max_hz);
+            let sigmas = Sigmas::from_psds(&psds, c.analysis.f_min_hz, c.analysis.f_max_hz);
             Ok(Curves {
                 value: v,
                 psds,
@@ -442,29 +341,25 @@ pub struct SensitivityRow {
 ///
 /// # Errors
 /// As [`fig6_symplectic`].
-pub fn sensitivity<A: Field>(base: &PaperCase) -> Result<Vec<SensitivityRow>> {
+pub fn sensitivity<A: Field>(base: &Scenario) -> Result<Vec<SensitivityRow>> {
     let mut rows = Vec::new();
-    let wide = PaperCase {
-        f_min_hz: 0.5,
-        f_max_hz: 2000.0,
-        ..*base
-    };
+    let wide = base.with_band(0.5, 2000.0);
     let tr = wide.transfers::<A>()?;
     let m = wide.model::<A>()?;
     let lags = m.lags(base.speed);
     let psds = crate::coupled::psd_from_transfers(
         &tr,
         &lags,
-        &base.spectrum,
+        base.spectrum.as_dyn().as_ref(),
         base.speed,
         &FIG6_RESPONSES,
     )?;
     rows.push(SensitivityRow {
         reading: format!(
             "reading of docs/conventions.md: {}-{} Hz, mid-span, 1 element/span, eq. 30 per cycle/m",
-            base.f_min_hz, base.f_max_hz
+            base.analysis.f_min_hz, base.analysis.f_max_hz
         ),
-        sigmas: Sigmas::from_psds(&psds, base.f_min_hz, base.f_max_hz),
+        sigmas: Sigmas::from_psds(&psds, base.analysis.f_min_hz, base.analysis.f_max_hz),
     });
     for lo in [0.5, 1.0] {
         for hi in [100.0, 500.0, 1000.0, 2000.0] {
@@ -483,23 +378,23 @@ pub fn sensitivity<A: Field>(base: &PaperCase) -> Result<Vec<SensitivityRow>> {
     )?;
     rows.push(SensitivityRow {
         reading: "eq. 30 short-wave part literally per rad/m".into(),
-        sigmas: Sigmas::from_psds(&lit, base.f_min_hz, base.f_max_hz),
+        sigmas: Sigmas::from_psds(&lit, base.analysis.f_min_hz, base.analysis.f_max_hz),
     });
-    let over = PaperCase {
+    let over = Scenario {
         first_wheel_offset: 0.0,
-        ..*base
+        ..base.clone()
     };
     rows.push(SensitivityRow {
         reading: "wheelset 1 over a sleeper".into(),
         sigmas: fig6_symplectic::<A>(&over)?.1,
     });
     for ne in [2, 4] {
-        let c = PaperCase {
+        let c = Scenario {
             track: TrackParams {
                 elements_per_span: ne,
                 ..base.track
             },
-            ..*base
+            ..base.clone()
         };
         rows.push(SensitivityRow {
             reading: format!("{ne} elements per span"),

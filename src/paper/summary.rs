@@ -3,11 +3,10 @@
 //! them and [`PaperResults::statements`] as `summary.md`.
 
 use crate::error::Result;
-use crate::paper::figures::{
-    self, Curves, PaperCase, PeakPair, PropagationRow, ReceptanceRow, Sigmas,
-};
+use crate::paper::figures::{self, Curves, PeakPair, PropagationRow, ReceptanceRow, Sigmas};
 use crate::scalar::Field;
 use crate::stats::Psd;
+use crate::study::Scenario;
 use std::fmt::Write as _;
 
 /// All computed figures of the paper (Figs 4–9).
@@ -74,27 +73,26 @@ impl PaperResults {
     /// # Errors
     /// Any numerical failure of the models (none is expected with the defaults).
     pub fn compute<A: Field>() -> Result<Self> {
-        Self::compute_for::<A>(&PaperCase::default())
+        Self::compute_for::<A>(&Scenario::paper())
     }
 
-    /// Computes every figure for `case` (the paper's case is [`PaperCase::default`]; a coarser
+    /// Computes every figure for `case` (the paper's case is [`Scenario::paper`]; a coarser
     /// `grid_density` gives a quick, less converged run).
     ///
     /// # Errors
     /// Any numerical failure of the models.
-    pub fn compute_for<A: Field>(case: &PaperCase) -> Result<Self> {
+    pub fn compute_for<A: Field>(case: &Scenario) -> Result<Self> {
         let track = case.track;
-        let case = *case;
         let fig4 = figures::fig4_propagation::<A>(&track, &figures::uniform_hz(0.5, 100.0, 0.5))?;
         let fig5 = figures::fig5_receptance::<A>(&track, &figures::uniform_hz(0.5, 200.0, 0.5))?;
-        let fig6_symplectic = figures::fig6_symplectic::<A>(&case)?;
-        let fig6_fem = figures::fig6_fem::<A>(&case, crate::track::fem::DEFAULT_MARGIN)?;
-        let fig7 = figures::fig7_rigid::<A>(&PaperCase {
+        let fig6_symplectic = figures::fig6_symplectic::<A>(case)?;
+        let fig6_fem = figures::fig6_fem::<A>(case, crate::track::fem::DEFAULT_MARGIN)?;
+        let fig7 = figures::fig7_rigid::<A>(&Scenario {
             speed: 160.0 / 3.6,
-            ..case
+            ..case.clone()
         })?;
-        let fig8 = figures::fig8_damping::<A>(&case, &[0.1, 0.2, 0.3])?;
-        let fig9 = figures::fig9_velocity::<A>(&case, &Self::sweep_speeds())?;
+        let fig8 = figures::fig8_damping::<A>(case, &[0.1, 0.2, 0.3])?;
+        let fig9 = figures::fig9_velocity::<A>(case, &Self::sweep_speeds())?;
         let fig9_peaks = figures::track_body_peaks(&fig9);
         Ok(Self {
             fig4,
@@ -471,14 +469,14 @@ fn count_peaks(psd: &Psd, lo: f64, hi: f64) -> usize {
 /// # Errors
 /// Any numerical failure, or [`crate::Error::Io`] when a file cannot be written.
 pub fn write_paper<A: Field>(dir: &std::path::Path) -> Result<String> {
-    write_paper_for::<A>(dir, &PaperCase::default())
+    write_paper_for::<A>(dir, &Scenario::paper())
 }
 
 /// [`write_paper`] for another case (e.g. a coarser grid for a quick run).
 ///
 /// # Errors
 /// As [`write_paper`].
-pub fn write_paper_for<A: Field>(dir: &std::path::Path, case: &PaperCase) -> Result<String> {
+pub fn write_paper_for<A: Field>(dir: &std::path::Path, case: &Scenario) -> Result<String> {
     let r = PaperResults::compute_for::<A>(case)?;
     figures::write_fig4(dir, &r.fig4)?;
     figures::write_fig5(dir, &r.fig5)?;

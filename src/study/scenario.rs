@@ -190,8 +190,6 @@ pub struct Scenario {
     pub spectrum: Spectrum,
     /// Analysis settings.
     pub analysis: Analysis,
-    raw: toml::Table,
-    base_dir: PathBuf,
 }
 
 fn scenario_err(file: &str, key: &str, reason: impl Into<String>, line: Option<usize>) -> Error {
@@ -494,8 +492,6 @@ impl Scenario {
                 grid_density,
                 bands,
             },
-            raw,
-            base_dir: base_dir.to_path_buf(),
         })
     }
 
@@ -513,7 +509,7 @@ impl Scenario {
                 None,
             )
         })?;
-        let mut raw = self.raw.clone();
+        let mut raw = self.to_table();
         let entry = raw
             .entry(section.to_string())
             .or_insert_with(|| toml::Value::Table(toml::Table::new()));
@@ -535,7 +531,66 @@ impl Scenario {
             table.remove("speed_m_s");
         }
         table.insert(name.to_string(), v);
-        Self::from_table(raw, &self.source, &self.base_dir, "")
+        // table paths are stored resolved: no base folder to add
+        Self::from_table(raw, &self.source, Path::new(""), "")
+    }
+
+    /// The scenario as a scenario file's table, every key explicit (what [`with`](Self::with)
+    /// edits and re-validates). The fields are the truth: a scenario changed field by field
+    /// is changed here too.
+    pub fn to_table(&self) -> toml::Table {
+        use toml::Value;
+        let table = |t: std::result::Result<toml::Table, _>| Value::Table(t.unwrap_or_default());
+        let mut track = toml::Table::try_from(self.track).unwrap_or_default();
+        track.insert(
+            "first_wheel_offset".into(),
+            Value::Float(self.first_wheel_offset),
+        );
+        let spectrum = match &self.spectrum {
+            Spectrum::Table { path, .. } => {
+                let mut t = toml::Table::new();
+                t.insert("table".into(), Value::String(path.display().to_string()));
+                Value::Table(t)
+            }
+            other => Value::String(other.key()),
+        };
+        let mut excitation = toml::Table::new();
+        excitation.insert("speed_m_s".into(), Value::Float(self.speed));
+        excitation.insert("spectrum".into(), spectrum);
+        let a = &self.analysis;
+        let mut analysis = toml::Table::new();
+        analysis.insert("f_min_hz".into(), Value::Float(a.f_min_hz));
+        analysis.insert("f_max_hz".into(), Value::Float(a.f_max_hz));
+        if let Some(n) = a.points {
+            analysis.insert("points".into(), Value::Integer(n as i64));
+        }
+        let spacing = match a.spacing {
+            Spacing::Log => "log",
+            Spacing::Linear => "linear",
+        };
+        analysis.insert("spacing".into(), Value::String(spacing.into()));
+        let model = match a.model {
+            TrackModel::Symplectic => "symplectic",
+            TrackModel::Fem { margin } => {
+                analysis.insert("fem_margin".into(), Value::Float(margin));
+                "fem"
+            }
+            TrackModel::Rigid => "rigid",
+        };
+        analysis.insert("model".into(), Value::String(model.into()));
+        analysis.insert("grid_density".into(), Value::Float(a.grid_density));
+        let bands = a
+            .bands
+            .iter()
+            .map(|&(lo, hi)| Value::Array(vec![Value::Float(lo), Value::Float(hi)]))
+            .collect();
+        analysis.insert("bands".into(), Value::Array(bands));
+        let mut t = toml::Table::new();
+        t.insert("vehicle".into(), table(toml::Table::try_from(self.vehicle)));
+        t.insert("track".into(), Value::Table(track));
+        t.insert("excitation".into(), Value::Table(excitation));
+        t.insert("analysis".into(), Value::Table(analysis));
+        t
     }
 
     /// The frequency grid, Hz: `points` with `spacing`, or the converged grid of
@@ -560,6 +615,67 @@ impl Scenario {
                 )
             }
         }
+    }
+
+    /// A copy on another track model (unvalidated here: the model checks it when built).
+    pub fn with_track_model(&self, model: TrackModel) -> Self {
+        let mut c = self.clone();
+        c.analysis.model = model;
+        c
+    }
+
+    /// A copy with the band `[f_min_hz, f_max_hz]` (unvalidated here, as
+    /// [`with_track_model`](Self::with_track_model)).
+    pub fn with_band(&self, f_min_hz: f64, f_max_hz: f64) -> Self {
+        let mut c = self.clone();
+        c.analysis.f_min_hz = f_min_hz;
+        c.analysis.f_max_hz = f_max_hz;
+        c
+    }
+
+    /// A copy with the density factor `grid_density` of the converged grid (unvalidated here,
+    /// as [`with_track_model`](Self::with_track_model)).
+    pub fn with_grid_density(&self, grid_density: f64) -> Self {
+        let mut c = self.clone();
+        c.analysis.grid_density = grid_density;
+        c
+    }
+
+    /// The transfer matrices of this scenario's model on its grid.
+    ///
+    /// # Errors
+    /// As [`CoupledModel::transfer`].
+    pub fn transfers<A: Field>(&self) -> Result<Vec<crate::coupled::Transfer<A>>> {
+        self.transfers_on::<A>(&self.grid())
+    }
+
+    /// The transfer matrices of this scenario's model on the frequencies `f_hz`.
+    ///
+    /// # Errors
+    /// As [`CoupledModel::transfer`].
+    pub fn transfers_on<A: Field>(&self, f_hz: &[f64]) -> Result<Vec<crate::coupled::Transfer<A>>> {
+        let m = self.model::<A>()?;
+        crate::coupled::sweep::transfers(&m, f_hz, false, &|_, _| {})
+    }
+
+    /// PSDs of `responses` from precomputed transfers at this scenario's speed and spectrum.
+    ///
+    /// # Errors
+    /// As [`crate::coupled::psd_from_transfers`].
+    pub fn psds<A: Field>(
+        &self,
+        transfers: &[crate::coupled::Transfer<A>],
+        responses: &[crate::coupled::Response],
+    ) -> Result<Vec<crate::stats::Psd>> {
+        let lags = self.vehicle.wheel_distances().map(|d| d / self.speed);
+        let spectrum = self.spectrum.as_dyn();
+        crate::coupled::psd_from_transfers(
+            transfers,
+            &lags,
+            spectrum.as_ref(),
+            self.speed,
+            responses,
+        )
     }
 
     /// The coupled model of the scenario.
