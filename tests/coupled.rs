@@ -1,6 +1,6 @@
 //! The coupled vehicle–track model: the two formulations agree, the grid is converged, the
 //! Fig. 6 numbers against the paper, and a single-dof oscillator checks PEM + integration.
-mod common;
+use crate::common;
 use common::{c64_of, rel, Tol};
 use railvib::coupled::{CoupledModel, Response, OUTPUTS};
 use railvib::irregularity::PaperComposite;

@@ -1,5 +1,5 @@
 //! Issue #4: the FEM verification track, the rigid track, Figs 6–9 and the Section 6 summary.
-mod common;
+use crate::common;
 use common::rel;
 use ndarray_linalg::Solve;
 use railvib::coupled::{CoupledModel, TrackModel};

@@ -1,5 +1,5 @@
 //! Engineering outputs against published tables and hand calculations.
-mod common;
+use crate::common;
 use common::rel;
 use railvib::indices::*;
 use railvib::stats::Psd;

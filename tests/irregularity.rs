@@ -1,5 +1,5 @@
 //! Irregularity spectra against values computed by hand from their formulas.
-mod common;
+use crate::common;
 use common::rel;
 use railvib::irregularity::*;
 use std::f64::consts::PI;

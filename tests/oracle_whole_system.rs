@@ -28,7 +28,7 @@
 //! orders.
 // index loops mirror the matrices' formulas
 #![allow(clippy::needless_range_loop)]
-mod common;
+use crate::common;
 use common::independent::{eq30, hermite, Veh};
 use num_complex::Complex64 as C;
 use railvib::coupled::{CoupledModel, Response};

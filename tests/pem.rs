@@ -5,7 +5,7 @@
 //!
 //! Tolerances: every quantity here is a handful of products of O(1) numbers, so c64 agrees to
 //! 1e-14 relative and c32 to 1e-6 (a few ulps of f32).
-mod common;
+use crate::common;
 use common::{c64_of, Tol};
 use ndarray::{array, Array2};
 use railvib::pem::{

@@ -1,5 +1,5 @@
 //! The generic periodic layer against closed forms (mass–spring chains) and the finite chain.
-mod common;
+use crate::common;
 use common::{c64_of, crel, Tol};
 use ndarray::{array, Array1};
 use railvib::periodic::{FiniteChain, Partition, PeriodicCell};

@@ -12,7 +12,7 @@
 //! Tolerance: 2e-4 relative for σ (the converged grid is good to ~1e-4, `stats::converged_grid`),
 //! 1e-3 for values read at a grid's peak, and the stated step for frequencies and speeds read
 //! off a grid.
-mod common;
+use crate::common;
 use common::rel;
 use railvib::c64;
 use railvib::paper::figures;

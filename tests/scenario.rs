@@ -1,6 +1,6 @@
 //! Scenario files: defaults, parsing, errors with file/key/line, sweeps' `with`, grids, outputs,
 //! parallel = serial bit for bit.
-mod common;
+use crate::common;
 use railvib::coupled::TrackModel;
 use railvib::study::scenario::{Scenario, Spectrum};
 use railvib::track::TrackParams;

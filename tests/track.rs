@@ -1,5 +1,5 @@
 //! The track model: the beam element against closed forms, and the paper's words on Figs 4–5.
-mod common;
+use crate::common;
 use common::{c64_of, crel, rel, Tol};
 use railvib::paper::figures::{fig4_propagation, fig5_receptance, uniform_hz};
 use railvib::track::{

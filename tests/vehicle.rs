@@ -1,5 +1,5 @@
 //! The vehicle model and the linearised contact spring.
-mod common;
+use crate::common;
 use common::rel;
 use ndarray_linalg::{Eigh, UPLO};
 use railvib::vehicle::{Vehicle, VehicleParams};

@@ -1,0 +1,23 @@
+//! The integration tests, in one binary: the generic core is compiled and linked once for all of
+//! them instead of once per file (the files were separate binaries). Each file is a module;
+//! `cargo test --test integration coupled::` runs one of them.
+
+#[macro_use]
+mod common;
+
+mod alloc;
+mod cli;
+mod coupled;
+mod examples;
+mod figures;
+mod indices;
+mod irregularity;
+mod oracle_whole_system;
+mod pem;
+mod periodic;
+mod regression;
+mod scenario;
+mod stats;
+mod threads;
+mod track;
+mod vehicle;
