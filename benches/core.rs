@@ -1,4 +1,5 @@
-//! Criterion benchmarks of the per-frequency core (c64). Run with `cargo bench`; CI does not.
+//! Criterion benchmarks of the per-frequency core (c64). Run with
+//! `cargo bench -p railvib-benches`; CI lints them but does not run them.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 mod common;
 use common::*;
