@@ -19,7 +19,8 @@ use railvib::paper::figures;
 fn main() {
     let args = common::args();
     if args.json {
-        let (_, s) = common::or_fail(figures::fig6_symplectic::<c64>(&args.case()));
+        let railvib::paper::figures::Spectra { psds: _, sigmas: s } =
+            common::or_fail(figures::fig6_symplectic::<c64>(&args.case()));
         println!("{}", s.to_json());
         return;
     }

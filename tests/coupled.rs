@@ -94,9 +94,13 @@ fn same_cell_and_over_sleeper() {
 #[test]
 fn sigma_is_grid_independent() {
     let base = Scenario::paper();
-    let (_, s1) = fig6_symplectic::<c64>(&base).unwrap();
-    let (_, s2) =
-        fig6_symplectic::<c64>(&base.with_grid_density(2.0 * base.analysis.grid_density)).unwrap();
+    let railvib::paper::figures::Spectra {
+        psds: _,
+        sigmas: s1,
+    } = fig6_symplectic::<c64>(&base).unwrap();
+    let s2 = fig6_symplectic::<c64>(&base.with_grid_density(2.0 * base.analysis.grid_density))
+        .unwrap()
+        .sigmas;
     for (a, b) in s1.as_array().iter().zip(s2.as_array()) {
         assert!(rel(*a, b) < 1e-4, "{a} vs {b}");
     }
@@ -120,7 +124,8 @@ fn sigma_is_grid_independent() {
 /// paper's words on where the PSDs peak. The σ themselves are pinned in `regression.rs`.
 #[test]
 fn fig6_against_the_paper() {
-    let (psds, s) = fig6_symplectic::<c64>(&Scenario::paper()).unwrap();
+    let railvib::paper::figures::Spectra { psds, sigmas: s } =
+        fig6_symplectic::<c64>(&Scenario::paper()).unwrap();
     let p = Sigmas::PAPER;
     assert!(rel(s.body_acc_std_m_s2, p.body_acc_std_m_s2) < 0.01);
     assert!(rel(s.bogie1_acc_std_m_s2, p.bogie1_acc_std_m_s2) < 0.05);
@@ -140,8 +145,10 @@ fn fig6_against_the_paper() {
 #[test]
 fn c32_agrees_with_c64() {
     let case = Scenario::paper().with_grid_density(0.25);
-    let (_, a) = fig6_symplectic::<c64>(&case).unwrap();
-    let (_, b) = fig6_symplectic::<railvib::c32>(&case).unwrap();
+    let railvib::paper::figures::Spectra { psds: _, sigmas: a } =
+        fig6_symplectic::<c64>(&case).unwrap();
+    let railvib::paper::figures::Spectra { psds: _, sigmas: b } =
+        fig6_symplectic::<railvib::c32>(&case).unwrap();
     assert!(
         rel(a.body_acc_std_m_s2, b.body_acc_std_m_s2) < 1e-3,
         "{a:?} {b:?}"

@@ -123,8 +123,14 @@ fn fig6_files_and_json() {
     // the example builds its models from the public types; `railvib paper` computes the same
     // figure through `paper::figures`: the numbers are the same (to rounding of the JSON text)
     let case = quick_case();
-    let (_, ss) = figures::fig6_symplectic::<c64>(&case).unwrap();
-    let (_, sf) = figures::fig6_fem::<c64>(&case, railvib::track::fem::DEFAULT_MARGIN).unwrap();
+    let railvib::paper::figures::Spectra {
+        psds: _,
+        sigmas: ss,
+    } = figures::fig6_symplectic::<c64>(&case).unwrap();
+    let railvib::paper::figures::Spectra {
+        psds: _,
+        sigmas: sf,
+    } = figures::fig6_fem::<c64>(&case, railvib::track::fem::DEFAULT_MARGIN).unwrap();
     for (k, want) in [("symplectic", ss), ("fem", sf)] {
         same_sigmas(&v[k], &want, k);
     }

@@ -20,9 +20,11 @@ use std::f64::consts::PI;
 #[test]
 fn fem_converges_to_the_symplectic_track() {
     let case = Scenario::paper().with_grid_density(0.25);
-    let (_, s) = figures::fig6_symplectic::<c64>(&case).unwrap();
+    let railvib::paper::figures::Spectra { psds: _, sigmas: s } =
+        figures::fig6_symplectic::<c64>(&case).unwrap();
     for (margin, claimed) in [(5.0, 2.3e-3), (10.0, 2.8e-5), (20.0, 8.6e-8)] {
-        let (_, f) = figures::fig6_fem::<c64>(&case, margin).unwrap();
+        let railvib::paper::figures::Spectra { psds: _, sigmas: f } =
+            figures::fig6_fem::<c64>(&case, margin).unwrap();
         let d = s
             .as_array()
             .iter()
@@ -125,7 +127,10 @@ fn rigid_track<A: Field>() {
         speed: 160.0 / 3.6,
         ..Scenario::paper().with_grid_density(0.25)
     };
-    let (c, r) = figures::fig7_rigid::<A>(&case).unwrap();
+    let railvib::paper::figures::RigidComparison {
+        coupled: c,
+        rigid: r,
+    } = figures::fig7_rigid::<A>(&case).unwrap();
     let pr = r[1].peak_hz(20.0, 1000.0).unwrap();
     let pc = c[1].peak_hz(20.0, 1000.0).unwrap();
     assert!((pr - 201.0).abs() < 5.0, "rigid peak {pr}");

@@ -49,7 +49,7 @@ fn pin(what: &str, got: f64, expect: f64, tol: f64) {
 /// The three σ of Fig. 6 (README "Results against the paper").
 #[test]
 fn fig6_sigmas() {
-    let s = paper().fig6_symplectic.1;
+    let s = paper().fig6_symplectic.sigmas;
     pin("body sigma m/s^2", s.body_acc_std_m_s2, 0.11228, 2e-4);
     pin("bogie-1 sigma m/s^2", s.bogie1_acc_std_m_s2, 0.40714, 2e-4);
     pin("wheel-1 force sigma N", s.wheel1_force_std_n, 19356.9, 2e-4);
@@ -115,7 +115,7 @@ fn fig9_equal_peak_speed() {
 /// converged grid. (Oracle for the rigid peak: √(k_h/M_w)/2π = 201 Hz, `vehicle.rs`.)
 #[test]
 fn fig7_force_peaks() {
-    let (c, r) = &paper().fig7;
+    let (c, r) = (&paper().fig7.coupled, &paper().fig7.rigid);
     let pr = r[1].peak_hz(20.0, 1000.0).unwrap();
     let pc = c[1].peak_hz(20.0, 1000.0).unwrap();
     if print() {

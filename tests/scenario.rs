@@ -257,7 +257,10 @@ fn run_outputs() {
     ] {
         assert!(j["std"][k].as_f64().unwrap() > 0.0, "{k}");
     }
-    let (_, fig6) = railvib::paper::figures::fig6_symplectic::<c64>(&Scenario::paper()).unwrap();
+    let railvib::paper::figures::Spectra {
+        psds: _,
+        sigmas: fig6,
+    } = railvib::paper::figures::fig6_symplectic::<c64>(&Scenario::paper()).unwrap();
     assert!(
         common::rel(
             j["std"]["car_body_acceleration_m_s2"].as_f64().unwrap(),

@@ -330,6 +330,7 @@ impl<A: Field> CoupledModel<A> {
     }
 
     /// The per-frequency work of every sweep: `omega` is validated by the caller.
+    #[inline]
     pub(super) fn transfer_array_unchecked(
         &self,
         omega: f64,

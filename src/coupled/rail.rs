@@ -104,6 +104,7 @@ impl<A: Field> SymplecticRail<A> {
 }
 
 impl<A: Field> RailReceptance<A> for SymplecticRail<A> {
+    #[inline]
     fn contact_receptance(&self, omega: f64) -> Result<RailSolution<A>> {
         let (g, solver, fallback) = match &self.kernel {
             Some(k) => match k.receptance(omega) {

@@ -186,16 +186,34 @@ pub const FIG6_RESPONSES: [crate::coupled::Response; 3] = [
     crate::coupled::Response::WheelForce(0),
 ];
 
+/// PSDs and their σ: what [`fig6_symplectic`] and [`fig6_fem`] return.
+#[derive(Debug, Clone)]
+pub struct Spectra {
+    /// The PSDs of [`FIG6_RESPONSES`].
+    pub psds: Vec<crate::stats::Psd>,
+    /// Their σ over the case's band.
+    pub sigmas: Sigmas,
+}
+
+/// The two models of Fig. 7: what [`fig7_rigid`] returns.
+#[derive(Debug, Clone)]
+pub struct RigidComparison {
+    /// The PSDs of [`FIG7_RESPONSES`] on the symplectic (coupled) track.
+    pub coupled: Vec<crate::stats::Psd>,
+    /// The same on the rigid track.
+    pub rigid: Vec<crate::stats::Psd>,
+}
+
 /// Fig. 6 by the symplectic model: the three PSDs of [`FIG6_RESPONSES`] and their σ over the
 /// case's band.
 ///
 /// # Errors
 /// As [`Scenario::transfers`].
-pub fn fig6_symplectic<A: Field>(case: &Scenario) -> Result<(Vec<crate::stats::Psd>, Sigmas)> {
+pub fn fig6_symplectic<A: Field>(case: &Scenario) -> Result<Spectra> {
     let tr = case.transfers::<A>()?;
     let psds = case.psds(&tr, &FIG6_RESPONSES)?;
     let s = Sigmas::from_psds(&psds, case.analysis.f_min_hz, case.analysis.f_max_hz);
-    Ok((psds, s))
+    Ok(Spectra { psds, sigmas: s })
 }
 
 /// Fig. 6 by the FEM track (the paper's verification) with `margin` m beyond the outer wheels:
@@ -203,10 +221,7 @@ pub fn fig6_symplectic<A: Field>(case: &Scenario) -> Result<(Vec<crate::stats::P
 ///
 /// # Errors
 /// As [`Scenario::transfers`].
-pub fn fig6_fem<A: Field>(
-    case: &Scenario,
-    margin: f64,
-) -> Result<(Vec<crate::stats::Psd>, Sigmas)> {
+pub fn fig6_fem<A: Field>(case: &Scenario, margin: f64) -> Result<Spectra> {
     let c = case.with_track_model(crate::coupled::TrackModel::Fem { margin });
     fig6_symplectic::<A>(&c)
 }
@@ -218,20 +233,20 @@ pub const FIG7_RESPONSES: [crate::coupled::Response; 2] = [
 ];
 
 /// Fig. 7: the rigid-track model against the coupled (symplectic) one at `case.speed`
-/// (the paper: 160 km/h, ν = 0.2). Returns `(coupled, rigid)`, each the PSDs of
-/// [`FIG7_RESPONSES`].
+/// (the paper: 160 km/h, ν = 0.2), each the PSDs of [`FIG7_RESPONSES`].
 ///
 /// # Errors
 /// As [`Scenario::transfers`].
-pub fn fig7_rigid<A: Field>(
-    case: &Scenario,
-) -> Result<(Vec<crate::stats::Psd>, Vec<crate::stats::Psd>)> {
+pub fn fig7_rigid<A: Field>(case: &Scenario) -> Result<RigidComparison> {
     let grid = case.grid();
     let sym = case.with_track_model(crate::coupled::TrackModel::Symplectic);
     let rig = case.with_track_model(crate::coupled::TrackModel::Rigid);
     let a = sym.psds(&sym.transfers_on::<A>(&grid)?, &FIG7_RESPONSES)?;
     let b = rig.psds(&rig.transfers_on::<A>(&grid)?, &FIG7_RESPONSES)?;
-    Ok((a, b))
+    Ok(RigidComparison {
+        coupled: a,
+        rigid: b,
+    })
 }
 
 /// One member of a family of curves (Figs 8, 9): the parameter, the PSDs of [`FIG6_RESPONSES`]
@@ -386,7 +401,7 @@ pub fn sensitivity<A: Field>(base: &Scenario) -> Result<Vec<SensitivityRow>> {
     };
     rows.push(SensitivityRow {
         reading: "wheelset 1 over a sleeper".into(),
-        sigmas: fig6_symplectic::<A>(&over)?.1,
+        sigmas: fig6_symplectic::<A>(&over)?.sigmas,
     });
     for ne in [2, 4] {
         let c = Scenario {
@@ -398,7 +413,7 @@ pub fn sensitivity<A: Field>(base: &Scenario) -> Result<Vec<SensitivityRow>> {
         };
         rows.push(SensitivityRow {
             reading: format!("{ne} elements per span"),
-            sigmas: fig6_symplectic::<A>(&c)?.1,
+            sigmas: fig6_symplectic::<A>(&c)?.sigmas,
         });
     }
     Ok(rows)

@@ -3,7 +3,9 @@
 //! them and [`PaperResults::statements`] as `summary.md`.
 
 use crate::error::Result;
-use crate::paper::figures::{self, Curves, PeakPair, PropagationRow, ReceptanceRow, Sigmas};
+use crate::paper::figures::{
+    self, Curves, PeakPair, PropagationRow, ReceptanceRow, RigidComparison, Sigmas, Spectra,
+};
 use crate::scalar::Field;
 use crate::stats::Psd;
 use crate::study::Scenario;
@@ -17,11 +19,11 @@ pub struct PaperResults {
     /// Fig. 5 rows, 0.5–200 Hz.
     pub fig5: Vec<ReceptanceRow>,
     /// Fig. 6, symplectic: PSDs and σ.
-    pub fig6_symplectic: (Vec<Psd>, Sigmas),
+    pub fig6_symplectic: Spectra,
     /// Fig. 6, FEM at 20 m margins: PSDs and σ.
-    pub fig6_fem: (Vec<Psd>, Sigmas),
+    pub fig6_fem: Spectra,
     /// Fig. 7 at 160 km/h: (coupled, rigid).
-    pub fig7: (Vec<Psd>, Vec<Psd>),
+    pub fig7: RigidComparison,
     /// Fig. 8: ν = 0.1, 0.2, 0.3 at 100 km/h.
     pub fig8: Vec<Curves>,
     /// Fig. 9: V = 80, 90, …, 250 km/h.
@@ -194,7 +196,7 @@ impl PaperResults {
             (40.0..46.0).contains(&pk),
         );
         // Fig. 6 sigmas
-        let (s, f) = (self.fig6_symplectic.1, self.fig6_fem.1);
+        let (s, f) = (self.fig6_symplectic.sigmas, self.fig6_fem.sigmas);
         let names = [
             "car-body acceleration sigma",
             "bogie-1 acceleration sigma",
@@ -229,7 +231,7 @@ impl PaperResults {
             "<= 1e-4 relative",
             fd <= 1e-4,
         );
-        let bp = self.fig6_symplectic.0[0]
+        let bp = self.fig6_symplectic.psds[0]
             .peak_hz(0.5, 1000.0)
             .unwrap_or(f64::NAN);
         push(
@@ -239,10 +241,10 @@ impl PaperResults {
             "peak in 0.8-2 Hz",
             (0.8..2.0).contains(&bp),
         );
-        let bg40 = self.fig6_symplectic.0[1]
+        let bg40 = self.fig6_symplectic.psds[1]
             .peak_hz(30.0, 60.0)
             .unwrap_or(f64::NAN);
-        let bg80 = self.fig6_symplectic.0[1]
+        let bg80 = self.fig6_symplectic.psds[1]
             .peak_hz(60.0, 120.0)
             .unwrap_or(f64::NAN);
         push(
@@ -252,7 +254,7 @@ impl PaperResults {
             "peaks in 35-50 and 70-90 Hz",
             (35.0..50.0).contains(&bg40) && (70.0..90.0).contains(&bg80),
         );
-        let hf = count_peaks(&self.fig6_symplectic.0[2], 200.0, 1000.0);
+        let hf = count_peaks(&self.fig6_symplectic.psds[2], 200.0, 1000.0);
         push(
             "Fig. 6",
             "force PSD has several more peaks in 200-1000 Hz",
@@ -261,7 +263,7 @@ impl PaperResults {
             hf >= 3,
         );
         // Fig. 7
-        let (c, r) = (&self.fig7.0, &self.fig7.1);
+        let (c, r) = (&self.fig7.coupled, &self.fig7.rigid);
         let (bc, br) = (c[0].std_band(0.5, 20.0), r[0].std_band(0.5, 20.0));
         let dlow = (bc - br).abs() / bc;
         push(
@@ -483,11 +485,11 @@ pub fn write_paper_for<A: Field>(dir: &std::path::Path, case: &Scenario) -> Resu
     figures::write_fig6(
         dir,
         &[
-            ("symplectic".into(), &r.fig6_symplectic.0),
-            ("fem".into(), &r.fig6_fem.0),
+            ("symplectic".into(), &r.fig6_symplectic.psds),
+            ("fem".into(), &r.fig6_fem.psds),
         ],
     )?;
-    figures::write_fig7(dir, &r.fig7.0, &r.fig7.1)?;
+    figures::write_fig7(dir, &r.fig7.coupled, &r.fig7.rigid)?;
     figures::write_curves(dir, "fig8", "Fig. 8", "nu", &r.fig8)?;
     figures::write_fig9_sweep(dir, &r.fig9)?;
     let three: Vec<_> = r
@@ -509,8 +511,8 @@ pub fn write_paper_for<A: Field>(dir: &std::path::Path, case: &Scenario) -> Resu
     for k in 0..3 {
         let (p, o, f) = (
             Sigmas::PAPER.as_array()[k],
-            r.fig6_symplectic.1.as_array()[k],
-            r.fig6_fem.1.as_array()[k],
+            r.fig6_symplectic.sigmas.as_array()[k],
+            r.fig6_fem.sigmas.as_array()[k],
         );
         let _ = writeln!(
             md,
