@@ -32,6 +32,21 @@ pub fn run_responses() -> Vec<(Response, &'static str)> {
     ]
 }
 
+/// The name of a σ in `summary.json` and `sweep.csv`: the response's column name of
+/// [`run_responses`] with its unit as a suffix (`rad_s2`, `n`, `m`, `m_s2`).
+pub fn sigma_key(name: &str) -> String {
+    let unit = if name.contains("pitch") {
+        "rad_s2"
+    } else if name.ends_with("force") {
+        "n"
+    } else if name.ends_with("displacement") {
+        "m"
+    } else {
+        "m_s2"
+    };
+    format!("{name}_{unit}")
+}
+
 /// The result of running a scenario: the PSDs of [`run_responses`] on the scenario's grid.
 #[derive(Debug, Clone)]
 pub struct RunResult {
@@ -125,18 +140,7 @@ impl RunResult {
         let std: serde_json::Map<String, serde_json::Value> = self
             .stds()
             .into_iter()
-            .map(|(n, s)| {
-                let unit = if n.contains("pitch") {
-                    "rad_s2"
-                } else if n.ends_with("force") {
-                    "n"
-                } else if n.ends_with("displacement") {
-                    "m"
-                } else {
-                    "m_s2"
-                };
-                (format!("{n}_{unit}"), serde_json::json!(s))
-            })
+            .map(|(n, s)| (sigma_key(n), serde_json::json!(s)))
             .collect();
         let body = self.psd("car_body_acceleration");
         let p0 = self.scenario.vehicle.static_wheel_load();

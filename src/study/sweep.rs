@@ -11,15 +11,16 @@ use std::path::Path;
 /// The most cases one sweep may have.
 pub const MAX_CASES: usize = 100_000;
 
-/// The σ columns of a sweep's table, with their names (units in the suffix).
-pub const SWEEP_SIGMAS: [(Response, &str); 7] = [
-    (Response::Acceleration(0), "car_body_acceleration_m_s2"),
-    (Response::Acceleration(2), "bogie1_acceleration_m_s2"),
-    (Response::Acceleration(4), "bogie2_acceleration_m_s2"),
-    (Response::WheelForce(0), "wheel1_force_n"),
-    (Response::WheelForce(1), "wheel2_force_n"),
-    (Response::WheelForce(2), "wheel3_force_n"),
-    (Response::WheelForce(3), "wheel4_force_n"),
+/// The responses whose σ are the columns of a sweep's table (named as in `summary.json`,
+/// [`super::run::sigma_key`]).
+pub const SWEEP_SIGMAS: [Response; 7] = [
+    Response::Acceleration(0),
+    Response::Acceleration(2),
+    Response::Acceleration(4),
+    Response::WheelForce(0),
+    Response::WheelForce(1),
+    Response::WheelForce(2),
+    Response::WheelForce(3),
 ];
 
 /// A validated sweep: the axes (key and values) and every case, built before anything is
@@ -142,14 +143,18 @@ impl Sweep {
             r
         });
         let mut header: Vec<String> = self.axes.iter().map(|(k, _)| k.clone()).collect();
-        header.extend(SWEEP_SIGMAS.iter().map(|(_, n)| n.to_string()));
+        let names = super::run_responses();
+        header.extend(SWEEP_SIGMAS.iter().map(|r| {
+            let name = names.iter().find(|(q, _)| q == r).map_or("?", |(_, n)| n);
+            super::run::sigma_key(name)
+        }));
         header.push("sperling_wz".into());
         header.push("iso2631_wk_rms_m_s2".into());
         let mut rows = Vec::with_capacity(n);
         for ((vals, _), r) in self.cases.iter().zip(results) {
             let r: RunResult = r?;
             let mut row = vals.clone();
-            for (resp, _) in SWEEP_SIGMAS {
+            for resp in SWEEP_SIGMAS {
                 row.push(r.sigma(resp).unwrap_or(f64::NAN));
             }
             row.push(r.sperling_wz());
