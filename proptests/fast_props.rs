@@ -10,21 +10,25 @@ use railvib::Field;
 use std::f64::consts::PI;
 
 // Tolerances of this file, (c64, c32), each with its reason.
-/// Fast against general path, relative to each row: both backward stable; measured 1.1e-10 in
-/// c64 (the car-body row at 2.9 kHz, ten decades below its low-frequency size); in c32 the
-/// vehicle block cancels ~1e3 at low frequency.
+/// Fast path against the general path in c64, relative to each row: both backward stable;
+/// measured 1.1e-10 in c64 (the car-body row at 2.9 kHz, ten decades below its low-frequency
+/// size); in c32 the vehicle block cancels ~1e3 at low frequency.
 const FAST_GENERAL: Tol = Tol {
     c64: 1e-9,
     c32: 2e-2,
 };
 
-/// Every output row of the transfer matrix agrees with the general path, relative to the row's
-/// size, over random tracks (±50 % of Table 2, ν in [0, 0.5] with exact zeros), 1–4 elements
-/// per span, random wheel offsets and frequencies 0.1–3000 Hz. c64: both paths are backward
-/// stable on matrices with |μ|⁻¹ up to ~1e2; measured worst 1.1e-10 (the car-body row at
-/// 2.9 kHz, ten decades below its low-frequency size, where the two paths' different orders of
-/// elimination differ in the last digits of the row's terms); asserted 1e-9. c32: 2e-2 (the
-/// vehicle block cancels ~1e3 at low frequency).
+/// Every output row of the transfer matrix agrees with the general path **in c64**, relative
+/// to the row's size, over random tracks (±50 % of Table 2, ν in [0, 0.5] with exact zeros),
+/// 1–4 elements per span, random wheel offsets and frequencies 0.1–3000 Hz. c64: both paths are
+/// backward stable on matrices with |μ|⁻¹ up to ~1e2; measured worst 1.1e-10 (the car-body row
+/// at 2.9 kHz, ten decades below its low-frequency size, where the two paths' different orders
+/// of elimination differ in the last digits of the row's terms); asserted 1e-9. c32: the
+/// kernel in c32 against the c64 general path, 2e-2 (the vehicle block cancels ~1e3 at low
+/// frequency). The oracle is the c64 path for both scalars because the c32 general path is
+/// itself the less accurate of the two c32 paths: on one case (0.80 m spans, 3 elements,
+/// 2.9 kHz) the c32 kernel is 1.4e-2 from c64 and the c32 LAPACK path 5.2e-2, by an amount that
+/// depends on which OpenBLAS kernels the CPU selects.
 fn fast_equals_general<A: Field>(
     p: railvib::track::TrackParams,
     ne: usize,
@@ -36,7 +40,11 @@ fn fast_equals_general<A: Field>(
         ..p
     };
     let m = CoupledModel::<A>::new(&VehicleParams::default(), &p, off * p.sleeper_spacing).unwrap();
-    let lapack = m.clone().with_solver(SolverChoice::Lapack).unwrap();
+    let lapack =
+        CoupledModel::<railvib::c64>::new(&VehicleParams::default(), &p, off * p.sleeper_spacing)
+            .unwrap()
+            .with_solver(SolverChoice::Lapack)
+            .unwrap();
     prop_assert_eq!(m.plan().solver(), Solver::TwoDofKernel);
     let w = 2.0 * PI * f;
     let a = lapack.transfer(w).unwrap();
