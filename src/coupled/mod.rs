@@ -35,6 +35,7 @@
 //! rail displacements at the contact points.
 
 mod coupling;
+pub mod filon;
 mod model;
 mod plan;
 pub mod rail;
