@@ -70,7 +70,13 @@ pub fn sperling_weight(f_hz: f64) -> f64 {
 /// noticeable, 2 clearly noticeable, 2.5 more pronounced but not unpleasant, 3 strong, 4 very
 /// unpleasant.
 pub fn sperling_index(acc: &Psd) -> f64 {
-    let sum: f64 = third_octave_bands(acc, 0.5, 30.0)
+    sperling_from_bands(&third_octave_bands(acc, 0.5, 30.0))
+}
+
+/// Sperling's `W_z` from 1/3-octave band RMS values (m/s²), as [`sperling_index`] sums them;
+/// the bands are used as given (pass those with centres in 0.5–30 Hz).
+pub fn sperling_from_bands(bands: &[Band]) -> f64 {
+    let sum: f64 = bands
         .iter()
         .map(|b| {
             let a_cm = std::f64::consts::SQRT_2 * b.rms * 100.0;
@@ -97,19 +103,38 @@ pub struct Band {
 /// `centre · 10^{±1/20}`) of the bands whose centres lie in `[f_lo, f_hi]` Hz; each band's RMS
 /// is `(∫_band S(f) df)^{1/2}`, using only the part of the band covered by the PSD's grid.
 pub fn third_octave_bands(psd: &Psd, f_lo: f64, f_hi: f64) -> Vec<Band> {
+    third_octave_bands_with(f_lo, f_hi, |lo, hi| {
+        band_integral(&psd.omega, &psd.values, 2.0 * PI * lo, 2.0 * PI * hi)
+    })
+}
+
+/// The 1/3-octave bands of [`third_octave_bands`] whose centres lie in `[f_lo, f_hi]` Hz, with
+/// each band's variance `variance(lower_hz, upper_hz)` computed by the caller (e.g. by
+/// [`crate::coupled::filon`]).
+pub fn third_octave_bands_with(
+    f_lo: f64,
+    f_hi: f64,
+    mut variance: impl FnMut(f64, f64) -> f64,
+) -> Vec<Band> {
+    third_octave_edges(f_lo, f_hi)
+        .into_iter()
+        .map(|(c, lo, hi)| Band {
+            centre_hz: c,
+            lower_hz: lo,
+            upper_hz: hi,
+            rms: variance(lo, hi).max(0.0).sqrt(),
+        })
+        .collect()
+}
+
+/// `(centre, lower, upper)` (Hz) of the 1/3-octave bands whose centres lie in `[f_lo, f_hi]`.
+pub fn third_octave_edges(f_lo: f64, f_hi: f64) -> Vec<(f64, f64, f64)> {
     let k0 = (10.0 * f_lo.log10()).ceil() as i64;
     let k1 = (10.0 * f_hi.log10()).floor() as i64;
     (k0..=k1)
         .map(|k| {
             let c = 10f64.powf(k as f64 / 10.0);
-            let (lo, hi) = (c * 10f64.powf(-0.05), c * 10f64.powf(0.05));
-            let var = band_integral(&psd.omega, &psd.values, 2.0 * PI * lo, 2.0 * PI * hi);
-            Band {
-                centre_hz: c,
-                lower_hz: lo,
-                upper_hz: hi,
-                rms: var.max(0.0).sqrt(),
-            }
+            (c, c * 10f64.powf(-0.05), c * 10f64.powf(0.05))
         })
         .collect()
 }

@@ -27,6 +27,12 @@ pub trait IrregularitySpectrum: Send + Sync + std::fmt::Debug {
     /// A short name for reports.
     fn name(&self) -> String;
 
+    /// The wavenumbers `(Ω_min, Ω_max)` (rad/m) over which the spectrum is valid, when its
+    /// source states them; outside, it is an extrapolation (runs warn). `None`: no range stated.
+    fn valid_wavenumbers(&self) -> Option<(f64, f64)> {
+        None
+    }
+
     /// The temporal PSD at vehicle speed `speed` (m/s): `S̃(ω) = S_r(ω/V)/V`, m²/(rad/s) (eq. 9).
     fn temporal_psd(&self, omega: f64, speed: f64) -> f64 {
         self.psd(omega / speed) / speed
@@ -88,6 +94,11 @@ impl IrregularitySpectrum for PaperComposite {
     fn breakpoints(&self) -> Vec<f64> {
         vec![2.0 * PI]
     }
+    /// The long-wave part is FRA grade 6, valid up to 300 m wavelength; the paper states no
+    /// short-wave limit for the Chinese part.
+    fn valid_wavenumbers(&self) -> Option<(f64, f64)> {
+        Some((2.0 * PI / 300.0, f64::INFINITY))
+    }
     fn name(&self) -> String {
         if self.literal_short_wave_unit {
             "paper eq. 30 (literal mm2/rad/m)".into()
@@ -138,6 +149,10 @@ impl IrregularitySpectrum for Fra {
     }
     fn name(&self) -> String {
         format!("FRA grade {}", self.grade)
+    }
+    /// Wavelengths 1.5–300 m.
+    fn valid_wavenumbers(&self) -> Option<(f64, f64)> {
+        Some((2.0 * PI / 300.0, 2.0 * PI / 1.5))
     }
 }
 
@@ -225,5 +240,9 @@ impl IrregularitySpectrum for Tabulated {
     }
     fn name(&self) -> String {
         format!("tabulated ({} points)", self.ln_om.len())
+    }
+    /// The table's first and last wavenumber (beyond, the end slopes extrapolate).
+    fn valid_wavenumbers(&self) -> Option<(f64, f64)> {
+        Some((self.ln_om[0].exp(), self.ln_om[self.ln_om.len() - 1].exp()))
     }
 }

@@ -15,8 +15,11 @@ pub mod defaults {
     pub const SPEED_KMH: f64 = 100.0;
     /// Vehicle speed, m/s.
     pub const SPEED: f64 = SPEED_KMH / 3.6;
-    /// Density factor of [`super::converged_grid`].
+    /// Density factor of [`super::converged_grid`] and of the σ quadrature
+    /// ([`crate::coupled::filon`]).
     pub const GRID_DENSITY: f64 = 0.5;
+    /// Points of a scenario's output grid (`psd.csv`, pictures).
+    pub const OUTPUT_POINTS: usize = 2000;
 }
 
 use std::f64::consts::PI;

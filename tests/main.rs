@@ -6,6 +6,7 @@
 mod common;
 
 mod alloc;
+mod bounded;
 mod cli;
 mod coupled;
 mod examples;

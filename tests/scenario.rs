@@ -261,17 +261,20 @@ fn run_outputs() {
         psds: _,
         sigmas: fig6,
     } = railvib::paper::figures::fig6_symplectic::<c64>(&Scenario::paper()).unwrap();
+    // the run integrates by Filon quadrature, Fig. 6 by the trapezoidal rule on the converged
+    // grid at density 0.5, whose own error is about 1.4e-6 on the body's σ (module
+    // `bounded` pins the quadrature to 1e-6 of the converged grid at density 5)
     assert!(
         common::rel(
             j["std"]["car_body_acceleration_m_s2"].as_f64().unwrap(),
             fig6.body_acc_std_m_s2
-        ) < 1e-12
+        ) < 1e-5
     );
     assert!(
         common::rel(
             j["std"]["wheel1_force_n"].as_f64().unwrap(),
             fig6.wheel1_force_std_n
-        ) < 1e-12
+        ) < 1e-5
     );
     assert!(j["ride"]["sperling_wz_vertical"].as_f64().unwrap() > 0.0);
     assert!(
@@ -310,14 +313,19 @@ fn sweep_cases_and_table() {
         "track.loss_angle=0.1,0.3".to_string(),
     ];
     let sweep = Sweep::new(&base, &sets).unwrap();
-    assert_eq!(sweep.cases().len(), 6);
-    assert_eq!(sweep.cases()[5].0, vec![120.0, 0.3]);
+    assert_eq!(sweep.len(), 6);
+    assert_eq!(sweep.case(5).unwrap().0, vec![120.0, 0.3]);
     let t = sweep.run::<c64>(false, &|_, _| {}).unwrap();
     assert_eq!(t.header.len(), 2 + SWEEP_SIGMAS.len() + 2);
     assert_eq!(t.header[2], "car_body_acceleration_m_s2");
     assert_eq!(t.rows.len(), 6);
     // each row is that case's own run
-    let one = sweep.cases()[4].1.run::<c64>(false, &|_, _| {}).unwrap();
+    let one = sweep
+        .case(4)
+        .unwrap()
+        .1
+        .run::<c64>(false, &|_, _| {})
+        .unwrap();
     let want = one
         .sigma(railvib::coupled::Response::CAR_BODY_ACCELERATION)
         .unwrap();
@@ -336,7 +344,7 @@ fn sweep_cases_and_table() {
         Err(Error::Scenario { reason, .. }) => {
             assert!(reason.contains(&MAX_CASES.to_string()), "{reason}")
         }
-        other => panic!("{:?}", other.map(|s| s.cases().len())),
+        other => panic!("{:?}", other.map(|s| s.len())),
     }
 }
 
@@ -348,11 +356,11 @@ fn fields_survive_with_and_to_table_round_trips() {
     let mut s = Scenario::paper();
     s.track.loss_angle = 0.31;
     s.vehicle.bogie_mass = 2900.0;
-    s.analysis.points = Some(300);
+    s.analysis.points = 300;
     let t = s.with("excitation.speed_kmh", 150.0).unwrap();
     assert_eq!(t.track.loss_angle, 0.31);
     assert_eq!(t.vehicle.bogie_mass, 2900.0);
-    assert_eq!(t.analysis.points, Some(300));
+    assert_eq!(t.analysis.points, 300);
     assert!((t.speed - 150.0 / 3.6).abs() < 1e-15);
     let text = toml::to_string(&s.to_table()).unwrap();
     let back = Scenario::from_toml_str(&text, &s.source, std::path::Path::new("")).unwrap();

@@ -19,6 +19,11 @@ const _: () = {
     send_sync::<Transfer<c64>>();
     send_sync::<railvib::periodic::PeriodicCell<c64>>();
     send_sync::<railvib::study::scenario::Scenario>();
+    send_sync::<railvib::study::RunResult>();
+    send_sync::<railvib::study::Sweep>();
+    send_sync::<railvib::study::SweepFile>();
+    send_sync::<railvib::track::fem::FemTrack<c64>>();
+    send_sync::<railvib::coupled::filon::Variances>();
     send_sync::<railvib::Error>();
 };
 
@@ -43,6 +48,32 @@ fn a_model_shared_by_threads_gives_the_same_bits() {
                     .zip(&b.values)
                     .all(|(x, y)| x.to_bits() == y.to_bits()));
             }
+        }
+    });
+}
+
+/// The σ quadrature shared by threads gives the bits of one thread, and its own parallel mode
+/// gives the bits of its serial one.
+#[test]
+fn the_quadrature_shared_by_threads_gives_the_same_bits() {
+    use railvib::coupled::filon::{variances, BandVariance};
+    let m =
+        CoupledModel::<c64>::new(&VehicleParams::default(), &TrackParams::default(), 0.27).unwrap();
+    let sp = PaperComposite::new();
+    let bands = [
+        BandVariance::new(Response::CAR_BODY_ACCELERATION, 0.5, 1000.0),
+        BandVariance::new(Response::WheelForce(0), 0.5, 1000.0),
+        BandVariance::new(Response::WheelForce(0), 20.0, 80.0),
+    ];
+    let one = variances(&m, &sp, 100.0 / 3.6, &bands, 0.5, false).unwrap();
+    let par = variances(&m, &sp, 100.0 / 3.6, &bands, 0.5, true).unwrap();
+    assert_eq!(one, par);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..3)
+            .map(|_| s.spawn(|| variances(&m, &sp, 100.0 / 3.6, &bands, 0.5, true).unwrap()))
+            .collect();
+        for h in handles {
+            assert_eq!(h.join().unwrap(), one);
         }
     });
 }

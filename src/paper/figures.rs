@@ -210,7 +210,7 @@ pub struct RigidComparison {
 /// # Errors
 /// As [`Scenario::transfers`].
 pub fn fig6_symplectic<A: Field>(case: &Scenario) -> Result<Spectra> {
-    let tr = case.transfers::<A>()?;
+    let tr = case.transfers_on::<A>(&case.converged_grid())?;
     let psds = case.psds(&tr, &FIG6_RESPONSES)?;
     let s = Sigmas::from_psds(&psds, case.analysis.f_min_hz, case.analysis.f_max_hz);
     Ok(Spectra { psds, sigmas: s })
@@ -238,7 +238,7 @@ pub const FIG7_RESPONSES: [crate::coupled::Response; 2] = [
 /// # Errors
 /// As [`Scenario::transfers`].
 pub fn fig7_rigid<A: Field>(case: &Scenario) -> Result<RigidComparison> {
-    let grid = case.grid();
+    let grid = case.converged_grid();
     let sym = case.with_track_model(crate::coupled::TrackModel::Symplectic);
     let rig = case.with_track_model(crate::coupled::TrackModel::Rigid);
     let a = sym.psds(&sym.transfers_on::<A>(&grid)?, &FIG7_RESPONSES)?;
@@ -267,7 +267,7 @@ pub struct Curves {
 /// # Errors
 /// As [`Scenario::transfers`].
 pub fn fig8_damping<A: Field>(case: &Scenario, nus: &[f64]) -> Result<Vec<Curves>> {
-    let grid = case.grid();
+    let grid = case.converged_grid();
     nus.iter()
         .map(|&nu| {
             let c = Scenario {
@@ -359,7 +359,7 @@ pub struct SensitivityRow {
 pub fn sensitivity<A: Field>(base: &Scenario) -> Result<Vec<SensitivityRow>> {
     let mut rows = Vec::new();
     let wide = base.with_band(0.5, 2000.0);
-    let tr = wide.transfers::<A>()?;
+    let tr = wide.transfers_on::<A>(&wide.converged_grid())?;
     let m = wide.model::<A>()?;
     let lags = m.lags(base.speed);
     let psds = crate::coupled::psd_from_transfers(

@@ -3,6 +3,7 @@
 //! SVG/PNG figures). Behind the `study` feature (serde, toml, serde_json) and, for figures, the
 //! `plot` feature (plotters); the core modules depend on none of them.
 
+pub mod budget;
 pub(crate) mod output;
 #[cfg(feature = "plot")]
 pub(crate) mod plot;
@@ -10,6 +11,7 @@ pub mod run;
 pub mod scenario;
 pub mod sweep;
 
-pub use run::{run_responses, RunResult};
+pub use budget::{Work, WORK_BUDGET_S};
+pub use run::{run_responses, Integrals, RunResult};
 pub use scenario::Scenario;
-pub use sweep::{Sweep, SweepResult};
+pub use sweep::{Sweep, SweepFile, SweepResult};

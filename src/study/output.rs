@@ -30,15 +30,20 @@ pub fn csv_string(header: &[&str], rows: &[Vec<f64>]) -> String {
     let mut s = header.join(",");
     s.push('\n');
     for row in rows {
-        for (j, v) in row.iter().enumerate() {
-            if j > 0 {
-                s.push(',');
-            }
-            let _ = write!(s, "{v:?}");
-        }
-        s.push('\n');
+        push_csv_line(&mut s, row);
     }
     s
+}
+
+/// Appends one CSV line (numbers as in [`csv_string`], then a newline) to `s`.
+pub fn push_csv_line(s: &mut String, row: &[f64]) {
+    for (j, v) in row.iter().enumerate() {
+        if j > 0 {
+            s.push(',');
+        }
+        let _ = write!(s, "{v:?}");
+    }
+    s.push('\n');
 }
 
 /// Formats a CSV table given by columns: `x` first, then each of `cols` (all of `x`'s length).
@@ -64,6 +69,42 @@ pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<f64>]) -> Result<()> 
     write_atomic(path, csv_string(header, rows).as_bytes())
 }
 
+/// The most vertices of one line of a picture.
+pub const MAX_VERTICES: usize = 2000;
+
+/// At most `max` points of a curve for drawing: the curve itself when it is short enough,
+/// otherwise the first and last point and, of each of `max / 2 − 1` runs of consecutive points,
+/// the lowest and the highest (in their order), so that peaks and troughs stay visible.
+pub fn decimate(points: &[(f64, f64)], max: usize) -> Vec<(f64, f64)> {
+    let buckets = (max / 2).saturating_sub(1).max(1);
+    if points.len() <= max || points.len() < 3 {
+        return points.to_vec();
+    }
+    let inner = &points[1..points.len() - 1];
+    let mut out = Vec::with_capacity(max);
+    out.push(points[0]);
+    for b in 0..buckets {
+        let run = &inner[b * inner.len() / buckets..(b + 1) * inner.len() / buckets];
+        let lo = run
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1 .1.total_cmp(&b.1 .1));
+        let hi = run
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1 .1.total_cmp(&b.1 .1));
+        if let (Some((i, &p)), Some((j, &q))) = (lo, hi) {
+            match i.cmp(&j) {
+                std::cmp::Ordering::Less => out.extend([p, q]),
+                std::cmp::Ordering::Greater => out.extend([q, p]),
+                std::cmp::Ordering::Equal => out.push(p),
+            }
+        }
+    }
+    out.push(points[points.len() - 1]);
+    out
+}
+
 /// Renders one PSD (per Hz, log–log) as an SVG document, or `None` without the `plot` feature.
 ///
 /// # Errors
@@ -73,6 +114,7 @@ pub fn render_psd_chart(title: &str, psd: &crate::stats::Psd) -> Result<Option<S
     #[cfg(feature = "plot")]
     {
         let pts: Vec<(f64, f64)> = psd.f_hz().into_iter().zip(psd.per_hz()).collect();
+        let pts = decimate(&pts, MAX_VERTICES);
         let unit = psd.psd_unit(crate::stats::PsdBasis::PerHz);
         let y = format!("PSD ({unit})");
         return crate::study::plot::render_svg(
@@ -107,7 +149,11 @@ pub(crate) fn chart(
     #[cfg(feature = "plot")]
     {
         use crate::study::plot::{line_chart, Chart, Series};
-        let s: Vec<Series> = series
+        let short: Vec<(&str, Vec<(f64, f64)>)> = series
+            .iter()
+            .map(|(l, p)| (*l, decimate(p, MAX_VERTICES)))
+            .collect::<Vec<_>>();
+        let s: Vec<Series> = short
             .iter()
             .map(|(l, p)| Series {
                 label: l,

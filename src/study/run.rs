@@ -2,6 +2,7 @@
 //! indices and force statistics, and the files a run writes (`summary.json`, `psd.csv`, SVG).
 
 use super::scenario::Scenario;
+use crate::coupled::filon::{BandVariance, Weight};
 use crate::coupled::Response;
 use crate::error::{Error, Result};
 use crate::scalar::Field;
@@ -47,29 +48,58 @@ pub fn sigma_key(name: &str) -> String {
     format!("{name}_{unit}")
 }
 
-/// The result of running a scenario: the PSDs of [`run_responses`] on the scenario's grid.
+/// The σ-type results of a run, integrated by [`crate::coupled::filon`] (whose work does not
+/// grow as the speed falls), independent of the output grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Integrals {
+    /// σ of every response of [`run_responses`] over the analysis band, in that order.
+    pub std: Vec<f64>,
+    /// Per extra band of the analysis (`bands`, clipped to the analysis band): σ of the car-body
+    /// acceleration, the bogie-1 acceleration and the wheel-1 force.
+    pub bands: Vec<[f64; 3]>,
+    /// The car body's 1/3-octave bands with centres from `min(f_min, 0.5)` to
+    /// `max(min(f_max, 1000), 30)` Hz, each integrated over its part inside the analysis band.
+    pub third_octave: Vec<crate::indices::Band>,
+    /// ISO 2631-1 Wk-weighted RMS of the car-body acceleration over the analysis band, m/s².
+    pub iso2631_wk_rms: f64,
+    /// The number of frequencies at which the quadrature solved the coupled system.
+    pub solves: usize,
+}
+
+/// The result of running a scenario: the PSDs of [`run_responses`] on the scenario's output
+/// grid ([`Scenario::grid`]) and the σ, bands and indices of [`Integrals`].
 #[derive(Debug, Clone)]
 pub struct RunResult {
     /// The scenario.
     pub scenario: Scenario,
-    /// PSDs, in the order of [`run_responses`].
+    /// PSDs on the output grid, in the order of [`run_responses`] (for files and pictures; the
+    /// σ come from [`integrals`](Self::integrals)).
     pub psds: Vec<Psd>,
+    /// σ, band σ and ride indices.
+    pub integrals: Integrals,
     /// The plan that solved the rail, and why it was chosen.
     pub plan: crate::coupled::Plan,
-    /// Frequencies the planned kernel declined (solved by LAPACK), with the reason.
+    /// Frequencies the planned kernel declined (solved by LAPACK), with the reason: those of
+    /// the output grid, then those of the quadrature.
     pub fallbacks: Vec<crate::coupled::Fallback>,
+    /// Warnings about the scenario (e.g. wavelengths outside the spectrum's range of validity).
+    pub warnings: Vec<String>,
 }
 
 impl Scenario {
-    /// Runs the scenario: transfers on the grid (in parallel when `parallel`), then PEM.
+    /// Runs the scenario: the PSDs on the output grid and the σ by Filon quadrature, each in
+    /// parallel when `parallel` (bit-identical to serial). `progress(done, total)` counts output
+    /// frequencies.
     ///
     /// # Errors
-    /// Any numerical failure, naming the frequency.
+    /// [`Error::Scenario`] when the run's estimated work exceeds the budget
+    /// ([`Scenario::work`]); any numerical failure, naming the frequency.
     pub fn run<A: Field>(
         &self,
         parallel: bool,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<RunResult> {
+        self.check_budget()?;
         let model = self.model::<A>()?;
         let grid = self.grid();
         let resp: Vec<Response> = run_responses().into_iter().map(|r| r.0).collect();
@@ -83,54 +113,148 @@ impl Scenario {
             parallel,
             progress,
         )?;
+        let (integrals, more) = self.integrals(&model, parallel)?;
+        let mut fallbacks = sweep.fallbacks;
+        fallbacks.extend(more);
         Ok(RunResult {
             scenario: self.clone(),
             psds: sweep.psds,
+            integrals,
             plan: sweep.plan,
-            fallbacks: sweep.fallbacks,
+            fallbacks,
+            warnings: self.warnings(),
         })
+    }
+
+    /// The requests of a run's quadrature, in the order [`Integrals`] is filled: σ of every
+    /// response, the extra bands, the 1/3-octave bands, ISO 2631-1.
+    pub(crate) fn integral_requests(&self) -> Vec<Option<BandVariance>> {
+        let a = &self.analysis;
+        let (f0, f1) = (a.f_min_hz, a.f_max_hz);
+        let clip = |r: Response, lo: f64, hi: f64| {
+            let (lo, hi) = (lo.max(f0), hi.min(f1));
+            (hi > lo).then(|| BandVariance::new(r, lo, hi))
+        };
+        let mut q: Vec<Option<BandVariance>> = run_responses()
+            .into_iter()
+            .map(|(r, _)| Some(BandVariance::new(r, f0, f1)))
+            .collect();
+        for &(lo, hi) in &a.bands {
+            for r in BAND_RESPONSES {
+                q.push(clip(r, lo, hi));
+            }
+        }
+        for (_, lo, hi) in third_octave_span(f0, f1) {
+            q.push(clip(Response::CAR_BODY_ACCELERATION, lo, hi));
+        }
+        q.push(Some(
+            BandVariance::new(Response::CAR_BODY_ACCELERATION, f0, f1).weighted(Weight::Iso2631Wk),
+        ));
+        q
+    }
+
+    fn integrals<A: Field>(
+        &self,
+        model: &crate::coupled::CoupledModel<A>,
+        parallel: bool,
+    ) -> Result<(Integrals, Vec<crate::coupled::Fallback>)> {
+        let req = self.integral_requests();
+        let asked: Vec<BandVariance> = req.iter().flatten().copied().collect();
+        let spec = self.spectrum.as_dyn();
+        let v = crate::coupled::filon::variances(
+            model,
+            spec.as_ref(),
+            self.speed,
+            &asked,
+            self.analysis.grid_density,
+            parallel,
+        )?;
+        let mut values = v.values.into_iter();
+        let mut all = req
+            .iter()
+            .map(|r| r.map_or(0.0, |_| values.next().unwrap_or(0.0)));
+        let n = run_responses().len();
+        let std: Vec<f64> = all.by_ref().take(n).map(|x| x.max(0.0).sqrt()).collect();
+        let bands = self
+            .analysis
+            .bands
+            .iter()
+            .map(|_| std::array::from_fn(|_| all.next().unwrap_or(0.0).max(0.0).sqrt()))
+            .collect();
+        let (f0, f1) = (self.analysis.f_min_hz, self.analysis.f_max_hz);
+        let third_octave = third_octave_span(f0, f1)
+            .into_iter()
+            .map(|(c, lo, hi)| crate::indices::Band {
+                centre_hz: c,
+                lower_hz: lo,
+                upper_hz: hi,
+                rms: all.next().unwrap_or(0.0).max(0.0).sqrt(),
+            })
+            .collect();
+        let iso2631_wk_rms = all.next().unwrap_or(0.0).max(0.0).sqrt();
+        Ok((
+            Integrals {
+                std,
+                bands,
+                third_octave,
+                iso2631_wk_rms,
+                solves: v.solves,
+            },
+            v.fallbacks,
+        ))
     }
 }
 
-impl RunResult {
-    fn psd(&self, name: &str) -> &Psd {
-        let i = run_responses()
-            .iter()
-            .position(|r| r.1 == name)
-            .expect("known response");
-        &self.psds[i]
-    }
+/// The most fallbacks `summary.json` lists one by one (it counts them all).
+pub const MAX_LISTED_FALLBACKS: usize = 100;
 
+/// The responses of the extra bands in `summary.json`.
+const BAND_RESPONSES: [Response; 3] = [
+    Response::CAR_BODY_ACCELERATION,
+    Response::BOGIE1_ACCELERATION,
+    Response::WheelForce(0),
+];
+
+/// The 1/3-octave bands a run integrates: centres from `min(f0, 0.5)` to `max(min(f1, 1000), 30)`
+/// Hz (the summary's spectrum and Sperling's 0.5–30 Hz).
+fn third_octave_span(f0: f64, f1: f64) -> Vec<(f64, f64, f64)> {
+    crate::indices::third_octave_edges(f0.min(0.5), f1.clamp(30.0, 1000.0))
+}
+
+impl RunResult {
     /// σ of `response` over the analysis band, if the run computed it (every response of
     /// [`run_responses`]).
     pub fn sigma(&self, response: Response) -> Option<f64> {
-        let a = &self.scenario.analysis;
         run_responses()
             .iter()
             .position(|r| r.0 == response)
-            .map(|i| self.psds[i].std_band(a.f_min_hz, a.f_max_hz))
+            .map(|i| self.integrals.std[i])
     }
 
-    /// Sperling's W_z of the car-body vertical acceleration (see [`crate::indices`]).
+    /// Sperling's W_z of the car-body vertical acceleration (see [`crate::indices`]), on the
+    /// 1/3-octave bands with centres in 0.5–30 Hz.
     pub fn sperling_wz(&self) -> f64 {
-        crate::indices::sperling_index(self.psd("car_body_acceleration"))
+        let bands: Vec<crate::indices::Band> = self
+            .integrals
+            .third_octave
+            .iter()
+            .filter(|b| b.centre_hz >= 0.5 * (1.0 - 1e-12) && b.centre_hz <= 30.0)
+            .copied()
+            .collect();
+        crate::indices::sperling_from_bands(&bands)
     }
 
     /// ISO 2631-1 Wk-weighted RMS of the car-body vertical acceleration, m/s².
     pub fn iso2631_wk_rms(&self) -> f64 {
-        crate::indices::iso2631_weighted_rms(self.psd("car_body_acceleration"))
+        self.integrals.iso2631_wk_rms
     }
 
     /// σ of every response over the analysis band.
     pub fn stds(&self) -> Vec<(&'static str, f64)> {
-        let (lo, hi) = (
-            self.scenario.analysis.f_min_hz,
-            self.scenario.analysis.f_max_hz,
-        );
         run_responses()
             .iter()
-            .zip(&self.psds)
-            .map(|(r, p)| (r.1, p.std_band(lo, hi)))
+            .zip(&self.integrals.std)
+            .map(|(r, &s)| (r.1, s))
             .collect()
     }
 
@@ -142,14 +266,13 @@ impl RunResult {
             .into_iter()
             .map(|(n, s)| (sigma_key(n), serde_json::json!(s)))
             .collect();
-        let body = self.psd("car_body_acceleration");
         let p0 = self.scenario.vehicle.static_wheel_load();
-        let forces: Vec<serde_json::Value> = (1..=4)
+        let forces: Vec<serde_json::Value> = (0..4)
             .map(|i| {
-                let s = self.psd(&format!("wheel{i}_force")).std_band(self.scenario.analysis.f_min_hz, self.scenario.analysis.f_max_hz);
+                let s = self.sigma(Response::WheelForce(i)).unwrap_or(f64::NAN);
                 let f = crate::indices::force_stats(s, p0);
                 serde_json::json!({
-                    "wheel": i, "std_n": f.std_n, "static_load_n": f.static_load_n,
+                    "wheel": i + 1, "std_n": f.std_n, "static_load_n": f.static_load_n,
                     "dynamic_load_coefficient": f.dynamic_load_coefficient, "max_3sigma_n": f.max_3sigma_n,
                     "total_rms_n": f.total_rms_n, "unloading_probability": f.unloading_probability,
                 })
@@ -160,28 +283,32 @@ impl RunResult {
             .analysis
             .bands
             .iter()
-            .map(|&(lo, hi)| {
+            .zip(&self.integrals.bands)
+            .map(|(&(lo, hi), s)| {
                 serde_json::json!({
                     "f_lo_hz": lo, "f_hi_hz": hi,
-                    "car_body_acceleration_m_s2": body.std_band(lo, hi),
-                    "bogie1_acceleration_m_s2": self.psd("bogie1_acceleration").std_band(lo, hi),
-                    "wheel1_force_n": self.psd("wheel1_force").std_band(lo, hi),
+                    "car_body_acceleration_m_s2": s[0],
+                    "bogie1_acceleration_m_s2": s[1],
+                    "wheel1_force_n": s[2],
                 })
             })
             .collect();
-        let third: Vec<serde_json::Value> = crate::indices::third_octave_bands(
-            body,
+        let (f0, f1) = (
             self.scenario.analysis.f_min_hz,
             self.scenario.analysis.f_max_hz.min(1000.0),
-        )
-        .iter()
-        .map(|b| serde_json::json!({"centre_hz": b.centre_hz, "rms_m_s2": b.rms}))
-        .collect();
+        );
+        let third: Vec<serde_json::Value> = self
+            .integrals
+            .third_octave
+            .iter()
+            .filter(|b| b.centre_hz >= f0 && b.centre_hz <= f1)
+            .map(|b| serde_json::json!({"centre_hz": b.centre_hz, "rms_m_s2": b.rms}))
+            .collect();
         serde_json::json!({
             "std": std,
             "ride": {
-                "sperling_wz_vertical": crate::indices::sperling_index(body),
-                "iso2631_wk_weighted_rms_m_s2": crate::indices::iso2631_weighted_rms(body),
+                "sperling_wz_vertical": self.sperling_wz(),
+                "iso2631_wk_weighted_rms_m_s2": self.iso2631_wk_rms(),
                 "standards": "Sperling W_z on 1/3-octave bands 0.5-30 Hz (GB/T 5599 weighting); ISO 2631-1:1997 Wk",
             },
             "wheel_rail_forces": forces,
@@ -189,14 +316,17 @@ impl RunResult {
             "car_body_third_octave": third,
             "conventions": {
                 "psd": "one-sided; psd.csv per Hz, S(f) = 2 pi S(omega)",
-                "std": "sigma^2 = integral of the PSD over [f_min_hz, f_max_hz]; zero-mean, so RMS = sigma",
+                "std": "sigma^2 = integral of the PSD over [f_min_hz, f_max_hz] by Filon quadrature of PEM in lag-separated form; zero-mean, so RMS = sigma",
                 "units": "SI; accelerations at body centres; wheel forces per wheel (half the wheelset's)",
                 "track_damping": "hysteretic e^{i nu} K",
                 "grid_points": self.psds[0].omega.len(),
+                "quadrature_solves": self.integrals.solves,
             },
+            "warnings": self.warnings,
             "solver": {
                 "plan": self.plan.to_string(),
-                "fallbacks": self.fallbacks.iter().map(|f| serde_json::json!({"omega_rad_s": f.omega, "reason": f.reason})).collect::<Vec<_>>(),
+                "fallback_count": self.fallbacks.len(),
+                "fallbacks": self.fallbacks.iter().take(MAX_LISTED_FALLBACKS).map(|f| serde_json::json!({"omega_rad_s": f.omega, "reason": f.reason})).collect::<Vec<_>>(),
             },
             "scenario": self.scenario.resolved_json(),
         })

@@ -37,7 +37,9 @@
 //! [analysis]
 //! f_min_hz = 0.5
 //! f_max_hz = 1000.0
-//! # points = 2000            # with spacing = "log" | "linear"; absent: a grid on which sigma converges
+//! points = 2000              # of psd.csv and the pictures, at most 10000
+//! spacing = "log"            # or "linear"
+//! grid_density = 0.5         # panels of the sigma quadrature, in [0.01, 100]
 //! model = "symplectic"       # "fem" | "rigid"
 //! fem_margin = 20.0          # m, for model = "fem"
 //! bands = [[0.5, 20.0], [20.0, 1000.0]]   # Hz, extra sigma bands in summary.json
@@ -58,19 +60,13 @@ use crate::vehicle::VehicleParams;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-#[derive(Debug, Clone, Deserialize, Serialize)]
-#[serde(untagged)]
-enum FileSpectrum {
-    Name(String),
-    Table { table: String },
-}
-
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct FileExcitation {
     speed_kmh: Option<f64>,
     speed_m_s: Option<f64>,
-    spectrum: Option<FileSpectrum>,
+    /// A name or `{ table = "file.csv" }`, read by hand so that a message says what is accepted.
+    spectrum: Option<toml::Value>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
@@ -161,17 +157,22 @@ pub struct Analysis {
     pub f_min_hz: f64,
     /// Upper frequency, Hz.
     pub f_max_hz: f64,
-    /// Number of grid points, or `None` for the converged grid.
-    pub points: Option<usize>,
-    /// Spacing of a grid with `points`.
+    /// Number of points of the output grid (`psd.csv`, pictures; default
+    /// [`defaults::OUTPUT_POINTS`], at most [`MAX_POINTS`]). The σ do not depend on it.
+    pub points: usize,
+    /// Spacing of the output grid (default log).
     pub spacing: Spacing,
     /// The track model.
     pub model: TrackModel,
-    /// Density factor of the converged grid (default 0.5).
+    /// Density factor of the σ quadrature ([`crate::coupled::filon`]) and of
+    /// [`Scenario::converged_grid`] (default 0.5).
     pub grid_density: f64,
     /// Extra σ bands, Hz.
     pub bands: Vec<(f64, f64)>,
 }
+
+/// The most points of the output grid: `psd.csv` then stays under 5 MB.
+pub const MAX_POINTS: usize = 10_000;
 
 /// A resolved, validated scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -196,9 +197,28 @@ fn scenario_err(file: &str, key: &str, reason: impl Into<String>, line: Option<u
     Error::Scenario {
         file: file.to_string(),
         key: key.to_string(),
-        reason: reason.into(),
+        reason: plain_types(&reason.into()),
         line,
     }
+}
+
+/// serde's type names in words: "expected f64" → "expected a number", "expected usize" →
+/// "expected an integer", and so on.
+fn plain_types(reason: &str) -> String {
+    let mut s = reason.to_string();
+    for (rust, words) in [
+        ("expected f64", "expected a number"),
+        ("expected f32", "expected a number"),
+        ("expected usize", "expected an integer >= 0"),
+        ("expected u64", "expected an integer >= 0"),
+        ("expected u32", "expected an integer >= 0"),
+        ("expected u8", "expected an integer >= 0"),
+        ("expected i64", "expected an integer"),
+        ("expected i32", "expected an integer"),
+    ] {
+        s = s.replace(rust, words);
+    }
+    s
 }
 
 /// The 1-based line of `key = …` in `[section]` of `text`, if it is there.
@@ -382,21 +402,45 @@ impl Scenario {
                 ),
             ));
         }
+        const SPECTRA: &str = "one of \"paper\", \"fra-1\" … \"fra-6\", \"german-low\", \"german-high\", or { table = \"file.csv\" } (a file of two columns: wavenumber in rad/m, PSD in m^2/(rad/m))";
         let spectrum = match &ex.spectrum {
             None => Spectrum::Paper,
-            Some(FileSpectrum::Name(n)) => match n.as_str() {
+            Some(toml::Value::String(n)) => match n.as_str() {
                 "paper" => Spectrum::Paper,
                 "german-low" => Spectrum::GermanLow,
                 "german-high" => Spectrum::GermanHigh,
-                s if s.starts_with("fra-") && s.len() == 5 && (b'1'..=b'6').contains(&s.as_bytes()[4]) => Spectrum::Fra(s.as_bytes()[4] - b'0'),
+                s if s.starts_with("fra-")
+                    && s.len() == 5
+                    && (b'1'..=b'6').contains(&s.as_bytes()[4]) =>
+                {
+                    Spectrum::Fra(s.as_bytes()[4] - b'0')
+                }
                 other => {
-                    return Err(bad("excitation", "spectrum", format!("\"{other}\" is not one of \"paper\", \"fra-1\" … \"fra-6\", \"german-low\", \"german-high\", {{ table = \"file.csv\" }}")))
+                    return Err(bad(
+                        "excitation",
+                        "spectrum",
+                        format!("\"{other}\" is not {SPECTRA}"),
+                    ))
                 }
             },
-            Some(FileSpectrum::Table { table }) => {
+            Some(toml::Value::Table(t)) => {
+                let table = match (t.get("table"), t.len()) {
+                    (Some(toml::Value::String(f)), 1) => f,
+                    _ => {
+                        let keys: Vec<&str> = t.keys().map(String::as_str).collect();
+                        return Err(bad("excitation", "spectrum", format!("a table with keys [{}] is not {{ table = \"file.csv\" }}; the spectrum is {SPECTRA}", keys.join(", "))));
+                    }
+                };
                 let path = base_dir.join(table);
-                let data = read_table(&path).map_err(|r| bad("excitation", "spectrum", format!("table {}: {r}", path.display())))?;
+                let data = read_table(&path).map_err(|r| bad("excitation", "spectrum", format!("table {}: {r} (expected two columns: wavenumber in rad/m, PSD in m^2/(rad/m))", path.display())))?;
                 Spectrum::Table { path, data }
+            }
+            Some(other) => {
+                return Err(bad(
+                    "excitation",
+                    "spectrum",
+                    format!("{} `{other}` is not {SPECTRA}", other.type_str()),
+                ))
             }
         };
         let a = &file.analysis;
@@ -415,13 +459,13 @@ impl Scenario {
             ));
         }
         let points = match a.points {
-            None => None,
-            Some(p) if (2..=10_000_000).contains(&p) => Some(p as usize),
+            None => defaults::OUTPUT_POINTS,
+            Some(p) if (2..=MAX_POINTS as i64).contains(&p) => p as usize,
             Some(p) => {
                 return Err(bad(
                     "analysis",
                     "points",
-                    format!("{p} is not allowed: must be in 2..=1e7"),
+                    format!("{p} is not allowed: must be an integer in 2..={MAX_POINTS} (the points of psd.csv and the pictures; the sigma do not depend on them)"),
                 ))
             }
         };
@@ -476,7 +520,7 @@ impl Scenario {
             }
             bands.push((b[0], b[1]));
         }
-        Ok(Self {
+        let scenario = Self {
             source: source.to_string(),
             vehicle,
             track,
@@ -492,7 +536,51 @@ impl Scenario {
                 grid_density,
                 bands,
             },
-        })
+        };
+        scenario.check_budget().map_err(|e| match e {
+            Error::Scenario { key, reason, .. } => {
+                let (sec, name) = key.split_once('.').unwrap_or(("analysis", "-"));
+                bad(sec, name, reason)
+            }
+            Error::InvalidParameter {
+                name,
+                value,
+                allowed,
+            } => bad(
+                "vehicle",
+                name,
+                format!("{value} is not allowed for this vehicle on this track: must be {allowed}"),
+            ),
+            other => other,
+        })?;
+        Ok(scenario)
+    }
+
+    /// Warnings about the scenario: the band reaching wavelengths outside the spectrum's range
+    /// of validity ([`IrregularitySpectrum::valid_wavenumbers`]).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        let spec = self.spectrum.as_dyn();
+        let a = &self.analysis;
+        let tau = 2.0 * std::f64::consts::PI;
+        if let Some((lo, hi)) = spec.valid_wavenumbers() {
+            // the band's wavenumbers: Ω = 2π f / V
+            let (om0, om1) = (tau * a.f_min_hz / self.speed, tau * a.f_max_hz / self.speed);
+            let kmh = self.speed * 3.6;
+            if om0 < lo {
+                w.push(format!(
+                    "the band reaches wavelengths up to {:.4} m (f_min_hz = {} at {kmh} km/h); {} is valid up to {:.4} m and is extrapolated beyond (below {:.4} Hz)",
+                    tau / om0, a.f_min_hz, spec.name(), tau / lo, lo * self.speed / tau
+                ));
+            }
+            if om1 > hi {
+                w.push(format!(
+                    "the band reaches wavelengths down to {:.4} m (f_max_hz = {} at {kmh} km/h); {} is valid down to {:.4} m and is extrapolated beyond (above {:.4} Hz)",
+                    tau / om1, a.f_max_hz, spec.name(), tau / hi, hi * self.speed / tau
+                ));
+            }
+        }
+        w
     }
 
     /// A copy with `key` (`section.name`, as in the file) set to `value`, re-validated: what
@@ -501,36 +589,47 @@ impl Scenario {
     /// # Errors
     /// [`Error::Scenario`] for a key that is not `section.name` or a value the key rejects.
     pub fn with(&self, key: &str, value: f64) -> Result<Self> {
-        let (section, name) = key.split_once('.').ok_or_else(|| {
-            scenario_err(
-                &self.source,
-                key,
-                "expected section.key, e.g. excitation.speed_kmh",
-                None,
-            )
-        })?;
+        self.with_all(&[(key, value)])
+    }
+
+    /// A copy with every `(key, value)` of `edits` set (in order), validated once: what a case
+    /// of `railvib sweep` is.
+    ///
+    /// # Errors
+    /// As [`with`](Self::with).
+    pub fn with_all(&self, edits: &[(&str, f64)]) -> Result<Self> {
         let mut raw = self.to_table();
-        let entry = raw
-            .entry(section.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        let table = entry.as_table_mut().ok_or_else(|| {
-            scenario_err(
-                &self.source,
-                key,
-                format!("[{section}] is not a table"),
-                None,
-            )
-        })?;
-        let v = if name == "elements_per_span" || name == "points" {
-            toml::Value::Integer(value as i64)
-        } else {
-            toml::Value::Float(value)
-        };
-        if section == "excitation" && (name == "speed_kmh" || name == "speed_m_s") {
-            table.remove("speed_kmh");
-            table.remove("speed_m_s");
+        for &(key, value) in edits {
+            let (section, name) = key.split_once('.').ok_or_else(|| {
+                scenario_err(
+                    &self.source,
+                    key,
+                    "expected section.key, e.g. excitation.speed_kmh",
+                    None,
+                )
+            })?;
+            let entry = raw
+                .entry(section.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            let table = entry.as_table_mut().ok_or_else(|| {
+                scenario_err(
+                    &self.source,
+                    key,
+                    format!("[{section}] is not a table"),
+                    None,
+                )
+            })?;
+            let v = if name == "elements_per_span" || name == "points" {
+                toml::Value::Integer(value as i64)
+            } else {
+                toml::Value::Float(value)
+            };
+            if section == "excitation" && (name == "speed_kmh" || name == "speed_m_s") {
+                table.remove("speed_kmh");
+                table.remove("speed_m_s");
+            }
+            table.insert(name.to_string(), v);
         }
-        table.insert(name.to_string(), v);
         // table paths are stored resolved: no base folder to add
         Self::from_table(raw, &self.source, Path::new(""), "")
     }
@@ -561,9 +660,7 @@ impl Scenario {
         let mut analysis = toml::Table::new();
         analysis.insert("f_min_hz".into(), Value::Float(a.f_min_hz));
         analysis.insert("f_max_hz".into(), Value::Float(a.f_max_hz));
-        if let Some(n) = a.points {
-            analysis.insert("points".into(), Value::Integer(n as i64));
-        }
+        analysis.insert("points".into(), Value::Integer(a.points as i64));
         let spacing = match a.spacing {
             Spacing::Log => "log",
             Spacing::Linear => "linear",
@@ -593,28 +690,31 @@ impl Scenario {
         t
     }
 
-    /// The frequency grid, Hz: `points` with `spacing`, or the converged grid of
-    /// [`crate::stats::converged_grid`].
+    /// The output grid, Hz: `points` frequencies from `f_min_hz` to `f_max_hz` with `spacing`
+    /// (what `psd.csv` and the pictures show; the σ do not depend on it).
     pub fn grid(&self) -> Vec<f64> {
         let a = &self.analysis;
-        match a.points {
-            Some(n) => match a.spacing {
-                Spacing::Log => crate::stats::log_grid(a.f_min_hz, a.f_max_hz, n),
-                Spacing::Linear => crate::stats::linear_grid(a.f_min_hz, a.f_max_hz, n),
-            },
-            None => {
-                let dmax = self.vehicle.wheel_distances()[3];
-                let breaks =
-                    crate::stats::breakpoints_hz(self.spectrum.as_dyn().as_ref(), self.speed);
-                crate::stats::converged_grid(
-                    a.f_min_hz,
-                    a.f_max_hz,
-                    self.speed / dmax,
-                    &breaks,
-                    a.grid_density,
-                )
-            }
+        match a.spacing {
+            Spacing::Log => crate::stats::log_grid(a.f_min_hz, a.f_max_hz, a.points),
+            Spacing::Linear => crate::stats::linear_grid(a.f_min_hz, a.f_max_hz, a.points),
         }
+    }
+
+    /// The grid of [`crate::stats::converged_grid`] for this scenario: fine enough for the
+    /// trapezoidal rule on the PSD to converge σ (about 1e-4 relative at density 0.5), so its
+    /// size grows as 1/speed. The oracle of the quadrature of [`Scenario::run`], and the grid of
+    /// the paper's figures.
+    pub fn converged_grid(&self) -> Vec<f64> {
+        let a = &self.analysis;
+        let dmax = self.vehicle.wheel_distances()[3];
+        let breaks = crate::stats::breakpoints_hz(self.spectrum.as_dyn().as_ref(), self.speed);
+        crate::stats::converged_grid(
+            a.f_min_hz,
+            a.f_max_hz,
+            self.speed / dmax,
+            &breaks,
+            a.grid_density,
+        )
     }
 
     /// A copy on another track model (unvalidated here: the model checks it when built).
@@ -641,7 +741,7 @@ impl Scenario {
         c
     }
 
-    /// The transfer matrices of this scenario's model on its grid.
+    /// The transfer matrices of this scenario's model on its output grid ([`Scenario::grid`]).
     ///
     /// # Errors
     /// As [`CoupledModel::transfer`].

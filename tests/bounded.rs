@@ -1,0 +1,443 @@
+//! Bounded work at every accepted input (the σ quadrature against the converged-grid oracle,
+//! slow speeds, the budget, output sizes), messages a person can act on, warnings, and sweeps
+//! that stream, resume and split into shards.
+
+use railvib::c64;
+use railvib::coupled::Response;
+use railvib::stats::Psd;
+use railvib::study::{run_responses, Scenario, Sweep, SweepFile};
+use railvib::Error;
+
+fn parse(text: &str) -> railvib::Result<Scenario> {
+    Scenario::from_toml_str(text, "test.toml", std::path::Path::new("."))
+}
+
+/// σ of every run response by the trapezoidal rule on `sc.converged_grid()` — today's method
+/// before the quadrature, the oracle here — computed in chunks so that memory stays small.
+fn oracle_sigmas(sc: &Scenario) -> Vec<f64> {
+    let grid = sc.converged_grid();
+    let model = sc.model::<c64>().unwrap();
+    let spec = sc.spectrum.as_dyn();
+    let resp: Vec<Response> = run_responses().into_iter().map(|r| r.0).collect();
+    let mut var = vec![0.0; resp.len()];
+    let mut start = 0;
+    while start + 1 < grid.len() {
+        let end = (start + 100_000).min(grid.len() - 1);
+        let part = &grid[start..=end];
+        let p = railvib::coupled::sweep::psds(
+            &model,
+            spec.as_ref(),
+            sc.speed,
+            part,
+            &resp,
+            true,
+            &|_, _| {},
+        )
+        .unwrap();
+        for (v, psd) in var.iter_mut().zip(&p.psds) {
+            *v += railvib::stats::trapezoid(&psd.omega, &psd.values);
+        }
+        start = end;
+    }
+    var.into_iter().map(f64::sqrt).collect()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// The quadrature's σ (default density 0.5) against the trapezoidal rule on the converged grid
+/// at density 5 (error about 1e-8…1e-7 there, measured against density 2 and 10), for every
+/// response, across 10–600 km/h and at 1 and 0.1 km/h on narrower bands (the oracle's grid
+/// grows as 1/V). Tolerance 1e-6 relative, the issue's; the rail displacements of the slow
+/// cases are far below every other response and are held to the same.
+#[test]
+fn quadrature_sigma_equals_the_converged_grid_oracle() {
+    for (kmh, band) in [
+        (10.0, (0.5, 1000.0)),
+        (100.0, (0.5, 1000.0)),
+        (300.0, (0.5, 1000.0)),
+        (600.0, (0.5, 1000.0)),
+        (1.0, (0.5, 20.0)),
+        (0.1, (0.5, 2.0)),
+    ] {
+        let sc = parse(&format!(
+            "[excitation]\nspeed_kmh = {kmh}\n[analysis]\nf_min_hz = {}\nf_max_hz = {}\npoints = 50\n",
+            band.0, band.1
+        ))
+        .unwrap();
+        let r = sc.run::<c64>(true, &|_, _| {}).unwrap();
+        let oracle = oracle_sigmas(&sc.with_grid_density(5.0));
+        for ((name, got), want) in r.stds().into_iter().zip(oracle) {
+            assert!(
+                rel(got, want) < 1e-6,
+                "{kmh} km/h {band:?} {name}: quadrature {got} vs oracle {want} ({:.2e})",
+                rel(got, want)
+            );
+        }
+    }
+}
+
+/// At a crawl the lags decorrelate the wheels: σ² tends to the sum over wheels of
+/// `∫ S̃ |H_j|²`, a smooth integrand whose trapezoidal rule on a fine log grid is an independent
+/// oracle (the cross terms left are of order 1/(ω τ) ~ 1e-7 at 0.001 km/h).
+#[test]
+fn crawling_vehicle_has_incoherent_wheels() {
+    let sc = parse("[excitation]\nspeed_kmh = 0.001\n[analysis]\npoints = 50\n").unwrap();
+    let r = sc.run::<c64>(true, &|_, _| {}).unwrap();
+    let f = railvib::stats::log_grid(0.5, 1000.0, 200_000);
+    let model = sc.model::<c64>().unwrap();
+    let tr = railvib::coupled::sweep::transfers(&model, &f, true, &|_, _| {}).unwrap();
+    let spec = sc.spectrum.as_dyn();
+    for (resp, name) in run_responses() {
+        let vals: Vec<f64> = tr
+            .iter()
+            .map(|t| {
+                let s = spec.temporal_psd(t.omega, sc.speed) * resp.psd_factor(t.omega);
+                t.h.row(resp.row())
+                    .iter()
+                    .map(|z| z.norm_sqr())
+                    .sum::<f64>()
+                    * s
+            })
+            .collect();
+        let omega: Vec<f64> = tr.iter().map(|t| t.omega).collect();
+        let want = railvib::stats::trapezoid(&omega, &vals).sqrt();
+        let got = r.sigma(resp).unwrap();
+        assert!(rel(got, want) < 1e-6, "{name}: {got} vs incoherent {want}");
+    }
+}
+
+fn dir_bytes(d: &std::path::Path) -> u64 {
+    std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().metadata().unwrap().len())
+        .sum()
+}
+
+/// The speeds of the issue's table: the work does not grow as the speed falls (the same
+/// number of solves at 10, 1, 0.1 and 0.001 km/h, within the budget), and the outputs stay
+/// under 10 MB with every picture line at most 2000 vertices.
+#[test]
+fn slow_speeds_stay_within_the_budget() {
+    let mut solves = Vec::new();
+    for kmh in [10.0, 1.0, 0.1, 0.001] {
+        let sc = parse(&format!("[excitation]\nspeed_kmh = {kmh}\n")).unwrap();
+        let w = sc.work().unwrap();
+        assert!(w.seconds() <= railvib::study::WORK_BUDGET_S, "{kmh}: {w:?}");
+        let r = sc.run::<c64>(true, &|_, _| {}).unwrap();
+        assert_eq!(r.integrals.solves, w.quadrature_solves, "{kmh}");
+        assert!(r.integrals.std.iter().all(|s| s.is_finite() && *s > 0.0));
+        solves.push(r.integrals.solves + r.psds[0].omega.len());
+        let d = std::env::temp_dir().join(format!("railvib-bounded-{kmh}-{}", std::process::id()));
+        r.write(&d).unwrap();
+        let bytes = dir_bytes(&d);
+        assert!(bytes < 10_000_000, "{kmh} km/h: {bytes} bytes");
+        for svg in ["car_body_acceleration.svg", "wheel1_force.svg"] {
+            let text = std::fs::read_to_string(d.join(svg)).unwrap();
+            let longest = text
+                .split("points=\"")
+                .skip(1)
+                .map(|p| p.split('"').next().unwrap_or("").split_whitespace().count())
+                .max()
+                .unwrap_or(0);
+            assert!(longest <= 2000, "{kmh} km/h {svg}: {longest} vertices");
+        }
+        std::fs::remove_dir_all(&d).ok();
+    }
+    assert!(solves.iter().all(|&n| n == solves[0]), "{solves:?}");
+}
+
+/// The largest output grid still writes under 10 MB.
+#[test]
+fn the_largest_output_grid_fits_in_ten_megabytes() {
+    let sc = parse(&format!(
+        "[analysis]\npoints = {}\nbands = [[0.5, 20.0], [20.0, 1000.0]]\n",
+        railvib::study::scenario::MAX_POINTS
+    ))
+    .unwrap();
+    let r = sc.run::<c64>(true, &|_, _| {}).unwrap();
+    let d = std::env::temp_dir().join(format!("railvib-bounded-max-{}", std::process::id()));
+    r.write(&d).unwrap();
+    assert!(dir_bytes(&d) < 10_000_000, "{} bytes", dir_bytes(&d));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// The output grid is the user's: psd.csv has `points` rows on it, whatever the speed, and its
+/// values are the PEM PSD at those frequencies.
+#[test]
+fn psd_csv_is_on_the_users_grid() {
+    let sc = parse("[excitation]\nspeed_kmh = 1\n[analysis]\npoints = 300\nspacing = \"linear\"\n")
+        .unwrap();
+    let r = sc.run::<c64>(false, &|_, _| {}).unwrap();
+    let g = sc.grid();
+    assert_eq!(g.len(), 300);
+    assert_eq!(r.psds[0].f_hz().len(), 300);
+    let model = sc.model::<c64>().unwrap();
+    let direct: Psd = model
+        .psd(
+            sc.spectrum.as_dyn().as_ref(),
+            sc.speed,
+            &g[..5],
+            &[Response::WheelForce(0)],
+        )
+        .unwrap()
+        .psds
+        .remove(0);
+    for k in 0..5 {
+        assert_eq!(r.psds[10].values[k], direct.values[k]);
+    }
+}
+
+/// What the budget refuses, up front, naming the key and the estimate.
+#[test]
+fn over_budget_scenarios_are_refused_with_the_key() {
+    for (text, key) in [
+        (
+            "[analysis]\nmodel = \"fem\"\nfem_margin = 2000.0\n[track]\nelements_per_span = 8\n",
+            "analysis.fem_margin",
+        ),
+        (
+            "[analysis]\ngrid_density = 100\nf_min_hz = 1e-6\nf_max_hz = 1e5\n",
+            "analysis.grid_density",
+        ),
+        ("[analysis]\npoints = 20000\n", "analysis.points"),
+    ] {
+        match parse(text) {
+            Err(Error::Scenario { key: k, reason, .. }) => {
+                assert_eq!(k, key, "{text}: {reason}");
+                assert!(
+                    reason.contains("budget") || reason.contains("2..=10000"),
+                    "{reason}"
+                );
+            }
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    // a field-edited scenario over the budget is refused by run itself
+    let mut sc = Scenario::paper();
+    sc.analysis.grid_density = 100.0;
+    sc.analysis.f_min_hz = 1e-9;
+    sc.analysis.f_max_hz = 1e5;
+    assert!(matches!(
+        sc.run::<c64>(false, &|_, _| {}),
+        Err(Error::Scenario { .. })
+    ));
+}
+
+/// Every error of the scenario reader names its key and says what is accepted.
+#[test]
+fn messages_name_the_key_and_what_is_accepted() {
+    for (text, key, accepted) in [
+        (
+            "[excitation]\nspectrum = 3\n",
+            "excitation.spectrum",
+            "\"fra-1\"",
+        ),
+        (
+            "[excitation]\nspectrum = \"fra-7\"\n",
+            "excitation.spectrum",
+            "\"german-low\"",
+        ),
+        (
+            "[excitation]\nspectrum = { file = \"x.csv\" }\n",
+            "excitation.spectrum",
+            "{ table = \"file.csv\" }",
+        ),
+        (
+            "[excitation]\nspectrum = { table = \"no-such.csv\" }\n",
+            "excitation.spectrum",
+            "two columns",
+        ),
+        (
+            "[excitation]\nspectrum = [1, 2]\n",
+            "excitation.spectrum",
+            "wavenumber in rad/m",
+        ),
+        (
+            "[analysis]\npoints = \"many\"\n",
+            "analysis.points",
+            "integer",
+        ),
+        ("[analysis]\npoints = 1\n", "analysis.points", "2..=10000"),
+        (
+            "[analysis]\nspacing = \"cubic\"\n",
+            "analysis.spacing",
+            "\"linear\"",
+        ),
+        (
+            "[analysis]\nmodel = \"beam\"\n",
+            "analysis.model",
+            "\"symplectic\"",
+        ),
+        (
+            "[analysis]\nf_max_hz = \"high\"\n",
+            "analysis.f_max_hz",
+            "expected a number",
+        ),
+        (
+            "[analysis]\nbands = [[1.0]]\n",
+            "analysis.bands",
+            "[lo, hi]",
+        ),
+        (
+            "[excitation]\nspeed_kmh = 0\n",
+            "excitation.speed_kmh",
+            "> 0",
+        ),
+        (
+            "[track]\nelements_per_span = 1.5\n",
+            "track.elements_per_span",
+            "integer",
+        ),
+        (
+            "[track]\nloss_angle = \"x\"\n",
+            "track.loss_angle",
+            "expected a number",
+        ),
+        ("[vehicle]\nbogie_mass = -1\n", "vehicle.bogie_mass", "> 0"),
+        ("[nonsense]\nx = 1\n", "nonsense", "vehicle"),
+    ] {
+        let msg = match parse(text) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!("{text} was accepted"),
+        };
+        assert!(msg.contains(&format!("`{key}`")), "{text}: {msg}");
+        assert!(msg.contains(accepted), "{text}: {msg}");
+    }
+}
+
+/// A band beyond a spectrum's stated wavelengths warns, on stderr and in summary.json.
+#[test]
+fn extrapolated_spectra_warn() {
+    let fra = parse("[excitation]\nspectrum = \"fra-5\"\n").unwrap();
+    let w = fra.warnings();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("1.5000 m") && w[0].contains("FRA grade 5"),
+        "{w:?}"
+    );
+    assert!(parse("").unwrap().warnings().is_empty());
+    let fast = parse("[excitation]\nspeed_kmh = 600\n[analysis]\npoints = 50\n").unwrap();
+    assert!(
+        fast.warnings()[0].contains("300.0000 m"),
+        "{:?}",
+        fast.warnings()
+    );
+    let r = fast.run::<c64>(false, &|_, _| {}).unwrap();
+    assert_eq!(r.summary_json()["warnings"].as_array().unwrap().len(), 1);
+    let slow_fra =
+        parse("[excitation]\nspectrum = \"fra-6\"\nspeed_kmh = 10\n[analysis]\nf_min_hz = 0.02\n")
+            .unwrap();
+    assert_eq!(slow_fra.warnings().len(), 1, "{:?}", slow_fra.warnings());
+}
+
+fn small_sweep() -> Sweep {
+    let base = parse("[analysis]\npoints = 20\nf_max_hz = 200\n").unwrap();
+    Sweep::new(
+        &base,
+        &[
+            "excitation.speed_kmh=60:200:20".into(),
+            "track.loss_angle=0.1,0.3".into(),
+        ],
+    )
+    .unwrap()
+}
+
+fn table(
+    sweep: &Sweep,
+    range: std::ops::Range<usize>,
+    header: bool,
+    path: &std::path::Path,
+) -> Vec<u8> {
+    let (mut f, done) = SweepFile::open(
+        path,
+        header.then_some(sweep.header().as_slice()),
+        "id",
+        false,
+    )
+    .unwrap();
+    assert_eq!(done, 0);
+    sweep
+        .stream::<c64>(range, true, &|_, _| {}, &mut |_, r| f.push(&r))
+        .unwrap();
+    f.finish().unwrap();
+    std::fs::read(path).unwrap()
+}
+
+/// Shards are disjoint, contiguous and cover the sweep; their files concatenated in order are
+/// the whole sweep's, bit for bit, for every number of parts up to more parts than cases.
+#[test]
+fn shards_concatenate_to_the_full_sweep() {
+    let sweep = small_sweep();
+    assert_eq!(sweep.len(), 16);
+    let d = std::env::temp_dir().join(format!("railvib-shard-{}", std::process::id()));
+    let full = table(&sweep, 0..sweep.len(), true, &d.join("full.csv"));
+    let collected = sweep.run::<c64>(false, &|_, _| {}).unwrap();
+    assert_eq!(collected.rows.len(), 16);
+    for n in [1, 2, 3, 7, 16, 20] {
+        let mut cat = Vec::new();
+        let mut next = 0;
+        for k in 1..=n {
+            let r = sweep.shard(k, n).unwrap();
+            assert_eq!(r.start, next);
+            next = r.end;
+            cat.extend(table(
+                &sweep,
+                r.clone(),
+                k == 1,
+                &d.join(format!("s-{k}-{n}.csv")),
+            ));
+        }
+        assert_eq!(next, sweep.len());
+        assert!(
+            cat == full,
+            "{n} shards:\n{}\n---\n{}",
+            String::from_utf8_lossy(&cat),
+            String::from_utf8_lossy(&full)
+        );
+    }
+    assert!(sweep.shard(0, 3).is_err() && sweep.shard(4, 3).is_err());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// An interrupted table (some rows, then half a row) resumes to the same bytes as an
+/// uninterrupted run; a partial table of another sweep is refused.
+#[test]
+fn resume_gives_the_bytes_of_an_uninterrupted_sweep() {
+    let sweep = small_sweep();
+    let d = std::env::temp_dir().join(format!("railvib-resume-{}", std::process::id()));
+    let full = table(&sweep, 0..sweep.len(), true, &d.join("full.csv"));
+    for stop in [0usize, 1, 5, 15] {
+        let path = d.join(format!("sweep-{stop}.csv"));
+        {
+            let (mut f, _) =
+                SweepFile::open(&path, Some(sweep.header().as_slice()), "id", false).unwrap();
+            sweep
+                .stream::<c64>(0..stop, false, &|_, _| {}, &mut |_, r| f.push(&r))
+                .unwrap();
+            // dropped without finish: the process died; and half a row made it to disk
+        }
+        let partial = d.join(format!("sweep-{stop}.csv.partial"));
+        let mut bytes = std::fs::read(&partial).unwrap();
+        bytes.extend_from_slice(b"123.0,0.1,4.5");
+        std::fs::write(&partial, bytes).unwrap();
+        assert!(matches!(
+            SweepFile::open(&path, Some(sweep.header().as_slice()), "other", true),
+            Err(Error::InvalidInput { name: "resume", .. })
+        ));
+        let (mut f, done) =
+            SweepFile::open(&path, Some(sweep.header().as_slice()), "id", true).unwrap();
+        assert_eq!(done, stop);
+        sweep
+            .stream::<c64>(done..sweep.len(), true, &|_, _| {}, &mut |_, r| f.push(&r))
+            .unwrap();
+        f.finish().unwrap();
+        assert!(
+            std::fs::read(&path).unwrap() == full,
+            "stopped after {stop}"
+        );
+        assert!(!partial.exists() && !d.join(format!("sweep-{stop}.csv.resume")).exists());
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
