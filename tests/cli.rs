@@ -128,3 +128,135 @@ fn run_track_and_sweep_write_their_files() {
     assert_eq!(s.lines().count(), 1 + 3 * 2);
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// The slowest speed of the table: `railvib run` finishes with every file, under
+/// 10 MB, and says nothing is wrong.
+#[test]
+fn a_crawling_vehicle_runs_within_the_budget() {
+    let d = tmp("crawl");
+    std::fs::write(d.join("s.toml"), "[excitation]\nspeed_kmh = 0.001\n").unwrap();
+    let o = bin()
+        .arg("run")
+        .arg(d.join("s.toml"))
+        .arg("--out")
+        .arg(d.join("run"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bytes: u64 = std::fs::read_dir(d.join("run"))
+        .unwrap()
+        .map(|e| e.unwrap().metadata().unwrap().len())
+        .sum();
+    assert!(bytes < 10_000_000, "{bytes}");
+    let csv = std::fs::read_to_string(d.join("run/psd.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2000);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// A warning goes to stderr, and the run still succeeds.
+#[test]
+fn warnings_go_to_stderr() {
+    let d = tmp("warn");
+    std::fs::write(
+        d.join("s.toml"),
+        "[excitation]\nspectrum = \"fra-4\"\n[analysis]\npoints = 20\n",
+    )
+    .unwrap();
+    let o = bin()
+        .arg("run")
+        .arg(d.join("s.toml"))
+        .arg("--out")
+        .arg(d.join("run"))
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("railvib: warning:") && err.contains("FRA grade 4"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+fn sweep_cmd(d: &std::path::Path, extra: &[&str]) -> Command {
+    let mut c = bin();
+    c.arg("sweep")
+        .arg(d.join("s.toml"))
+        .args([
+            "--set",
+            "excitation.speed_kmh=40:300:2",
+            "--set",
+            "track.loss_angle=0.1,0.2",
+            "--out",
+        ])
+        .arg(d.join("out"))
+        .args(extra);
+    c
+}
+
+/// `--shard K/N` files concatenated in order are the whole sweep's file, bit for bit.
+#[test]
+fn sweep_shards_concatenate_to_the_whole() {
+    let d = tmp("shard");
+    std::fs::write(
+        d.join("s.toml"),
+        "[analysis]\npoints = 20\nf_max_hz = 100\n",
+    )
+    .unwrap();
+    let o = sweep_cmd(&d, &[]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let full = std::fs::read(d.join("out/sweep.csv")).unwrap();
+    let mut cat = Vec::new();
+    for k in 1..=3 {
+        let o = sweep_cmd(&d, &["--shard", &format!("{k}/3")])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        cat.extend(std::fs::read(d.join(format!("out/sweep-{k}-of-3.csv"))).unwrap());
+    }
+    assert!(cat == full);
+    let o = sweep_cmd(&d, &["--shard", "4/3"]).output().unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("shard"));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// A sweep killed part way and continued with `--resume` writes the bytes of an uninterrupted
+/// one, without recomputing the finished cases.
+#[test]
+fn sweep_resumes_after_a_kill() {
+    let d = tmp("resume");
+    std::fs::write(
+        d.join("s.toml"),
+        "[analysis]\npoints = 20\nf_max_hz = 100\n",
+    )
+    .unwrap();
+    let o = sweep_cmd(&d, &["--serial"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let full = std::fs::read(d.join("out/sweep.csv")).unwrap();
+    std::fs::remove_file(d.join("out/sweep.csv")).unwrap();
+    let partial = d.join("out/sweep.csv.partial");
+    let mut child = sweep_cmd(&d, &["--serial"]).spawn().unwrap();
+    // kill it once the first batch of rows is on disk
+    let t0 = std::time::Instant::now();
+    loop {
+        let rows = std::fs::read_to_string(&partial).map_or(0, |s| s.lines().count());
+        if rows > 1 || t0.elapsed().as_secs() > 120 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    let _ = child.wait();
+    assert!(
+        partial.exists() && !d.join("out/sweep.csv").exists(),
+        "the sweep finished before it could be interrupted"
+    );
+    let o = sweep_cmd(&d, &["--serial", "--resume"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let msg = String::from_utf8_lossy(&o.stdout);
+    assert!(msg.contains("from the interrupted run"), "{msg}");
+    assert!(std::fs::read(d.join("out/sweep.csv")).unwrap() == full);
+    assert!(!partial.exists());
+    std::fs::remove_dir_all(&d).ok();
+}

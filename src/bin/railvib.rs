@@ -3,7 +3,8 @@
 //! ```text
 //! railvib run SCENARIO --out DIR            summary.json, psd.csv, pictures
 //! railvib track SCENARIO --out DIR          propagation.csv, receptance.csv
-//! railvib sweep SCENARIO --set KEY=SPEC … --out DIR   sweep.csv, cases in parallel
+//! railvib sweep SCENARIO --set KEY=SPEC … --out DIR [--resume] [--shard K/N]
+//!                                           sweep.csv (streamed), cases in parallel
 //! railvib paper --out DIR                   every figure of the paper and summary.md
 //! ```
 //! SPEC is `a:b:step` (inclusive), `v1,v2,…`, or one value. Errors go to stderr as one line;
@@ -11,7 +12,7 @@
 use clap::{Parser, Subcommand};
 use railvib::c64;
 use railvib::coupled::Response;
-use railvib::study::{Scenario, Sweep};
+use railvib::study::{Scenario, Sweep, SweepFile};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -61,6 +62,15 @@ enum Cmd {
         /// One case after another instead of in parallel.
         #[arg(long)]
         serial: bool,
+        /// Continue an interrupted sweep in the same folder (same scenario, --set and --shard)
+        /// without recomputing its finished cases.
+        #[arg(long)]
+        resume: bool,
+        /// Compute only part K of N (1-based) of the cases: contiguous, in order; the parts'
+        /// files (sweep-K-of-N.csv, the header in part 1 only) concatenated in order are the
+        /// whole sweep's sweep.csv.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
     },
     /// Reproduce the paper: every figure (4–9) and summary.md.
     Paper {
@@ -110,6 +120,9 @@ fn run(cli: Cli) -> railvib::Result<String> {
             let b = bar(sc.grid().len(), "frequencies");
             let r = sc.run::<c64>(!serial, &|d, _| b.set_position(d as u64))?;
             b.finish_and_clear();
+            for w in &r.warnings {
+                eprintln!("railvib: warning: {w}");
+            }
             r.write(&out)?;
             let sigma = |resp| r.sigma(resp).unwrap_or(f64::NAN);
             Ok(format!(
@@ -141,7 +154,9 @@ fn run(cli: Cli) -> railvib::Result<String> {
             sets,
             out,
             serial,
-        } => sweep(&scenario, &sets, &out, !serial),
+            resume,
+            shard,
+        } => sweep(&scenario, &sets, &out, !serial, resume, shard.as_deref()),
         Cmd::Paper { out } => {
             railvib::paper::summary::write_paper::<c64>(&out)?;
             Ok(format!(
@@ -152,16 +167,77 @@ fn run(cli: Cli) -> railvib::Result<String> {
     }
 }
 
-fn sweep(scenario: &Path, sets: &[String], out: &Path, parallel: bool) -> railvib::Result<String> {
+fn parse_shard(spec: &str) -> railvib::Result<(usize, usize)> {
+    let bad = || railvib::Error::InvalidInput {
+        name: "shard",
+        reason: format!("`{spec}` is not K/N with integers 1 <= K <= N"),
+    };
+    let (k, n) = spec.split_once('/').ok_or_else(bad)?;
+    let k: usize = k.trim().parse().map_err(|_| bad())?;
+    let n: usize = n.trim().parse().map_err(|_| bad())?;
+    if k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+fn sweep(
+    scenario: &Path,
+    sets: &[String],
+    out: &Path,
+    parallel: bool,
+    resume: bool,
+    shard: Option<&str>,
+) -> railvib::Result<String> {
     let base = Scenario::from_file(scenario)?;
+    let shard = shard.map(parse_shard).transpose()?;
     let sweep = Sweep::new(&base, sets)?; // every case validated before anything is computed
-    let b = bar(sweep.cases().len(), "cases");
-    let table = sweep.run::<c64>(parallel, &|d, _| b.set_position(d as u64))?;
+    let (range, file) = match shard {
+        Some((k, n)) => (sweep.shard(k, n)?, format!("sweep-{k}-of-{n}.csv")),
+        None => (0..sweep.len(), "sweep.csv".to_string()),
+    };
+    let path = out.join(&file);
+    let header = sweep.header();
+    let identity = serde_json::json!({
+        "scenario": base.resolved_json(),
+        "sets": sets,
+        "shard": shard.map(|(k, n)| format!("{k}/{n}")),
+        "cases": [range.start, range.end],
+        "version": env!("CARGO_PKG_VERSION"),
+    })
+    .to_string();
+    let (mut table, done) = SweepFile::open(
+        &path,
+        shard
+            .is_none_or(|(k, _)| k == 1)
+            .then_some(header.as_slice()),
+        &identity,
+        resume,
+    )?;
+    let todo = range.start + done.min(range.len())..range.end;
+    let b = bar(todo.len(), "cases");
+    sweep.stream::<c64>(
+        todo.clone(),
+        parallel,
+        &|d, _| b.set_position(d as u64),
+        &mut |_, row| table.push(&row),
+    )?;
     b.finish_and_clear();
-    table.write_csv(&out.join("sweep.csv"))?;
+    table.finish()?;
     Ok(format!(
-        "{} cases; wrote {}",
-        table.rows.len(),
-        out.join("sweep.csv").display()
+        "{} cases{}{}; wrote {}",
+        range.len(),
+        shard.map_or(String::new(), |(k, n)| format!(
+            " (part {k} of {n}: cases {}..{} of {})",
+            range.start + 1,
+            range.end,
+            sweep.len()
+        )),
+        if done > 0 {
+            format!(", {done} of them from the interrupted run")
+        } else {
+            String::new()
+        },
+        path.display()
     ))
 }

@@ -1,6 +1,11 @@
 //! Sweeps over scenario keys: every combination of the values given for each key
 //! (`section.name = a:b:step` or `v1,v2,…`), each case a full run, one row per case
 //! (what `railvib sweep` writes to `sweep.csv`).
+//!
+//! Rows stream out in case order ([`Sweep::stream`]); a sweep splits into disjoint contiguous
+//! parts ([`Sweep::shard`]) whose tables, concatenated in order, are the whole sweep's; and
+//! [`SweepFile`] writes a table so that an interrupted sweep resumes where it stopped with the
+//! same bytes as an uninterrupted one.
 
 use super::{RunResult, Scenario};
 use crate::coupled::Response;
@@ -23,12 +28,14 @@ pub const SWEEP_SIGMAS: [Response; 7] = [
     Response::WheelForce(3),
 ];
 
-/// A validated sweep: the axes (key and values) and every case, built before anything is
-/// computed.
+/// A validated sweep: the base scenario and the axes (key and values). Cases are made on
+/// demand from their index (the last axis varies fastest), so memory does not grow with their
+/// number; every case is validated when the sweep is built.
 #[derive(Debug, Clone)]
 pub struct Sweep {
+    base: Scenario,
     axes: Vec<(String, Vec<f64>)>,
-    cases: Vec<(Vec<f64>, Scenario)>,
+    len: usize,
 }
 
 /// One row per case: the axis values, the σ of [`SWEEP_SIGMAS`], Sperling's W_z and the
@@ -37,9 +44,13 @@ pub struct Sweep {
 pub struct SweepResult {
     /// Column names.
     pub header: Vec<String>,
-    /// One row per case, in the order of [`Sweep::cases`].
+    /// One row per case, in case order.
     pub rows: Vec<Vec<f64>>,
 }
+
+/// Cases per batch of a streamed sweep: the rows of one batch are computed (in parallel) and
+/// handed on, in order, before the next batch starts.
+pub const BATCH: usize = 64;
 
 fn set_err(key: &str, reason: &str) -> Error {
     Error::Scenario {
@@ -102,46 +113,73 @@ impl Sweep {
                 &format!("{total} cases: a sweep takes at most {MAX_CASES}"),
             ));
         }
-        let mut cases: Vec<(Vec<f64>, Scenario)> = vec![(vec![], base.clone())];
-        for (k, vals) in &axes {
-            let mut next = Vec::with_capacity(cases.len() * vals.len());
-            for (vs, sc) in &cases {
-                for &v in vals {
-                    let mut vs2 = vs.clone();
-                    vs2.push(v);
-                    next.push((vs2, sc.with(k, v)?));
-                }
-            }
-            cases = next;
+        let sweep = Self {
+            base: base.clone(),
+            axes,
+            len: total,
+        };
+        for i in 0..total {
+            sweep.case(i)?;
         }
-        Ok(Self { axes, cases })
+        Ok(sweep)
     }
 
-    /// The cases: axis values and scenario.
-    pub fn cases(&self) -> &[(Vec<f64>, Scenario)] {
-        &self.cases
+    /// The number of cases.
+    pub fn len(&self) -> usize {
+        self.len
     }
 
-    /// Runs every case (in parallel over cases when `parallel`); `progress(done, total)` after
-    /// each.
+    /// True when the sweep has no case (an axis without values).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Case `index` (0-based, last axis fastest): its axis values and its scenario.
     ///
     /// # Errors
-    /// The first failing case, in case order.
-    pub fn run<A: Field>(
-        &self,
-        parallel: bool,
-        progress: &(dyn Fn(usize, usize) + Sync),
-    ) -> Result<SweepResult> {
-        let done = std::sync::atomic::AtomicUsize::new(0);
-        let n = self.cases.len();
-        let results = crate::coupled::sweep::map(&self.cases, parallel, |(_, sc)| {
-            let r = sc.run::<A>(false, &|_, _| {});
-            progress(
-                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
-                n,
-            );
-            r
-        });
+    /// [`Error::InvalidInput`] naming `index` beyond the last case; [`Error::Scenario`] for a
+    /// value the case rejects.
+    pub fn case(&self, index: usize) -> Result<(Vec<f64>, Scenario)> {
+        if index >= self.len {
+            return Err(Error::InvalidInput {
+                name: "index",
+                reason: format!("case {index} of a sweep of {} cases", self.len),
+            });
+        }
+        let mut rest = index;
+        let mut values = vec![0.0; self.axes.len()];
+        for (k, (_, vals)) in self.axes.iter().enumerate().rev() {
+            values[k] = vals[rest % vals.len()];
+            rest /= vals.len();
+        }
+        let edits: Vec<(&str, f64)> = self
+            .axes
+            .iter()
+            .zip(&values)
+            .map(|((key, _), &v)| (key.as_str(), v))
+            .collect();
+        let scenario = self.base.with_all(&edits)?;
+        Ok((values, scenario))
+    }
+
+    /// The cases `[start, end)` of part `k` of `n` (1-based): contiguous, disjoint, in order,
+    /// covering every case; part sizes differ by at most one.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming `shard` unless `1 <= k <= n`.
+    pub fn shard(&self, k: usize, n: usize) -> Result<std::ops::Range<usize>> {
+        if !(n >= 1 && (1..=n).contains(&k)) {
+            return Err(Error::InvalidInput {
+                name: "shard",
+                reason: format!("{k}/{n}: must be K/N with 1 <= K <= N"),
+            });
+        }
+        let at = |j: usize| ((j as u128 * self.len as u128) / n as u128) as usize;
+        Ok(at(k - 1)..at(k))
+    }
+
+    /// The column names of the sweep's table.
+    pub fn header(&self) -> Vec<String> {
         let mut header: Vec<String> = self.axes.iter().map(|(k, _)| k.clone()).collect();
         let names = super::run_responses();
         header.extend(SWEEP_SIGMAS.iter().map(|r| {
@@ -150,18 +188,77 @@ impl Sweep {
         }));
         header.push("sperling_wz".into());
         header.push("iso2631_wk_rms_m_s2".into());
-        let mut rows = Vec::with_capacity(n);
-        for ((vals, _), r) in self.cases.iter().zip(results) {
-            let r: RunResult = r?;
-            let mut row = vals.clone();
-            for resp in SWEEP_SIGMAS {
-                row.push(r.sigma(resp).unwrap_or(f64::NAN));
-            }
-            row.push(r.sperling_wz());
-            row.push(r.iso2631_wk_rms());
-            rows.push(row);
+        header
+    }
+
+    /// The row of case `index`: axis values, σ of [`SWEEP_SIGMAS`], W_z, ISO 2631-1 RMS.
+    ///
+    /// # Errors
+    /// As [`Sweep::case`] and [`Scenario::run`].
+    pub fn row<A: Field>(&self, index: usize) -> Result<Vec<f64>> {
+        let (mut row, sc) = self.case(index)?;
+        let r: RunResult = sc.run::<A>(false, &|_, _| {})?;
+        for resp in SWEEP_SIGMAS {
+            row.push(r.sigma(resp).unwrap_or(f64::NAN));
         }
-        Ok(SweepResult { header, rows })
+        row.push(r.sperling_wz());
+        row.push(r.iso2631_wk_rms());
+        Ok(row)
+    }
+
+    /// Computes the rows of the cases in `range`, in batches of [`BATCH`] (in parallel within a
+    /// batch when `parallel`), handing each row to `sink(index, row)` in case order as its
+    /// batch finishes; `progress(done, total)` after each case. Memory does not grow with the
+    /// number of cases.
+    ///
+    /// # Errors
+    /// The first failing case (in case order), or the first error of `sink`; the rows before
+    /// it have been handed on.
+    pub fn stream<A: Field>(
+        &self,
+        range: std::ops::Range<usize>,
+        parallel: bool,
+        progress: &(dyn Fn(usize, usize) + Sync),
+        sink: &mut dyn FnMut(usize, Vec<f64>) -> Result<()>,
+    ) -> Result<()> {
+        let total = range.len();
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let indices: Vec<usize> = range.collect();
+        for batch in indices.chunks(BATCH) {
+            let rows = crate::coupled::sweep::map(batch, parallel, |&i| {
+                let r = self.row::<A>(i);
+                progress(
+                    done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                    total,
+                );
+                r
+            });
+            for (&i, row) in batch.iter().zip(rows) {
+                sink(i, row?)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs every case (in parallel over cases when `parallel`) and collects the table;
+    /// `progress(done, total)` after each.
+    ///
+    /// # Errors
+    /// The first failing case, in case order.
+    pub fn run<A: Field>(
+        &self,
+        parallel: bool,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<SweepResult> {
+        let mut rows = Vec::new();
+        self.stream::<A>(0..self.len, parallel, progress, &mut |_, r| {
+            rows.push(r);
+            Ok(())
+        })?;
+        Ok(SweepResult {
+            header: self.header(),
+            rows,
+        })
     }
 }
 
@@ -173,5 +270,145 @@ impl SweepResult {
     pub fn write_csv(&self, path: &Path) -> Result<()> {
         let h: Vec<&str> = self.header.iter().map(String::as_str).collect();
         super::output::write_csv(path, &h, &self.rows)
+    }
+}
+
+/// A sweep table written row by row: to `PATH.partial` while rows come in, renamed to `PATH`
+/// when the last row is written, with the sweep's identity in `PATH.resume` so that an
+/// interrupted sweep can continue ([`SweepFile::open`] with `resume`). The finished file has the
+/// same bytes whether or not the sweep was interrupted.
+#[derive(Debug)]
+pub struct SweepFile {
+    path: std::path::PathBuf,
+    partial: std::path::PathBuf,
+    stamp: std::path::PathBuf,
+    file: std::io::BufWriter<std::fs::File>,
+}
+
+fn with_suffix(path: &Path, suffix: &str) -> std::path::PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(suffix);
+    std::path::PathBuf::from(s)
+}
+
+impl SweepFile {
+    /// Opens the table `path` of a sweep identified by `identity` (any text that changes when
+    /// the sweep's cases or columns do), with a header line when `header` is given. With
+    /// `resume`, a partial table of the same identity is kept up to its last complete row, and
+    /// the number of rows it holds is returned; otherwise (or when there is none) the table
+    /// starts empty and 0 is returned.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming `resume` when the partial table belongs to another sweep
+    /// or its header differs; [`Error::Io`] when a file cannot be read or written.
+    pub fn open(
+        path: &Path,
+        header: Option<&[String]>,
+        identity: &str,
+        resume: bool,
+    ) -> Result<(Self, usize)> {
+        use std::io::{Read, Seek, Write};
+        if let Some(dir) = path.parent() {
+            if !dir.as_os_str().is_empty() {
+                std::fs::create_dir_all(dir)?;
+            }
+        }
+        let partial = with_suffix(path, ".partial");
+        let stamp = with_suffix(path, ".resume");
+        let head = header.map(|h| format!("{}\n", h.join(",")));
+        if resume && partial.exists() {
+            let old = std::fs::read_to_string(&stamp).unwrap_or_default();
+            if old != identity {
+                return Err(Error::InvalidInput {
+                    name: "resume",
+                    reason: format!(
+                        "{} belongs to another sweep (other scenario, --set or --shard); remove it or run without --resume",
+                        partial.display()
+                    ),
+                });
+            }
+            let mut f = std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .open(&partial)?;
+            let mut text = String::new();
+            f.read_to_string(&mut text)?;
+            let body = match &head {
+                Some(h) if text.starts_with(h.as_str()) => &text[h.len()..],
+                Some(_) if text.is_empty() => "",
+                Some(_) => {
+                    return Err(Error::InvalidInput {
+                        name: "resume",
+                        reason: format!("{} has another header", partial.display()),
+                    })
+                }
+                None => &text[..],
+            };
+            // keep complete rows only: cut after the last newline
+            let keep_body = body.rfind('\n').map_or(0, |i| i + 1);
+            let rows = body[..keep_body].matches('\n').count();
+            let keep = (text.len() - body.len()) + keep_body;
+            f.set_len(keep as u64)?;
+            f.seek(std::io::SeekFrom::Start(keep as u64))?;
+            let mut file = std::io::BufWriter::new(f);
+            if keep == 0 {
+                if let Some(h) = &head {
+                    file.write_all(h.as_bytes())?;
+                }
+            }
+            file.flush()?;
+            return Ok((
+                Self {
+                    path: path.to_path_buf(),
+                    partial,
+                    stamp,
+                    file,
+                },
+                rows,
+            ));
+        }
+        std::fs::write(&stamp, identity)?;
+        let mut file = std::io::BufWriter::new(std::fs::File::create(&partial)?);
+        if let Some(h) = &head {
+            file.write_all(h.as_bytes())?;
+        }
+        file.flush()?;
+        Ok((
+            Self {
+                path: path.to_path_buf(),
+                partial,
+                stamp,
+                file,
+            },
+            0,
+        ))
+    }
+
+    /// Appends one row and flushes it to the file.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when it cannot be written.
+    pub fn push(&mut self, row: &[f64]) -> Result<()> {
+        use std::io::Write;
+        let mut line = String::new();
+        super::output::push_csv_line(&mut line, row);
+        self.file.write_all(line.as_bytes())?;
+        self.file.flush()?;
+        Ok(())
+    }
+
+    /// Finishes the table: flushed, synced, renamed to its path; the identity file removed.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when it cannot be synced or renamed.
+    pub fn finish(self) -> Result<()> {
+        let file = self
+            .file
+            .into_inner()
+            .map_err(|e| Error::Io(e.into_error()))?;
+        file.sync_all()?;
+        std::fs::rename(&self.partial, &self.path)?;
+        std::fs::remove_file(&self.stamp)?;
+        Ok(())
     }
 }
