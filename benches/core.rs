@@ -83,5 +83,43 @@ fn sweeps(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, one_frequency, sweeps);
+/// A whole `Scenario::run` (output grid of 2000 points and the σ quadrature), one core, at the
+/// speeds of the bounded-work issue: the cost does not grow as the speed falls. Beside it, σ by
+/// the trapezoidal rule on the converged grid at 100 km/h (its size grows as 1/V).
+fn runs_by_speed(c: &mut Criterion) {
+    railvib::single_threaded_blas();
+    let mut g = c.benchmark_group("scenario_run_kmh");
+    g.sample_size(10);
+    for kmh in [100.0, 10.0, 1.0, 0.1, 0.001] {
+        let sc = railvib::study::Scenario::paper()
+            .with("excitation.speed_kmh", kmh)
+            .unwrap();
+        g.bench_with_input(BenchmarkId::from_parameter(kmh), &kmh, |b, _| {
+            b.iter(|| sc.run::<railvib::c64>(false, &|_, _| {}).unwrap())
+        });
+    }
+    g.finish();
+    let sc = railvib::study::Scenario::paper();
+    let m = paper_model(&TrackParams::default()).unwrap();
+    let grid = sc.converged_grid();
+    let mut g = c.benchmark_group("sigma_100kmh");
+    g.sample_size(10);
+    g.bench_function("converged_grid_trapezoid", |b| {
+        b.iter(|| sweep(&m, black_box(&grid), false).unwrap())
+    });
+    let bands = [railvib::coupled::filon::BandVariance::new(
+        railvib::coupled::Response::WheelForce(0),
+        0.5,
+        1000.0,
+    )];
+    let spectrum = railvib::irregularity::PaperComposite::new();
+    g.bench_function("filon_quadrature", |b| {
+        b.iter(|| {
+            railvib::coupled::filon::variances(&m, &spectrum, sc.speed, &bands, 0.5, false).unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, one_frequency, sweeps, runs_by_speed);
 criterion_main!(benches);

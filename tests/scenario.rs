@@ -366,3 +366,60 @@ fn fields_survive_with_and_to_table_round_trips() {
     let back = Scenario::from_toml_str(&text, &s.source, std::path::Path::new("")).unwrap();
     assert_eq!(back, s);
 }
+
+/// The README's scenario example (`examples/scenario.toml`): the numbers its console line and
+/// `summary.json` excerpt print, to the digits printed, and its warning.
+#[test]
+fn readme_scenario_example() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenario.toml");
+    let s = Scenario::from_file(&path).unwrap();
+    let r = s.run::<c64>(true, &|_, _| {}).unwrap();
+    let j = r.summary_json();
+    let near = |got: f64, want: f64, half_digit: f64, what: &str| {
+        assert!((got - want).abs() <= half_digit, "{what}: {got} vs {want}");
+    };
+    near(
+        j["std"]["car_body_acceleration_m_s2"].as_f64().unwrap(),
+        0.29852,
+        5e-6,
+        "body",
+    );
+    near(
+        j["std"]["bogie1_acceleration_m_s2"].as_f64().unwrap(),
+        0.68549,
+        5e-6,
+        "bogie",
+    );
+    near(
+        j["std"]["wheel1_force_n"].as_f64().unwrap(),
+        9484.61,
+        5e-3,
+        "force",
+    );
+    near(r.sperling_wz(), 2.418, 5e-4, "Sperling");
+    near(r.iso2631_wk_rms(), 0.1674, 5e-5, "ISO");
+    let f = &j["wheel_rail_forces"][0];
+    near(
+        f["dynamic_load_coefficient"].as_f64().unwrap(),
+        0.1696,
+        5e-5,
+        "DLC",
+    );
+    near(
+        f["max_3sigma_n"].as_f64().unwrap(),
+        84370.8,
+        5e-2,
+        "3 sigma",
+    );
+    near(f["static_load_n"].as_f64().unwrap(), 55917.0, 0.5, "P0");
+    near(
+        f["unloading_probability"].as_f64().unwrap(),
+        1.87e-9,
+        5e-12,
+        "unloading",
+    );
+    assert_eq!(
+        r.warnings,
+        vec!["the band reaches wavelengths down to 0.0667 m (f_max_hz = 500 at 120 km/h); FRA grade 5 is valid down to 1.5000 m and is extrapolated beyond (above 22.2222 Hz)".to_string()]
+    );
+}

@@ -566,7 +566,8 @@ impl Scenario {
         if let Some((lo, hi)) = spec.valid_wavenumbers() {
             // the band's wavenumbers: Ω = 2π f / V
             let (om0, om1) = (tau * a.f_min_hz / self.speed, tau * a.f_max_hz / self.speed);
-            let kmh = self.speed * 3.6;
+            // km/h as the user wrote it (m/s × 3.6 is not exact in binary)
+            let kmh = (self.speed * 3.6 * 1e9).round() / 1e9;
             if om0 < lo {
                 w.push(format!(
                     "the band reaches wavelengths up to {:.4} m (f_min_hz = {} at {kmh} km/h); {} is valid up to {:.4} m and is extrapolated beyond (below {:.4} Hz)",
