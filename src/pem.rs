@@ -47,8 +47,8 @@ pub fn pseudo_excitation_array<A: Field, const M: usize>(
 /// `a e^{−iω t}` (eq. 5, one input).
 #[inline]
 fn pseudo_component<A: Field>(omega: f64, t: f64, a: f64) -> A {
-    let ph = -omega * t;
-    A::complex(re::<A>(a * ph.cos()), re::<A>(a * ph.sin()))
+    let (sin, cos) = (-omega * t).sin_cos();
+    A::complex(re::<A>(a * cos), re::<A>(a * sin))
 }
 
 /// One auto-PSD of eq. 6: `|ỹ_r|² = |Σ_j h_rj f̃_j|²` for the row `h_r` of `H`.

@@ -354,11 +354,12 @@ fn fast_path_picks_the_same_waves_undamped() {
     }
 }
 
-/// No silent fallback. Undamped (ν = 0), the ballast's own pivot `k_b + k_f − ω² m_b` of the
-/// kernel's elimination order vanishes at `ω² = (k_b + k_f)/m_b` (106.4 Hz) although the
-/// interior is not singular there: the two-dof kernel declines that frequency, LAPACK (with
-/// pivoting) solves it, and every way of asking says so — the transfer, a sweep's fallbacks,
-/// the allocation-free sweep — while the strict kernel returns the error.
+/// No silent fallback. Undamped (ν = 0), the clamped interior of a cell (sleeper on its
+/// railpad under a clamped rail, ballast on the subgrade) resonates at the lower root of
+/// `det(K_ii − ω² M_ii) = 0` (64.5 Hz): there the kernel's modal condensation
+/// `r_k = 1/(λ_k − ω²)` has no digits left, so the two-dof kernel declines that frequency,
+/// LAPACK (a pivoted LU of `D_ii`) answers, and every way of asking says so — the transfer, a
+/// sweep's fallbacks, the allocation-free sweep — while the strict kernel returns the error.
 #[test]
 fn a_declined_frequency_is_reported_not_hidden() {
     use railvib::coupled::{Solver, SolverChoice};
@@ -369,8 +370,21 @@ fn a_declined_frequency_is_reported_not_hidden() {
     };
     let m = CoupledModel::<c64>::new(&VehicleParams::default(), &t, 0.27).unwrap();
     assert_eq!(m.plan().solver(), Solver::TwoDofKernel);
-    let w = ((t.ballast_stiffness + t.subgrade_stiffness) / t.ballast_mass).sqrt();
+    let (kp, kb, kf) = (
+        t.railpad_stiffness,
+        t.ballast_stiffness,
+        t.subgrade_stiffness,
+    );
+    let (ms, mb) = (t.sleeper_mass, t.ballast_mass);
+    // det [[kp + kb − λ ms, −kb], [−kb, kb + kf − λ mb]] = a λ² + b λ + c
+    let (a, b, c) = (
+        ms * mb,
+        -((kp + kb) * mb + (kb + kf) * ms),
+        (kp + kb) * (kb + kf) - kb * kb,
+    );
+    let w = ((-b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)).sqrt();
     let f = w / (2.0 * PI);
+    assert!((f - 64.49).abs() < 0.01, "{f}");
     let got = m.transfer(w).unwrap();
     assert_eq!(got.solver, Solver::Lapack);
     let reason = got.fallback.clone().expect("the fallback is reported");

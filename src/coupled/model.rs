@@ -184,6 +184,28 @@ impl<A: Field> CoupledModel<A> {
                     reason: format!("the two-dof kernel cannot take this model: {why}"),
                 })
             }
+            (SolverChoice::Auto, None) => match self.symplectic.clone().with_kernel(&x, false) {
+                Ok(rail) => (
+                    rail,
+                    Plan {
+                        solver: Solver::TwoDofKernel,
+                        strict: false,
+                        reason: "two-dof interface: fixed-size kernel; LAPACK for a frequency it declines"
+                            .into(),
+                    },
+                ),
+                // the kernel's one-time data (static condensation, interior modes) is not
+                // representable for this cell: LAPACK, with the reason
+                Err(Error::InvalidInput { reason, .. }) => (
+                    self.symplectic.without_kernel(),
+                    Plan {
+                        solver: Solver::Lapack,
+                        strict: false,
+                        reason: format!("LAPACK for any interface: {reason}"),
+                    },
+                ),
+                Err(e) => return Err(e),
+            },
             (c, None) => {
                 let strict = c == SolverChoice::TwoDofKernel;
                 (

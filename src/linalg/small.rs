@@ -18,6 +18,31 @@ pub(crate) fn cabs1<A: Field>(z: A) -> f64 {
     to_f64::<A>(z.re()).abs() + to_f64::<A>(z.im()).abs()
 }
 
+/// `|z|²` as `f64` (no square root).
+#[inline]
+pub(crate) fn norm2<A: Field>(z: A) -> f64 {
+    let (x, y) = (to_f64::<A>(z.re()), to_f64::<A>(z.im()));
+    x * x + y * y
+}
+
+/// The principal square root of `z` by the algebraic formula (one `hypot` and one real square
+/// root; `num_complex`'s goes through the polar form, with `atan2` and `sin_cos`):
+/// `t = √((|x| + |z|)/2)`, then `(t, y/2t)` for `x ≥ 0` and `(|y|/2t, ±t)` otherwise.
+#[inline]
+pub(crate) fn csqrt<A: Field>(z: A) -> A {
+    let (x, y) = (to_f64::<A>(z.re()), to_f64::<A>(z.im()));
+    if x == 0.0 && y == 0.0 {
+        return A::zero();
+    }
+    let t = (0.5 * (x.abs() + x.hypot(y))).sqrt();
+    let (a, b) = if x >= 0.0 {
+        (t, 0.5 * y / t)
+    } else {
+        (0.5 * y.abs() / t, t.copysign(y))
+    };
+    A::complex(crate::scalar::re::<A>(a), crate::scalar::re::<A>(b))
+}
+
 #[inline]
 pub(crate) fn mul2<A: Field>(a: &M2<A>, b: &M2<A>) -> M2<A> {
     [
@@ -95,6 +120,9 @@ pub(crate) fn lu_solve<A: Field, const R: usize, const C: usize>(
     n: usize,
     m: usize,
 ) -> bool {
+    // reciprocal pivots, reused by the back substitution (a multiplication instead of a
+    // complex division per entry)
+    let mut inv_piv = [A::zero(); R];
     for k in 0..n {
         let mut p = k;
         let mut best = cabs1(a[k][k]);
@@ -112,6 +140,7 @@ pub(crate) fn lu_solve<A: Field, const R: usize, const C: usize>(
             a.swap(p, k);
         }
         let inv = A::one() / a[k][k];
+        inv_piv[k] = inv;
         for i in (k + 1)..n {
             let l = a[i][k] * inv;
             if l == A::zero() {
@@ -129,7 +158,7 @@ pub(crate) fn lu_solve<A: Field, const R: usize, const C: usize>(
             for c in (k + 1)..n {
                 s -= a[k][c] * a[c][j];
             }
-            a[k][j] = s / a[k][k];
+            a[k][j] = s * inv_piv[k];
         }
     }
     true

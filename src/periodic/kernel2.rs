@@ -3,9 +3,15 @@
 //! same quantities as [`super::Condensed`], [`super::Waves`] and [`super::InfiniteChain`], by an
 //! algorithm that differs where a 2-dof interface allows it:
 //!
-//! - **Condensation (eq. 12)** by in-place Gaussian elimination of the interior on a stack
-//!   matrix, the point loads riding along as extra columns; the clamped-interior flexibility
-//!   between points accumulates as `Σ ṽ_k w̃_k / d_k`.
+//! - **Condensation (eq. 12)** without an elimination per frequency: the static condensation
+//!   `K_ff − K_fi K_ii⁻¹ K_if` (and its mass terms, the point loads, the clamped-interior
+//!   flexibility between points) is computed once, by a pivoted LU in f64, and the frequency
+//!   enters through the clamped-interior modes (`K_ii φ = λ M_ii φ`, once, Jacobi-scaled):
+//!   `D_ii⁻¹ = e^{−iν}K_ii⁻¹ + Σ_k φ_k φ_kᵀ ω² / (e^{iν}λ_k (e^{iν}λ_k − ω²))` — exact, and the
+//!   correction vanishes as ω², so the low-frequency digits are the static condensation's. The
+//!   cost per frequency is linear in the number of interior dofs (8 elements per span cost
+//!   1.2× one). The condensation is computed in f64 for both scalars; a cell whose static
+//!   condensation or modes are not representable is left to LAPACK (the plan says why).
 //! - **Palindromic dispersion (eq. 13).** Waves `u_k = μ^k x` satisfy
 //!   `(K_abᵀ + μ K_0 + μ² K_ab) x = 0` with `K_0 = K_aa + K_bb`. Its determinant is a palindromic
 //!   quartic `c₄μ⁴ + c₃μ³ + c₂μ² + c₃μ + c₄`, so with `λ = μ + 1/μ` it is the quadratic
@@ -20,8 +26,9 @@
 //!   **propagation (eq. 15)** by binary powers of the 2×2 propagators `T_a`, `T_b`.
 //!
 //! The coupled model's plan chooses this kernel once per model; where it declines a frequency
-//! (a pivot too small for elimination without LAPACK's safeguards) the caller is told, and the
-//! LAPACK path solves that frequency.
+//! (an undamped clamped-interior resonance, `λ_k = ω²`, or a face block too ill-conditioned for
+//! elimination without LAPACK's safeguards) the caller is told, and the LAPACK path solves that
+//! frequency.
 
 // Dense fixed-size kernels: explicit index arithmetic (as in LAPACK) reads better here than
 // iterator chains over several arrays at once.
@@ -29,7 +36,9 @@
 
 use super::PeriodicCell;
 use crate::error::{Error, Result};
-use crate::linalg::small::{add2, cabs1, inv2, lu_solve, mul2, mul4, mv2, neg2, t2, M2};
+use crate::linalg::small::{
+    add2, cabs1, csqrt, inv2, lu_solve, mul2, mul4, mv2, neg2, norm2, t2, M2,
+};
 use crate::scalar::{re, to_f64, Field};
 
 /// Largest cell (dofs) the kernel takes: 2 + 2 interface dofs and up to 28 interior ones
@@ -53,15 +62,46 @@ struct FaceBlocks<A: Field> {
     gint: [[A; POINTS]; POINTS],
 }
 
-/// The frequency-independent data of the kernel: `e^{iν}K` and `M` of the cell in the order
-/// [a, b, i], and the four points (cell index, shape vector in the order [a, b, i]).
+type C64 = num_complex::Complex64;
+
+/// A `Complex64` as the scalar `A` (rounded for `c32`).
+#[inline]
+fn to_a<A: Field>(z: C64) -> A {
+    A::complex(re::<A>(z.re), re::<A>(z.im))
+}
+
+/// Most interior dofs of a cell the kernel takes.
+const MAX_INTERIOR: usize = MAX_CELL_DOFS - 4;
+
+/// The frequency-independent data of the kernel, in the order [a, b, i] of the cell: the static
+/// condensation of the interior and its mass terms, the clamped-interior modes
+/// (`K_ii φ_k = λ_k M_ii φ_k`, `Φᵀ M_ii Φ = I`) projected on the faces and on the points, and
+/// the four points' cells.
 #[derive(Debug, Clone)]
 pub(crate) struct TwoDofKernel<A: Field> {
-    nd: usize,
-    ek: [[A; MAX_CELL_DOFS]; MAX_CELL_DOFS],
-    m: [[A::Real; MAX_CELL_DOFS]; MAX_CELL_DOFS],
+    ni: usize,
+    /// `e^{iν}`.
+    eiv: C64,
+    _scalar: std::marker::PhantomData<A>,
+    /// The static condensation `K_ff − K_fi K_ii⁻¹ K_if`.
+    ks: [[f64; 4]; 4],
+    /// `M_ff − K_fi K_ii⁻¹ M_if − M_fi K_ii⁻¹ K_if`.
+    mc: [[f64; 4]; 4],
+    /// `M_fi K_ii⁻¹ M_if`.
+    q: [[f64; 4]; 4],
+    /// Per point: `s_f − K_fi K_ii⁻¹ s_i` and `M_fi K_ii⁻¹ s_i`.
+    ls: [[f64; 4]; POINTS],
+    lm: [[f64; 4]; POINTS],
+    /// `s_iᵀ K_ii⁻¹ s_i` between points.
+    gs: [[f64; POINTS]; POINTS],
+    /// `λ_k`.
+    lam: [f64; MAX_INTERIOR],
+    /// `K_fi Φ` and `M_fi Φ` (face rows).
+    kfp: [[f64; MAX_INTERIOR]; 4],
+    mfp: [[f64; MAX_INTERIOR]; 4],
+    /// `S_iᵀ Φ` (one row per point).
+    spp: [[f64; MAX_INTERIOR]; POINTS],
     cells: [i64; POINTS],
-    shapes: [[A::Real; MAX_CELL_DOFS]; POINTS],
     tau: f64,
 }
 
@@ -107,30 +147,145 @@ impl<A: Field> TwoDofKernel<A> {
             });
         }
         let nd = cell.dofs();
-        let (d0, mm) = (cell.damped_stiffness(), cell.mass()); // [a, b, i] order
-        let mut ek = [[A::zero(); MAX_CELL_DOFS]; MAX_CELL_DOFS];
-        let mut m = [[re::<A>(0.0); MAX_CELL_DOFS]; MAX_CELL_DOFS];
-        for r in 0..nd {
-            for c in 0..nd {
-                ek[r][c] = d0[[r, c]];
-                m[r][c] = mm[[r, c]].re();
-            }
-        }
+        let ni = nd - 4;
+        // K and M as f64 in the order [a, b, i]: e^{iν}K = ek, so K = Re(e^{−iν} ek)
+        let (nu, ek, mm) = (cell.loss_angle(), cell.damped_stiffness(), cell.mass());
+        let (cn, sn) = (nu.cos(), nu.sin());
+        let k = |r: usize, c: usize| {
+            let z = ek[[r, c]];
+            to_f64::<A>(z.re()) * cn + to_f64::<A>(z.im()) * sn
+        };
+        let m = |r: usize, c: usize| to_f64::<A>(mm[[r, c]].re());
         let perm = cell.perm();
-        let mut sh = [[re::<A>(0.0); MAX_CELL_DOFS]; POINTS];
-        for (w, orig) in shapes.iter().enumerate() {
-            for (pos, &old) in perm.iter().enumerate() {
-                sh[w][pos] = re::<A>(orig[old]);
+        let shape = |w: usize, pos: usize| shapes[w][perm[pos]];
+        let fail = |why: String| Error::InvalidInput {
+            name: "solver",
+            reason: format!("the two-dof kernel cannot take this model: {why}"),
+        };
+        // clamped-interior modes, in f64 whatever A is
+        let (lam, phi) = if ni == 0 {
+            (ndarray::Array1::zeros(0), ndarray::Array2::zeros((0, 0)))
+        } else {
+            use ndarray_linalg::{EighInto, UPLO};
+            // Jacobi scaling first (M's diagonal to 1): the rail's rotational masses are
+            // orders of magnitude below the sleeper's, and the Cholesky reduction of the
+            // generalised problem loses ε κ(M) otherwise
+            let sc: Vec<f64> = (0..ni).map(|i| 1.0 / m(4 + i, 4 + i).sqrt()).collect();
+            let kii =
+                ndarray::Array2::from_shape_fn((ni, ni), |(r, c)| k(4 + r, 4 + c) * sc[r] * sc[c]);
+            let mii =
+                ndarray::Array2::from_shape_fn((ni, ni), |(r, c)| m(4 + r, 4 + c) * sc[r] * sc[c]);
+            let (lam, (mut phi, _)) = (kii, mii).eigh_into(UPLO::Lower).map_err(|e| {
+                fail(format!(
+                    "the interior mass is not positive definite or its modes failed ({e})"
+                ))
+            })?;
+            for (i, mut row) in phi.rows_mut().into_iter().enumerate() {
+                row *= sc[i];
+            }
+            (lam, phi)
+        };
+        if lam.iter().chain(phi.iter()).any(|x| !x.is_finite()) {
+            return Err(fail("the interior modes are not finite".into()));
+        }
+        // static parts, once, by a pivoted LU of K_ii in f64
+        let solve_k = |rhs: ndarray::Array2<f64>| -> Result<ndarray::Array2<f64>> {
+            if ni == 0 {
+                return Ok(rhs);
+            }
+            use ndarray_linalg::{FactorizeInto, Solve};
+            let kii = ndarray::Array2::from_shape_fn((ni, ni), |(r, c)| k(4 + r, 4 + c));
+            let lu = kii
+                .factorize_into()
+                .map_err(|e| fail(format!("the interior stiffness is singular ({e})")))?;
+            let mut out = rhs.clone();
+            for (j, col) in rhs.columns().into_iter().enumerate() {
+                let x = lu
+                    .solve(&col.to_owned())
+                    .map_err(|e| fail(format!("the interior stiffness is singular ({e})")))?;
+                out.column_mut(j).assign(&x);
+            }
+            Ok(out)
+        };
+        let kif = solve_k(ndarray::Array2::from_shape_fn((ni, 4), |(i, a)| {
+            k(4 + i, a)
+        }))?;
+        let mif = solve_k(ndarray::Array2::from_shape_fn((ni, 4), |(i, a)| {
+            m(4 + i, a)
+        }))?;
+        let sif = solve_k(ndarray::Array2::from_shape_fn((ni, POINTS), |(i, w)| {
+            shape(w, 4 + i)
+        }))?;
+        let z = 0.0;
+        let mut kern = Self {
+            ni,
+            eiv: C64::new(cn, sn),
+            _scalar: std::marker::PhantomData,
+            ks: [[z; 4]; 4],
+            mc: [[z; 4]; 4],
+            q: [[z; 4]; 4],
+            ls: [[z; 4]; POINTS],
+            lm: [[z; 4]; POINTS],
+            gs: [[z; POINTS]; POINTS],
+            lam: [z; MAX_INTERIOR],
+            kfp: [[z; MAX_INTERIOR]; 4],
+            mfp: [[z; MAX_INTERIOR]; 4],
+            spp: [[z; MAX_INTERIOR]; POINTS],
+            cells,
+            tau: crate::scalar::eps::<A>().sqrt(),
+        };
+        let dot = |f: &dyn Fn(usize) -> f64, g: &dyn Fn(usize) -> f64| -> f64 {
+            (0..ni).map(|i| f(i) * g(i)).sum()
+        };
+        let mut finite = true;
+        for a in 0..4 {
+            for b in 0..4 {
+                let ks = k(a, b) - dot(&|i| k(a, 4 + i), &|i| kif[[i, b]]);
+                let mc = m(a, b)
+                    - dot(&|i| k(a, 4 + i), &|i| mif[[i, b]])
+                    - dot(&|i| m(a, 4 + i), &|i| kif[[i, b]]);
+                let q = dot(&|i| m(a, 4 + i), &|i| mif[[i, b]]);
+                finite &= ks.is_finite() && mc.is_finite() && q.is_finite();
+                kern.ks[a][b] = ks;
+                kern.mc[a][b] = mc;
+                kern.q[a][b] = q;
+            }
+            for j in 0..ni {
+                kern.kfp[a][j] = dot(&|i| k(a, 4 + i), &|i| phi[[i, j]]);
+                kern.mfp[a][j] = dot(&|i| m(a, 4 + i), &|i| phi[[i, j]]);
             }
         }
-        Ok(Self {
-            nd,
-            ek,
-            m,
-            cells,
-            shapes: sh,
-            tau: crate::scalar::eps::<A>().sqrt(),
-        })
+        for w in 0..POINTS {
+            for a in 0..4 {
+                let ls = shape(w, a) - dot(&|i| k(a, 4 + i), &|i| sif[[i, w]]);
+                let lm = dot(&|i| m(a, 4 + i), &|i| sif[[i, w]]);
+                finite &= ls.is_finite() && lm.is_finite();
+                kern.ls[w][a] = ls;
+                kern.lm[w][a] = lm;
+            }
+            for v in 0..POINTS {
+                let gs = dot(&|i| shape(v, 4 + i), &|i| sif[[i, w]]);
+                finite &= gs.is_finite();
+                kern.gs[v][w] = gs;
+            }
+            for j in 0..ni {
+                kern.spp[w][j] = dot(&|i| shape(w, 4 + i), &|i| phi[[i, j]]);
+            }
+        }
+        for j in 0..ni {
+            kern.lam[j] = lam[j];
+        }
+        let all_finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
+        if !finite
+            || !all_finite(&kern.lam)
+            || !kern.kfp.iter().chain(&kern.mfp).all(|r| all_finite(r))
+            || !kern.spp.iter().all(|r| all_finite(r))
+        {
+            return Err(fail(
+                "its static condensation or modes are not representable".into(),
+            ));
+        }
+        Ok(kern)
     }
 
     /// The receptance matrix `G[i][j]` between the points (the response at point `i` to a unit
@@ -138,13 +293,13 @@ impl<A: Field> TwoDofKernel<A> {
     /// interface. No heap allocation.
     ///
     /// # Errors
-    /// [`Error::Singular`] where an elimination meets a pivot too small for this kernel (the
+    /// [`Error::Singular`] at an undamped clamped-interior resonance or where an elimination
+    /// of a face block meets a pivot too small for this kernel (the
     /// LAPACK path of [`super::InfiniteChain`] has the safeguards for those frequencies).
     #[inline]
     pub(crate) fn receptance(&self, omega: f64) -> Result<[[A; POINTS]; POINTS]> {
         let sing = |what| Error::Singular { what, omega };
-        let w2 = re::<A>(omega * omega);
-        // the condensation works on a stack matrix sized to the cell (tiers of 8, 16, 32 dofs)
+
         let FaceBlocks {
             kaa,
             kab,
@@ -152,11 +307,7 @@ impl<A: Field> TwoDofKernel<A> {
             kbb,
             loads,
             gint,
-        } = match self.nd {
-            0..=8 => self.condense::<8, 12>(w2, omega)?,
-            9..=16 => self.condense::<16, 20>(w2, omega)?,
-            _ => self.condense::<MAX_CELL_DOFS, { MAX_CELL_DOFS + POINTS }>(w2, omega)?,
-        };
+        } = self.condense(omega)?;
         // transfer matrix, scaled by κ
         let kab_inv = inv2(&kab).ok_or_else(|| sing("K_ab"))?;
         let kappa = {
@@ -184,7 +335,7 @@ impl<A: Field> TwoDofKernel<A> {
         let c2 = p[0][0] * r[1][1] + q[0][0] * q[1][1] + r[0][0] * p[1][1]
             - (p[0][1] * r[1][0] + q[0][1] * q[1][0] + r[0][1] * p[1][0]);
         let (a2, b2, cc) = (c4, c3, c2 - c4 - c4);
-        let disc = (b2 * b2 - a2 * cc * A::from_real(re::<A>(4.0))).sqrt();
+        let disc = csqrt(b2 * b2 - a2 * cc * A::from_real(re::<A>(4.0)));
         let qq = if (b2.conj() * disc).re() >= re::<A>(0.0) {
             -(b2 + disc)
         } else {
@@ -198,16 +349,15 @@ impl<A: Field> TwoDofKernel<A> {
         let four = A::from_real(re::<A>(4.0));
         let mut mu = [A::zero(); 2];
         for (k, &lam) in lams.iter().enumerate() {
-            let sq = (lam * lam - four).sqrt();
+            let sq = csqrt(lam * lam - four);
             let (m1, m2) = ((lam + sq) / two, (lam - sq) / two);
-            // the smaller of the pair computed without cancellation: μ_small = 1/μ_big
-            let (big, _) = if to_f64::<A>(m1.abs()) >= to_f64::<A>(m2.abs()) {
-                (m1, m2)
-            } else {
-                (m2, m1)
-            };
+            // the smaller of the pair computed without cancellation: μ_small = 1/μ_big. As
+            // m1 m2 = 1, |m1| ≥ |m2| exactly when |m1| ≥ 1 (either serves on the unit circle,
+            // where the power flow below decides; |m1|² overflowing or underflowing still
+            // compares right).
+            let big = if norm2(m1) >= 1.0 { m1 } else { m2 };
             let small = A::one() / big;
-            let lnr = to_f64::<A>(small.abs()).ln();
+            let lnr = -0.5 * norm2(big).ln();
             mu[k] = if lnr.abs() > self.tau {
                 small
             } else {
@@ -358,62 +508,82 @@ impl<A: Field> TwoDofKernel<A> {
         Ok(g)
     }
 
-    /// Static condensation of the interior into the 2×2 face blocks (eq. 12), on a stack matrix
-    /// of `N` rows and `C = N + 4` columns (the four wheel loads ride along as extra columns),
-    /// accumulating the clamped-interior flexibility between wheel loads
-    /// (`v_iᵀ D_ii⁻¹ w_i = Σ ṽ_k w̃_k / d_k`).
+    /// Condensation of the interior into the 2×2 face blocks (eq. 12): the static condensation
+    /// (exact, once) plus the dynamic correction by the clamped-interior modes. With
+    /// `D_ii⁻¹ = e^{−iν}K_ii⁻¹ + Σ_k φ_k φ_kᵀ c_k`, `c_k = ω² / (e^{iν}λ_k (e^{iν}λ_k − ω²))`, and
+    /// `B_k = D_fi φ_k = e^{iν}K_fi φ_k − ω² M_fi φ_k`,
+    /// ```text
+    ///   K_c = e^{iν}K_s − ω² M_c − ω⁴ e^{−iν} Q − Σ_k c_k B_k B_kᵀ
+    ///   L_w = (s_f − K_fi K_ii⁻¹ s_i) + ω² e^{−iν} M_fi K_ii⁻¹ s_i − Σ_k c_k B_k (φ_kᵀ s_i)
+    ///   g_int[v][w] = e^{−iν} s_iᵀ K_ii⁻¹ s_i + Σ_k c_k (φ_kᵀ s_v)(φ_kᵀ s_w)
+    /// ```
+    /// (`K_s`, `M_c`, `Q` as stored). The static terms carry the low-frequency digits the
+    /// cancellation of `D_ff − D_fi D_ii⁻¹ D_if` would cost a modal sum; `c_k` vanishes as ω².
     #[inline]
-    fn condense<const N: usize, const C: usize>(
-        &self,
-        w2: A::Real,
-        omega: f64,
-    ) -> Result<FaceBlocks<A>> {
-        let nd = self.nd;
-        let sing = |what| Error::Singular { what, omega };
-        // D = e^{iν}K − ω²M, and the four wheel loads as extra columns
-        let mut d = [[A::zero(); C]; N];
-        for r in 0..nd {
-            for c in 0..nd {
-                d[r][c] = self.ek[r][c] - A::from_real(self.m[r][c] * w2);
+    fn condense(&self, omega: f64) -> Result<FaceBlocks<A>> {
+        let ni = self.ni;
+        let w2 = omega * omega;
+        let wc = C64::new(w2, 0.0);
+        let emiv = self.eiv.conj();
+        let mut c = [C64::new(0.0, 0.0); MAX_INTERIOR];
+        for k in 0..ni {
+            let el = self.eiv * self.lam[k];
+            let d = el - wc;
+            // a clamped-interior resonance of an undamped cell: r_k has no digits left
+            let scale = self.lam[k].abs() + w2;
+            if d.l1_norm().is_nan() || d.l1_norm() <= 1e-10 * scale {
+                return Err(Error::Singular {
+                    what: "interior of the cell (pivot)",
+                    omega,
+                });
             }
-            for w in 0..POINTS {
-                d[r][N + w] = A::from_real(self.shapes[w][r]);
+            c[k] = wc / (el * d);
+        }
+        let mut b = [[C64::new(0.0, 0.0); MAX_INTERIOR]; 4];
+        let mut bc = [[C64::new(0.0, 0.0); MAX_INTERIOR]; 4];
+        for a in 0..4 {
+            for k in 0..ni {
+                b[a][k] = self.eiv * self.kfp[a][k] - wc * self.mfp[a][k];
+                bc[a][k] = b[a][k] * c[k];
             }
         }
-        // static condensation of the interior (rows/cols 4..nd), accumulating the clamped
-        // interior flexibility between wheel loads (v_iᵀ D_ii⁻¹ w_i = Σ ṽ_k w̃_k / d_k)
+        let mut kc = [[A::zero(); 4]; 4];
+        for a in 0..4 {
+            for e in a..4 {
+                let mut acc =
+                    self.eiv * self.ks[a][e] - wc * self.mc[a][e] - emiv * (w2 * w2 * self.q[a][e]);
+                for k in 0..ni {
+                    acc -= bc[a][k] * b[e][k];
+                }
+                kc[a][e] = to_a::<A>(acc);
+                kc[e][a] = kc[a][e];
+            }
+        }
+        let mut loads = [[A::zero(); 4]; POINTS];
+        for w in 0..POINTS {
+            for a in 0..4 {
+                let mut acc = C64::new(self.ls[w][a], 0.0) + emiv * (w2 * self.lm[w][a]);
+                for k in 0..ni {
+                    acc -= bc[a][k] * self.spp[w][k];
+                }
+                loads[w][a] = to_a::<A>(acc);
+            }
+        }
         let mut gint = [[A::zero(); POINTS]; POINTS];
-        for k in (4..nd).rev() {
-            let piv = d[k][k];
-            let rowscale = (0..nd).map(|c| cabs1(d[k][c])).fold(0.0, f64::max);
-            if cabs1(piv).is_nan() || cabs1(piv) <= 1e-10 * rowscale {
-                return Err(sing("interior of the cell (pivot)"));
-            }
-            let inv = A::one() / piv;
-            for i in 0..POINTS {
-                for j in 0..POINTS {
-                    gint[i][j] += d[k][N + i] * d[k][N + j] * inv;
+        for v in 0..POINTS {
+            for w in v..POINTS {
+                let mut acc = emiv * self.gs[v][w];
+                for k in 0..ni {
+                    acc += c[k] * (self.spp[v][k] * self.spp[w][k]);
                 }
-            }
-            for r in 0..k {
-                let l = d[r][k] * inv;
-                if l == A::zero() {
-                    continue;
-                }
-                for c in 0..k {
-                    let t = d[k][c];
-                    d[r][c] -= l * t;
-                }
-                for w in 0..POINTS {
-                    let t = d[k][N + w];
-                    d[r][N + w] -= l * t;
-                }
+                gint[v][w] = to_a::<A>(acc);
+                gint[w][v] = gint[v][w];
             }
         }
         let blk = |r0: usize, c0: usize| -> M2<A> {
             [
-                [d[r0][c0], d[r0][c0 + 1]],
-                [d[r0 + 1][c0], d[r0 + 1][c0 + 1]],
+                [kc[r0][c0], kc[r0][c0 + 1]],
+                [kc[r0 + 1][c0], kc[r0 + 1][c0 + 1]],
             ]
         };
         Ok(FaceBlocks {
@@ -421,7 +591,7 @@ impl<A: Field> TwoDofKernel<A> {
             kab: blk(0, 2),
             kba: blk(2, 0),
             kbb: blk(2, 2),
-            loads: std::array::from_fn(|w| std::array::from_fn(|r| d[r][N + w])),
+            loads,
             gint,
         })
     }
