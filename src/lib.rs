@@ -80,6 +80,7 @@ mod linalg;
 pub mod paper;
 pub mod pem;
 pub mod periodic;
+pub mod profile;
 pub mod scalar;
 pub mod stats;
 #[cfg(feature = "proptest")]

@@ -260,3 +260,49 @@ fn sweep_resumes_after_a_kill() {
     assert!(!partial.exists());
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `railvib profile` writes `profile.csv` (`x_m,z_m`) of the scenario's band; the same seed
+/// gives the same bytes, another seed another profile; a profile too long for the file is
+/// refused naming `length`.
+#[test]
+fn profile_writes_a_reproducible_sample() {
+    let d = tmp("profile");
+    std::fs::write(
+        d.join("s.toml"),
+        "[excitation]\nspectrum = \"fra-5\"\n[analysis]\nf_max_hz = 100\n",
+    )
+    .unwrap();
+    let run = |seed: &str, out: &str| {
+        bin()
+            .arg("profile")
+            .arg(d.join("s.toml"))
+            .args(["--length", "300", "--seed", seed, "--out"])
+            .arg(d.join(out))
+            .output()
+            .unwrap()
+    };
+    let o = run("5", "a");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(run("5", "b").status.success());
+    assert!(run("6", "c").status.success());
+    let a = std::fs::read_to_string(d.join("a/profile.csv")).unwrap();
+    assert_eq!(a.lines().next().unwrap(), "x_m,z_m");
+    // 100 km/h and 100 Hz: shortest wavelength 0.2778 m, spacing a quarter of it
+    assert_eq!(
+        a.lines().count(),
+        1 + (300.0f64 / (0.25 * 100.0 / 3.6 / 100.0)).round() as usize
+    );
+    assert_eq!(a, std::fs::read_to_string(d.join("b/profile.csv")).unwrap());
+    assert_ne!(a, std::fs::read_to_string(d.join("c/profile.csv")).unwrap());
+    let o = bin()
+        .arg("profile")
+        .arg(d.join("s.toml"))
+        .args(["--length", "1e6", "--out"])
+        .arg(d.join("big"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`length`"));
+    assert!(!d.join("big").exists());
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -5,6 +5,7 @@
 //! railvib track SCENARIO --out DIR          propagation.csv, receptance.csv
 //! railvib sweep SCENARIO --set KEY=SPEC … --out DIR [--resume] [--shard K/N]
 //!                                           sweep.csv (streamed), cases in parallel
+//! railvib profile SCENARIO --length M [--seed S] [--spacing DX] --out DIR   profile.csv
 //! railvib paper --out DIR                   every figure of the paper and summary.md
 //! ```
 //! SPEC is `a:b:step` (inclusive), `v1,v2,…`, or one value. Errors go to stderr as one line;
@@ -71,6 +72,24 @@ enum Cmd {
         /// whole sweep's sweep.csv.
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
+    },
+    /// A sample of the scenario's irregularity: profile.csv (x_m, z_m), wavelengths V/f_max to
+    /// V/f_min of the scenario's band at its speed.
+    Profile {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Length of the profile, m.
+        #[arg(long)]
+        length: f64,
+        /// Seed of the random phases (the same seed gives the same profile).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Spacing of the points, m (default: a quarter of the shortest wavelength).
+        #[arg(long)]
+        spacing: Option<f64>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
     },
     /// Reproduce the paper: every figure (4–9) and summary.md.
     Paper {
@@ -157,6 +176,31 @@ fn run(cli: Cli) -> railvib::Result<String> {
             resume,
             shard,
         } => sweep(&scenario, &sets, &out, !serial, resume, shard.as_deref()),
+        Cmd::Profile {
+            scenario,
+            length,
+            seed,
+            spacing,
+            out,
+        } => {
+            let sc = Scenario::from_file(&scenario)?;
+            let spec = sc.profile_spec(length, spacing)?;
+            for w in sc.warnings() {
+                eprintln!("railvib: warning: {w}");
+            }
+            let p = sc.profile(length, spacing, seed, 0)?;
+            railvib::study::profile::write_profile(&out, &p)?;
+            let rms = (p.z.iter().map(|z| z * z).sum::<f64>() / p.z.len() as f64).sqrt();
+            Ok(format!(
+                "{} points every {:.4} m, wavelengths {:.4}-{:.4} m, rms {:.3e} m; wrote {}",
+                p.z.len(),
+                spec.spacing,
+                spec.wavelength_min,
+                spec.wavelength_max,
+                rms,
+                out.join("profile.csv").display()
+            ))
+        }
         Cmd::Paper { out } => {
             railvib::paper::summary::write_paper::<c64>(&out)?;
             Ok(format!(

@@ -7,6 +7,7 @@ pub mod budget;
 pub(crate) mod output;
 #[cfg(feature = "plot")]
 pub(crate) mod plot;
+pub mod profile;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
