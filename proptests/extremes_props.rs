@@ -28,7 +28,7 @@ fn config(cases: u32) -> ProptestConfig {
     }
 }
 
-const TRACK_FIELDS: [&str; 9] = [
+const TRACK_FIELDS: [&str; 10] = [
     "rail_mass_per_length",
     "rail_bending_stiffness",
     "sleeper_mass",
@@ -38,6 +38,7 @@ const TRACK_FIELDS: [&str; 9] = [
     "subgrade_stiffness",
     "sleeper_spacing",
     "loss_angle",
+    "damping_reference_hz",
 ];
 
 fn track_field(p: &mut TrackParams, i: usize) -> &mut f64 {
@@ -50,7 +51,8 @@ fn track_field(p: &mut TrackParams, i: usize) -> &mut f64 {
         5 => &mut p.ballast_stiffness,
         6 => &mut p.subgrade_stiffness,
         7 => &mut p.sleeper_spacing,
-        _ => &mut p.loss_angle,
+        8 => &mut p.loss_angle,
+        _ => &mut p.damping_reference_hz,
     }
 }
 
@@ -126,7 +128,7 @@ proptest! {
 
     /// One bad track field: refused, naming that field and its value.
     #[test]
-    fn hostile_track_field_is_named(i in 0usize..9, bad_pos in invalid_positive(false), bad_nu in invalid_loss_angle()) {
+    fn hostile_track_field_is_named(i in 0usize..10, bad_pos in invalid_positive(false), bad_nu in invalid_loss_angle()) {
         let mut p = TrackParams::default();
         let bad = if i == 8 { bad_nu } else { bad_pos };
         *track_field(&mut p, i) = bad;
@@ -245,19 +247,28 @@ fn valid_extreme_track() -> impl Strategy<Value = TrackParams> {
         ),
         valid_loss_angle(),
         prop_oneof![4 => Just(1usize), 1 => Just(MAX_ELEMENTS_PER_SPAN), 2 => 1usize..8],
+        (valid_positive(d.damping_reference_hz), any::<bool>()),
     )
-        .prop_map(|((a, b, c, e), (f, g, h, l), nu, ne)| TrackParams {
-            rail_mass_per_length: a,
-            rail_bending_stiffness: b,
-            sleeper_mass: c,
-            ballast_mass: e,
-            railpad_stiffness: f,
-            ballast_stiffness: g,
-            subgrade_stiffness: h,
-            sleeper_spacing: l,
-            loss_angle: nu,
-            elements_per_span: ne,
-        })
+        .prop_map(
+            |((a, b, c, e), (f, g, h, l), nu, ne, (fref, viscous))| TrackParams {
+                rail_mass_per_length: a,
+                rail_bending_stiffness: b,
+                sleeper_mass: c,
+                ballast_mass: e,
+                railpad_stiffness: f,
+                ballast_stiffness: g,
+                subgrade_stiffness: h,
+                sleeper_spacing: l,
+                loss_angle: nu,
+                elements_per_span: ne,
+                damping: if viscous {
+                    railvib::track::Damping::Viscous
+                } else {
+                    railvib::track::Damping::Hysteretic
+                },
+                damping_reference_hz: fref,
+            },
+        )
 }
 
 fn valid_extreme_vehicle() -> impl Strategy<Value = VehicleParams> {

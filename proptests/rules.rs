@@ -31,6 +31,9 @@ pub fn first_invalid_track(t: &TrackParams) -> Option<&'static str> {
     {
         return Some("loss_angle");
     }
+    if bad_positive(t.damping_reference_hz) {
+        return Some("damping_reference_hz");
+    }
     if !(1..=64).contains(&t.elements_per_span) {
         return Some("elements_per_span");
     }
@@ -50,6 +53,9 @@ pub fn first_invalid_track(t: &TrackParams) -> Option<&'static str> {
     }
     if !(t.ballast_stiffness + t.subgrade_stiffness).is_finite() {
         return Some("subgrade_stiffness");
+    }
+    if !(2.0 * std::f64::consts::PI * t.damping_reference_hz).is_finite() {
+        return Some("damping_reference_hz");
     }
     None
 }

@@ -42,6 +42,7 @@ fn scaled_track(f: [f64; 8], nu: f64, ne: usize) -> TrackParams {
         sleeper_spacing: p.sleeper_spacing * f[7],
         loss_angle: nu,
         elements_per_span: ne,
+        ..p
     }
 }
 
@@ -112,9 +113,10 @@ pub fn hostile_f64() -> impl Strategy<Value = f64> {
     ]
 }
 
-/// A track whose every field comes from [`hostile_f64`] (and any `elements_per_span`).
+/// A track whose every field comes from [`hostile_f64`] (and any `elements_per_span`, either
+/// damping model).
 pub fn hostile_track_params() -> impl Strategy<Value = TrackParams> {
-    (proptest::array::uniform9(hostile_f64()), 0usize..3000).prop_map(|(v, ne)| TrackParams {
+    (proptest::array::uniform10(hostile_f64()), 0usize..3000).prop_map(|(v, ne)| TrackParams {
         rail_mass_per_length: v[0],
         rail_bending_stiffness: v[1],
         sleeper_mass: v[2],
@@ -125,6 +127,12 @@ pub fn hostile_track_params() -> impl Strategy<Value = TrackParams> {
         sleeper_spacing: v[7],
         loss_angle: v[8],
         elements_per_span: ne,
+        damping: if ne % 2 == 0 {
+            crate::track::Damping::Hysteretic
+        } else {
+            crate::track::Damping::Viscous
+        },
+        damping_reference_hz: v[9],
     })
 }
 

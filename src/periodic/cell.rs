@@ -34,7 +34,37 @@ pub struct PeriodicCell<A: Field> {
     pub(super) ek: Array2<A>,
     /// `M` in the order [a, b, i].
     pub(super) mp: Array2<A>,
+    /// `K` (real, as complex) in the order [a, b, i].
+    pub(super) kp: Array2<A>,
     pub(super) nu: f64,
+    pub(super) damping: CellDamping,
+}
+
+/// How the loss angle ν damps a cell's stiffness `K`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CellDamping {
+    /// Hysteretic: `e^{iν} K` at every frequency (eq. 16). Not causal: for the frequency domain.
+    Hysteretic,
+    /// Viscous: `K cos ν + iω (K sin ν / ω_ref)`, a spring `K cos ν` beside a dashpot
+    /// `K sin ν / ω_ref`, equal to the hysteretic `e^{iν}K` at `ω = ω_ref` (rad/s). Causal: the
+    /// model a time-domain simulation can run.
+    Viscous {
+        /// The reference angular frequency `ω_ref`, rad/s.
+        reference_omega: f64,
+    },
+}
+
+impl CellDamping {
+    /// The factor on `K` at `omega` (rad/s) for the loss angle `nu`: `e^{iν}` or
+    /// `cos ν + i (ω/ω_ref) sin ν`.
+    pub fn factor(&self, nu: f64, omega: f64) -> (f64, f64) {
+        match *self {
+            CellDamping::Hysteretic => (nu.cos(), nu.sin()),
+            CellDamping::Viscous { reference_omega } => {
+                (nu.cos(), omega / reference_omega * nu.sin())
+            }
+        }
+    }
 }
 
 impl<A: Field> PeriodicCell<A> {
@@ -144,6 +174,7 @@ impl<A: Field> PeriodicCell<A> {
         let eiv = A::complex(nu.cos(), nu.sin());
         let ek = Array2::from_shape_fn((dofs, dofs), |(r, c)| eiv.mul_real(k[[perm[r], perm[c]]]));
         let mp = Array2::from_shape_fn((dofs, dofs), |(r, c)| A::from_real(m[[perm[r], perm[c]]]));
+        let kp = Array2::from_shape_fn((dofs, dofs), |(r, c)| A::from_real(k[[perm[r], perm[c]]]));
         Ok(Self {
             n,
             ni: dofs - 2 * n,
@@ -152,8 +183,31 @@ impl<A: Field> PeriodicCell<A> {
             inv_perm,
             ek,
             mp,
+            kp,
             nu,
+            damping: CellDamping::Hysteretic,
         })
+    }
+
+    /// The same cell with viscous instead of hysteretic damping, equal to it at the reference
+    /// angular frequency `reference_omega` (rad/s, > 0): see [`CellDamping::Viscous`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `reference_omega` when it is not finite and > 0.
+    pub fn with_viscous_damping(mut self, reference_omega: f64) -> Result<Self> {
+        crate::error::positive("reference_omega", reference_omega)?;
+        self.damping = CellDamping::Viscous { reference_omega };
+        Ok(self)
+    }
+
+    /// How ν damps the stiffness.
+    pub fn damping(&self) -> CellDamping {
+        self.damping
+    }
+
+    /// `K` (real, as complex) in the order [a, b, i].
+    pub fn stiffness(&self) -> &Array2<A> {
+        &self.kp
     }
 
     /// Number of dofs on each interface, `n`.
@@ -176,7 +230,8 @@ impl<A: Field> PeriodicCell<A> {
         &self.perm
     }
 
-    /// `e^{iν}K` in the order [a, b, i].
+    /// `e^{iν}K` in the order [a, b, i] (the hysteretic damped stiffness; with viscous
+    /// damping the stiffness is [`dynamic_stiffness`](Self::dynamic_stiffness)'s, per frequency).
     pub fn damped_stiffness(&self) -> &Array2<A> {
         &self.ek
     }
@@ -189,7 +244,14 @@ impl<A: Field> PeriodicCell<A> {
     /// `D(ω) = e^{iν}K − ω²M` in the order [a, b, i] (eq. 16).
     pub fn dynamic_stiffness(&self, omega: A::Real) -> Array2<A> {
         let w2 = omega * omega;
-        let mut d = self.ek.clone();
+        let mut d = match self.damping {
+            CellDamping::Hysteretic => self.ek.clone(),
+            CellDamping::Viscous { .. } => {
+                let (a, b) = self.damping.factor(self.nu, to_f64::<A>(omega));
+                let eta = A::complex(crate::scalar::re::<A>(a), crate::scalar::re::<A>(b));
+                self.kp.mapv(|k| eta * k)
+            }
+        };
         d.zip_mut_with(&self.mp, |x, &m| *x -= m.mul_real(w2));
         d
     }

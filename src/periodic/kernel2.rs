@@ -8,7 +8,8 @@
 //!   flexibility between points) is computed once, by a pivoted LU in f64, and the frequency
 //!   enters through the clamped-interior modes (`K_ii φ = λ M_ii φ`, once, Jacobi-scaled):
 //!   `D_ii⁻¹ = e^{−iν}K_ii⁻¹ + Σ_k φ_k φ_kᵀ ω² / (e^{iν}λ_k (e^{iν}λ_k − ω²))` — exact, and the
-//!   correction vanishes as ω², so the low-frequency digits are the static condensation's. The
+//!   correction vanishes as ω², so the low-frequency digits are the static condensation's
+//!   (`e^{iν}` stands for the damping factor on `K`: `cos ν + i(ω/ω_ref) sin ν` when viscous). The
 //!   cost per frequency is linear in the number of interior dofs (8 elements per span cost
 //!   1.2× one). The condensation is computed in f64 for both scalars; a cell whose static
 //!   condensation or modes are not representable is left to LAPACK (the plan says why).
@@ -80,7 +81,10 @@ const MAX_INTERIOR: usize = MAX_CELL_DOFS - 4;
 #[derive(Debug, Clone)]
 pub(crate) struct TwoDofKernel<A: Field> {
     ni: usize,
-    /// `e^{iν}`.
+    /// ν and how it damps `K`: the factor `η(ω)` on `K` (`e^{iν}`, or `cos ν + i(ω/ω_ref) sin ν`).
+    nu: f64,
+    damping: super::CellDamping,
+    /// `e^{iν}`, the factor of hysteretic damping.
     eiv: C64,
     _scalar: std::marker::PhantomData<A>,
     /// The static condensation `K_ff − K_fi K_ii⁻¹ K_if`.
@@ -148,13 +152,9 @@ impl<A: Field> TwoDofKernel<A> {
         }
         let nd = cell.dofs();
         let ni = nd - 4;
-        // K and M as f64 in the order [a, b, i]: e^{iν}K = ek, so K = Re(e^{−iν} ek)
-        let (nu, ek, mm) = (cell.loss_angle(), cell.damped_stiffness(), cell.mass());
-        let (cn, sn) = (nu.cos(), nu.sin());
-        let k = |r: usize, c: usize| {
-            let z = ek[[r, c]];
-            to_f64::<A>(z.re()) * cn + to_f64::<A>(z.im()) * sn
-        };
+        // K and M as f64 in the order [a, b, i]
+        let (kk, mm) = (cell.stiffness(), cell.mass());
+        let k = |r: usize, c: usize| to_f64::<A>(kk[[r, c]].re());
         let m = |r: usize, c: usize| to_f64::<A>(mm[[r, c]].re());
         let perm = cell.perm();
         let shape = |w: usize, pos: usize| shapes[w][perm[pos]];
@@ -219,7 +219,9 @@ impl<A: Field> TwoDofKernel<A> {
         let z = 0.0;
         let mut kern = Self {
             ni,
-            eiv: C64::new(cn, sn),
+            nu: cell.loss_angle(),
+            damping: cell.damping(),
+            eiv: C64::from_polar(1.0, cell.loss_angle()),
             _scalar: std::marker::PhantomData,
             ks: [[z; 4]; 4],
             mc: [[z; 4]; 4],
@@ -524,10 +526,18 @@ impl<A: Field> TwoDofKernel<A> {
         let ni = self.ni;
         let w2 = omega * omega;
         let wc = C64::new(w2, 0.0);
-        let emiv = self.eiv.conj();
+        // η(ω) on K, and 1/η: e^{∓iν} for hysteretic damping
+        let (eiv, emiv) = match self.damping {
+            super::CellDamping::Hysteretic => (self.eiv, self.eiv.conj()),
+            super::CellDamping::Viscous { .. } => {
+                let (a, b) = self.damping.factor(self.nu, omega);
+                let eta = C64::new(a, b);
+                (eta, eta.inv())
+            }
+        };
         let mut c = [C64::new(0.0, 0.0); MAX_INTERIOR];
         for k in 0..ni {
-            let el = self.eiv * self.lam[k];
+            let el = eiv * self.lam[k];
             let d = el - wc;
             // a clamped-interior resonance of an undamped cell: r_k has no digits left
             let scale = self.lam[k].abs() + w2;
@@ -543,7 +553,7 @@ impl<A: Field> TwoDofKernel<A> {
         let mut bc = [[C64::new(0.0, 0.0); MAX_INTERIOR]; 4];
         for a in 0..4 {
             for k in 0..ni {
-                b[a][k] = self.eiv * self.kfp[a][k] - wc * self.mfp[a][k];
+                b[a][k] = eiv * self.kfp[a][k] - wc * self.mfp[a][k];
                 bc[a][k] = b[a][k] * c[k];
             }
         }
@@ -551,7 +561,7 @@ impl<A: Field> TwoDofKernel<A> {
         for a in 0..4 {
             for e in a..4 {
                 let mut acc =
-                    self.eiv * self.ks[a][e] - wc * self.mc[a][e] - emiv * (w2 * w2 * self.q[a][e]);
+                    eiv * self.ks[a][e] - wc * self.mc[a][e] - emiv * (w2 * w2 * self.q[a][e]);
                 for k in 0..ni {
                     acc -= bc[a][k] * b[e][k];
                 }

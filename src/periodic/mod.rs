@@ -59,7 +59,7 @@ mod finite;
 pub(crate) mod kernel2;
 mod waves;
 
-pub use cell::{ChainPoint, Partition, PeriodicCell};
+pub use cell::{CellDamping, ChainPoint, Partition, PeriodicCell};
 pub use chain::{InfiniteChain, PreparedPoint};
 pub use condense::Condensed;
 pub use finite::{FiniteChain, FiniteChainSolution};

@@ -318,7 +318,13 @@ impl RunResult {
                 "psd": "one-sided; psd.csv per Hz, S(f) = 2 pi S(omega)",
                 "std": "sigma^2 = integral of the PSD over [f_min_hz, f_max_hz] by Filon quadrature of PEM in lag-separated form; zero-mean, so RMS = sigma",
                 "units": "SI; accelerations at body centres; wheel forces per wheel (half the wheelset's)",
-                "track_damping": "hysteretic e^{i nu} K",
+                "track_damping": match self.scenario.track.damping {
+                    crate::track::Damping::Hysteretic => "hysteretic e^{i nu} K".to_string(),
+                    crate::track::Damping::Viscous => format!(
+                        "viscous K cos nu + i omega K sin nu / omega_ref, f_ref = {} Hz",
+                        self.scenario.track.damping_reference_hz
+                    ),
+                },
                 "grid_points": self.psds[0].omega.len(),
                 "quadrature_solves": self.integrals.solves,
             },

@@ -28,6 +28,8 @@
 //! sleeper_spacing = 0.54     # m
 //! loss_angle = 0.2           # rad (nu)
 //! elements_per_span = 1
+//! damping = "hysteretic"     # or "viscous": k cos(nu) and a dashpot k sin(nu)/omega_ref
+//! damping_reference_hz = 50.0 # where viscous equals hysteretic
 //! first_wheel_offset = 0.27  # m from the sleeper at the start of wheelset 1's span; default l/2
 //!
 //! [excitation]

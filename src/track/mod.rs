@@ -16,7 +16,8 @@
 //!             m_s, m_b )
 //! ```
 //! (the factor `l` of the consistent mass is missing in the paper's print). Hysteretic damping
-//! `e^{iν}` multiplies the whole `K` (eq. 16).
+//! `e^{iν}` multiplies the whole `K` (eq. 16); [`Damping::Viscous`] replaces it by
+//! `K cos ν + iω K sin ν / ω_ref`.
 //!
 //! The track coordinate `x` (m) runs along the rail; cell `c` covers `[c l, (c+1) l)`, and its
 //! left face `x = c l` is over a sleeper (the sleeper of cell `c − 1`).
@@ -50,6 +51,26 @@ pub mod defaults {
     pub const LOSS_ANGLE: f64 = 0.2;
     /// Beam elements per sleeper span (the paper: 1).
     pub const ELEMENTS_PER_SPAN: usize = 1;
+    /// Reference frequency of viscous track damping, Hz (where it equals the hysteretic).
+    pub const DAMPING_REFERENCE_HZ: f64 = 50.0;
+}
+
+/// How the loss angle ν damps the track's stiffnesses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
+pub enum Damping {
+    /// Hysteretic `e^{iν}k` for every stiffness `k` (the paper's eq. 16). Not causal.
+    #[default]
+    Hysteretic,
+    /// Viscous: every stiffness `k` becomes `k cos ν` beside a dashpot `k sin ν / ω_ref`
+    /// (`ω_ref = 2π damping_reference_hz`), so that both models agree exactly at `ω_ref`.
+    /// Causal: what a time-domain model can use, and here in the frequency domain to compare
+    /// like with like.
+    Viscous,
 }
 
 /// The finest rail mesh accepted: 64 elements per sleeper span (an element of l/64 ≈ 8 mm resolves
@@ -70,10 +91,14 @@ pub const MAX_ELEMENTS_PER_SPAN: usize = 64;
 /// | `sleeper_spacing` | l | m | 0.54 | Table 2 |
 /// | `loss_angle` | ν | rad | 0.2 | Section 6 |
 /// | `elements_per_span` | – | – | 1 | Section 4.2 |
+/// | `damping` | – | – | `Hysteretic` | Section 4.2 (eq. 16); `Viscous` beyond the paper |
+/// | `damping_reference_hz` | f_ref | Hz | 50 | where viscous equals hysteretic |
 ///
-/// All masses, stiffnesses and the spacing must be finite and > 0; ν in [0, π/2);
+/// All masses, stiffnesses, the spacing and `damping_reference_hz` must be finite and > 0;
+/// ν in [0, π/2);
 /// `elements_per_span` in 1..=64; and the cell's matrices must be representable in `f64`
-/// (`12 EI / l_e³`, `m_r l_e³`, `k_p + k_b`, `k_b + k_f` finite, `l_e = l / elements_per_span`).
+/// (`12 EI / l_e³`, `m_r l_e³`, `k_p + k_b`, `k_b + k_f`, `2π f_ref` finite,
+/// `l_e = l / elements_per_span`).
 ///
 /// ```
 /// use railvib::track::{defaults, TrackParams};
@@ -111,6 +136,11 @@ pub struct TrackParams {
     pub loss_angle: f64,
     /// Euler–Bernoulli elements per sleeper span.
     pub elements_per_span: usize,
+    /// Hysteretic or viscous damping of the stiffnesses.
+    pub damping: Damping,
+    /// The frequency where viscous damping equals the hysteretic, Hz (used with
+    /// [`Damping::Viscous`]).
+    pub damping_reference_hz: f64,
 }
 
 impl Default for TrackParams {
@@ -127,6 +157,8 @@ impl Default for TrackParams {
             sleeper_spacing: SLEEPER_SPACING,
             loss_angle: LOSS_ANGLE,
             elements_per_span: ELEMENTS_PER_SPAN,
+            damping: Damping::Hysteretic,
+            damping_reference_hz: DAMPING_REFERENCE_HZ,
         }
     }
 }
@@ -146,6 +178,7 @@ impl TrackParams {
         positive("subgrade_stiffness", self.subgrade_stiffness)?;
         positive("sleeper_spacing", self.sleeper_spacing)?;
         crate::error::loss_angle("loss_angle", self.loss_angle)?;
+        positive("damping_reference_hz", self.damping_reference_hz)?;
         if self.elements_per_span == 0 || self.elements_per_span > MAX_ELEMENTS_PER_SPAN {
             return Err(Error::InvalidParameter {
                 name: "elements_per_span",
@@ -185,6 +218,12 @@ impl TrackParams {
                 self.subgrade_stiffness,
                 self.ballast_stiffness + self.subgrade_stiffness,
                 "finite, > 0 and such that k_b + k_f is finite",
+            ),
+            (
+                "damping_reference_hz",
+                self.damping_reference_hz,
+                2.0 * std::f64::consts::PI * self.damping_reference_hz,
+                "finite, > 0 and such that 2 pi f is finite",
             ),
         ];
         for (name, value, derived, allowed) in checks {
@@ -323,6 +362,12 @@ impl<A: Field> Track<A> {
             re::<A>(params.loss_angle),
             part,
         )?;
+        let cell = match params.damping {
+            Damping::Hysteretic => cell,
+            Damping::Viscous => {
+                cell.with_viscous_damping(2.0 * std::f64::consts::PI * params.damping_reference_hz)?
+            }
+        };
         Ok(Self {
             params: *params,
             cell,
