@@ -87,6 +87,7 @@ pub mod stats;
 pub mod strategies;
 #[cfg(feature = "study")]
 pub mod study;
+pub mod time;
 pub mod track;
 pub mod vehicle;
 

@@ -22,5 +22,6 @@ mod regression;
 mod scenario;
 mod stats;
 mod threads;
+mod time;
 mod track;
 mod vehicle;

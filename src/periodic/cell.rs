@@ -358,3 +358,10 @@ pub struct ChainPoint<A: Field> {
     pub cell: i64,
     pub(super) shape: Array1<A::Real>,
 }
+
+impl<A: Field> ChainPoint<A> {
+    /// The shape vector over the cell's dofs in the order [a, b, i], as `f64`.
+    pub fn shape_values(&self) -> Vec<f64> {
+        self.shape.iter().map(|&v| to_f64::<A>(v)).collect()
+    }
+}
