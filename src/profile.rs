@@ -6,12 +6,14 @@
 //! On `N` points `x_n = n Δx` of a profile of length `L = N Δx` the wavenumbers are
 //! `Ω_k = k ΔΩ`, `ΔΩ = 2π/L`, and
 //! ```text
-//!   z(x_n) = Σ_k √(2 S_r(Ω_k) ΔΩ) cos(Ω_k x_n + φ_k)
+//!   z(x_n) = Σ_k √(2 w_k S_r(Ω_k) ΔΩ) cos(Ω_k x_n + φ_k)
 //! ```
-//! over the `k` (1 ≤ k < N/2) whose wavelength `2π/Ω_k` lies in `[λ_min, λ_max]`, the phases
-//! `φ_k` independent and uniform on [0, 2π). The sum is one inverse FFT (RustFFT). Over its
-//! period `L` every sample has the mean square `Σ_k S_r(Ω_k) ΔΩ` exactly (a Riemann sum of
-//! `∫ S_r dΩ` over the band); across samples `z` is asymptotically Gaussian.
+//! over the `k` (1 ≤ k < N/2) whose interval `[Ω_k − ΔΩ/2, Ω_k + ΔΩ/2]` meets the band of
+//! wavelengths `[λ_min, λ_max]`, `w_k` the fraction of it inside (1 but at the band's edges),
+//! the phases `φ_k` independent and uniform on [0, 2π). The sum is one inverse FFT (RustFFT).
+//! Over its period `L` every sample has the mean square `Σ_k w_k S_r(Ω_k) ΔΩ` exactly — the
+//! midpoint rule of `∫_band S_r dΩ`, second order in ΔΩ; across samples `z` is asymptotically
+//! Gaussian.
 //!
 //! Phases come from ChaCha8 seeded with `seed`, one stream per sample index, drawn for every
 //! `k` in order: a sample depends only on `(spectrum, spec, seed, index)`, so samples are
@@ -101,21 +103,25 @@ impl ProfileSpec {
         2.0 * PI / (self.points() as f64 * self.spacing)
     }
 
-    /// The indices `k` of the wavenumbers `Ω_k = k ΔΩ` inside the band.
-    fn band(&self) -> impl Iterator<Item = usize> + '_ {
+    /// The lines `(k, w_k)` of the band: `Ω_k = k ΔΩ` stands for `[Ω_k − ΔΩ/2, Ω_k + ΔΩ/2]`, and
+    /// `w_k` is the fraction of that interval inside the band (1 inside, less at its edges), so
+    /// that `Σ_k w_k S(Ω_k) ΔΩ` is the midpoint rule of `∫_band S dΩ`, second order in ΔΩ.
+    fn band(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
         let dom = self.wavenumber_step();
         let (lo, hi) = (
             2.0 * PI / self.wavelength_max,
             2.0 * PI / self.wavelength_min,
         );
-        (1..self.points().div_ceil(2)).filter(move |&k| {
+        (1..self.points().div_ceil(2)).filter_map(move |k| {
             let om = k as f64 * dom;
-            om >= lo * (1.0 - 1e-12) && om <= hi * (1.0 + 1e-12)
+            let w = ((om + 0.5 * dom).min(hi) - (om - 0.5 * dom).max(lo)) / dom;
+            (w > 0.0).then_some((k, w.min(1.0)))
         })
     }
 }
 
-/// The mean square of every sample of `spec`: `Σ_k S_r(Ω_k) ΔΩ` over the band, m².
+/// The mean square of every sample of `spec`: `Σ_k w_k S_r(Ω_k) ΔΩ` over the band's lines
+/// (the midpoint rule of `∫_band S_r dΩ`, see the module documentation), m².
 ///
 /// # Errors
 /// As [`ProfileSpec::validate`].
@@ -124,7 +130,7 @@ pub fn mean_square(spectrum: &dyn IrregularitySpectrum, spec: &ProfileSpec) -> R
     let dom = spec.wavenumber_step();
     Ok(spec
         .band()
-        .map(|k| spectrum.psd(k as f64 * dom) * dom)
+        .map(|(k, w)| spectrum.psd(k as f64 * dom) * w * dom)
         .sum())
 }
 
@@ -140,17 +146,42 @@ pub fn sample(
     seed: u64,
     index: u64,
 ) -> Result<Profile> {
+    let z = sample_shifted(spectrum, spec, seed, index, &[0.0])?.remove(0);
+    Ok(Profile {
+        x: (0..z.len()).map(|i| i as f64 * spec.spacing).collect(),
+        z,
+    })
+}
+
+/// Sample `index` of [`sample`] seen at the shifts `shifts` (m): for each shift `d` the profile
+/// `z(x − d)` at the same points, by the same phases shifted by `−Ω_k d` (exact for any `d`,
+/// the sample being periodic): what wheelsets `d_j` behind the first one meet.
+///
+/// # Errors
+/// As [`sample`]; [`Error::InvalidInput`] naming `shifts` for a non-finite shift.
+pub fn sample_shifted(
+    spectrum: &dyn IrregularitySpectrum,
+    spec: &ProfileSpec,
+    seed: u64,
+    index: u64,
+    shifts: &[f64],
+) -> Result<Vec<Vec<f64>>> {
     spec.validate()?;
+    if shifts.iter().any(|d| !d.is_finite()) {
+        return Err(Error::InvalidInput {
+            name: "shifts",
+            reason: format!("{shifts:?} must be finite"),
+        });
+    }
     let n = spec.points();
     let dom = spec.wavenumber_step();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(index);
-    // one phase per k in order, band or not, so that a phase belongs to its wavenumber
     let phases: Vec<f64> = (0..n.div_ceil(2))
         .map(|_| (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64) * 2.0 * PI)
         .collect();
-    let mut c = vec![Complex64::new(0.0, 0.0); n];
-    for k in spec.band() {
+    let mut amp = vec![0.0; n.div_ceil(2)];
+    for (k, w) in spec.band() {
         let om = k as f64 * dom;
         let s = spectrum.psd(om);
         if !(s.is_finite() && s >= 0.0) {
@@ -159,14 +190,20 @@ pub fn sample(
                 omega: om,
             });
         }
-        c[k] = Complex64::from_polar((2.0 * s * dom).sqrt(), phases[k]);
+        amp[k] = (2.0 * s * w * dom).sqrt();
     }
-    let mut planner = rustfft::FftPlanner::<f64>::new();
-    planner.plan_fft_inverse(n).process(&mut c);
-    Ok(Profile {
-        x: (0..n).map(|i| i as f64 * spec.spacing).collect(),
-        z: c.iter().map(|v| v.re).collect(),
-    })
+    let fft = rustfft::FftPlanner::<f64>::new().plan_fft_inverse(n);
+    Ok(shifts
+        .iter()
+        .map(|&d| {
+            let mut c = vec![Complex64::new(0.0, 0.0); n];
+            for (k, _) in spec.band() {
+                c[k] = Complex64::from_polar(amp[k], phases[k] - k as f64 * dom * d);
+            }
+            fft.process(&mut c);
+            c.iter().map(|v| v.re).collect()
+        })
+        .collect())
 }
 
 /// Samples `index` in `0..count` (in parallel when `parallel`; bit-identical to serial and to

@@ -22,6 +22,9 @@
 //! (`S = A_vv − Bᵀ A_tt⁻¹ B`, with `B` the four contact columns), so a step costs one banded
 //! solve.
 
+// Time stepping indexes several parallel arrays by step and by dof, as numerical codes do.
+#![allow(clippy::needless_range_loop)]
+
 use crate::coupled::{CoupledModel, FORCE_ROW0, WHEELS};
 use crate::error::{Error, Result};
 use crate::periodic::{CellDamping, FiniteChain};
@@ -124,6 +127,7 @@ pub struct FixedContact {
     schur: Array2<f64>,
     nt: usize,
     lags: [f64; WHEELS],
+    speed: f64,
 }
 
 /// A sample of the responses of [`FixedContact`] at one time.
@@ -247,12 +251,23 @@ impl FixedContact {
             schur: dense_inverse(&s)?,
             nt,
             lags,
+            speed,
         })
     }
 
     /// The lags `t_j = d_j / V` of the four wheelsets, s.
     pub fn lags(&self) -> [f64; WHEELS] {
         self.lags
+    }
+
+    /// The speed the lags are for, m/s.
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    /// The time step, s.
+    pub fn time_step(&self) -> f64 {
+        self.h
     }
 
     /// The load vector for the irregularities `r` (m) under the four wheels.
@@ -377,5 +392,202 @@ impl FixedContact {
     /// `y = K x` of the track part (for energy checks).
     pub fn apply_track_stiffness(&self, x: &[f64], y: &mut [f64]) {
         self.chain.apply(&self.kc, x, y);
+    }
+}
+
+/// The responses a simulation reports, in the order of [`SIMULATED`]'s names: car-body,
+/// bogie-1 and bogie-2 accelerations (m/s²), then the four wheel–rail forces per wheel (N, half
+/// the wheelset's), as `summary.json`'s `"std"` keys.
+pub const SIMULATED: [&str; 7] = [
+    "car_body_acceleration_m_s2",
+    "bogie1_acceleration_m_s2",
+    "bogie2_acceleration_m_s2",
+    "wheel1_force_n",
+    "wheel2_force_n",
+    "wheel3_force_n",
+    "wheel4_force_n",
+];
+
+/// The frequency-domain responses matching [`SIMULATED`].
+pub const SIMULATED_RESPONSES: [crate::coupled::Response; 7] = [
+    crate::coupled::Response::Acceleration(0),
+    crate::coupled::Response::Acceleration(2),
+    crate::coupled::Response::Acceleration(4),
+    crate::coupled::Response::WheelForce(0),
+    crate::coupled::Response::WheelForce(1),
+    crate::coupled::Response::WheelForce(2),
+    crate::coupled::Response::WheelForce(3),
+];
+
+/// What a Monte Carlo run of the fixed-contact system is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MonteCarlo {
+    /// The frequency band, Hz: the profile holds the wavelengths `V/f_hi … V/f_lo`, so that the
+    /// simulated responses cover the band PEM integrates.
+    pub band_hz: (f64, f64),
+    /// Recorded duration of each sample, s.
+    pub duration_s: f64,
+    /// Simulated time discarded before recording (the transient from rest), s.
+    pub warm_up_s: f64,
+    /// Number of samples.
+    pub samples: u64,
+    /// Seed of the profiles' phases.
+    pub seed: u64,
+}
+
+/// One sample's statistics: mean squares, steps without contact per wheel, and the record.
+struct SampleStats {
+    mean_square: [f64; 7],
+    lost: [usize; 4],
+    record: Vec<(f64, [f64; 7])>,
+}
+
+/// The statistics of a Monte Carlo run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonteCarloResult {
+    /// σ of each response of [`SIMULATED`], the root of the mean over samples of each sample's
+    /// mean square.
+    pub std: [f64; 7],
+    /// Standard error of each σ, from the spread of the samples' mean squares
+    /// (`SE(σ) = SE(σ²) / 2σ`).
+    pub std_standard_error: [f64; 7],
+    /// Fraction of recorded steps in which each wheel's total force `P_0 + f` is negative
+    /// (linear contact: the wheel would leave the rail).
+    pub loss_of_contact_fraction: [f64; 4],
+    /// The first sample's record: time (s) and the responses of [`SIMULATED`].
+    pub first: Vec<(f64, [f64; 7])>,
+}
+
+impl MonteCarlo {
+    /// Runs the samples of the fixed-contact system `sys` under `spectrum` (in parallel when
+    /// `parallel`; bit-identical to serial); `progress(done, total)` after each sample.
+    ///
+    /// # Errors
+    /// As [`crate::profile::sample_shifted`]; [`Error::InvalidParameter`] for a bad band,
+    /// duration, warm-up or sample count; [`Error::NonFinite`] if the response overflows.
+    pub fn run(
+        &self,
+        sys: &FixedContact,
+        spectrum: &dyn crate::irregularity::IrregularitySpectrum,
+        parallel: bool,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<MonteCarloResult> {
+        crate::error::positive("duration_s", self.duration_s)?;
+        crate::error::non_negative("warm_up_s", self.warm_up_s)?;
+        crate::error::positive("f_min_hz", self.band_hz.0)?;
+        if !(self.band_hz.1.is_finite() && self.band_hz.1 > self.band_hz.0) {
+            return Err(Error::InvalidParameter {
+                name: "f_max_hz",
+                value: self.band_hz.1,
+                allowed: "finite and > f_min_hz",
+            });
+        }
+        if self.samples == 0 {
+            return Err(Error::InvalidParameter {
+                name: "samples",
+                value: 0.0,
+                allowed: "at least 1",
+            });
+        }
+        let (h, speed) = (sys.time_step(), sys.speed());
+        let steps = ((self.warm_up_s + self.duration_s) / h).ceil() as usize;
+        let warm = (self.warm_up_s / h).round() as usize;
+        // the profile under wheelset 1 at x = V t, one point per step (periodic, of the
+        // simulated length); wheelset j meets it d_j later
+        let spec = crate::profile::ProfileSpec {
+            length: steps as f64 * speed * h,
+            spacing: speed * h,
+            wavelength_min: speed / self.band_hz.1,
+            wavelength_max: (speed / self.band_hz.0).min(steps as f64 * speed * h),
+        };
+        let shifts: Vec<f64> = sys.lags().iter().map(|t| t * speed).collect();
+        let p0 = sys.vehicle.params().static_wheel_load();
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let one = |index: u64| -> Result<SampleStats> {
+            let r = crate::profile::sample_shifted(spectrum, &spec, self.seed, index, &shifts)?;
+            let mut st = State::rest(sys.len());
+            let mut sq = [0.0; 7];
+            let mut lost = [0usize; 4];
+            let mut rec = Vec::new();
+            for n in 0..steps {
+                let rn: [f64; WHEELS] = std::array::from_fn(|j| r[j][n]);
+                newmark_step(sys, &mut st, &sys.load(&rn));
+                if n >= warm {
+                    let o = sys.responses(&st, &rn);
+                    let y = [
+                        o.vehicle_acceleration[0],
+                        o.vehicle_acceleration[2],
+                        o.vehicle_acceleration[4],
+                        0.5 * o.wheelset_force[0],
+                        0.5 * o.wheelset_force[1],
+                        0.5 * o.wheelset_force[2],
+                        0.5 * o.wheelset_force[3],
+                    ];
+                    for (s, v) in sq.iter_mut().zip(&y) {
+                        *s += v * v;
+                    }
+                    for (l, f) in lost.iter_mut().zip(&y[3..]) {
+                        // the dynamic force pulls the wheel off when p0 + f < 0 (compression +)
+                        if p0 + f < 0.0 {
+                            *l += 1;
+                        }
+                    }
+                    if index == 0 {
+                        rec.push(((n + 1) as f64 * h, y));
+                    }
+                }
+            }
+            if !st.u.iter().all(|x| x.is_finite()) {
+                return Err(Error::NonFinite {
+                    what: "time-domain response",
+                    omega: 0.0,
+                });
+            }
+            let m = (steps - warm) as f64;
+            progress(
+                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                self.samples as usize,
+            );
+            Ok(SampleStats {
+                mean_square: sq.map(|s| s / m),
+                lost,
+                record: rec,
+            })
+        };
+        let per: Vec<SampleStats> = if parallel {
+            use rayon::prelude::*;
+            (0..self.samples)
+                .into_par_iter()
+                .map(one)
+                .collect::<Result<_>>()?
+        } else {
+            (0..self.samples).map(one).collect::<Result<_>>()?
+        };
+        let m = self.samples as f64;
+        let mut std = [0.0; 7];
+        let mut se = [0.0; 7];
+        for k in 0..7 {
+            let mean = per.iter().map(|p| p.mean_square[k]).sum::<f64>() / m;
+            let var = if self.samples > 1 {
+                per.iter()
+                    .map(|p| (p.mean_square[k] - mean).powi(2))
+                    .sum::<f64>()
+                    / (m - 1.0)
+            } else {
+                0.0
+            };
+            std[k] = mean.sqrt();
+            se[k] = (var / m).sqrt() / (2.0 * std[k]).max(f64::MIN_POSITIVE);
+        }
+        let recorded = (steps - warm) as f64 * m;
+        let loss_of_contact_fraction =
+            std::array::from_fn(|i| per.iter().map(|p| p.lost[i]).sum::<usize>() as f64 / recorded);
+        let first = per.into_iter().next().map(|p| p.record).unwrap_or_default();
+        Ok(MonteCarloResult {
+            std,
+            std_standard_error: se,
+            loss_of_contact_fraction,
+            first,
+        })
     }
 }

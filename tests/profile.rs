@@ -39,29 +39,25 @@ fn every_sample_has_the_band_mean_square() {
     }
 }
 
-/// The mean square is a Riemann sum of the spectrum's integral over the band: for a
-/// decreasing S it lies between the integrals shifted by one step ΔΩ (closed forms).
+/// The mean square is the midpoint rule of the spectrum's integral over the band: against the
+/// closed form, its error falls at second order in ΔΩ = 2π/L (observed rate asserted ≥ 1.8 as
+/// the length doubles, for three bands), and is below 1e-3 relative at L = 64 λ_max.
 #[test]
-fn mean_square_is_bracketed_by_the_integral() {
-    for (length, lmin, lmax) in [
-        (3000.0, 1.5, 300.0),
-        (500.0, 2.0, 50.0),
-        (20000.0, 1.0, 100.0),
-    ] {
-        let sp = spec(length, 0.25 * lmin, lmin, lmax);
+fn mean_square_converges_to_the_integral_at_second_order() {
+    let pi2 = 2.0 * std::f64::consts::PI;
+    for (lmin, lmax) in [(1.5, 300.0), (2.0, 50.0), (1.0, 100.0)] {
         let fra = Fra::new(3).unwrap();
-        let ms = mean_square(&fra, &sp).unwrap();
-        let dom = sp.wavenumber_step();
-        let pi2 = 2.0 * std::f64::consts::PI;
-        let k0 = (pi2 / lmax / dom * (1.0 - 1e-12)).ceil();
-        let k1 = (pi2 / lmin / dom * (1.0 + 1e-12)).floor();
-        let (a, b) = (k0 * dom, k1 * dom);
-        let lower = fra_integral(3, a, b + dom);
-        let upper = fra_integral(3, a - dom, b);
-        assert!(lower <= ms && ms <= upper, "{lower} <= {ms} <= {upper}");
-        // and the band's integral itself is within the bracket's width
         let exact = fra_integral(3, pi2 / lmax, pi2 / lmin);
-        assert!((ms - exact).abs() <= upper - lower, "{ms} vs {exact}");
+        let err = |length: f64| {
+            let sp = spec(length, 0.25 * lmin, lmin, lmax);
+            (mean_square(&fra, &sp).unwrap() - exact).abs() / exact
+        };
+        let (e1, e2, e3) = (err(16.0 * lmax), err(32.0 * lmax), err(64.0 * lmax));
+        for (a, b) in [(e1, e2), (e2, e3)] {
+            let rate = (a / b).log2();
+            assert!(rate >= 1.8, "{lmin}-{lmax} m: rate {rate} ({a:e} -> {b:e})");
+        }
+        assert!(e3 < 1e-3, "{lmin}-{lmax} m: {e3:e}");
     }
 }
 

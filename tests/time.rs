@@ -193,3 +193,89 @@ fn fixed_contact_steady_state_is_the_transfer() {
         }
     }
 }
+
+/// Monte Carlo against PEM, the short version: the paper's vehicle, track (viscous damping)
+/// and spectrum at 100 km/h, fixed contact, linear, band 2–200 Hz, 12 samples of 8 s after
+/// 1.5 s from rest; every σ within three standard errors of PEM's (Filon, same model and band).
+/// The profiles are periodic over the simulated 9.5 s, so their lines are 0.105 Hz apart: PEM
+/// summed on those lines differs from the integral by at most 0.5 % (asserted 1 %), below one
+/// standard error (0.2–1.4 %; asserted below 2 % so that the check has teeth). Measured: all
+/// seven within 1.7 standard errors.
+#[test]
+#[allow(clippy::needless_range_loop)] // seven parallel arrays indexed by response
+fn monte_carlo_agrees_with_pem() {
+    use railvib::time::{MonteCarlo, SIMULATED, SIMULATED_RESPONSES};
+    let track = TrackParams {
+        damping: Damping::Viscous,
+        ..TrackParams::default()
+    };
+    let v = VehicleParams::default();
+    let speed = 100.0 / 3.6;
+    let spectrum = railvib::irregularity::PaperComposite::new();
+    let band = (2.0, 200.0);
+    let mc = MonteCarlo {
+        band_hz: band,
+        duration_s: 8.0,
+        warm_up_s: 1.5,
+        samples: 12,
+        seed: 12,
+    };
+    let sys = FixedContact::new(&v, &track, 0.27, 30.0, speed, 1.0 / (16.0 * band.1)).unwrap();
+    let r = mc.run(&sys, &spectrum, true, &|_, _| {}).unwrap();
+    let model = CoupledModel::<c64>::new(&v, &track, 0.27).unwrap();
+    let bands: Vec<_> = SIMULATED_RESPONSES
+        .iter()
+        .map(|&resp| railvib::coupled::filon::BandVariance::new(resp, band.0, band.1))
+        .collect();
+    let pem =
+        railvib::coupled::filon::variances(&model, &spectrum, speed, &bands, 0.5, true).unwrap();
+    // the discrete expectation: PEM on the profile's lines
+    let h = sys.time_step();
+    let steps = ((mc.warm_up_s + mc.duration_s) / h).ceil();
+    let t_total = steps * h;
+    let df = 1.0 / t_total;
+    let mut fl = Vec::new();
+    let mut wl = Vec::new();
+    let mut k = 1.0;
+    while (k - 0.5) * df < band.1 {
+        let (lo, hi) = (((k - 0.5) * df).max(band.0), ((k + 0.5) * df).min(band.1));
+        if hi > lo {
+            fl.push(k * df);
+            wl.push((hi - lo) / df);
+        }
+        k += 1.0;
+    }
+    let d = model
+        .psd(&spectrum, speed, &fl, &SIMULATED_RESPONSES)
+        .unwrap();
+    for k in 0..7 {
+        let p = pem.values[k].sqrt();
+        let disc: f64 = d.psds[k]
+            .values
+            .iter()
+            .zip(&wl)
+            .map(|(v, w)| v * w * 2.0 * PI * df)
+            .sum::<f64>()
+            .sqrt();
+        // the discretisation's share: PEM on the profile's lines against the integral
+        assert!(
+            (disc / p - 1.0).abs() < 0.01,
+            "{}: lines {disc} vs PEM {p}",
+            SIMULATED[k]
+        );
+        let (got, se) = (r.std[k], r.std_standard_error[k]);
+        assert!(
+            se > 0.0 && se < 0.02 * p,
+            "{}: standard error {se}",
+            SIMULATED[k]
+        );
+        assert!(
+            (got - p).abs() <= 3.0 * se,
+            "{}: Monte Carlo {got} ± {se} vs PEM {p} ({:.2} standard errors)",
+            SIMULATED[k],
+            (got - p) / se
+        );
+    }
+    // the first sample's record is kept, on the recorded steps
+    assert_eq!(r.first.len(), (mc.duration_s / h).round() as usize);
+}
