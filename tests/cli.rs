@@ -306,3 +306,78 @@ fn profile_writes_a_reproducible_sample() {
     assert!(!d.join("big").exists());
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `railvib simulate` writes simulation.json with the keys, psd_estimate.csv and
+/// time_history.csv; hysteretic damping and the modes not yet available are refused by key.
+#[test]
+fn simulate_writes_its_files_and_refuses_what_it_cannot_do() {
+    let d = tmp("simulate");
+    std::fs::write(
+        d.join("s.toml"),
+        "[track]\ndamping = \"viscous\"\n[analysis]\nf_min_hz = 5.0\nf_max_hz = 100.0\n[simulation]\nduration_s = 2.0\nwarm_up_s = 1.0\nsamples = 2\nseed = 4\n",
+    )
+    .unwrap();
+    let o = bin()
+        .arg("simulate")
+        .arg(d.join("s.toml"))
+        .arg("--out")
+        .arg(d.join("out"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("out/simulation.json")).unwrap())
+            .unwrap();
+    assert_eq!(j["mode"], "fixed-contact");
+    assert_eq!(j["contact"], "linear");
+    assert_eq!(j["samples"], 2);
+    assert_eq!(j["seed"], 4);
+    for obj in ["std", "std_standard_error", "pem_std"] {
+        for k in railvib::time::SIMULATED {
+            assert!(j[obj][k].as_f64().unwrap() >= 0.0, "{obj}.{k}");
+        }
+    }
+    assert_eq!(j["loss_of_contact_fraction"].as_array().unwrap().len(), 4);
+    let psd = std::fs::read_to_string(d.join("out/psd_estimate.csv")).unwrap();
+    assert!(psd.starts_with(
+        "f_hz,car_body_acceleration_m_s2_welch_per_hz,car_body_acceleration_m_s2_pem_per_hz,"
+    ));
+    let hist = std::fs::read_to_string(d.join("out/time_history.csv")).unwrap();
+    assert!(hist.starts_with("t_s,car_body_acceleration_m_s2,"));
+    for (text, key) in [
+        (
+            "[analysis]\nf_max_hz = 100.0\n[simulation]\nsamples = 1\n",
+            "track.damping",
+        ),
+        (
+            "[track]\ndamping = \"viscous\"\n[simulation]\nmode = \"moving\"\n",
+            "simulation.mode",
+        ),
+        (
+            "[track]\ndamping = \"viscous\"\n[simulation]\ncontact = \"hertz\"\n",
+            "simulation.contact",
+        ),
+        (
+            "[track]\ndamping = \"viscous\"\n[simulation]\nsamples = 0\n",
+            "simulation.samples",
+        ),
+        (
+            "[track]\ndamping = \"viscous\"\n[simulation]\nduration = 3\n",
+            "simulation.duration",
+        ),
+    ] {
+        std::fs::write(d.join("bad.toml"), text).unwrap();
+        let o = bin()
+            .arg("simulate")
+            .arg(d.join("bad.toml"))
+            .arg("--out")
+            .arg(d.join("bad"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{text}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(&format!("`{key}`")), "{text}: {err}");
+        assert!(!d.join("bad").exists());
+    }
+    std::fs::remove_dir_all(&d).ok();
+}

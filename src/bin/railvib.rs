@@ -6,6 +6,7 @@
 //! railvib sweep SCENARIO --set KEY=SPEC … --out DIR [--resume] [--shard K/N]
 //!                                           sweep.csv (streamed), cases in parallel
 //! railvib profile SCENARIO --length M [--seed S] [--spacing DX] --out DIR   profile.csv
+//! railvib simulate SCENARIO --out DIR       Monte Carlo beside PEM: simulation.json, …
 //! railvib paper --out DIR                   every figure of the paper and summary.md
 //! ```
 //! SPEC is `a:b:step` (inclusive), `v1,v2,…`, or one value. Errors go to stderr as one line;
@@ -90,6 +91,18 @@ enum Cmd {
         /// Output folder.
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Monte Carlo in the time domain beside PEM ([simulation]; needs [track] damping =
+    /// "viscous"): simulation.json, psd_estimate.csv, time_history.csv.
+    Simulate {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// One sample after another instead of in parallel.
+        #[arg(long)]
+        serial: bool,
     },
     /// Reproduce the paper: every figure (4–9) and summary.md.
     Paper {
@@ -199,6 +212,32 @@ fn run(cli: Cli) -> railvib::Result<String> {
                 spec.wavelength_max,
                 rms,
                 out.join("profile.csv").display()
+            ))
+        }
+        Cmd::Simulate {
+            scenario,
+            out,
+            serial,
+        } => {
+            let sc = Scenario::from_file(&scenario)?;
+            for w in sc.warnings() {
+                eprintln!("railvib: warning: {w}");
+            }
+            let b = bar(sc.simulation.samples as usize, "samples");
+            let r = sc.simulate(!serial, &|d, _| b.set_position(d as u64))?;
+            b.finish_and_clear();
+            r.write(&out)?;
+            let mc = &r.monte_carlo;
+            Ok(format!(
+                "{} samples: car-body acceleration sigma {:.4} +- {:.4} m/s^2 (PEM {:.4}), wheel-1 force {:.0} +- {:.0} N (PEM {:.0}); wrote {}",
+                sc.simulation.samples,
+                mc.std[0],
+                mc.std_standard_error[0],
+                r.pem_std[0],
+                mc.std[3],
+                mc.std_standard_error[3],
+                r.pem_std[3],
+                out.join("simulation.json").display()
             ))
         }
         Cmd::Paper { out } => {

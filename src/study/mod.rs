@@ -10,6 +10,7 @@ pub(crate) mod plot;
 pub mod profile;
 pub mod run;
 pub mod scenario;
+pub mod simulate;
 pub mod sweep;
 
 pub use budget::{Work, WORK_BUDGET_S};

@@ -45,6 +45,15 @@
 //! model = "symplectic"       # "fem" | "rigid"
 //! fem_margin = 20.0          # m, for model = "fem"
 //! bands = [[0.5, 20.0], [20.0, 1000.0]]   # Hz, extra sigma bands in summary.json
+//!
+//! [simulation]               # railvib simulate (needs [track] damping = "viscous")
+//! mode = "fixed-contact"     # the vehicle stands, the irregularity passes with the lags
+//! contact = "linear"         # the linearised Hertz spring, as PEM
+//! duration_s = 8.0           # recorded per sample
+//! time_step_s = 0.0          # 0: 1/(16 f_max_hz)
+//! warm_up_s = 1.5            # discarded from rest
+//! samples = 8
+//! seed = 1
 //! ```
 //!
 //! Unknown keys and bad values are rejected with the file name, the key, the reason and, where it
@@ -98,6 +107,8 @@ struct ScenarioFile {
     excitation: FileExcitation,
     #[serde(default)]
     analysis: FileAnalysis,
+    #[serde(default)]
+    simulation: toml::Table,
 }
 
 /// The excitation spectrum of a scenario.
@@ -193,6 +204,8 @@ pub struct Scenario {
     pub spectrum: Spectrum,
     /// Analysis settings.
     pub analysis: Analysis,
+    /// Time-domain settings (`railvib simulate`).
+    pub simulation: super::simulate::Simulation,
 }
 
 fn scenario_err(file: &str, key: &str, reason: impl Into<String>, line: Option<usize>) -> Error {
@@ -522,6 +535,11 @@ impl Scenario {
             }
             bands.push((b[0], b[1]));
         }
+        let simulation: super::simulate::Simulation =
+            read_section(&file.simulation, &[]).map_err(|e| section_err("simulation", e))?;
+        simulation
+            .check(f_max)
+            .map_err(|(key, reason)| bad("simulation", key, reason))?;
         let scenario = Self {
             source: source.to_string(),
             vehicle,
@@ -538,6 +556,7 @@ impl Scenario {
                 grid_density,
                 bands,
             },
+            simulation,
         };
         scenario.check_budget().map_err(|e| match e {
             Error::Scenario { key, reason, .. } => {
@@ -622,7 +641,7 @@ impl Scenario {
                     None,
                 )
             })?;
-            let v = if name == "elements_per_span" || name == "points" {
+            let v = if ["elements_per_span", "points", "samples", "seed"].contains(&name) {
                 toml::Value::Integer(value as i64)
             } else {
                 toml::Value::Float(value)
@@ -690,6 +709,10 @@ impl Scenario {
         t.insert("track".into(), Value::Table(track));
         t.insert("excitation".into(), Value::Table(excitation));
         t.insert("analysis".into(), Value::Table(analysis));
+        t.insert(
+            "simulation".into(),
+            table(toml::Table::try_from(self.simulation)),
+        );
         t
     }
 
@@ -808,7 +831,8 @@ impl Scenario {
                 "fem_margin": match a.model { TrackModel::Fem { margin } => Some(margin), _ => None },
                 "grid_density": a.grid_density,
                 "bands": a.bands.iter().map(|(l, h)| vec![*l, *h]).collect::<Vec<_>>(),
-            }
+            },
+            "simulation": serde_json::to_value(self.simulation).unwrap_or_default(),
         })
     }
 }

@@ -1,0 +1,362 @@
+//! `[simulation]`: Monte Carlo time-domain runs of a scenario beside PEM on the same model, band
+//! and damping (`railvib simulate`, `simulation.json`, `psd_estimate.csv`, `time_history.csv`).
+
+use super::Scenario;
+use crate::coupled::filon::BandVariance;
+use crate::error::{Error, Result};
+use crate::time::{FixedContact, MonteCarlo, MonteCarloResult, SIMULATED, SIMULATED_RESPONSES};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// How the contact points move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// The vehicle stands; the irregularity passes under the wheels with the lags (PEM's
+    /// assumption: a linear time-invariant system).
+    #[default]
+    FixedContact,
+    /// The contact points move at V along the track (sleeper passing, moving load): not yet
+    /// available, refused when read.
+    Moving,
+}
+
+/// The contact law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Contact {
+    /// The linearised Hertz spring `k_h` (as PEM).
+    #[default]
+    Linear,
+    /// Hertz's `f = (δ/G)^{3/2}` with loss of contact: not yet available, refused when read.
+    Hertz,
+}
+
+/// The `[simulation]` section (every key optional).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Simulation {
+    /// `"fixed-contact"` (default) or `"moving"`.
+    pub mode: Mode,
+    /// `"linear"` (default) or `"hertz"`.
+    pub contact: Contact,
+    /// Recorded duration of each sample, s (default 8).
+    pub duration_s: f64,
+    /// Time step, s; 0 (the default) for `1 / (16 f_max_hz)`.
+    pub time_step_s: f64,
+    /// Simulated time discarded before recording, s (default 1.5).
+    pub warm_up_s: f64,
+    /// Number of samples (default 8).
+    pub samples: u64,
+    /// Seed of the profiles' random phases (default 1).
+    pub seed: u64,
+    /// Length of the track in the moving mode, m (default 200).
+    pub track_length_m: f64,
+}
+
+impl Default for Simulation {
+    fn default() -> Self {
+        Self {
+            mode: Mode::FixedContact,
+            contact: Contact::Linear,
+            duration_s: 8.0,
+            time_step_s: 0.0,
+            warm_up_s: 1.5,
+            samples: 8,
+            seed: 1,
+            track_length_m: 200.0,
+        }
+    }
+}
+
+/// The most time steps of one `railvib simulate` (all samples together).
+pub const MAX_STEPS: f64 = 5e7;
+
+impl Simulation {
+    /// Checks the section against the analysis band `f_max_hz`.
+    ///
+    /// # Errors
+    /// `(key, reason)` for the first bad key.
+    pub(crate) fn check(&self, f_max_hz: f64) -> std::result::Result<(), (&'static str, String)> {
+        if self.mode == Mode::Moving {
+            return Err((
+                "mode",
+                "\"moving\" is not available yet; \"fixed-contact\" is".into(),
+            ));
+        }
+        if self.contact == Contact::Hertz {
+            return Err((
+                "contact",
+                "\"hertz\" is not available yet; \"linear\" is".into(),
+            ));
+        }
+        let pos = |x: f64| x.is_finite() && x > 0.0;
+        if !pos(self.duration_s) {
+            return Err((
+                "duration_s",
+                format!("{} is not allowed: must be > 0 s", self.duration_s),
+            ));
+        }
+        if !(self.warm_up_s.is_finite() && self.warm_up_s >= 0.0) {
+            return Err((
+                "warm_up_s",
+                format!("{} is not allowed: must be >= 0 s", self.warm_up_s),
+            ));
+        }
+        if !(self.time_step_s == 0.0 || pos(self.time_step_s) && self.time_step_s <= 0.5 / f_max_hz)
+        {
+            return Err((
+                "time_step_s",
+                format!(
+                    "{} is not allowed: must be 0 (for 1/(16 f_max_hz)) or in (0, 1/(2 f_max_hz) = {}] s",
+                    self.time_step_s,
+                    0.5 / f_max_hz
+                ),
+            ));
+        }
+        if !(1..=100_000).contains(&self.samples) {
+            return Err((
+                "samples",
+                format!("{} is not allowed: must be in 1..=100000", self.samples),
+            ));
+        }
+        if !pos(self.track_length_m) {
+            return Err((
+                "track_length_m",
+                format!("{} is not allowed: must be > 0 m", self.track_length_m),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Refuses a simulation of more than [`MAX_STEPS`] steps (checked by
+    /// [`Scenario::simulate`], not when the file is read: a scenario may be run without ever
+    /// being simulated).
+    pub(crate) fn check_steps(
+        &self,
+        f_max_hz: f64,
+    ) -> std::result::Result<(), (&'static str, String)> {
+        let steps = self.samples as f64 * (self.duration_s + self.warm_up_s) / self.step(f_max_hz);
+        if steps > MAX_STEPS {
+            return Err((
+                "samples",
+                format!("{steps:.3e} time steps in all: at most {MAX_STEPS:e} (lower samples, duration_s or f_max_hz)"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The time step for the band's upper limit `f_max_hz`, s.
+    pub fn step(&self, f_max_hz: f64) -> f64 {
+        if self.time_step_s > 0.0 {
+            self.time_step_s
+        } else {
+            1.0 / (16.0 * f_max_hz)
+        }
+    }
+}
+
+/// The most rows of `time_history.csv` (about 9 MB); a longer record is written every k-th step.
+pub const MAX_HISTORY_ROWS: usize = 50_000;
+
+/// A simulation's results beside PEM's.
+#[derive(Debug, Clone)]
+pub struct SimulationResult {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The Monte Carlo statistics.
+    pub monte_carlo: MonteCarloResult,
+    /// PEM's σ of the same responses, model, band and damping.
+    pub pem_std: [f64; 7],
+}
+
+impl Scenario {
+    /// Runs `[simulation]`: Monte Carlo samples of the fixed-contact system on the finite track
+    /// (`analysis.fem_margin`, or 20 m) under the scenario's spectrum, band and speed, and PEM's
+    /// σ on the same model (the symplectic track) and band. The track must have viscous
+    /// damping. `progress(done, total)` counts samples.
+    ///
+    /// # Errors
+    /// [`Error::Scenario`] naming `track.damping` for hysteretic damping; as
+    /// [`MonteCarlo::run`] and [`crate::coupled::filon::variances`].
+    pub fn simulate(
+        &self,
+        parallel: bool,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<SimulationResult> {
+        if self.track.damping != crate::track::Damping::Viscous {
+            return Err(Error::Scenario {
+                file: self.source.clone(),
+                key: "track.damping".into(),
+                reason: "hysteretic damping is not causal: a time-domain simulation needs damping = \"viscous\" (PEM beside it uses the same)".into(),
+                line: None,
+            });
+        }
+        let a = &self.analysis;
+        let sim = &self.simulation;
+        sim.check_steps(a.f_max_hz)
+            .map_err(|(key, reason)| Error::Scenario {
+                file: self.source.clone(),
+                key: format!("simulation.{key}"),
+                reason,
+                line: None,
+            })?;
+        let margin = match a.model {
+            crate::coupled::TrackModel::Fem { margin } => margin,
+            _ => crate::track::fem::DEFAULT_MARGIN,
+        };
+        let sys = FixedContact::new(
+            &self.vehicle,
+            &self.track,
+            self.first_wheel_offset,
+            margin,
+            self.speed,
+            sim.step(a.f_max_hz),
+        )?;
+        let mc = MonteCarlo {
+            band_hz: (a.f_min_hz, a.f_max_hz),
+            duration_s: sim.duration_s,
+            warm_up_s: sim.warm_up_s,
+            samples: sim.samples,
+            seed: sim.seed,
+        };
+        let spectrum = self.spectrum.as_dyn();
+        let monte_carlo = mc.run(&sys, spectrum.as_ref(), parallel, progress)?;
+        let model = crate::coupled::CoupledModel::<crate::scalar::c64>::new(
+            &self.vehicle,
+            &self.track,
+            self.first_wheel_offset,
+        )?;
+        let bands: Vec<BandVariance> = SIMULATED_RESPONSES
+            .iter()
+            .map(|&r| BandVariance::new(r, a.f_min_hz, a.f_max_hz))
+            .collect();
+        let v = crate::coupled::filon::variances(
+            &model,
+            spectrum.as_ref(),
+            self.speed,
+            &bands,
+            a.grid_density,
+            parallel,
+        )?;
+        Ok(SimulationResult {
+            scenario: self.clone(),
+            monte_carlo,
+            pem_std: std::array::from_fn(|k| v.values[k].max(0.0).sqrt()),
+        })
+    }
+}
+
+impl SimulationResult {
+    /// `simulation.json`.
+    pub fn json(&self) -> serde_json::Value {
+        let obj = |x: &[f64; 7]| -> serde_json::Map<String, serde_json::Value> {
+            SIMULATED
+                .iter()
+                .zip(x)
+                .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
+                .collect()
+        };
+        let s = &self.scenario.simulation;
+        serde_json::json!({
+            "mode": s.mode,
+            "contact": s.contact,
+            "samples": s.samples,
+            "seed": s.seed,
+            "std": obj(&self.monte_carlo.std),
+            "std_standard_error": obj(&self.monte_carlo.std_standard_error),
+            "pem_std": obj(&self.pem_std),
+            "loss_of_contact_fraction": self.monte_carlo.loss_of_contact_fraction,
+            "time_step_s": s.step(self.scenario.analysis.f_max_hz),
+            "duration_s": s.duration_s,
+            "warm_up_s": s.warm_up_s,
+            "band_hz": [self.scenario.analysis.f_min_hz, self.scenario.analysis.f_max_hz],
+            "scenario": self.scenario.resolved_json(),
+        })
+    }
+
+    /// Writes `simulation.json`, `time_history.csv` (the first sample: `t_s` and the seven
+    /// responses, at most [`MAX_HISTORY_ROWS`] rows) and `psd_estimate.csv` (`f_hz`, per response the Welch estimate of the first
+    /// sample's record and PEM's PSD, per Hz, inside the band) into `dir`, each atomically.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when a file cannot be written; as [`crate::profile::welch`].
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let rec = &self.monte_carlo.first;
+        let mut header = vec!["t_s".to_string()];
+        header.extend(SIMULATED.iter().map(|k| k.to_string()));
+        let h: Vec<&str> = header.iter().map(String::as_str).collect();
+        // at most MAX_HISTORY_ROWS rows: every k-th step of a longer record
+        let every = rec.len().div_ceil(MAX_HISTORY_ROWS).max(1);
+        let rows: Vec<Vec<f64>> = rec
+            .iter()
+            .step_by(every)
+            .map(|(t, y)| std::iter::once(*t).chain(y.iter().copied()).collect())
+            .collect();
+        let history = super::output::csv_string(&h, &rows);
+        // Welch on segments of about 4 s (a power of two of steps), per Hz
+        let dt = if rec.len() > 1 {
+            rec[1].0 - rec[0].0
+        } else {
+            1.0
+        };
+        let a = &self.scenario.analysis;
+        let seg = (4.0 / dt)
+            .log2()
+            .floor()
+            .exp2()
+            .min(rec.len() as f64)
+            .max(8.0) as usize;
+        let mut cols: Vec<Vec<f64>> = Vec::new();
+        let mut f_hz: Vec<f64> = Vec::new();
+        let model = crate::coupled::CoupledModel::<crate::scalar::c64>::new(
+            &self.scenario.vehicle,
+            &self.scenario.track,
+            self.scenario.first_wheel_offset,
+        )?;
+        let mut header = vec!["f_hz".to_string()];
+        for (k, name) in SIMULATED.iter().enumerate() {
+            let series: Vec<f64> = rec.iter().map(|(_, y)| y[k]).collect();
+            let (om, s) = crate::profile::welch(&series, dt, seg.min(series.len()))?;
+            if f_hz.is_empty() {
+                f_hz = om
+                    .iter()
+                    .map(|w| w / (2.0 * std::f64::consts::PI))
+                    .filter(|f| *f >= a.f_min_hz && *f <= a.f_max_hz)
+                    .collect();
+            }
+            let est: Vec<f64> = om
+                .iter()
+                .zip(&s)
+                .filter(|(w, _)| {
+                    let f = *w / (2.0 * std::f64::consts::PI);
+                    f >= a.f_min_hz && f <= a.f_max_hz
+                })
+                .map(|(_, v)| v * 2.0 * std::f64::consts::PI)
+                .collect();
+            cols.push(est);
+            header.push(format!("{name}_welch_per_hz"));
+            header.push(format!("{name}_pem_per_hz"));
+        }
+        let spectrum = self.scenario.spectrum.as_dyn();
+        let pem = model.psd(
+            spectrum.as_ref(),
+            self.scenario.speed,
+            &f_hz,
+            &SIMULATED_RESPONSES,
+        )?;
+        let mut all = Vec::new();
+        for (k, est) in cols.into_iter().enumerate() {
+            all.push(est);
+            all.push(pem.psds[k].per_hz());
+        }
+        let h: Vec<&str> = header.iter().map(String::as_str).collect();
+        let psd = super::output::csv_columns(&h, &f_hz, &all);
+        let json = serde_json::to_string_pretty(&self.json())
+            .map_err(|e| Error::Io(std::io::Error::other(e)))?;
+        super::output::write_atomic(&dir.join("time_history.csv"), history.as_bytes())?;
+        super::output::write_atomic(&dir.join("psd_estimate.csv"), psd.as_bytes())?;
+        super::output::write_atomic(&dir.join("simulation.json"), json.as_bytes())?;
+        Ok(())
+    }
+}
