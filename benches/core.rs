@@ -121,5 +121,25 @@ fn runs_by_speed(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, one_frequency, sweeps, runs_by_speed);
+/// One Newmark step of the fixed-contact system, the paper's case (viscous damping, 20 m
+/// margins), at the step that resolves 1000 Hz (1/16000 s): steps per second, and so the cost
+/// of a 60 s record (960 000 steps).
+fn time_domain(c: &mut Criterion) {
+    use railvib::time::{newmark_step, FixedContact, NewmarkSystem, State};
+    let track = TrackParams {
+        damping: railvib::track::Damping::Viscous,
+        ..TrackParams::default()
+    };
+    let v = railvib::vehicle::VehicleParams::default();
+    let sys = FixedContact::new(&v, &track, 0.27, 20.0, 100.0 / 3.6, 1.0 / 16000.0).unwrap();
+    let mut st = State::rest(sys.len());
+    let f = sys.load(&[1e-3, 0.0, -1e-3, 0.0]);
+    let mut g = c.benchmark_group("time_domain");
+    g.bench_function("newmark_step_fixed_contact_20m", |b| {
+        b.iter(|| newmark_step(&sys, &mut st, black_box(&f)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, one_frequency, sweeps, runs_by_speed, time_domain);
 criterion_main!(benches);
