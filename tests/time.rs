@@ -276,6 +276,18 @@ fn monte_carlo_agrees_with_pem() {
             (got - p) / se
         );
     }
+    // the fraction of time a wheel would leave the rail beside the Gaussian Φ(−P₀/σ): rare,
+    // strongly correlated events, so only within a factor 3 (a sign error in the contact force
+    // would give 0 or nearly 1)
+    let p0 = v.static_wheel_load();
+    for (i, frac) in r.loss_of_contact_fraction.iter().enumerate() {
+        let gauss = railvib::indices::normal_cdf(-p0 / pem.values[3 + i].sqrt());
+        assert!(
+            *frac > gauss / 3.0 && *frac < 3.0 * gauss,
+            "wheel {}: {frac:e} vs Gaussian {gauss:e}",
+            i + 1
+        );
+    }
     // the first sample's record is kept, on the recorded steps
     assert_eq!(r.first.len(), (mc.duration_s / h).round() as usize);
 }
