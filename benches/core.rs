@@ -138,6 +138,20 @@ fn time_domain(c: &mut Criterion) {
     g.bench_function("newmark_step_fixed_contact_20m", |b| {
         b.iter(|| newmark_step(&sys, &mut st, black_box(&f)))
     });
+    // a whole Monte Carlo sample of 2 s recorded after 0.5 s (40 000 steps, the profile's FFTs
+    // and the statistics included): ×24 for a 60 s record
+    let mc = railvib::time::MonteCarlo {
+        band_hz: (0.5, 1000.0),
+        duration_s: 2.0,
+        warm_up_s: 0.5,
+        samples: 1,
+        seed: 1,
+    };
+    let spectrum = railvib::irregularity::PaperComposite::new();
+    g.sample_size(10);
+    g.bench_function("monte_carlo_sample_2s_0.5_1000hz", |b| {
+        b.iter(|| mc.run(&sys, &spectrum, false, &|_, _| {}).unwrap())
+    });
     g.finish();
 }
 

@@ -17,8 +17,8 @@
 //! Unknowns: the finite track's (the clamped chain of [`crate::track::fem`], viscous damping
 //! `K cos ν`, `C = K sin ν / ω_ref`) and the vehicle's ten (eq. 18a). Each contact is the spring
 //! `k_h` of eq. 22: `f_i = k_h (N_iᵀ u_t + r_i − u_w,i)`, upward on wheelset `i` and downward
-//! on the rail through the shape functions `N_i`. The track's effective stiffness is a band
-//! matrix, factorised once; the vehicle is coupled through a 10×10 Schur complement
+//! on the rail through the shape functions `N_i`. The track's effective stiffness is a
+//! symmetric positive definite band matrix, factorised once (banded Cholesky); the vehicle is coupled through a 10×10 Schur complement
 //! (`S = A_vv − Bᵀ A_tt⁻¹ B`, with `B` the four contact columns), so a step costs one banded
 //! solve.
 
@@ -73,36 +73,163 @@ pub trait NewmarkSystem {
     fn apply_damping(&self, x: &[f64], y: &mut [f64]);
     /// `x ← K_eff⁻¹ x`.
     fn solve_effective(&self, x: &mut [f64]);
+    /// `y = M xm + C xc` (`tmp` is scratch of the same length); override to fuse the products.
+    fn apply_mass_damping(&self, xm: &[f64], xc: &[f64], y: &mut [f64], tmp: &mut [f64]) {
+        self.apply_mass(xm, y);
+        self.apply_damping(xc, tmp);
+        for (a, b) in y.iter_mut().zip(tmp.iter()) {
+            *a += b;
+        }
+    }
 }
 
 /// One step of Newmark's average-acceleration method from `state` under the load `f_next` at
 /// the end of the step (module documentation).
 pub fn newmark_step<S: NewmarkSystem + ?Sized>(sys: &S, state: &mut State, f_next: &[f64]) {
+    thread_local! {
+        // four work vectors per thread, reused from step to step (no allocation per step)
+        static WORK: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
     let n = sys.len();
     let h = sys.step();
     let (c1, c2) = (4.0 / (h * h), 4.0 / h);
-    let mut xm = vec![0.0; n];
-    let mut xc = vec![0.0; n];
-    for i in 0..n {
-        xm[i] = c1 * state.u[i] + c2 * state.v[i] + state.a[i];
-        xc[i] = 2.0 / h * state.u[i] + state.v[i];
+    WORK.with(|w| {
+        let mut w = w.borrow_mut();
+        w.clear();
+        w.resize(4 * n, 0.0);
+        let (xm, rest) = w.split_at_mut(n);
+        let (xc, rest) = rest.split_at_mut(n);
+        let (rhs, tmp) = rest.split_at_mut(n);
+        for i in 0..n {
+            xm[i] = c1 * state.u[i] + c2 * state.v[i] + state.a[i];
+            xc[i] = 2.0 / h * state.u[i] + state.v[i];
+        }
+        sys.apply_mass_damping(xm, xc, rhs, tmp);
+        for (r, f) in rhs.iter_mut().zip(f_next) {
+            *r += f;
+        }
+        sys.solve_effective(rhs);
+        let State { u, v, a } = state;
+        for (((ui, vi), ai), &un) in u
+            .iter_mut()
+            .zip(v.iter_mut())
+            .zip(a.iter_mut())
+            .zip(rhs.iter())
+        {
+            let du = un - *ui;
+            let vn = 2.0 / h * du - *vi;
+            let an = c1 * du - c2 * *vi - *ai;
+            *ui = un;
+            *vi = vn;
+            *ai = an;
+        }
+    });
+}
+
+/// A real symmetric band matrix (lower band stored row by row: `a[i][i − j]` for
+/// `0 ≤ i − j ≤ kl`), with `y = A x` and, once factorised, a banded Cholesky solve.
+#[derive(Debug, Clone)]
+struct SymBand {
+    n: usize,
+    kl: usize,
+    a: Vec<f64>,
+    /// `1 / L_ii` once factorised.
+    inv_diag: Vec<f64>,
+}
+
+impl SymBand {
+    fn zeros(n: usize, kl: usize) -> Self {
+        Self {
+            n,
+            kl,
+            a: vec![0.0; n * (kl + 1)],
+            inv_diag: Vec::new(),
+        }
     }
-    let mut rhs = vec![0.0; n];
-    let mut tmp = vec![0.0; n];
-    sys.apply_mass(&xm, &mut rhs);
-    sys.apply_damping(&xc, &mut tmp);
-    for ((r, t), f) in rhs.iter_mut().zip(&tmp).zip(f_next) {
-        *r += t + f;
+    /// Adds `v` at `(i, j)` (and so at `(j, i)`): only `j ≤ i` is stored.
+    fn add(&mut self, i: usize, j: usize, v: f64) {
+        if j <= i {
+            debug_assert!(i - j <= self.kl);
+            self.a[i * (self.kl + 1) + (i - j)] += v;
+        }
     }
-    sys.solve_effective(&mut rhs);
-    let State { u, v, a } = state;
-    for (((ui, vi), ai), &un) in u.iter_mut().zip(v.iter_mut()).zip(a.iter_mut()).zip(&rhs) {
-        let du = un - *ui;
-        let vn = 2.0 / h * du - *vi;
-        let an = c1 * du - c2 * *vi - *ai;
-        *ui = un;
-        *vi = vn;
-        *ai = an;
+    fn at(&self, i: usize, j: usize) -> f64 {
+        let (i, j) = if j <= i { (i, j) } else { (j, i) };
+        if i - j > self.kl {
+            0.0
+        } else {
+            self.a[i * (self.kl + 1) + (i - j)]
+        }
+    }
+    /// `y += A x + B z` for `B` of the same band structure (one pass over both).
+    fn apply_pair(&self, x: &[f64], b: &SymBand, z: &[f64], y: &mut [f64]) {
+        let w = self.kl + 1;
+        for i in 0..self.n {
+            let (ra, rb) = (&self.a[i * w..(i + 1) * w], &b.a[i * w..(i + 1) * w]);
+            let mut yi = ra[0] * x[i] + rb[0] * z[i];
+            for d in 1..w.min(i + 1) {
+                let (va, vb) = (ra[d], rb[d]);
+                yi += va * x[i - d] + vb * z[i - d];
+                y[i - d] += va * x[i] + vb * z[i];
+            }
+            y[i] += yi;
+        }
+    }
+    /// `y += A x`.
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        let w = self.kl + 1;
+        for i in 0..self.n {
+            let row = &self.a[i * w..(i + 1) * w];
+            y[i] += row[0] * x[i];
+            for d in 1..w.min(i + 1) {
+                let v = row[d];
+                y[i] += v * x[i - d];
+                y[i - d] += v * x[i];
+            }
+        }
+    }
+    /// Banded Cholesky `A = L Lᵀ` in place (L's band replaces A's).
+    fn cholesky(mut self) -> Result<Self> {
+        let w = self.kl + 1;
+        for i in 0..self.n {
+            for j in i.saturating_sub(self.kl)..=i {
+                let mut s = self.at(i, j);
+                for k in i.saturating_sub(self.kl).max(j.saturating_sub(self.kl))..j {
+                    s -= self.a[i * w + (i - k)] * self.a[j * w + (j - k)];
+                }
+                if i == j {
+                    if !(s > 0.0 && s.is_finite()) {
+                        return Err(Error::Singular {
+                            what: "effective stiffness of the time step (not positive definite)",
+                            omega: 0.0,
+                        });
+                    }
+                    self.a[i * w] = s.sqrt();
+                } else {
+                    self.a[i * w + (i - j)] = s / self.a[j * w];
+                }
+            }
+        }
+        self.inv_diag = (0..self.n).map(|i| 1.0 / self.a[i * w]).collect();
+        Ok(self)
+    }
+    /// Solves `L Lᵀ x = b` in place (after [`cholesky`](Self::cholesky)).
+    fn solve(&self, b: &mut [f64]) {
+        let w = self.kl + 1;
+        for i in 0..self.n {
+            let mut s = b[i];
+            for d in 1..w.min(i + 1) {
+                s -= self.a[i * w + d] * b[i - d];
+            }
+            b[i] = s * self.inv_diag[i];
+        }
+        for i in (0..self.n).rev() {
+            let mut s = b[i];
+            for d in 1..w.min(self.n - i) {
+                s -= self.a[(i + d) * w + d] * b[i + d];
+            }
+            b[i] = s * self.inv_diag[i];
+        }
     }
 }
 
@@ -110,13 +237,12 @@ pub fn newmark_step<S: NewmarkSystem + ?Sized>(sys: &S, state: &mut State, f_nex
 #[derive(Debug, Clone)]
 pub struct FixedContact {
     h: f64,
-    chain: FiniteChain<c64>,
-    /// Cell matrices in the order [a, b, i]: stiffness, damping, mass (real).
-    kc: Array2<f64>,
-    cc: Array2<f64>,
-    mc: Array2<f64>,
-    /// Banded LU of the track's effective stiffness, with the contact springs.
-    lu: crate::periodic::banded::BandLu<c64>,
+    /// The track's stiffness, damping and mass as band matrices.
+    kb: SymBand,
+    cb: SymBand,
+    mb: SymBand,
+    /// Banded Cholesky factor of the track's effective stiffness, with the contact springs.
+    lu: SymBand,
     /// The contacts: (global unknown, shape value) pairs.
     contacts: [Vec<(usize, f64)>; WHEELS],
     vehicle: Vehicle,
@@ -124,7 +250,10 @@ pub struct FixedContact {
     /// `Z = A_tt⁻¹ B` restricted to the four wheel columns (track unknowns × 4).
     z: Vec<[f64; WHEELS]>,
     /// LU of the vehicle's Schur complement (10 × 10, row-major, with pivots).
-    schur: Array2<f64>,
+    schur: [[f64; VEHICLE_DOFS]; VEHICLE_DOFS],
+    /// The vehicle's mass and damping on the stack.
+    vm: [[f64; VEHICLE_DOFS]; VEHICLE_DOFS],
+    vc: [[f64; VEHICLE_DOFS]; VEHICLE_DOFS],
     nt: usize,
     lags: [f64; WHEELS],
     speed: f64,
@@ -183,16 +312,31 @@ impl FixedContact {
             cell.stiffness()[[r, c]].re * nu.sin() / wref
         });
         let mc = Array2::from_shape_fn((nd, nd), |(r, c)| cell.mass()[[r, c]].re);
+        let nt = chain.unknowns();
+        let (first, cells) = chain.span();
+        let assemble = |local: &Array2<f64>| {
+            let mut b = SymBand::zeros(nt, nd - 1);
+            for c in 0..cells {
+                for r in 0..nd {
+                    let Some(gr) = chain.global(c, r) else {
+                        continue;
+                    };
+                    for q in 0..nd {
+                        if let Some(gq) = chain.global(c, q) {
+                            b.add(gr, gq, local[[r, q]]);
+                        }
+                    }
+                }
+            }
+            b
+        };
+        let (kb, cb, mb) = (assemble(&kc), assemble(&cc), assemble(&mc));
         let eff = Array2::from_shape_fn((nd, nd), |(r, c)| {
-            c64::new(
-                kc[[r, c]] + 2.0 / h * cc[[r, c]] + 4.0 / (h * h) * mc[[r, c]],
-                0.0,
-            )
+            kc[[r, c]] + 2.0 / h * cc[[r, c]] + 4.0 / (h * h) * mc[[r, c]]
         });
-        let mut band = chain.assemble_band(&eff);
+        let mut band = assemble(&eff);
         let veh = Vehicle::new(vehicle)?;
         let kh = veh.contact_stiffness();
-        let (first, _) = chain.span();
         let contacts: [Vec<(usize, f64)>; WHEELS] = std::array::from_fn(|i| {
             let p = t.rail_point(x[i]);
             let c = (p.cell - first) as usize;
@@ -206,22 +350,21 @@ impl FixedContact {
         for ci in &contacts {
             for &(g1, v1) in ci {
                 for &(g2, v2) in ci {
-                    band.add(g1, g2, c64::new(kh * v1 * v2, 0.0));
+                    band.add(g1, g2, kh * v1 * v2);
                 }
             }
         }
-        let lu = band.factorize(0.0)?;
-        let nt = chain.unknowns();
+        let lu = band.cholesky()?;
         // Z = A_tt⁻¹ B, B's wheel column i = −k_h N_i
         let mut z = vec![[0.0; WHEELS]; nt];
         for (i, ci) in contacts.iter().enumerate() {
-            let mut b = vec![c64::new(0.0, 0.0); nt];
+            let mut b = vec![0.0; nt];
             for &(g, v) in ci {
-                b[g] = c64::new(-kh * v, 0.0);
+                b[g] = -kh * v;
             }
-            lu.solve_inplace(&mut b);
+            lu.solve(&mut b);
             for (zr, bv) in z.iter_mut().zip(&b) {
-                zr[i] = bv.re;
+                zr[i] = *bv;
             }
         }
         // S = A_vv − Bᵀ Z (only the wheel block changes)
@@ -239,16 +382,20 @@ impl FixedContact {
         }
         Ok(Self {
             h,
-            chain,
-            kc,
-            cc,
-            mc,
+            kb,
+            cb,
+            mb,
             lu,
             contacts,
+            vm: std::array::from_fn(|r| std::array::from_fn(|c| veh.mass()[[r, c]])),
+            vc: std::array::from_fn(|r| std::array::from_fn(|c| veh.damping()[[r, c]])),
             vehicle: veh,
             kh,
             z,
-            schur: dense_inverse(&s)?,
+            schur: {
+                let si = dense_inverse(&s)?;
+                std::array::from_fn(|r| std::array::from_fn(|c| si[[r, c]]))
+            },
             nt,
             lags,
             speed,
@@ -273,13 +420,25 @@ impl FixedContact {
     /// The load vector for the irregularities `r` (m) under the four wheels.
     pub fn load(&self, r: &[f64; WHEELS]) -> Vec<f64> {
         let mut f = vec![0.0; self.len()];
+        self.load_into(r, &mut f);
+        f
+    }
+
+    /// [`load`](Self::load) into `f` (of [`NewmarkSystem::len`] entries, overwritten; the
+    /// loads are on the contact dofs only, so only those are touched after the first call).
+    pub fn load_into(&self, r: &[f64; WHEELS], f: &mut [f64]) {
+        for (i, ci) in self.contacts.iter().enumerate() {
+            for &(g, _) in ci {
+                f[g] = 0.0;
+            }
+            f[self.nt + WHEEL_DOF0 + i] = 0.0;
+        }
         for (i, ci) in self.contacts.iter().enumerate() {
             for &(g, v) in ci {
                 f[g] -= self.kh * v * r[i];
             }
             f[self.nt + WHEEL_DOF0 + i] += self.kh * r[i];
         }
-        f
     }
 
     /// The responses in `state` under the irregularities `r` (m).
@@ -349,7 +508,7 @@ impl NewmarkSystem for FixedContact {
     }
     fn apply_mass(&self, x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);
-        self.chain.apply(&self.mc, &x[..self.nt], &mut y[..self.nt]);
+        self.mb.apply(&x[..self.nt], &mut y[..self.nt]);
         let m = self.vehicle.mass();
         for r in 0..VEHICLE_DOFS {
             y[self.nt + r] = (0..VEHICLE_DOFS).map(|c| m[[r, c]] * x[self.nt + c]).sum();
@@ -357,41 +516,53 @@ impl NewmarkSystem for FixedContact {
     }
     fn apply_damping(&self, x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);
-        self.chain.apply(&self.cc, &x[..self.nt], &mut y[..self.nt]);
+        self.cb.apply(&x[..self.nt], &mut y[..self.nt]);
         let c = self.vehicle.damping();
         for r in 0..VEHICLE_DOFS {
             y[self.nt + r] = (0..VEHICLE_DOFS).map(|k| c[[r, k]] * x[self.nt + k]).sum();
         }
     }
+    fn apply_mass_damping(&self, xm: &[f64], xc: &[f64], y: &mut [f64], _tmp: &mut [f64]) {
+        let nt = self.nt;
+        y.iter_mut().for_each(|v| *v = 0.0);
+        self.mb
+            .apply_pair(&xm[..nt], &self.cb, &xc[..nt], &mut y[..nt]);
+        let (m, c) = (&self.vm, &self.vc);
+        for r in 0..VEHICLE_DOFS {
+            y[nt + r] = (0..VEHICLE_DOFS)
+                .map(|k| m[r][k] * xm[nt + k] + c[r][k] * xc[nt + k])
+                .sum();
+        }
+    }
     fn solve_effective(&self, x: &mut [f64]) {
         let nt = self.nt;
-        // y = A_tt⁻¹ x_t
-        let mut y: Vec<c64> = x[..nt].iter().map(|&v| c64::new(v, 0.0)).collect();
-        self.lu.solve_inplace(&mut y);
+        // y = A_tt⁻¹ x_t, in place
+        let (xt, xv) = x.split_at_mut(nt);
+        self.lu.solve(xt);
         // u_v = S⁻¹ (x_v − Bᵀ y), Bᵀ nonzero on the wheel rows only
-        let mut rv: Vec<f64> = x[nt..].to_vec();
+        let mut rv = [0.0; VEHICLE_DOFS];
+        rv.copy_from_slice(xv);
         for i in 0..WHEELS {
             let bty: f64 = self.contacts[i]
                 .iter()
-                .map(|&(g, v)| -self.kh * v * y[g].re)
+                .map(|&(g, v)| -self.kh * v * xt[g])
                 .sum();
             rv[WHEEL_DOF0 + i] -= bty;
         }
-        let uv: Vec<f64> = (0..VEHICLE_DOFS)
-            .map(|r| (0..VEHICLE_DOFS).map(|c| self.schur[[r, c]] * rv[c]).sum())
-            .collect();
-        for g in 0..nt {
+        let uv: [f64; VEHICLE_DOFS] =
+            std::array::from_fn(|r| (0..VEHICLE_DOFS).map(|c| self.schur[r][c] * rv[c]).sum());
+        for (g, xg) in xt.iter_mut().enumerate() {
             let zu: f64 = (0..WHEELS).map(|i| self.z[g][i] * uv[WHEEL_DOF0 + i]).sum();
-            x[g] = y[g].re - zu;
+            *xg -= zu;
         }
-        x[nt..].copy_from_slice(&uv);
+        xv.copy_from_slice(&uv);
     }
 }
 
 impl FixedContact {
     /// `y = K x` of the track part (for energy checks).
     pub fn apply_track_stiffness(&self, x: &[f64], y: &mut [f64]) {
-        self.chain.apply(&self.kc, x, y);
+        self.kb.apply(x, y);
     }
 }
 
@@ -509,9 +680,11 @@ impl MonteCarlo {
             let mut sq = [0.0; 7];
             let mut lost = [0usize; 4];
             let mut rec = Vec::new();
+            let mut f = vec![0.0; sys.len()];
             for n in 0..steps {
                 let rn: [f64; WHEELS] = std::array::from_fn(|j| r[j][n]);
-                newmark_step(sys, &mut st, &sys.load(&rn));
+                sys.load_into(&rn, &mut f);
+                newmark_step(sys, &mut st, &f);
                 if n >= warm {
                     let o = sys.responses(&st, &rn);
                     let y = [

@@ -274,3 +274,17 @@ fn bench_report_json() {
     let table = run("bench_report", &["--quick"]);
     assert!(table.contains('|'), "{table}");
 }
+
+/// The Monte Carlo example runs (quick version) and prints σ ± standard error beside PEM for
+/// the seven responses of `simulation.json` (the statistics are asserted in `tests/time.rs`).
+#[test]
+fn monte_carlo_example_prints_its_table() {
+    let v: serde_json::Value =
+        serde_json::from_str(run("monte_carlo", &["--quick", "--json"]).trim()).unwrap();
+    for k in railvib::time::SIMULATED {
+        for field in ["monte_carlo", "standard_error", "pem"] {
+            let x = v[k][field].as_f64().unwrap();
+            assert!(x.is_finite() && x > 0.0, "{k}.{field} = {x}");
+        }
+    }
+}

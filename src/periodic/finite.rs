@@ -53,47 +53,6 @@ impl<A: Field> FiniteChain<A> {
         self.cells * (n + ni) + n - 2 * n
     }
 
-    /// The band matrix of the clamped chain assembled from a cell matrix `local` (order
-    /// [a, b, i]), e.g. a time integrator's effective stiffness.
-    pub(crate) fn assemble_band(&self, local: &ndarray::Array2<A>) -> super::banded::BandMatrix<A> {
-        let nd = self.cell.dofs;
-        let mut band = super::banded::BandMatrix::zeros(self.unknowns(), nd - 1, nd - 1);
-        for c in 0..self.cells {
-            for r in 0..nd {
-                let Some(gr) = self.global(c, r) else {
-                    continue;
-                };
-                for s in 0..nd {
-                    if let Some(gs) = self.global(c, s) {
-                        band.add(gr, gs, local[[r, s]]);
-                    }
-                }
-            }
-        }
-        band
-    }
-
-    /// `y += L x` for the chain assembled from the cell matrix `local` (order [a, b, i]).
-    pub(crate) fn apply(&self, local: &ndarray::Array2<f64>, x: &[f64], y: &mut [f64]) {
-        let nd = self.cell.dofs;
-        let mut g = vec![None; nd];
-        for c in 0..self.cells {
-            for (j, gj) in g.iter_mut().enumerate() {
-                *gj = self.global(c, j);
-            }
-            for r in 0..nd {
-                let Some(gr) = g[r] else { continue };
-                let mut acc = 0.0;
-                for s in 0..nd {
-                    if let Some(gs) = g[s] {
-                        acc += local[[r, s]] * x[gs];
-                    }
-                }
-                y[gr] += acc;
-            }
-        }
-    }
-
     /// The first cell's index and the number of cells.
     pub(crate) fn span(&self) -> (i64, usize) {
         (self.first, self.cells)

@@ -51,7 +51,7 @@
 //! F. Lu, D. Kennedy, F.W. Williams, J.H. Lin, J. Sound Vib. 317 (2008) 236–249, Section 4.1;
 //! W.X. Zhong, F.W. Williams, Proc. IMechE C 206 (1992) 371–379.
 
-pub(crate) mod banded;
+mod banded;
 mod cell;
 mod chain;
 mod condense;
