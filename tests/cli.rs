@@ -6,6 +6,26 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_railvib"))
 }
 
+/// `railvib CMD DIR/FILE --out DIR/OUT EXTRA…`, with `text` written to `DIR/FILE` first.
+fn run_in(
+    d: &std::path::Path,
+    cmd: &str,
+    text: &str,
+    out: &str,
+    extra: &[&str],
+) -> std::process::Output {
+    let file = d.join(format!("{out}.toml"));
+    std::fs::write(&file, text).unwrap();
+    bin()
+        .arg(cmd)
+        .arg(&file)
+        .arg("--out")
+        .arg(d.join(out))
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("railvib-cli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -134,14 +154,7 @@ fn run_track_and_sweep_write_their_files() {
 #[test]
 fn a_crawling_vehicle_runs_within_the_budget() {
     let d = tmp("crawl");
-    std::fs::write(d.join("s.toml"), "[excitation]\nspeed_kmh = 0.001\n").unwrap();
-    let o = bin()
-        .arg("run")
-        .arg(d.join("s.toml"))
-        .arg("--out")
-        .arg(d.join("run"))
-        .output()
-        .unwrap();
+    let o = run_in(&d, "run", "[excitation]\nspeed_kmh = 0.001\n", "run", &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let bytes: u64 = std::fs::read_dir(d.join("run"))
         .unwrap()
@@ -157,18 +170,8 @@ fn a_crawling_vehicle_runs_within_the_budget() {
 #[test]
 fn warnings_go_to_stderr() {
     let d = tmp("warn");
-    std::fs::write(
-        d.join("s.toml"),
-        "[excitation]\nspectrum = \"fra-4\"\n[analysis]\npoints = 20\n",
-    )
-    .unwrap();
-    let o = bin()
-        .arg("run")
-        .arg(d.join("s.toml"))
-        .arg("--out")
-        .arg(d.join("run"))
-        .output()
-        .unwrap();
+    let text = "[excitation]\nspectrum = \"fra-4\"\n[analysis]\npoints = 20\n";
+    let o = run_in(&d, "run", text, "run", &[]);
     assert!(o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -312,18 +315,8 @@ fn profile_writes_a_reproducible_sample() {
 #[test]
 fn simulate_writes_its_files_and_refuses_what_it_cannot_do() {
     let d = tmp("simulate");
-    std::fs::write(
-        d.join("s.toml"),
-        "[track]\ndamping = \"viscous\"\n[analysis]\nf_min_hz = 5.0\nf_max_hz = 100.0\n[simulation]\nduration_s = 2.0\nwarm_up_s = 1.0\nsamples = 2\nseed = 4\n",
-    )
-    .unwrap();
-    let o = bin()
-        .arg("simulate")
-        .arg(d.join("s.toml"))
-        .arg("--out")
-        .arg(d.join("out"))
-        .output()
-        .unwrap();
+    let text = "[track]\ndamping = \"viscous\"\n[analysis]\nf_min_hz = 5.0\nf_max_hz = 100.0\n[simulation]\nduration_s = 2.0\nwarm_up_s = 1.0\nsamples = 2\nseed = 4\n";
+    let o = run_in(&d, "simulate", text, "out", &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("out/simulation.json")).unwrap())
@@ -366,14 +359,7 @@ fn simulate_writes_its_files_and_refuses_what_it_cannot_do() {
             "simulation.duration",
         ),
     ] {
-        std::fs::write(d.join("bad.toml"), text).unwrap();
-        let o = bin()
-            .arg("simulate")
-            .arg(d.join("bad.toml"))
-            .arg("--out")
-            .arg(d.join("bad"))
-            .output()
-            .unwrap();
+        let o = run_in(&d, "simulate", text, "bad", &[]);
         assert!(!o.status.success(), "{text}");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(&format!("`{key}`")), "{text}: {err}");

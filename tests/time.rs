@@ -291,3 +291,17 @@ fn monte_carlo_agrees_with_pem() {
     // the first sample's record is kept, on the recorded steps
     assert_eq!(r.first.len(), (mc.duration_s / h).round() as usize);
 }
+
+/// The simulation's response names are summary.json's σ keys of the same responses (one naming
+/// rule, `study::run::sigma_key`).
+#[test]
+fn simulated_names_are_the_summary_keys() {
+    let names = railvib::study::run_responses();
+    for (key, resp) in railvib::time::SIMULATED
+        .iter()
+        .zip(railvib::time::SIMULATED_RESPONSES)
+    {
+        let name = names.iter().find(|(r, _)| *r == resp).unwrap().1;
+        assert_eq!(*key, railvib::study::run::sigma_key(name));
+    }
+}
