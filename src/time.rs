@@ -566,6 +566,13 @@ impl FixedContact {
     }
 }
 
+/// The Welch segment of a record of `n` steps of `h` s: the largest power of two of steps up to
+/// 4 s and up to the record (at least 8).
+fn segment_points(n: usize, h: f64) -> usize {
+    let cap = ((4.0 / h) as usize).min(n).max(8);
+    1usize << (usize::BITS - 1 - cap.leading_zeros())
+}
+
 /// The responses a simulation reports, in the order of [`SIMULATED`]'s names: car-body,
 /// bogie-1 and bogie-2 accelerations (m/s²), then the four wheel–rail forces per wheel (N, half
 /// the wheelset's), as `summary.json`'s `"std"` keys.
@@ -611,6 +618,7 @@ struct SampleStats {
     mean_square: [f64; 7],
     lost: [usize; 4],
     record: Vec<(f64, [f64; 7])>,
+    welch: Vec<[f64; 7]>,
 }
 
 /// The statistics of a Monte Carlo run.
@@ -627,6 +635,24 @@ pub struct MonteCarloResult {
     pub loss_of_contact_fraction: [f64; 4],
     /// The first sample's record: time (s) and the responses of [`SIMULATED`].
     pub first: Vec<(f64, [f64; 7])>,
+    /// The angular frequencies (rad/s) of the Welch estimates.
+    pub psd_omega: Vec<f64>,
+    /// Per sample, Welch's estimate of each response's one-sided PSD (per rad/s) on
+    /// [`psd_omega`](Self::psd_omega): Hann segments of the largest power of two of steps up to
+    /// 4 s, 50 % overlap.
+    pub psd_samples: Vec<Vec<[f64; 7]>>,
+}
+
+impl MonteCarloResult {
+    /// The ensemble's Welch estimate: the mean over samples of [`psd_samples`](Self::psd_samples).
+    pub fn psd_mean(&self) -> Vec<[f64; 7]> {
+        let m = self.psd_samples.len().max(1) as f64;
+        (0..self.psd_omega.len())
+            .map(|j| {
+                std::array::from_fn(|k| self.psd_samples.iter().map(|p| p[j][k]).sum::<f64>() / m)
+            })
+            .collect()
+    }
 }
 
 impl MonteCarlo {
@@ -680,6 +706,7 @@ impl MonteCarlo {
             let mut sq = [0.0; 7];
             let mut lost = [0usize; 4];
             let mut rec = Vec::new();
+            let mut series: Vec<[f64; 7]> = Vec::with_capacity(steps - warm);
             let mut f = vec![0.0; sys.len()];
             for n in 0..steps {
                 let rn: [f64; WHEELS] = std::array::from_fn(|j| r[j][n]);
@@ -708,6 +735,7 @@ impl MonteCarlo {
                     if index == 0 {
                         rec.push(((n + 1) as f64 * h, y));
                     }
+                    series.push(y);
                 }
             }
             if !st.u.iter().all(|x| x.is_finite()) {
@@ -717,6 +745,18 @@ impl MonteCarlo {
                 });
             }
             let m = (steps - warm) as f64;
+            let seg = segment_points(series.len(), h);
+            let mut welch: Vec<[f64; 7]> = Vec::new();
+            for k in 0..7 {
+                let z: Vec<f64> = series.iter().map(|y| y[k]).collect();
+                let (_, est) = crate::profile::welch(&z, h, seg)?;
+                if welch.is_empty() {
+                    welch = vec![[0.0; 7]; est.len()];
+                }
+                for (w, e) in welch.iter_mut().zip(est) {
+                    w[k] = e;
+                }
+            }
             progress(
                 done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
                 self.samples as usize,
@@ -725,6 +765,7 @@ impl MonteCarlo {
                 mean_square: sq.map(|s| s / m),
                 lost,
                 record: rec,
+                welch,
             })
         };
         let per: Vec<SampleStats> = if parallel {
@@ -755,12 +796,25 @@ impl MonteCarlo {
         let recorded = (steps - warm) as f64 * m;
         let loss_of_contact_fraction =
             std::array::from_fn(|i| per.iter().map(|p| p.lost[i]).sum::<usize>() as f64 / recorded);
-        let first = per.into_iter().next().map(|p| p.record).unwrap_or_default();
+        let seg = segment_points(steps - warm, h);
+        let psd_omega: Vec<f64> = (1..seg.div_ceil(2))
+            .map(|j| j as f64 * 2.0 * std::f64::consts::PI / (seg as f64 * h))
+            .collect();
+        let mut per = per.into_iter();
+        let head = per.next();
+        let mut psd_samples = Vec::with_capacity(self.samples as usize);
+        let first = head.map(|p| {
+            psd_samples.push(p.welch);
+            p.record
+        });
+        psd_samples.extend(per.map(|p| p.welch));
         Ok(MonteCarloResult {
             std,
             std_standard_error: se,
             loss_of_contact_fraction,
-            first,
+            first: first.unwrap_or_default(),
+            psd_omega,
+            psd_samples,
         })
     }
 }

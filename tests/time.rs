@@ -200,7 +200,9 @@ fn fixed_contact_steady_state_is_the_transfer() {
 /// The profiles are periodic over the simulated 9.5 s, so their lines are 0.105 Hz apart: PEM
 /// summed on those lines differs from the integral by at most 0.5 % (asserted 1 %), below one
 /// standard error (0.2–1.4 %; asserted below 2 % so that the check has teeth). Measured: all
-/// seven within 1.7 standard errors.
+/// seven within 1.7 standard errors. The ensemble's Welch PSD (4 s Hann segments) against
+/// PEM's PSD, octave by octave over 4–128 Hz, every response: within 3 standard errors of the
+/// sample spread (35 comparisons; measured at most 2.8; standard errors 1–5 %).
 #[test]
 #[allow(clippy::needless_range_loop)] // seven parallel arrays indexed by response
 fn monte_carlo_agrees_with_pem() {
@@ -287,6 +289,47 @@ fn monte_carlo_agrees_with_pem() {
             "wheel {}: {frac:e} vs Gaussian {gauss:e}",
             i + 1
         );
+    }
+    // the ensemble's Welch PSD against PEM's PSD, octave by octave where the 4 s segments
+    // resolve the response (0.25 Hz bins): per sample the ratio of the band sums, then mean ±
+    // standard error across samples
+    let om = &r.psd_omega;
+    for (lo, hi) in [
+        (4.0, 8.0),
+        (8.0, 16.0),
+        (16.0, 32.0),
+        (32.0, 64.0),
+        (64.0, 128.0),
+    ] {
+        let bins: Vec<usize> = (0..om.len())
+            .filter(|&j| om[j] >= 2.0 * PI * lo && om[j] < 2.0 * PI * hi)
+            .collect();
+        let f: Vec<f64> = bins.iter().map(|&j| om[j] / (2.0 * PI)).collect();
+        let target = model
+            .psd(&spectrum, speed, &f, &SIMULATED_RESPONSES)
+            .unwrap();
+        for k in 0..7 {
+            let t: f64 = target.psds[k].values.iter().sum();
+            let ratios: Vec<f64> = r
+                .psd_samples
+                .iter()
+                .map(|p| bins.iter().map(|&j| p[j][k]).sum::<f64>() / t)
+                .collect();
+            let m = ratios.len() as f64;
+            let mean = ratios.iter().sum::<f64>() / m;
+            let se =
+                (ratios.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (m - 1.0) / m).sqrt();
+            assert!(
+                se > 0.0 && se < 0.06,
+                "{lo}-{hi} Hz {}: standard error {se}",
+                SIMULATED[k]
+            );
+            assert!(
+                (mean - 1.0).abs() <= 3.0 * se,
+                "{lo}-{hi} Hz {}: Welch / PEM {mean} ± {se}",
+                SIMULATED[k]
+            );
+        }
     }
     // the first sample's record is kept, on the recorded steps
     assert_eq!(r.first.len(), (mc.duration_s / h).round() as usize);

@@ -276,8 +276,9 @@ impl SimulationResult {
     }
 
     /// Writes `simulation.json`, `time_history.csv` (the first sample: `t_s` and the seven
-    /// responses, at most [`MAX_HISTORY_ROWS`] rows) and `psd_estimate.csv` (`f_hz`, per response the Welch estimate of the first
-    /// sample's record and PEM's PSD, per Hz, inside the band) into `dir`, each atomically.
+    /// responses, at most [`MAX_HISTORY_ROWS`] rows) and `psd_estimate.csv` (`f_hz`, per
+    /// response the ensemble's Welch estimate and PEM's PSD, per Hz, inside the band) into
+    /// `dir`, each atomically.
     ///
     /// # Errors
     /// [`Error::Io`] when a file cannot be written; as [`crate::profile::welch`].
@@ -294,47 +295,30 @@ impl SimulationResult {
             .map(|(t, y)| std::iter::once(*t).chain(y.iter().copied()).collect())
             .collect();
         let history = super::output::csv_string(&h, &rows);
-        // Welch on segments of about 4 s (a power of two of steps), per Hz
-        let dt = if rec.len() > 1 {
-            rec[1].0 - rec[0].0
-        } else {
-            1.0
-        };
+        // the ensemble's Welch estimate (per rad/s → per Hz) inside the band
         let a = &self.scenario.analysis;
-        let seg = (4.0 / dt)
-            .log2()
-            .floor()
-            .exp2()
-            .min(rec.len() as f64)
-            .max(8.0) as usize;
-        let mut cols: Vec<Vec<f64>> = Vec::new();
-        let mut f_hz: Vec<f64> = Vec::new();
         let model = crate::coupled::CoupledModel::<crate::scalar::c64>::new(
             &self.scenario.vehicle,
             &self.scenario.track,
             self.scenario.first_wheel_offset,
         )?;
+        let mean = self.monte_carlo.psd_mean();
+        let tau = 2.0 * std::f64::consts::PI;
+        let inside: Vec<usize> = (0..self.monte_carlo.psd_omega.len())
+            .filter(|&j| {
+                let f = self.monte_carlo.psd_omega[j] / tau;
+                f >= a.f_min_hz && f <= a.f_max_hz
+            })
+            .collect();
+        let f_hz: Vec<f64> = inside
+            .iter()
+            .map(|&j| self.monte_carlo.psd_omega[j] / tau)
+            .collect();
+        let cols: Vec<Vec<f64>> = (0..SIMULATED.len())
+            .map(|k| inside.iter().map(|&j| mean[j][k] * tau).collect())
+            .collect();
         let mut header = vec!["f_hz".to_string()];
-        for (k, name) in SIMULATED.iter().enumerate() {
-            let series: Vec<f64> = rec.iter().map(|(_, y)| y[k]).collect();
-            let (om, s) = crate::profile::welch(&series, dt, seg.min(series.len()))?;
-            if f_hz.is_empty() {
-                f_hz = om
-                    .iter()
-                    .map(|w| w / (2.0 * std::f64::consts::PI))
-                    .filter(|f| *f >= a.f_min_hz && *f <= a.f_max_hz)
-                    .collect();
-            }
-            let est: Vec<f64> = om
-                .iter()
-                .zip(&s)
-                .filter(|(w, _)| {
-                    let f = *w / (2.0 * std::f64::consts::PI);
-                    f >= a.f_min_hz && f <= a.f_max_hz
-                })
-                .map(|(_, v)| v * 2.0 * std::f64::consts::PI)
-                .collect();
-            cols.push(est);
+        for name in SIMULATED {
             header.push(format!("{name}_welch_per_hz"));
             header.push(format!("{name}_pem_per_hz"));
         }
