@@ -238,14 +238,14 @@ impl SymBand {
 pub struct FixedContact {
     h: f64,
     /// The track's stiffness, damping and mass as band matrices.
-    kb: SymBand,
     cb: SymBand,
     mb: SymBand,
     /// Banded Cholesky factor of the track's effective stiffness, with the contact springs.
     lu: SymBand,
     /// The contacts: (global unknown, shape value) pairs.
     contacts: [Vec<(usize, f64)>; WHEELS],
-    vehicle: Vehicle,
+    /// The static load per wheel `P_0`, N.
+    p0: f64,
     kh: f64,
     /// `Z = A_tt⁻¹ B` restricted to the four wheel columns (track unknowns × 4).
     z: Vec<[f64; WHEELS]>,
@@ -313,24 +313,13 @@ impl FixedContact {
         });
         let mc = Array2::from_shape_fn((nd, nd), |(r, c)| cell.mass()[[r, c]].re);
         let nt = chain.unknowns();
-        let (first, cells) = chain.span();
+        let (first, _) = chain.span();
         let assemble = |local: &Array2<f64>| {
             let mut b = SymBand::zeros(nt, nd - 1);
-            for c in 0..cells {
-                for r in 0..nd {
-                    let Some(gr) = chain.global(c, r) else {
-                        continue;
-                    };
-                    for q in 0..nd {
-                        if let Some(gq) = chain.global(c, q) {
-                            b.add(gr, gq, local[[r, q]]);
-                        }
-                    }
-                }
-            }
+            chain.assemble(|gr, gq, r, q| b.add(gr, gq, local[[r, q]]));
             b
         };
-        let (kb, cb, mb) = (assemble(&kc), assemble(&cc), assemble(&mc));
+        let (cb, mb) = (assemble(&cc), assemble(&mc));
         let eff = Array2::from_shape_fn((nd, nd), |(r, c)| {
             kc[[r, c]] + 2.0 / h * cc[[r, c]] + 4.0 / (h * h) * mc[[r, c]]
         });
@@ -382,14 +371,13 @@ impl FixedContact {
         }
         Ok(Self {
             h,
-            kb,
             cb,
             mb,
             lu,
             contacts,
             vm: std::array::from_fn(|r| std::array::from_fn(|c| veh.mass()[[r, c]])),
             vc: std::array::from_fn(|r| std::array::from_fn(|c| veh.damping()[[r, c]])),
-            vehicle: veh,
+            p0: veh.params().static_wheel_load(),
             kh,
             z,
             schur: {
@@ -499,6 +487,24 @@ fn dense_inverse(a: &Array2<f64>) -> Result<Array2<f64>> {
     Ok(inv)
 }
 
+impl FixedContact {
+    /// `y = A x` for the track's band `track` and the vehicle's matrix `veh`.
+    fn apply_part(
+        &self,
+        track: &SymBand,
+        veh: &[[f64; VEHICLE_DOFS]; VEHICLE_DOFS],
+        x: &[f64],
+        y: &mut [f64],
+    ) {
+        let nt = self.nt;
+        y.iter_mut().for_each(|v| *v = 0.0);
+        track.apply(&x[..nt], &mut y[..nt]);
+        for r in 0..VEHICLE_DOFS {
+            y[nt + r] = (0..VEHICLE_DOFS).map(|c| veh[r][c] * x[nt + c]).sum();
+        }
+    }
+}
+
 impl NewmarkSystem for FixedContact {
     fn len(&self) -> usize {
         self.nt + VEHICLE_DOFS
@@ -507,20 +513,10 @@ impl NewmarkSystem for FixedContact {
         self.h
     }
     fn apply_mass(&self, x: &[f64], y: &mut [f64]) {
-        y.iter_mut().for_each(|v| *v = 0.0);
-        self.mb.apply(&x[..self.nt], &mut y[..self.nt]);
-        let m = self.vehicle.mass();
-        for r in 0..VEHICLE_DOFS {
-            y[self.nt + r] = (0..VEHICLE_DOFS).map(|c| m[[r, c]] * x[self.nt + c]).sum();
-        }
+        self.apply_part(&self.mb, &self.vm, x, y);
     }
     fn apply_damping(&self, x: &[f64], y: &mut [f64]) {
-        y.iter_mut().for_each(|v| *v = 0.0);
-        self.cb.apply(&x[..self.nt], &mut y[..self.nt]);
-        let c = self.vehicle.damping();
-        for r in 0..VEHICLE_DOFS {
-            y[self.nt + r] = (0..VEHICLE_DOFS).map(|k| c[[r, k]] * x[self.nt + k]).sum();
-        }
+        self.apply_part(&self.cb, &self.vc, x, y);
     }
     fn apply_mass_damping(&self, xm: &[f64], xc: &[f64], y: &mut [f64], _tmp: &mut [f64]) {
         let nt = self.nt;
@@ -556,13 +552,6 @@ impl NewmarkSystem for FixedContact {
             *xg -= zu;
         }
         xv.copy_from_slice(&uv);
-    }
-}
-
-impl FixedContact {
-    /// `y = K x` of the track part (for energy checks).
-    pub fn apply_track_stiffness(&self, x: &[f64], y: &mut [f64]) {
-        self.kb.apply(x, y);
     }
 }
 
@@ -698,7 +687,7 @@ impl MonteCarlo {
             wavelength_max: (speed / self.band_hz.0).min(steps as f64 * speed * h),
         };
         let shifts: Vec<f64> = sys.lags().iter().map(|t| t * speed).collect();
-        let p0 = sys.vehicle.params().static_wheel_load();
+        let p0 = sys.p0;
         let done = std::sync::atomic::AtomicUsize::new(0);
         let one = |index: u64| -> Result<SampleStats> {
             let r = crate::profile::sample_shifted(spectrum, &spec, self.seed, index, &shifts)?;

@@ -53,6 +53,25 @@ impl<A: Field> FiniteChain<A> {
         self.cells * (n + ni) + n - 2 * n
     }
 
+    /// Visits every entry of a cell matrix as it lands in the clamped chain: `add(global row,
+    /// global column, local row, local column)` for each cell and each pair of unclamped dofs
+    /// (the one assembly loop, for the frequency-domain solve and the time integrator).
+    pub(crate) fn assemble(&self, mut add: impl FnMut(usize, usize, usize, usize)) {
+        let nd = self.cell.dofs;
+        for c in 0..self.cells {
+            for r in 0..nd {
+                let Some(gr) = self.global(c, r) else {
+                    continue;
+                };
+                for s in 0..nd {
+                    if let Some(gs) = self.global(c, s) {
+                        add(gr, gs, r, s);
+                    }
+                }
+            }
+        }
+    }
+
     /// The first cell's index and the number of cells.
     pub(crate) fn span(&self) -> (i64, usize) {
         (self.first, self.cells)
@@ -90,18 +109,7 @@ impl<A: Field> FiniteChain<A> {
         let nd = self.cell.dofs;
         let bw = nd - 1;
         let mut band = super::banded::BandMatrix::zeros(self.unknowns(), bw, bw);
-        for c in 0..self.cells {
-            for r in 0..nd {
-                let Some(gr) = self.global(c, r) else {
-                    continue;
-                };
-                for s in 0..nd {
-                    if let Some(gs) = self.global(c, s) {
-                        band.add(gr, gs, d[[r, s]]);
-                    }
-                }
-            }
-        }
+        self.assemble(|gr, gs, r, s| band.add(gr, gs, d[[r, s]]));
         Ok(FiniteChainSolution {
             chain: self.clone(),
             lu: band.factorize(w)?,
