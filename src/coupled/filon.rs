@@ -290,6 +290,8 @@ pub fn variances<A: Field>(
     let chunk_sums = |c: usize| -> Result<(Vec<f64>, Vec<Fallback>, usize)> {
         let ps = &panels[c * CHUNK..((c + 1) * CHUNK).min(panels.len())];
         let mut sums = vec![0.0; bands.len()];
+        // one panel's integral per integrand, reused from panel to panel
+        let mut contrib = vec![0.0; integrands.len()];
         let mut fallbacks = Vec::new();
         let mut left = transfer(ps[0].0)?;
         let mut solves = 1;
@@ -320,20 +322,17 @@ pub fn variances<A: Field>(
                 (&mid.0, wm, s[1]),
                 (&right.0, wb, s[2]),
             ];
-            let contrib: Vec<f64> = integrands
-                .iter()
-                .map(|(resp, weight)| {
-                    let f: [Factors; 3] = nodes.map(|(hm, w, st)| {
-                        let wt = weight.at(w / (2.0 * PI));
-                        factors(&hm[resp.row()], st * resp.psd_factor(w) * wt)
-                    });
-                    let diag = h / 3.0 * (f[0].diag + 4.0 * f[1].diag + f[2].diag);
-                    let cross: f64 = (0..6)
-                        .map(|k| filon([f[0].cross[k], f[1].cross[k], f[2].cross[k]], k).re)
-                        .sum();
-                    diag + 2.0 * cross
-                })
-                .collect();
+            for (c, (resp, weight)) in contrib.iter_mut().zip(&integrands) {
+                let f: [Factors; 3] = nodes.map(|(hm, w, st)| {
+                    let wt = weight.at(w / (2.0 * PI));
+                    factors(&hm[resp.row()], st * resp.psd_factor(w) * wt)
+                });
+                let diag = h / 3.0 * (f[0].diag + 4.0 * f[1].diag + f[2].diag);
+                let cross: f64 = (0..6)
+                    .map(|k| filon([f[0].cross[k], f[1].cross[k], f[2].cross[k]], k).re)
+                    .sum();
+                *c = diag + 2.0 * cross;
+            }
             for (q, &(i0, i1)) in ranges.iter().enumerate() {
                 if (i0..i1).contains(&index) {
                     sums[q] += contrib[which[q]];
@@ -404,24 +403,14 @@ mod tests {
                     let f = |w: f64| c0 * w + c1 * w * w / 2.0 + c2 * w * w * w / 3.0;
                     f(m + h) - f(m - h)
                 } else if tau.abs() < 0.5 {
-                    // the antiderivative cancels badly here: composite Simpson, 2000 intervals,
-                    // of an integrand that is nearly quadratic
-                    let n = 2000;
-                    let d = 2.0 * h / n as f64;
-                    (0..=n)
-                        .map(|i| {
-                            let w = m - h + i as f64 * d;
-                            let c = if i == 0 || i == n {
-                                1.0
-                            } else if i % 2 == 1 {
-                                4.0
-                            } else {
-                                2.0
-                            };
-                            g(w) * Complex64::from_polar(c, -tau * w)
-                        })
-                        .sum::<Complex64>()
-                        * (d / 3.0)
+                    // the antiderivative cancels badly here: composite Simpson of an integrand
+                    // that is nearly quadratic
+                    simpson(
+                        |w| g(w) * Complex64::from_polar(1.0, -tau * w),
+                        m - h,
+                        m + h,
+                        2000,
+                    )
                 } else {
                     let a = Complex64::new(0.0, -tau);
                     let f = |w: f64| {
@@ -441,24 +430,22 @@ mod tests {
         }
     }
 
-    /// μ_n by a 20000-point composite Simpson rule of the integrand.
-    fn simpson(theta: f64, n: i32) -> Complex64 {
-        let m = 20000;
-        let h = 2.0 / m as f64;
-        (0..=m)
+    /// Composite Simpson's rule of `f` on `[a, b]` with `n` (even) intervals.
+    fn simpson(f: impl Fn(f64) -> Complex64, a: f64, b: f64, n: usize) -> Complex64 {
+        let d = (b - a) / n as f64;
+        (0..=n)
             .map(|i| {
-                let s = -1.0 + i as f64 * h;
-                let w = if i == 0 || i == m {
+                let w = if i == 0 || i == n {
                     1.0
                 } else if i % 2 == 1 {
                     4.0
                 } else {
                     2.0
                 };
-                w * s.powi(n) * Complex64::from_polar(1.0, -theta * s)
+                f(a + i as f64 * d) * w
             })
             .sum::<Complex64>()
-            * (h / 3.0)
+            * (d / 3.0)
     }
 
     #[test]
@@ -467,7 +454,12 @@ mod tests {
             0.0, 1e-6, 0.3, 0.999_999, 1.0, 1.000_001, 2.5, 17.0, -0.7, -4.0,
         ] {
             for (n, m) in moments(theta).into_iter().enumerate() {
-                let q = simpson(theta, n as i32);
+                let q = simpson(
+                    |s| s.powi(n as i32) * Complex64::from_polar(1.0, -theta * s),
+                    -1.0,
+                    1.0,
+                    20000,
+                );
                 assert!((m - q).norm() < 1e-11, "θ = {theta}, n = {n}: {m} vs {q}");
             }
         }
