@@ -423,3 +423,36 @@ fn readme_scenario_example() {
         vec!["the band reaches wavelengths down to 0.0667 m (f_max_hz = 500 at 120 km/h); FRA grade 5 is valid down to 1.5000 m and is extrapolated beyond (above 22.2222 Hz)".to_string()]
     );
 }
+
+/// `with` (and so `railvib sweep --set`) keeps a key's type: integer keys take whole numbers
+/// only, and say so, instead of truncating.
+#[test]
+fn with_keeps_integer_keys_whole() {
+    let s = Scenario::paper();
+    assert_eq!(
+        s.with("track.elements_per_span", 2.0)
+            .unwrap()
+            .track
+            .elements_per_span,
+        2
+    );
+    assert_eq!(
+        s.with("simulation.samples", 3.0)
+            .unwrap()
+            .simulation
+            .samples,
+        3
+    );
+    match s.with("track.elements_per_span", 2.5) {
+        Err(Error::Scenario { key, reason, .. }) => {
+            assert_eq!(key, "track.elements_per_span");
+            assert!(reason.contains("whole number"), "{reason}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(s.with("analysis.points", 300.5).is_err());
+    assert_eq!(
+        s.with("track.loss_angle", 0.25).unwrap().track.loss_angle,
+        0.25
+    );
+}

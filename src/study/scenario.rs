@@ -641,10 +641,21 @@ impl Scenario {
                     None,
                 )
             })?;
-            let v = if ["elements_per_span", "points", "samples", "seed"].contains(&name) {
-                toml::Value::Integer(value as i64)
-            } else {
-                toml::Value::Float(value)
+            // the key's type is the one the full table already holds for it (every key is
+            // explicit there): an integer key takes only whole numbers
+            let v = match table.get(name) {
+                Some(toml::Value::Integer(_)) => {
+                    if !(value.is_finite() && value.fract() == 0.0 && value.abs() < 9.0e15) {
+                        return Err(scenario_err(
+                            &self.source,
+                            key,
+                            format!("{value} is not allowed: must be a whole number"),
+                            None,
+                        ));
+                    }
+                    toml::Value::Integer(value as i64)
+                }
+                _ => toml::Value::Float(value),
             };
             if section == "excitation" && (name == "speed_kmh" || name == "speed_m_s") {
                 table.remove("speed_kmh");
