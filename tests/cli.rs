@@ -310,8 +310,9 @@ fn profile_writes_a_reproducible_sample() {
     std::fs::remove_dir_all(&d).ok();
 }
 
-/// `railvib simulate` writes simulation.json with the keys, psd_estimate.csv and
-/// time_history.csv; hysteretic damping and the modes not yet available are refused by key.
+/// `railvib simulate` writes simulation.json with the keys, psd_estimate.csv,
+/// time_history.csv and the pictures, in the fixed and the moving mode, linear and Hertz;
+/// hysteretic damping, unknown modes, a short track and too much work are refused by key.
 #[test]
 fn simulate_writes_its_files_and_refuses_what_it_cannot_do() {
     let d = tmp("simulate");
@@ -331,24 +332,49 @@ fn simulate_writes_its_files_and_refuses_what_it_cannot_do() {
         }
     }
     assert_eq!(j["loss_of_contact_fraction"].as_array().unwrap().len(), 4);
+    assert_eq!(j["pem_unloading_probability"].as_array().unwrap().len(), 4);
     let psd = std::fs::read_to_string(d.join("out/psd_estimate.csv")).unwrap();
     assert!(psd.starts_with(
         "f_hz,car_body_acceleration_m_s2_welch_per_hz,car_body_acceleration_m_s2_pem_per_hz,"
     ));
     let hist = std::fs::read_to_string(d.join("out/time_history.csv")).unwrap();
     assert!(hist.starts_with("t_s,car_body_acceleration_m_s2,"));
+    for svg in [
+        "psd_estimate_car_body.svg",
+        "psd_estimate_wheel1_force.svg",
+        "time_history_wheel1_force.svg",
+    ] {
+        assert!(d.join("out").join(svg).exists(), "{svg}");
+    }
+    let moving = "[track]\ndamping = \"viscous\"\n[analysis]\nf_min_hz = 5.0\nf_max_hz = 100.0\n[simulation]\nmode = \"moving\"\ncontact = \"hertz\"\nduration_s = 1.0\nwarm_up_s = 0.5\nsamples = 1\n";
+    let o = run_in(&d, "simulate", moving, "moving", &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("moving/simulation.json")).unwrap())
+            .unwrap();
+    assert_eq!(j["mode"], "moving");
+    assert_eq!(j["contact"], "hertz");
+    assert!(j["std"]["wheel1_force_n"].as_f64().unwrap() > 0.0);
     for (text, key) in [
         (
             "[analysis]\nf_max_hz = 100.0\n[simulation]\nsamples = 1\n",
             "track.damping",
         ),
         (
-            "[track]\ndamping = \"viscous\"\n[simulation]\nmode = \"moving\"\n",
+            "[track]\ndamping = \"viscous\"\n[simulation]\nmode = \"sliding\"\n",
             "simulation.mode",
         ),
         (
-            "[track]\ndamping = \"viscous\"\n[simulation]\ncontact = \"hertz\"\n",
+            "[track]\ndamping = \"viscous\"\n[simulation]\ncontact = \"rigid\"\n",
             "simulation.contact",
+        ),
+        (
+            "[track]\ndamping = \"viscous\"\n[analysis]\nf_max_hz = 100.0\n[simulation]\nmode = \"moving\"\nsamples = 1\ntrack_length_m = 100.0\n",
+            "simulation.track_length_m",
+        ),
+        (
+            "[track]\ndamping = \"viscous\"\n[analysis]\nf_max_hz = 1000.0\n[simulation]\nmode = \"moving\"\nduration_s = 200.0\nsamples = 8\n",
+            "simulation.duration_s",
         ),
         (
             "[track]\ndamping = \"viscous\"\n[simulation]\nsamples = 0\n",

@@ -8,6 +8,7 @@ mod common;
 mod alloc;
 mod bounded;
 mod cli;
+mod contact;
 mod coupled;
 mod damping;
 mod examples;

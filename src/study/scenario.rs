@@ -47,8 +47,11 @@
 //! bands = [[0.5, 20.0], [20.0, 1000.0]]   # Hz, extra sigma bands in summary.json
 //!
 //! [simulation]               # railvib simulate (needs [track] damping = "viscous")
-//! mode = "fixed-contact"     # the vehicle stands, the irregularity passes with the lags
-//! contact = "linear"         # the linearised Hertz spring, as PEM
+//! mode = "fixed-contact"     # the vehicle stands, the irregularity passes with the lags;
+//!                            # "moving": the wheels run along the track (sleeper passing)
+//! contact = "linear"         # the linearised Hertz spring, as PEM; "hertz": (δ/G)^1.5,
+//!                            # zero when a wheel leaves the rail
+//! track_length_m = 0.0       # moving mode: 0 for just enough (travel, wheelbase, margins)
 //! duration_s = 8.0           # recorded per sample
 //! time_step_s = 0.0          # 0: 1/(16 f_max_hz)
 //! warm_up_s = 1.5            # discarded from rest

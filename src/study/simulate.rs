@@ -4,7 +4,10 @@
 use super::Scenario;
 use crate::coupled::filon::BandVariance;
 use crate::error::{Error, Result};
-use crate::time::{FixedContact, MonteCarlo, MonteCarloResult, SIMULATED, SIMULATED_RESPONSES};
+use crate::time::{
+    ContactLaw, ContactOptions, ContactSystem, CoupledSimulation, FixedContact, MonteCarlo,
+    MonteCarloResult, Motion, SIMULATED, SIMULATED_RESPONSES,
+};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -16,8 +19,8 @@ pub enum Mode {
     /// assumption: a linear time-invariant system).
     #[default]
     FixedContact,
-    /// The contact points move at V along the track (sleeper passing, moving load): not yet
-    /// available, refused when read.
+    /// The contact points move at V along a track long enough for the whole run (sleeper
+    /// passing, the moving static load), over the profile fixed in space.
     Moving,
 }
 
@@ -28,7 +31,7 @@ pub enum Contact {
     /// The linearised Hertz spring `k_h` (as PEM).
     #[default]
     Linear,
-    /// Hertz's `f = (δ/G)^{3/2}` with loss of contact: not yet available, refused when read.
+    /// Hertz's `f = (δ/G)^{3/2}` per wheel, zero when the wheel leaves the rail.
     Hertz,
 }
 
@@ -50,7 +53,9 @@ pub struct Simulation {
     pub samples: u64,
     /// Seed of the profiles' random phases (default 1).
     pub seed: u64,
-    /// Length of the track in the moving mode, m (default 200).
+    /// Length of the finite track in the moving mode, m; 0 (the default) for just enough: the
+    /// travel (speed × (warm-up + duration)), the wheelbase and `analysis.fem_margin` (or 20 m)
+    /// at each end. A longer track is centred on the travel; a shorter one is refused.
     pub track_length_m: f64,
 }
 
@@ -64,7 +69,7 @@ impl Default for Simulation {
             warm_up_s: 1.5,
             samples: 8,
             seed: 1,
-            track_length_m: 200.0,
+            track_length_m: 0.0,
         }
     }
 }
@@ -72,24 +77,16 @@ impl Default for Simulation {
 /// The most time steps of one `railvib simulate` (all samples together).
 pub const MAX_STEPS: f64 = 5e7;
 
+/// The most unknown × time steps of one `railvib simulate` (all samples together): about ten
+/// one-core minutes; the fixed-contact track (≈ 430 unknowns) reaches [`MAX_STEPS`] first.
+pub const MAX_WORK: f64 = 2.5e10;
+
 impl Simulation {
     /// Checks the section against the analysis band `f_max_hz`.
     ///
     /// # Errors
     /// `(key, reason)` for the first bad key.
     pub(crate) fn check(&self, f_max_hz: f64) -> std::result::Result<(), (&'static str, String)> {
-        if self.mode == Mode::Moving {
-            return Err((
-                "mode",
-                "\"moving\" is not available yet; \"fixed-contact\" is".into(),
-            ));
-        }
-        if self.contact == Contact::Hertz {
-            return Err((
-                "contact",
-                "\"hertz\" is not available yet; \"linear\" is".into(),
-            ));
-        }
         let pos = |x: f64| x.is_finite() && x > 0.0;
         if !pos(self.duration_s) {
             return Err((
@@ -120,10 +117,13 @@ impl Simulation {
                 format!("{} is not allowed: must be in 1..=100000", self.samples),
             ));
         }
-        if !pos(self.track_length_m) {
+        if !(self.track_length_m.is_finite() && self.track_length_m >= 0.0) {
             return Err((
                 "track_length_m",
-                format!("{} is not allowed: must be > 0 m", self.track_length_m),
+                format!(
+                    "{} is not allowed: must be >= 0 m (0 for just enough)",
+                    self.track_length_m
+                ),
             ));
         }
         Ok(())
@@ -135,6 +135,7 @@ impl Simulation {
     pub(crate) fn check_steps(
         &self,
         f_max_hz: f64,
+        unknowns: f64,
     ) -> std::result::Result<(), (&'static str, String)> {
         let steps = self.samples as f64 * (self.duration_s + self.warm_up_s) / self.step(f_max_hz);
         if steps > MAX_STEPS {
@@ -143,7 +144,26 @@ impl Simulation {
                 format!("{steps:.3e} time steps in all: at most {MAX_STEPS:e} (lower samples, duration_s or f_max_hz)"),
             ));
         }
+        if steps * unknowns > MAX_WORK {
+            let key = if self.mode == Mode::Moving && self.track_length_m > 0.0 {
+                "track_length_m"
+            } else {
+                "duration_s"
+            };
+            return Err((
+                key,
+                format!(
+                    "{steps:.3e} time steps of {unknowns:.0} unknowns: at most {MAX_WORK:e} unknown-steps in all (a shorter track or record, fewer samples, or a lower f_max_hz)"
+                ),
+            ));
+        }
         Ok(())
+    }
+
+    /// How far the vehicle travels in one sample at `speed` m/s (moving mode), m.
+    pub fn travel(&self, speed: f64, f_max_hz: f64) -> f64 {
+        let h = self.step(f_max_hz);
+        ((self.warm_up_s + self.duration_s) / h).ceil() * h * speed
     }
 
     /// The time step for the band's upper limit `f_max_hz`, s.
@@ -171,9 +191,10 @@ pub struct SimulationResult {
 }
 
 impl Scenario {
-    /// Runs `[simulation]`: Monte Carlo samples of the fixed-contact system on the finite track
-    /// (`analysis.fem_margin`, or 20 m) under the scenario's spectrum, band and speed, and PEM's
-    /// σ on the same model (the symplectic track) and band. The track must have viscous
+    /// Runs `[simulation]`: Monte Carlo samples of the vehicle on the finite track
+    /// (`analysis.fem_margin`, or 20 m, beyond the outer wheels) under the scenario's spectrum,
+    /// band and speed — fixed or moving contact points, linear or Hertz contact — and PEM's σ on
+    /// the same model (the symplectic track) and band. The track must have viscous
     /// damping. `progress(done, total)` counts samples.
     ///
     /// # Errors
@@ -194,25 +215,73 @@ impl Scenario {
         }
         let a = &self.analysis;
         let sim = &self.simulation;
-        sim.check_steps(a.f_max_hz)
+        let margin = match a.model {
+            crate::coupled::TrackModel::Fem { margin } => margin,
+            _ => crate::track::fem::DEFAULT_MARGIN,
+        };
+        // the track's unknowns, from its length, before anything is allocated
+        let l = self.track.sleeper_spacing;
+        let wheelbase = self.vehicle.wheel_distances()[3];
+        let length = match sim.mode {
+            Mode::FixedContact => wheelbase + 2.0 * margin,
+            Mode::Moving => (wheelbase + 2.0 * margin + sim.travel(self.speed, a.f_max_hz))
+                .max(sim.track_length_m),
+        };
+        let unknowns =
+            ((length / l).ceil() + 2.0) * (2.0 * self.track.elements_per_span as f64 + 2.0);
+        sim.check_steps(a.f_max_hz, unknowns)
             .map_err(|(key, reason)| Error::Scenario {
                 file: self.source.clone(),
                 key: format!("simulation.{key}"),
                 reason,
                 line: None,
             })?;
-        let margin = match a.model {
-            crate::coupled::TrackModel::Fem { margin } => margin,
-            _ => crate::track::fem::DEFAULT_MARGIN,
+        let h = sim.step(a.f_max_hz);
+        let sys: Box<dyn CoupledSimulation> = match (sim.mode, sim.contact) {
+            (Mode::FixedContact, Contact::Linear) => Box::new(FixedContact::new(
+                &self.vehicle,
+                &self.track,
+                self.first_wheel_offset,
+                margin,
+                self.speed,
+                h,
+            )?),
+            (mode, contact) => {
+                let options = ContactOptions {
+                    first_wheel_offset: self.first_wheel_offset,
+                    margin,
+                    speed: self.speed,
+                    time_step: h,
+                    law: match contact {
+                        Contact::Linear => ContactLaw::Linear,
+                        Contact::Hertz => ContactLaw::Hertz,
+                    },
+                    motion: match mode {
+                        Mode::FixedContact => Motion::Fixed,
+                        Mode::Moving => Motion::Moving {
+                            travel_m: sim.travel(self.speed, a.f_max_hz),
+                            track_length_m: sim.track_length_m,
+                        },
+                    },
+                };
+                Box::new(
+                    ContactSystem::new(&self.vehicle, &self.track, &options).map_err(
+                        |e| match e {
+                            Error::InvalidInput {
+                                name: "track_length_m",
+                                reason,
+                            } => Error::Scenario {
+                                file: self.source.clone(),
+                                key: "simulation.track_length_m".into(),
+                                reason,
+                                line: None,
+                            },
+                            e => e,
+                        },
+                    )?,
+                )
+            }
         };
-        let sys = FixedContact::new(
-            &self.vehicle,
-            &self.track,
-            self.first_wheel_offset,
-            margin,
-            self.speed,
-            sim.step(a.f_max_hz),
-        )?;
         let mc = MonteCarlo {
             band_hz: (a.f_min_hz, a.f_max_hz),
             duration_s: sim.duration_s,
@@ -221,7 +290,7 @@ impl Scenario {
             seed: sim.seed,
         };
         let spectrum = self.spectrum.as_dyn();
-        let monte_carlo = mc.run(&sys, spectrum.as_ref(), parallel, progress)?;
+        let monte_carlo = mc.run(sys.as_ref(), spectrum.as_ref(), parallel, progress)?;
         let model = crate::coupled::CoupledModel::<crate::scalar::c64>::new(
             &self.vehicle,
             &self.track,
@@ -248,6 +317,16 @@ impl Scenario {
 }
 
 impl SimulationResult {
+    /// The Gaussian estimate of each wheel's loss-of-contact fraction from PEM's σ,
+    /// `Φ(−P_0/σ)` (as `summary.json`'s `unloading_probability`), beside the simulated
+    /// [`MonteCarloResult::loss_of_contact_fraction`].
+    pub fn pem_unloading_probability(&self) -> [f64; 4] {
+        let p0 = self.scenario.vehicle.static_wheel_load();
+        std::array::from_fn(|i| {
+            crate::indices::force_stats(self.pem_std[3 + i], p0).unloading_probability
+        })
+    }
+
     /// `simulation.json`.
     pub fn json(&self) -> serde_json::Value {
         let obj = |x: &[f64; 7]| -> serde_json::Map<String, serde_json::Value> {
@@ -267,6 +346,7 @@ impl SimulationResult {
             "std_standard_error": obj(&self.monte_carlo.std_standard_error),
             "pem_std": obj(&self.pem_std),
             "loss_of_contact_fraction": self.monte_carlo.loss_of_contact_fraction,
+            "pem_unloading_probability": self.pem_unloading_probability(),
             "time_step_s": s.step(self.scenario.analysis.f_max_hz),
             "duration_s": s.duration_s,
             "warm_up_s": s.warm_up_s,
@@ -276,9 +356,10 @@ impl SimulationResult {
     }
 
     /// Writes `simulation.json`, `time_history.csv` (the first sample: `t_s` and the seven
-    /// responses, at most [`MAX_HISTORY_ROWS`] rows) and `psd_estimate.csv` (`f_hz`, per
-    /// response the ensemble's Welch estimate and PEM's PSD, per Hz, inside the band) into
-    /// `dir`, each atomically.
+    /// responses, at most [`MAX_HISTORY_ROWS`] rows), `psd_estimate.csv` (`f_hz`, per
+    /// response the ensemble's Welch estimate and PEM's PSD, per Hz, inside the band) and, with
+    /// the `plot` feature, `psd_estimate_car_body.svg`, `psd_estimate_wheel1_force.svg` and
+    /// `time_history_wheel1_force.svg` into `dir`, each atomically.
     ///
     /// # Errors
     /// [`Error::Io`] when a file cannot be written; as [`crate::profile::welch`].
@@ -338,6 +419,40 @@ impl SimulationResult {
         let psd = super::output::csv_columns(&h, &f_hz, &all);
         let json = serde_json::to_string_pretty(&self.json())
             .map_err(|e| Error::Io(std::io::Error::other(e)))?;
+        // pictures: the car body's and wheel 1's PSDs, simulated against PEM, and wheel 1's
+        // force history of the first sample
+        for (k, file, title, unit) in [
+            (
+                0,
+                "psd_estimate_car_body.svg",
+                "car-body acceleration",
+                "(m/s²)²/Hz",
+            ),
+            (3, "psd_estimate_wheel1_force.svg", "wheel 1 force", "N²/Hz"),
+        ] {
+            let pts = |c: &[f64]| -> Vec<(f64, f64)> {
+                f_hz.iter().copied().zip(c.iter().copied()).collect()
+            };
+            super::output::chart(
+                &dir.join(file),
+                &format!("{title}: Monte Carlo (Welch) and PEM"),
+                "frequency (Hz)",
+                &format!("PSD ({unit})"),
+                (true, true),
+                &[
+                    ("Monte Carlo", pts(&all[2 * k])),
+                    ("PEM", pts(&all[2 * k + 1])),
+                ],
+            )?;
+        }
+        super::output::chart(
+            &dir.join("time_history_wheel1_force.svg"),
+            "wheel 1 dynamic force, first sample",
+            "time (s)",
+            "force (N)",
+            (false, false),
+            &[("wheel 1", rec.iter().map(|(t, y)| (*t, y[3])).collect())],
+        )?;
         super::output::write_atomic(&dir.join("time_history.csv"), history.as_bytes())?;
         super::output::write_atomic(&dir.join("psd_estimate.csv"), psd.as_bytes())?;
         super::output::write_atomic(&dir.join("simulation.json"), json.as_bytes())?;

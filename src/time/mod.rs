@@ -33,6 +33,9 @@ use crate::track::{Damping, Track, TrackParams};
 use crate::vehicle::{Vehicle, VehicleParams, VEHICLE_DOFS, WHEEL_DOF0};
 use ndarray::Array2;
 
+mod contact;
+pub use contact::{ContactLaw, ContactOptions, ContactRun, ContactStep, ContactSystem, Motion};
+
 /// The state of a Newmark integration: displacements, velocities, accelerations.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State {
@@ -233,6 +236,62 @@ impl SymBand {
     }
 }
 
+/// The finite clamped track's matrices as band matrices (viscous damping: `K cos ν`,
+/// `C = K sin ν / ω_ref`), and its effective stiffness `K + 2/h C + 4/h² M` without contacts.
+struct TrackBands {
+    track: Track<c64>,
+    chain: FiniteChain<c64>,
+    kb: SymBand,
+    cb: SymBand,
+    mb: SymBand,
+    eff: SymBand,
+}
+
+impl TrackBands {
+    /// The track of `track` covering the points `x` (m) with `margin` (m) beyond them.
+    fn new(track: &TrackParams, x: &[f64], margin: f64, h: f64) -> Result<Self> {
+        if track.damping != Damping::Viscous {
+            return Err(Error::InvalidInput {
+                name: "damping",
+                reason:
+                    "hysteretic damping is not causal: time stepping needs damping = \"viscous\""
+                        .into(),
+            });
+        }
+        let t = Track::<c64>::new(track)?;
+        let fem = crate::track::fem::FemTrack::new(&t, x, margin)?;
+        let chain = FiniteChain::new(t.cell().clone(), fem.first_cell(), fem.spans())?;
+        let cell = t.cell();
+        let (nu, wref) = match cell.damping() {
+            CellDamping::Viscous { reference_omega } => (cell.loss_angle(), reference_omega),
+            CellDamping::Hysteretic => unreachable!("checked above"),
+        };
+        let nd = cell.dofs();
+        let k = |r: usize, c: usize| cell.stiffness()[[r, c]].re;
+        let m = |r: usize, c: usize| cell.mass()[[r, c]].re;
+        let nt = chain.unknowns();
+        let assemble = |local: &dyn Fn(usize, usize) -> f64| {
+            let mut b = SymBand::zeros(nt, nd - 1);
+            chain.assemble(|gr, gq, r, q| b.add(gr, gq, local(r, q)));
+            b
+        };
+        let kb = assemble(&|r, c| k(r, c) * nu.cos());
+        let cb = assemble(&|r, c| k(r, c) * nu.sin() / wref);
+        let mb = assemble(&m);
+        let eff = assemble(&|r, c| {
+            k(r, c) * nu.cos() + 2.0 / h * k(r, c) * nu.sin() / wref + 4.0 / (h * h) * m(r, c)
+        });
+        Ok(Self {
+            track: t,
+            chain,
+            kb,
+            cb,
+            mb,
+            eff,
+        })
+    }
+}
+
 /// The vehicle on the finite clamped track with fixed contact points, ready to step.
 #[derive(Debug, Clone)]
 pub struct FixedContact {
@@ -266,6 +325,9 @@ pub struct Responses {
     pub vehicle_acceleration: [f64; VEHICLE_DOFS],
     /// Dynamic wheelset–rail forces `f_i = k_h (N_iᵀ u_t + r_i − u_w,i)`, N (per wheelset).
     pub wheelset_force: [f64; WHEELS],
+    /// Whether each wheel has left the rail: the total force per wheel `P_0 + f_i / 2` is
+    /// negative (linear contact: it would pull), or zero (Hertz contact).
+    pub contact_lost: [bool; WHEELS],
 }
 
 impl FixedContact {
@@ -287,43 +349,19 @@ impl FixedContact {
     ) -> Result<Self> {
         crate::error::positive("time_step", h)?;
         crate::error::positive("speed", speed)?;
-        if track.damping != Damping::Viscous {
-            return Err(Error::InvalidInput {
-                name: "damping",
-                reason:
-                    "hysteretic damping is not causal: time stepping needs damping = \"viscous\""
-                        .into(),
-            });
-        }
         let model = CoupledModel::<c64>::new(vehicle, track, first_wheel_offset)?;
         let x = model.wheel_positions();
         let lags = model.lags(speed);
-        let t = Track::<c64>::new(track)?;
-        let fem = crate::track::fem::FemTrack::new(&t, &x, margin)?;
-        let chain = FiniteChain::new(t.cell().clone(), fem.first_cell(), fem.spans())?;
-        let cell = t.cell();
-        let (nu, wref) = match cell.damping() {
-            CellDamping::Viscous { reference_omega } => (cell.loss_angle(), reference_omega),
-            CellDamping::Hysteretic => unreachable!("checked above"),
-        };
-        let nd = cell.dofs();
-        let kc = Array2::from_shape_fn((nd, nd), |(r, c)| cell.stiffness()[[r, c]].re * nu.cos());
-        let cc = Array2::from_shape_fn((nd, nd), |(r, c)| {
-            cell.stiffness()[[r, c]].re * nu.sin() / wref
-        });
-        let mc = Array2::from_shape_fn((nd, nd), |(r, c)| cell.mass()[[r, c]].re);
+        let TrackBands {
+            track: t,
+            chain,
+            cb,
+            mb,
+            eff: mut band,
+            ..
+        } = TrackBands::new(track, &x, margin, h)?;
         let nt = chain.unknowns();
         let (first, _) = chain.span();
-        let assemble = |local: &Array2<f64>| {
-            let mut b = SymBand::zeros(nt, nd - 1);
-            chain.assemble(|gr, gq, r, q| b.add(gr, gq, local[[r, q]]));
-            b
-        };
-        let (cb, mb) = (assemble(&cc), assemble(&mc));
-        let eff = Array2::from_shape_fn((nd, nd), |(r, c)| {
-            kc[[r, c]] + 2.0 / h * cc[[r, c]] + 4.0 / (h * h) * mc[[r, c]]
-        });
-        let mut band = assemble(&eff);
         let veh = Vehicle::new(vehicle)?;
         let kh = veh.contact_stiffness();
         let contacts: [Vec<(usize, f64)>; WHEELS] = std::array::from_fn(|i| {
@@ -439,6 +477,7 @@ impl FixedContact {
         Responses {
             vehicle_acceleration,
             wheelset_force,
+            contact_lost: wheelset_force.map(|f| self.p0 + 0.5 * f < 0.0),
         }
     }
 
@@ -555,6 +594,96 @@ impl NewmarkSystem for FixedContact {
     }
 }
 
+/// A coupled vehicle–track system that steps one sample through a record of irregularities:
+/// [`FixedContact`] (linear, fixed contact points, the fast path) and [`ContactSystem`] (moving
+/// contact points, Hertz contact).
+pub trait CoupledSimulation: Sync {
+    /// The time step, s.
+    fn time_step(&self) -> f64;
+    /// The speed, m/s.
+    fn speed(&self) -> f64;
+    /// The lags `t_j = d_j / V` of the four wheelsets, s.
+    fn lags(&self) -> [f64; WHEELS];
+    /// Steps a sample from rest (in its static equilibrium) for `steps` steps, the
+    /// irregularity under wheelset `j` at the end of step `n` being `r[j][n]` (m); `visit(n,
+    /// responses)` after each step.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] if the response overflows; the system's own errors.
+    fn simulate(
+        &self,
+        r: &[Vec<f64>],
+        steps: usize,
+        visit: &mut dyn FnMut(usize, &Responses),
+    ) -> Result<()>;
+}
+
+impl CoupledSimulation for FixedContact {
+    fn time_step(&self) -> f64 {
+        self.h
+    }
+    fn speed(&self) -> f64 {
+        self.speed
+    }
+    fn lags(&self) -> [f64; WHEELS] {
+        self.lags
+    }
+    fn simulate(
+        &self,
+        r: &[Vec<f64>],
+        steps: usize,
+        visit: &mut dyn FnMut(usize, &Responses),
+    ) -> Result<()> {
+        let mut st = State::rest(self.len());
+        let mut f = vec![0.0; self.len()];
+        for n in 0..steps {
+            let rn: [f64; WHEELS] = std::array::from_fn(|j| r[j][n]);
+            self.load_into(&rn, &mut f);
+            newmark_step(self, &mut st, &f);
+            visit(n, &self.responses(&st, &rn));
+        }
+        if !st.u.iter().all(|x| x.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "time-domain response",
+                omega: 0.0,
+            });
+        }
+        Ok(())
+    }
+}
+
+impl CoupledSimulation for ContactSystem {
+    fn time_step(&self) -> f64 {
+        ContactSystem::time_step(self)
+    }
+    fn speed(&self) -> f64 {
+        ContactSystem::speed(self)
+    }
+    fn lags(&self) -> [f64; WHEELS] {
+        ContactSystem::lags(self)
+    }
+    fn simulate(
+        &self,
+        r: &[Vec<f64>],
+        steps: usize,
+        visit: &mut dyn FnMut(usize, &Responses),
+    ) -> Result<()> {
+        let mut run = self.start();
+        for n in 0..steps {
+            let rn: [f64; WHEELS] = std::array::from_fn(|j| r[j][n]);
+            let s = self.step(&mut run, &rn)?;
+            visit(n, &s.responses);
+        }
+        if !run.state.u.iter().all(|x| x.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "time-domain response",
+                omega: 0.0,
+            });
+        }
+        Ok(())
+    }
+}
+
 /// The Welch segment of a record of `n` steps of `h` s: the largest power of two of steps up to
 /// 4 s and up to the record (at least 8).
 fn segment_points(n: usize, h: f64) -> usize {
@@ -645,7 +774,7 @@ impl MonteCarloResult {
 }
 
 impl MonteCarlo {
-    /// Runs the samples of the fixed-contact system `sys` under `spectrum` (in parallel when
+    /// Runs the samples of the system `sys` (fixed or moving contact) under `spectrum` (in parallel when
     /// `parallel`; bit-identical to serial); `progress(done, total)` after each sample.
     ///
     /// # Errors
@@ -653,7 +782,7 @@ impl MonteCarlo {
     /// duration, warm-up or sample count; [`Error::NonFinite`] if the response overflows.
     pub fn run(
         &self,
-        sys: &FixedContact,
+        sys: &dyn CoupledSimulation,
         spectrum: &dyn crate::irregularity::IrregularitySpectrum,
         parallel: bool,
         progress: &(dyn Fn(usize, usize) + Sync),
@@ -687,22 +816,15 @@ impl MonteCarlo {
             wavelength_max: (speed / self.band_hz.0).min(steps as f64 * speed * h),
         };
         let shifts: Vec<f64> = sys.lags().iter().map(|t| t * speed).collect();
-        let p0 = sys.p0;
         let done = std::sync::atomic::AtomicUsize::new(0);
         let one = |index: u64| -> Result<SampleStats> {
             let r = crate::profile::sample_shifted(spectrum, &spec, self.seed, index, &shifts)?;
-            let mut st = State::rest(sys.len());
             let mut sq = [0.0; 7];
             let mut lost = [0usize; 4];
             let mut rec = Vec::new();
             let mut series: Vec<[f64; 7]> = Vec::with_capacity(steps - warm);
-            let mut f = vec![0.0; sys.len()];
-            for n in 0..steps {
-                let rn: [f64; WHEELS] = std::array::from_fn(|j| r[j][n]);
-                sys.load_into(&rn, &mut f);
-                newmark_step(sys, &mut st, &f);
+            sys.simulate(&r, steps, &mut |n, o| {
                 if n >= warm {
-                    let o = sys.responses(&st, &rn);
                     let y = [
                         o.vehicle_acceleration[0],
                         o.vehicle_acceleration[2],
@@ -715,9 +837,8 @@ impl MonteCarlo {
                     for (s, v) in sq.iter_mut().zip(&y) {
                         *s += v * v;
                     }
-                    for (l, f) in lost.iter_mut().zip(&y[3..]) {
-                        // the dynamic force pulls the wheel off when p0 + f < 0 (compression +)
-                        if p0 + f < 0.0 {
+                    for (l, &gone) in lost.iter_mut().zip(&o.contact_lost) {
+                        if gone {
                             *l += 1;
                         }
                     }
@@ -726,13 +847,7 @@ impl MonteCarlo {
                     }
                     series.push(y);
                 }
-            }
-            if !st.u.iter().all(|x| x.is_finite()) {
-                return Err(Error::NonFinite {
-                    what: "time-domain response",
-                    omega: 0.0,
-                });
-            }
+            })?;
             let m = (steps - warm) as f64;
             let seg = segment_points(series.len(), h);
             let mut welch: Vec<[f64; 7]> = Vec::new();
