@@ -148,10 +148,47 @@ fn time_domain(c: &mut Criterion) {
         seed: 1,
     };
     let spectrum = railvib::irregularity::PaperComposite::new();
-    g.sample_size(10);
     g.bench_function("monte_carlo_sample_2s_0.5_1000hz", |b| {
         b.iter(|| mc.run(&sys, &spectrum, false, &|_, _| {}).unwrap())
     });
+    // the general system (contact forces as unknowns): fixed points, linear and Hertz, and
+    // moving points on tracks of 100–1600 m (the cost per step against the track's length)
+    use railvib::time::{ContactLaw, ContactOptions, ContactSystem, Motion};
+    let h = 1.0 / 16000.0;
+    let speed = 100.0 / 3.6;
+    let options = |law, motion| ContactOptions {
+        first_wheel_offset: 0.27,
+        margin: 20.0,
+        speed,
+        time_step: h,
+        law,
+        motion,
+    };
+    let r = [1e-5, 0.0, -1e-5, 0.0];
+    for (name, law) in [("linear", ContactLaw::Linear), ("hertz", ContactLaw::Hertz)] {
+        let sys = ContactSystem::new(&v, &track, &options(law, Motion::Fixed)).unwrap();
+        let mut run = sys.start();
+        g.bench_function(format!("contact_step_fixed_{name}_20m"), |b| {
+            b.iter(|| sys.step(&mut run, black_box(&r)).unwrap())
+        });
+    }
+    for length in [100.0, 400.0, 1600.0] {
+        let travel = length - 70.0;
+        let motion = Motion::Moving {
+            travel_m: travel,
+            track_length_m: length,
+        };
+        let sys = ContactSystem::new(&v, &track, &options(ContactLaw::Linear, motion)).unwrap();
+        let mut run = sys.start();
+        g.bench_function(format!("contact_step_moving_linear_{length}m"), |b| {
+            b.iter(|| {
+                if run.travelled + speed * h > travel {
+                    run = sys.start();
+                }
+                sys.step(&mut run, black_box(&r)).unwrap()
+            })
+        });
+    }
     g.finish();
 }
 

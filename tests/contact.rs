@@ -368,3 +368,53 @@ fn a_short_track_is_refused_by_name() {
         "{e}"
     );
 }
+
+/// At 20 km/h the moving load hardly matters: Monte Carlo σ of every wheel force and of the car
+/// body in the moving mode within 1 % of the fixed mode's on the same profiles (measured 0.3 %;
+/// at 100–300 km/h the leading wheelsets differ by 2–7 %, the README's table).
+#[test]
+fn slow_moving_vehicle_agrees_with_fixed_contact() {
+    use railvib::irregularity::PaperComposite;
+    use railvib::time::MonteCarlo;
+    let (v, t) = (VehicleParams::default(), track());
+    let speed = 20.0 / 3.6;
+    let h = 1.0 / 3200.0;
+    let mc = MonteCarlo {
+        band_hz: (2.0, 200.0),
+        duration_s: 2.0,
+        warm_up_s: 0.5,
+        samples: 4,
+        seed: 2008,
+    };
+    let steps = (2.5f64 / h).ceil();
+    let fixed = FixedContact::new(&v, &t, 0.27, 20.0, speed, h).unwrap();
+    let moving = ContactSystem::new(
+        &v,
+        &t,
+        &ContactOptions {
+            first_wheel_offset: 0.27,
+            ..options(
+                speed,
+                h,
+                ContactLaw::Linear,
+                Motion::Moving {
+                    travel_m: steps * h * speed,
+                    track_length_m: 0.0,
+                },
+            )
+        },
+    )
+    .unwrap();
+    let spectrum = PaperComposite::new();
+    let a = mc.run(&fixed, &spectrum, true, &|_, _| {}).unwrap();
+    let b = mc.run(&moving, &spectrum, true, &|_, _| {}).unwrap();
+    for k in [0, 3, 4, 5, 6] {
+        let rel = (a.std[k] - b.std[k]).abs() / a.std[k];
+        assert!(
+            rel < 1e-2,
+            "response {k}: {} vs {} ({rel:e})",
+            a.std[k],
+            b.std[k]
+        );
+    }
+}

@@ -288,3 +288,29 @@ fn monte_carlo_example_prints_its_table() {
         }
     }
 }
+
+/// The README's tables of moving against fixed and Hertz against linear contact are this
+/// example's output, line for line (same seeds: the runs are reproducible and serial = parallel).
+#[test]
+fn contact_models_example_prints_the_readme_tables() {
+    let out = run("contact_models", &[]);
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let block = readme
+        .split("<!-- contact_models:begin -->")
+        .nth(1)
+        .and_then(|r| r.split("<!-- contact_models:end -->").next())
+        .expect("README has the contact_models block");
+    let rows = |t: &str| -> Vec<String> {
+        t.lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .map(String::from)
+            .collect()
+    };
+    assert_eq!(rows(block), rows(&out));
+    let v: serde_json::Value =
+        serde_json::from_str(run("contact_models", &["--json"]).trim()).unwrap();
+    assert_eq!(v["moving"].as_array().unwrap().len(), 3);
+    assert_eq!(v["hertz"].as_array().unwrap().len(), 2);
+}

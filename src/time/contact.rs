@@ -99,6 +99,8 @@ pub struct ContactSystem {
     lags: [f64; WHEELS],
     law: ContactLaw,
     moving: bool,
+    /// How far the vehicle may travel, m (the track covers it).
+    travel: f64,
     x0: [f64; WHEELS],
     track: Track<c64>,
     chain: FiniteChain<c64>,
@@ -131,6 +133,8 @@ pub struct ContactRun {
     cache: [Option<ElementColumns>; WHEELS],
     delta: [f64; WHEELS],
     rhs: Vec<f64>,
+    xm: Vec<f64>,
+    xc: Vec<f64>,
 }
 
 /// What one step of a [`ContactSystem`] gives.
@@ -201,8 +205,8 @@ impl ContactSystem {
         let x0 = model.wheel_positions();
         let lags = model.lags(speed);
         let (lo, hi) = (x0[0], x0[WHEELS - 1]);
-        let (moving, cover, margin) = match motion {
-            Motion::Fixed => (false, vec![lo, hi], margin),
+        let (moving, travel, cover, margin) = match motion {
+            Motion::Fixed => (false, 0.0, vec![lo, hi], margin),
             Motion::Moving {
                 travel_m,
                 track_length_m,
@@ -224,7 +228,7 @@ impl ContactSystem {
                         ),
                     });
                 };
-                (true, vec![lo - travel_m, hi], margin)
+                (true, travel_m, vec![lo - travel_m, hi], margin)
             }
         };
         let TrackBands {
@@ -252,6 +256,7 @@ impl ContactSystem {
             lags,
             law,
             moving,
+            travel,
             x0,
             track: t,
             chain,
@@ -330,6 +335,11 @@ impl ContactSystem {
         self.delta_s
     }
 
+    /// How far the vehicle may travel, m (0 with fixed contact points).
+    pub fn travel(&self) -> f64 {
+        self.travel
+    }
+
     /// The static load of one wheel `P_0`, N.
     pub fn static_wheel_load(&self) -> f64 {
         self.p0
@@ -345,6 +355,8 @@ impl ContactSystem {
             cache: std::array::from_fn(|_| None),
             delta: [0.0; WHEELS],
             rhs: vec![0.0; self.len()],
+            xm: vec![0.0; self.len()],
+            xc: vec![0.0; self.len()],
         }
     }
 
@@ -402,8 +414,9 @@ impl ContactSystem {
     /// the wheels at the end of the step are `r` (m).
     ///
     /// # Errors
-    /// [`Error::Singular`] if the contact equations cannot be solved (Newton fails to converge
-    /// in 100 iterations, or a singular compliance).
+    /// [`Error::InvalidParameter`] naming `travel_m` when the step would take the vehicle
+    /// beyond the travel the track was built for; [`Error::Singular`] if the contact equations
+    /// cannot be solved (Newton fails to converge in 100 iterations, or a singular compliance).
     pub fn step(&self, run: &mut ContactRun, r: &[f64; WHEELS]) -> Result<ContactStep> {
         let (nt, h) = (self.nt, self.h);
         let (c1, c2) = (4.0 / (h * h), 4.0 / h);
@@ -413,8 +426,17 @@ impl ContactSystem {
             cache,
             delta,
             rhs,
+            xm,
+            xc,
         } = run;
         let s_next = *travelled + if self.moving { self.speed * h } else { 0.0 };
+        if s_next > self.travel * (1.0 + 1e-12) + 1e-12 {
+            return Err(Error::InvalidParameter {
+                name: "travel_m",
+                value: self.travel,
+                allowed: "at least the distance stepped: the vehicle would leave the track",
+            });
+        }
         // the contact elements' columns and shape values at the end of the step
         let shapes: [Vec<f64>; WHEELS] = std::array::from_fn(|i| {
             let x = self.wheel_position(i, s_next);
@@ -427,12 +449,10 @@ impl ContactSystem {
             )
         });
         // rhs = M (c1 u + c2 v + a) + C (2/h u + v), track and vehicle
-        let xm: Vec<f64> = (0..self.len())
-            .map(|i| c1 * st.u[i] + c2 * st.v[i] + st.a[i])
-            .collect();
-        let xc: Vec<f64> = (0..self.len())
-            .map(|i| 2.0 / h * st.u[i] + st.v[i])
-            .collect();
+        for i in 0..self.len() {
+            xm[i] = c1 * st.u[i] + c2 * st.v[i] + st.a[i];
+            xc[i] = 2.0 / h * st.u[i] + st.v[i];
+        }
         rhs.iter_mut().for_each(|v| *v = 0.0);
         self.mb
             .apply_pair(&xm[..nt], &self.cb, &xc[..nt], &mut rhs[..nt]);
