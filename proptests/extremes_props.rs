@@ -248,25 +248,36 @@ fn valid_extreme_track() -> impl Strategy<Value = TrackParams> {
         valid_loss_angle(),
         prop_oneof![4 => Just(1usize), 1 => Just(MAX_ELEMENTS_PER_SPAN), 2 => 1usize..8],
         (valid_positive(d.damping_reference_hz), any::<bool>()),
+        (
+            railvib::strategies::rail_model(),
+            valid_positive(d.rail_shear_stiffness),
+            valid_positive(d.rail_rotary_inertia),
+        ),
     )
         .prop_map(
-            |((a, b, c, e), (f, g, h, l), nu, ne, (fref, viscous))| TrackParams {
-                rail_mass_per_length: a,
-                rail_bending_stiffness: b,
-                sleeper_mass: c,
-                ballast_mass: e,
-                railpad_stiffness: f,
-                ballast_stiffness: g,
-                subgrade_stiffness: h,
-                sleeper_spacing: l,
-                loss_angle: nu,
-                elements_per_span: ne,
-                damping: if viscous {
-                    railvib::track::Damping::Viscous
-                } else {
-                    railvib::track::Damping::Hysteretic
-                },
-                damping_reference_hz: fref,
+            |((a, b, c, e), (f, g, h, l), nu, ne, (fref, viscous), (model, kga, rho_i))| {
+                TrackParams {
+                    rail_mass_per_length: a,
+                    rail_bending_stiffness: b,
+                    sleeper_mass: c,
+                    ballast_mass: e,
+                    railpad_stiffness: f,
+                    ballast_stiffness: g,
+                    subgrade_stiffness: h,
+                    sleeper_spacing: l,
+                    loss_angle: nu,
+                    elements_per_span: ne,
+                    damping: if viscous {
+                        railvib::track::Damping::Viscous
+                    } else {
+                        railvib::track::Damping::Hysteretic
+                    },
+                    damping_reference_hz: fref,
+                    rail_model: model,
+                    rail_shear_stiffness: kga,
+                    rail_rotary_inertia: rho_i,
+                    rail_element: railvib::track::RailElement::Finite,
+                }
             },
         )
 }

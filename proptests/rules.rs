@@ -37,6 +37,13 @@ pub fn first_invalid_track(t: &TrackParams) -> Option<&'static str> {
     if !(1..=64).contains(&t.elements_per_span) {
         return Some("elements_per_span");
     }
+    // the rail models' own fields, for every model: κGA > 0, ρI ≥ 0
+    if bad_positive(t.rail_shear_stiffness) {
+        return Some("rail_shear_stiffness");
+    }
+    if !(t.rail_rotary_inertia.is_finite() && t.rail_rotary_inertia >= 0.0) {
+        return Some("rail_rotary_inertia");
+    }
     // the cell's matrices must be representable
     let le = t.sleeper_spacing / t.elements_per_span as f64;
     let ei = t.rail_bending_stiffness;
@@ -56,6 +63,18 @@ pub fn first_invalid_track(t: &TrackParams) -> Option<&'static str> {
     }
     if !(2.0 * std::f64::consts::PI * t.damping_reference_hz).is_finite() {
         return Some("damping_reference_hz");
+    }
+    // then the Timoshenko element's φ = 12 EI/(κGA l_e²) with 70 φ², and the rotary mass
+    // ρI/l_e, ρI l_e
+    let phi = 12.0 * ei / (t.rail_shear_stiffness * le * le);
+    if t.rail_model == railvib::track::RailModel::Timoshenko && !(70.0 * phi * phi).is_finite() {
+        return Some("rail_shear_stiffness");
+    }
+    let ri = t.rail_rotary_inertia;
+    if t.rail_model != railvib::track::RailModel::EulerBernoulli
+        && !((36.0 * ri / le).is_finite() && (10.0 * ri * le).is_finite())
+    {
+        return Some("rail_rotary_inertia");
     }
     None
 }

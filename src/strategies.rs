@@ -46,14 +46,38 @@ fn scaled_track(f: [f64; 8], nu: f64, ne: usize) -> TrackParams {
     }
 }
 
-/// A track with every parameter within ±50 % of Table 2 (one element per span).
+/// A track with every parameter within ±50 % of Table 2 (one element per span), any rail model
+/// ([`rail_model`]) with κGA and ρI within ±50 % of their defaults.
 pub fn track_params() -> impl Strategy<Value = TrackParams> {
-    (proptest::array::uniform8(factor(0.5, 1.5)), loss_angle())
-        .prop_map(|(f, nu)| scaled_track(f, nu, 1))
+    (
+        proptest::array::uniform8(factor(0.5, 1.5)),
+        loss_angle(),
+        rail_model(),
+        proptest::array::uniform2(factor(0.5, 1.5)),
+    )
+        .prop_map(|(f, nu, model, g)| {
+            let p = scaled_track(f, nu, 1);
+            TrackParams {
+                rail_model: model,
+                rail_shear_stiffness: p.rail_shear_stiffness * g[0],
+                rail_rotary_inertia: p.rail_rotary_inertia * g[1],
+                ..p
+            }
+        })
+}
+
+/// The rail's beam theory: each of the three equally often.
+pub fn rail_model() -> impl Strategy<Value = crate::track::RailModel> {
+    use crate::track::RailModel;
+    prop_oneof![
+        Just(RailModel::EulerBernoulli),
+        Just(RailModel::Rayleigh),
+        Just(RailModel::Timoshenko)
+    ]
 }
 
 /// A track with every parameter within ±90 % of Table 2, ν in [0, 0.5] (exact 0 included) and
-/// 1–4 elements per span: the numerical envelope of issue #7.
+/// 1–4 elements per span: the numerical envelope of issue #7 (Euler–Bernoulli rail).
 pub fn track_params_wide() -> impl Strategy<Value = TrackParams> {
     (
         proptest::array::uniform8(factor(0.1, 1.9)),
@@ -116,7 +140,7 @@ pub fn hostile_f64() -> impl Strategy<Value = f64> {
 /// A track whose every field comes from [`hostile_f64`] (and any `elements_per_span`, either
 /// damping model).
 pub fn hostile_track_params() -> impl Strategy<Value = TrackParams> {
-    (proptest::array::uniform10(hostile_f64()), 0usize..3000).prop_map(|(v, ne)| TrackParams {
+    (proptest::array::uniform12(hostile_f64()), 0usize..3000).prop_map(|(v, ne)| TrackParams {
         rail_mass_per_length: v[0],
         rail_bending_stiffness: v[1],
         sleeper_mass: v[2],
@@ -133,6 +157,14 @@ pub fn hostile_track_params() -> impl Strategy<Value = TrackParams> {
             crate::track::Damping::Viscous
         },
         damping_reference_hz: v[9],
+        rail_shear_stiffness: v[10],
+        rail_rotary_inertia: v[11],
+        rail_model: match ne % 3 {
+            0 => crate::track::RailModel::EulerBernoulli,
+            1 => crate::track::RailModel::Rayleigh,
+            _ => crate::track::RailModel::Timoshenko,
+        },
+        rail_element: crate::track::RailElement::Finite,
     })
 }
 

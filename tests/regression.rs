@@ -144,8 +144,9 @@ fn fig8_damping_sigmas() {
 }
 
 /// The sensitivity table (README "Results against the paper"): the force σ with the band's upper
-/// limit at 100 and 2000 Hz, with 2 and 4 elements per span, and the bogie acceleration and the
-/// force with eq. 30's short-wave part read literally per rad/m.
+/// limit at 100 and 2000 Hz, with 2 and 4 elements per span, with Euler–Bernoulli, Rayleigh and
+/// Timoshenko rails (12 elements per span), and the bogie acceleration and the force with eq.
+/// 30's short-wave part read literally per rad/m.
 #[test]
 fn sensitivity_rows() {
     let rows = sensitivity();
@@ -182,6 +183,32 @@ fn sensitivity_rows() {
         "force sigma 4 elements",
         get("4 elements per span").wheel1_force_std_n,
         18.97e3,
+        5e-4,
+    );
+    // the rail's beam theory, 12 elements per span: Rayleigh within 0.04 % of Euler–Bernoulli,
+    // Timoshenko's shear softens the rail and lowers the force σ by 8 % (18.97 → 17.46 kN)
+    pin(
+        "force sigma Euler-Bernoulli 12 elements",
+        get("Euler-Bernoulli rail, 12 elements per span").wheel1_force_std_n,
+        18.97e3,
+        5e-4,
+    );
+    pin(
+        "force sigma Rayleigh 12 elements",
+        get("Rayleigh rail, 12 elements per span").wheel1_force_std_n,
+        18.96e3,
+        5e-4,
+    );
+    pin(
+        "force sigma Timoshenko 12 elements",
+        get("Timoshenko rail, 12 elements per span").wheel1_force_std_n,
+        17.46e3,
+        5e-4,
+    );
+    pin(
+        "bogie sigma Timoshenko 12 elements",
+        get("Timoshenko rail, 12 elements per span").bogie1_acc_std_m_s2,
+        0.4049,
         5e-4,
     );
     let lit = get("eq. 30 short-wave part literally per rad/m");

@@ -416,6 +416,27 @@ pub fn sensitivity<A: Field>(base: &Scenario) -> Result<Vec<SensitivityRow>> {
             sigmas: fig6_symplectic::<A>(&c)?.sigmas,
         });
     }
+    // the rail's beam theory (two UIC60 rails: κGA = 4.97e8 N, ρI = 0.48 kg m), each with 12
+    // elements per span (converged to 0.1 % in σ for Euler–Bernoulli and Rayleigh; the
+    // Timoshenko element converges as h², tests/rail.rs)
+    for (model, name) in [
+        (crate::track::RailModel::EulerBernoulli, "Euler-Bernoulli"),
+        (crate::track::RailModel::Rayleigh, "Rayleigh"),
+        (crate::track::RailModel::Timoshenko, "Timoshenko"),
+    ] {
+        let c = Scenario {
+            track: TrackParams {
+                elements_per_span: 12,
+                rail_model: model,
+                ..base.track
+            },
+            ..base.clone()
+        };
+        rows.push(SensitivityRow {
+            reading: format!("{name} rail, 12 elements per span"),
+            sigmas: fig6_symplectic::<A>(&c)?.sigmas,
+        });
+    }
     Ok(rows)
 }
 

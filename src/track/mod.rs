@@ -1,8 +1,9 @@
 //! The periodic ballasted track of the paper's Section 4.2, built on [`crate::periodic`].
 //!
-//! One cell is one sleeper span of length `l`: the pair of rails as a single Euler–Bernoulli
-//! beam (flexural rigidity `EI`, mass per length `m_r`), discretised by `elements_per_span`
-//! Hermite elements (1 in the paper), resting at its right-hand node on a railpad `k_p`, a
+//! One cell is one sleeper span of length `l`: the pair of rails as a single beam (flexural
+//! rigidity `EI`, mass per length `m_r`; Euler–Bernoulli in the paper, Rayleigh or Timoshenko by
+//! [`TrackParams::rail_model`], see [`rail`]), discretised by `elements_per_span` elements (1
+//! Hermite element in the paper), resting at its right-hand node on a railpad `k_p`, a
 //! sleeper `m_s`, ballast stiffness `k_b`, a ballast mass `m_b` and the subgrade `k_f`.
 //! With one element the cell has the paper's 6 dofs `(w_a, θ_a, w_b, θ_b, u_s, u_b)` and
 //! ```text
@@ -23,6 +24,9 @@
 //! left face `x = c l` is over a sleeper (the sleeper of cell `c − 1`).
 
 pub mod fem;
+pub mod rail;
+
+pub use rail::{RailElement, RailModel, RailSection};
 
 use crate::error::{positive, Error, Result};
 use crate::periodic::{ChainPoint, InfiniteChain, Partition, PeriodicCell};
@@ -53,6 +57,12 @@ pub mod defaults {
     pub const ELEMENTS_PER_SPAN: usize = 1;
     /// Reference frequency of viscous track damping, Hz (where it equals the hysteretic).
     pub const DAMPING_REFERENCE_HZ: f64 = 50.0;
+    /// Shear stiffness `κGA` of the pair of rails, N: two UIC60 rails (Thompson, *Railway
+    /// Noise and Vibration*, 2009; used with [`super::RailModel::Timoshenko`] only).
+    pub const RAIL_SHEAR_STIFFNESS: f64 = 4.97e8;
+    /// Rotary inertia `ρI` of the pair of rails per length, kg·m: two UIC60 rails (as above;
+    /// used with [`super::RailModel::Rayleigh`] and [`super::RailModel::Timoshenko`]).
+    pub const RAIL_ROTARY_INERTIA: f64 = 0.48;
 }
 
 /// How the loss angle ν damps the track's stiffnesses.
@@ -134,8 +144,17 @@ pub struct TrackParams {
     pub sleeper_spacing: f64,
     /// Hysteretic loss angle ν, rad.
     pub loss_angle: f64,
-    /// Euler–Bernoulli elements per sleeper span.
+    /// Rail elements per sleeper span.
     pub elements_per_span: usize,
+    /// The rail's beam theory (default Euler–Bernoulli, the paper's).
+    pub rail_model: RailModel,
+    /// Shear stiffness `κGA` of the pair of rails, N (default 4.97e8; Timoshenko only).
+    pub rail_shear_stiffness: f64,
+    /// Rotary inertia `ρI` of the pair of rails per length, kg·m (default 0.48; Rayleigh and
+    /// Timoshenko).
+    pub rail_rotary_inertia: f64,
+    /// How a span is discretised (default finite elements).
+    pub rail_element: RailElement,
     /// Hysteretic or viscous damping of the stiffnesses.
     pub damping: Damping,
     /// The frequency where viscous damping equals the hysteretic, Hz (used with
@@ -157,6 +176,10 @@ impl Default for TrackParams {
             sleeper_spacing: SLEEPER_SPACING,
             loss_angle: LOSS_ANGLE,
             elements_per_span: ELEMENTS_PER_SPAN,
+            rail_model: RailModel::EulerBernoulli,
+            rail_shear_stiffness: RAIL_SHEAR_STIFFNESS,
+            rail_rotary_inertia: RAIL_ROTARY_INERTIA,
+            rail_element: RailElement::Finite,
             damping: Damping::Hysteretic,
             damping_reference_hz: DAMPING_REFERENCE_HZ,
         }
@@ -184,6 +207,19 @@ impl TrackParams {
                 name: "elements_per_span",
                 value: self.elements_per_span as f64,
                 allowed: "an integer in 1..=64",
+            });
+        }
+        positive("rail_shear_stiffness", self.rail_shear_stiffness)?;
+        crate::error::non_negative("rail_rotary_inertia", self.rail_rotary_inertia)?;
+        if self.rail_element == RailElement::Exact {
+            return Err(Error::InvalidInput {
+                name: "rail_element",
+                reason: "\"exact\" is not available in the track model yet (a contact inside a \
+                         span needs the span's frequency-dependent shape functions); \
+                         track::rail::exact_span_stiffness gives the span's exact dynamic \
+                         stiffness, and \"finite\" with enough elements_per_span converges \
+                         to it"
+                    .into(),
             });
         }
         self.representable()
@@ -235,7 +271,39 @@ impl TrackParams {
                 });
             }
         }
+        // the rail element's polynomials in φ = 12 EI/(κGA l_e²) and its rotary mass ρI/l_e,
+        // ρI l_e (rail::element_matrices)
+        let phi = 12.0 * self.rail_bending_stiffness / (self.rail_shear_stiffness * le * le);
+        if self.rail_model == RailModel::Timoshenko && !(70.0 * phi * phi).is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "rail_shear_stiffness",
+                value: self.rail_shear_stiffness,
+                allowed:
+                    "finite, > 0 and such that phi = 12 EI / (kGA l_e^2) and 70 phi^2 are finite",
+            });
+        }
+        let ri = self.rail_rotary_inertia;
+        if self.rail_model != RailModel::EulerBernoulli
+            && !((36.0 * ri / le).is_finite() && (10.0 * ri * le).is_finite())
+        {
+            return Err(Error::InvalidParameter {
+                name: "rail_rotary_inertia",
+                value: ri,
+                allowed: "finite, >= 0 and such that 36 rhoI / l_e and 10 rhoI l_e are finite",
+            });
+        }
         Ok(())
+    }
+
+    /// The rail's section as its beam theory sees it.
+    pub fn rail_section(&self) -> RailSection {
+        RailSection::new(
+            self.rail_model,
+            self.rail_bending_stiffness,
+            self.rail_mass_per_length,
+            self.rail_shear_stiffness,
+            self.rail_rotary_inertia,
+        )
     }
 
     /// Same parameters with another loss angle.
@@ -292,14 +360,15 @@ pub fn shape_functions(xi: f64, l: f64) -> [f64; 4] {
 
 /// The stiffness and mass of one track cell (real, SI), dofs in the order
 /// `(w_0, θ_0, w_1, θ_1, …, w_ne, θ_ne, u_sleeper, u_ballast)`; the pad is under node `ne`.
+/// The rail elements are [`rail::element_matrices`] of the track's [`RailSection`] (the
+/// Hermite element of [`beam_stiffness`] and [`beam_mass`] for Euler–Bernoulli).
 pub fn cell_matrices(p: &TrackParams) -> (Array2<f64>, Array2<f64>) {
     let ne = p.elements_per_span;
     let le = p.sleeper_spacing / ne as f64;
     let nd = 2 * (ne + 1) + 2;
     let mut k = Array2::<f64>::zeros((nd, nd));
     let mut m = Array2::<f64>::zeros((nd, nd));
-    let ke = beam_stiffness(p.rail_bending_stiffness, le);
-    let me = beam_mass(p.rail_mass_per_length, le);
+    let (ke, me) = rail::element_matrices(&p.rail_section(), le);
     for e in 0..ne {
         for r in 0..4 {
             for c in 0..4 {
@@ -406,12 +475,13 @@ impl<A: Field> Track<A> {
     }
 
     /// The rail's shape vector at offset `xi` ∈ [0, l] (m) in a cell, over the cell's dofs in
-    /// their original order: the Hermite shape functions of the element containing `xi`.
+    /// their original order: the shape functions of the element containing `xi` (Hermite's
+    /// for Euler–Bernoulli and Rayleigh, [`rail::element_shape`] for Timoshenko).
     pub fn rail_shape(&self, xi: f64) -> Array1<f64> {
         let ne = self.params.elements_per_span;
         let le = self.params.sleeper_spacing / ne as f64;
         let e = ((xi / le).floor().max(0.0) as usize).min(ne - 1);
-        let n = shape_functions(xi - e as f64 * le, le);
+        let n = rail::element_shape(&self.params.rail_section(), xi - e as f64 * le, le);
         let mut v = Array1::<f64>::zeros(self.cell.dofs());
         for (j, nj) in n.iter().enumerate() {
             v[2 * e + j] = *nj;
