@@ -232,7 +232,13 @@ fn conditioning_at_the_band_edge() {
     assert!(median <= 4.0, "median at nu = 0.2: {median}");
     let w = 2.0 * PI * f_worst;
     let ch = track.solve(w).unwrap();
-    let mu_max = ch.waves().mu().iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let mu_max = ch
+        .waves()
+        .unwrap()
+        .mu()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
     // decay to 1e-12 on the way out and back, beyond the farthest point (cell 33)
     let half = ((1e-12f64.ln() / mu_max.ln()) / 2.0).ceil() as i64 + 40;
     assert!(half < 200_000, "{half}");

@@ -180,6 +180,7 @@ fn against_finite_chain<A: Field>(
     let ch = t.solve(omega).unwrap();
     let mu_max = ch
         .waves()
+        .unwrap()
         .mu()
         .iter()
         .map(|z| to_f64::<A>(z.abs()))

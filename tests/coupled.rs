@@ -354,12 +354,15 @@ fn fast_path_picks_the_same_waves_undamped() {
     }
 }
 
-/// No silent fallback. Undamped (ν = 0), the clamped interior of a cell (sleeper on its
-/// railpad under a clamped rail, ballast on the subgrade) resonates at the lower root of
-/// `det(K_ii − ω² M_ii) = 0` (64.5 Hz): there the kernel's modal condensation
-/// `r_k = 1/(λ_k − ω²)` has no digits left, so the two-dof kernel declines that frequency,
-/// LAPACK (a pivoted LU of `D_ii`) answers, and every way of asking says so — the transfer, a
-/// sweep's fallbacks, the allocation-free sweep — while the strict kernel returns the error.
+/// No silent fallback, and no silent wrong answer. Undamped (ν = 0), the clamped interior of a
+/// cell (sleeper on its railpad under a clamped rail, ballast on the subgrade) resonates at the
+/// lower root of `det(K_ii − ω² M_ii) = 0` (64.5 Hz): there the condensed blocks of the cell are
+/// dominated by `1/(λ_k − ω²)`, the two-dof kernel declines the frequency, and LAPACK's pivoted
+/// LU of `D_ii` used to answer — 14 % off (rail receptance 5.85e-11 m/N against 6.80e-11 a
+/// relative 1e-9 away): its semi-infinite stiffnesses fail the chain's own equations (backward
+/// error 0.1), so it now refuses too, naming the frequency, and every way of asking says so —
+/// the transfer, a sweep, the allocation-free sweep, the strict kernel. A relative 1e-7 away
+/// both answer, and agree (1e-8).
 #[test]
 fn a_declined_frequency_is_reported_not_hidden() {
     use railvib::coupled::{Solver, SolverChoice};
@@ -385,44 +388,45 @@ fn a_declined_frequency_is_reported_not_hidden() {
     let w = ((-b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)).sqrt();
     let f = w / (2.0 * PI);
     assert!((f - 64.49).abs() < 0.01, "{f}");
-    let got = m.transfer(w).unwrap();
-    assert_eq!(got.solver, Solver::Lapack);
-    let reason = got.fallback.clone().expect("the fallback is reported");
-    assert!(reason.contains("interior"), "{reason}");
-    // the fallback is the LAPACK path itself, to the bit
-    let lapack = m.clone().with_solver(SolverChoice::Lapack).unwrap();
-    assert_eq!(lapack.plan().solver(), Solver::Lapack);
-    let direct = lapack.transfer(w).unwrap();
-    assert!(direct.fallback.is_none());
-    assert!(got.h.iter().zip(&direct.h).all(|(a, b)| a == b));
-    // a neighbouring frequency is the kernel's
-    let near = m.transfer(w * 1.01).unwrap();
-    assert_eq!((near.solver, near.fallback), (Solver::TwoDofKernel, None));
-    // the strict kernel refuses, naming the matrix and the frequency
-    let strict = m.clone().with_solver(SolverChoice::TwoDofKernel).unwrap();
-    match strict.transfer(w) {
-        Err(Error::Singular { what, omega }) => {
-            assert!(what.contains("interior"), "{what}");
+    let refused = |r: railvib::Result<railvib::coupled::Transfer<c64>>, what: &str| match r {
+        Err(Error::Singular { what: got, omega }) => {
+            assert!(got.contains(what), "{got}");
             assert_eq!(omega, w);
         }
         other => panic!(
-            "expected the kernel's refusal, got {:?}",
+            "expected a refusal at {f} Hz, got {:?}",
             other.map(|t| t.solver)
         ),
-    }
-    // sweeps count it
+    };
+    // the model (kernel, then LAPACK) and LAPACK alone refuse: S's stiffnesses fail the check
+    refused(m.transfer(w), "do not satisfy the chain's equations");
+    let lapack = m.clone().with_solver(SolverChoice::Lapack).unwrap();
+    assert_eq!(lapack.plan().solver(), Solver::Lapack);
+    refused(lapack.transfer(w), "do not satisfy the chain's equations");
+    // the strict kernel refuses, naming the interior
+    let strict = m.clone().with_solver(SolverChoice::TwoDofKernel).unwrap();
+    refused(strict.transfer(w), "interior");
+    // a neighbouring frequency is the kernel's, and LAPACK agrees there
+    let near = m.transfer(w * (1.0 + 1e-7)).unwrap();
+    assert_eq!(
+        (near.solver, near.fallback.clone()),
+        (Solver::TwoDofKernel, None)
+    );
+    let l = lapack.transfer(w * (1.0 + 1e-7)).unwrap();
+    let scale = l.h.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let diff = (&near.h - &l.h)
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    assert!(diff <= 1e-8 * scale, "{diff:e}");
+    // sweeps through it are errors naming it, not silent substitutes
     let grid = [0.5 * f, f, 2.0 * f];
     let sp = PaperComposite::new();
-    let sweep = m
+    assert!(m
         .psd(&sp, 30.0, &grid, &[Response::CAR_BODY_ACCELERATION])
-        .unwrap();
-    assert_eq!(sweep.fallbacks.len(), 1, "{:?}", sweep.fallbacks);
-    assert_eq!(sweep.fallbacks[0].omega, 2.0 * PI * f);
-    assert_eq!(sweep.plan.solver(), Solver::TwoDofKernel);
+        .is_err());
     let mut out = vec![vec![0.0; grid.len()]; railvib::coupled::OUTPUTS];
-    let fb = m.psd_into(&sp, 30.0, &grid, &mut out).unwrap();
-    assert_eq!(fb, sweep.fallbacks);
-    // and the strict kernel's sweep is an error, not a silent substitute
+    assert!(m.psd_into(&sp, 30.0, &grid, &mut out).is_err());
     assert!(strict
         .psd(&sp, 30.0, &grid, &[Response::CAR_BODY_ACCELERATION])
         .is_err());

@@ -20,6 +20,7 @@ mod pem;
 mod periodic;
 mod profile;
 mod rail;
+mod reduction;
 mod regression;
 mod scenario;
 mod stats;

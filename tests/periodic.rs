@@ -82,7 +82,7 @@ fn monatomic_matches_closed_form<A: Field>() {
             let cell = monatomic::<A>(k, m, nu);
             let chain = cell.solve(re::<A>(omega)).unwrap();
             let (mu, g) = closed_form(k, m, nu, omega);
-            let got_mu = c64_of(chain.waves().mu()[0]);
+            let got_mu = c64_of(chain.waves().unwrap().mu()[0]);
             assert!(
                 crel(got_mu, mu) < t,
                 "nu={nu} w={omega}: mu {got_mu} vs {mu}"
@@ -119,7 +119,7 @@ fn undamped_choice_is_small_damping_limit<A: Field>() {
     let g1 = {
         let cell = monatomic::<A>(k, m, 1e-6);
         let ch = cell.solve(re::<A>(omega)).unwrap();
-        assert!(c64_of(ch.waves().mu()[0]).norm() < 1.0);
+        assert!(c64_of(ch.waves().unwrap().mu()[0]).norm() < 1.0);
         let p = ch.prepare(&cell.point(0, array![re::<A>(1.0), re::<A>(0.0)].view()));
         c64_of(ch.receptance(&p, &p))
     };

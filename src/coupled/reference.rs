@@ -28,7 +28,9 @@ impl<A: Field> CoupledModel<A> {
         crate::error::positive("omega", omega)?;
         let chain = self.track().solve(omega)?;
         let pts = self.prepare(&chain);
-        let wv = chain.waves();
+        let wv = chain
+            .waves()
+            .expect("Track::solve goes through S, so its chain has waves");
         let cond = wv.condensed();
         let n = cond.kaa().nrows();
         let nb = 2 * n;

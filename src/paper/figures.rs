@@ -755,7 +755,11 @@ pub fn track_tables<A: Field>(params: &TrackParams, f_hz: &[f64]) -> Result<Trac
     let mut rec = Vec::with_capacity(f_hz.len());
     for &f in f_hz {
         let chain = track.solve(2.0 * PI * f)?;
-        let mut mu: Vec<A> = chain.waves().mu().to_vec();
+        let mut mu: Vec<A> = chain
+            .waves()
+            .expect("Track::solve goes through S, so its chain has waves")
+            .mu()
+            .to_vec();
         mu.sort_by(|a, b| to_f64::<A>(a.abs()).total_cmp(&to_f64::<A>(b.abs())));
         let mut row = vec![f];
         for m in mu.iter().take(2) {

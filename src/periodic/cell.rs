@@ -324,6 +324,21 @@ impl<A: Field> PeriodicCell<A> {
         self.solve_unchecked(omega)
     }
 
+    /// Solves the infinite chain at `omega` without the transfer matrix: the semi-infinite
+    /// stiffnesses by cyclic reduction on the condensed blocks (see the `reduction` notes in
+    /// this module's documentation), for cells whose `S` is ill-conditioned or cannot be formed
+    /// (long cells, strongly evanescent waves). [`InfiniteChain::waves`] is then `None`.
+    ///
+    /// # Errors
+    /// As [`condense`](Self::condense); [`Error::Singular`] when a wave lies on the unit circle
+    /// (ν = 0 in a pass band: use [`solve`](Self::solve)) or at a resonance of the chain.
+    pub fn solve_by_reduction(&self, omega: A::Real) -> Result<InfiniteChain<A>> {
+        crate::error::non_negative("omega", to_f64::<A>(omega))?;
+        let cond = self.condense_unchecked(omega)?;
+        let (pa, pb) = super::reduction::semi_infinite(&cond)?;
+        InfiniteChain::from_stiffnesses(cond, &pa, &pb, None)
+    }
+
     /// [`solve`](Self::solve) for an `omega` the caller has validated (the sweeps' inner loop).
     pub(crate) fn solve_unchecked(&self, omega: A::Real) -> Result<InfiniteChain<A>> {
         InfiniteChain::new(Waves::from_condensed(self.condense_unchecked(omega)?)?)

@@ -3,15 +3,23 @@
 
 use super::*;
 use crate::error::Result;
-use crate::linalg::{dotu, inv};
+use crate::linalg::{dotu, fro, inv};
 use crate::scalar::Field;
 use ndarray::{concatenate, s, Array1, Array2, Axis};
+
+/// The largest backward error of `P_a = K_aa + K_ab T_a` (and of `P_b`) accepted from the
+/// transfer matrix's waves, in double precision (`4·10⁵ ε` of the scalar where that is larger:
+/// 4.8e-2 in single precision, where the envelope's corners keep about 2e-2). Accurate chains
+/// measure below 3e-13 (c64); a ten-span cell at 1 kHz, whose S has lost them, measures 0.1–1.4.
+pub const RICCATI_TOLERANCE: f64 = 1e-6;
 
 /// The infinite chain solved at one frequency: loaded-cell matrix (eq. 14) and the interface
 /// propagators `T_a`, `T_b` (eq. 15). Made by [`PeriodicCell::solve`].
 #[derive(Debug, Clone)]
 pub struct InfiniteChain<A: Field> {
-    pub(super) waves: Waves<A>,
+    /// The waves, when the chain was solved through `S` (not by cyclic reduction).
+    pub(super) waves: Option<Waves<A>>,
+    pub(super) cond: Condensed<A>,
     pub(super) z_inv: Array2<A>,
     pub(super) ta: Array2<A>,
     pub(super) tb: Array2<A>,
@@ -42,37 +50,72 @@ impl<A: Field> PreparedPoint<A> {
 
 impl<A: Field> InfiniteChain<A> {
     pub(super) fn new(waves: Waves<A>) -> Result<Self> {
-        let n = waves.cond.n;
-        let omega = waves.omega();
-        let mut z = waves.cond.kff.clone();
+        let (pa, pb) = (waves.pa.clone(), waves.pb.clone());
+        let cond = waves.cond.clone();
+        let chain = Self::from_stiffnesses(cond, &pa, &pb, Some(waves))?;
+        // The stiffnesses from S must solve the chain's own equations, P_a = K_aa + K_ab T_a
+        // and P_b = K_bb + K_ba T_b: where S has lost them (a long cell, whose most evanescent
+        // wave puts κ(S) beyond 1/ε) they do not, and the answer would be wrong — refuse.
+        // (relative to the size of the terms: a backward error, so that a cell whose condensed
+        // blocks are huge — an undamped interior resonance — is not refused for cancellation)
+        let c = &chain.cond;
+        let residual = |k: Array2<A>, kt: Array2<A>, t: &Array2<A>, p: &Array2<A>| {
+            let r = fro((&k + &kt.dot(t) - p).view());
+            r / (fro(k.view()) + fro(kt.view()) * fro(t.view()) + fro(p.view()))
+        };
+        let ra = residual(c.kaa(), c.kab(), &chain.ta, &pa);
+        let rb = residual(c.kbb(), c.kba(), &chain.tb, &pb);
+        let tol = RICCATI_TOLERANCE.max(4e5 * crate::scalar::eps::<A>());
+        if ra.max(rb) > tol || ra.is_nan() || rb.is_nan() {
+            return Err(crate::error::Error::Singular {
+                what: "semi-infinite stiffnesses from S do not satisfy the chain's equations (S lost them: a long cell or strongly evanescent waves): use PeriodicCell::solve_by_reduction",
+                omega: c.omega,
+            });
+        }
+        Ok(chain)
+    }
+
+    /// The chain from its condensed cell and semi-infinite stiffnesses.
+    pub(super) fn from_stiffnesses(
+        cond: Condensed<A>,
+        pa: &Array2<A>,
+        pb: &Array2<A>,
+        waves: Option<Waves<A>>,
+    ) -> Result<Self> {
+        let n = cond.n;
+        let omega = cond.omega;
+        let mut z = cond.kff.clone();
         {
             let mut zaa = z.slice_mut(s![..n, ..n]);
-            zaa += &waves.pb;
+            zaa += pb;
         }
         {
             let mut zbb = z.slice_mut(s![n.., n..]);
-            zbb += &waves.pa;
+            zbb += pa;
         }
         let z_inv = inv(&z, "loaded-cell stiffness (eq. 14)", omega)?;
-        let kbb_pa = waves.cond.kbb() + &waves.pa;
-        let kaa_pb = waves.cond.kaa() + &waves.pb;
-        let ta = -inv(&kbb_pa, "K_bb + P_a", omega)?.dot(&waves.cond.kba());
-        let tb = -inv(&kaa_pb, "K_aa + P_b", omega)?.dot(&waves.cond.kab());
+        let kbb_pa = cond.kbb() + pa;
+        let kaa_pb = cond.kaa() + pb;
+        let ta = -inv(&kbb_pa, "K_bb + P_a", omega)?.dot(&cond.kba());
+        let tb = -inv(&kaa_pb, "K_aa + P_b", omega)?.dot(&cond.kab());
         Ok(Self {
             waves,
+            cond,
             z_inv,
             ta,
             tb,
         })
     }
 
-    /// The waves at this frequency.
-    pub fn waves(&self) -> &Waves<A> {
-        &self.waves
+    /// The waves at this frequency, when the chain was solved through the transfer matrix
+    /// ([`PeriodicCell::solve`]); `None` after cyclic reduction
+    /// ([`PeriodicCell::solve_by_reduction`]).
+    pub fn waves(&self) -> Option<&Waves<A>> {
+        self.waves.as_ref()
     }
     /// Angular frequency in rad/s.
     pub fn omega(&self) -> f64 {
-        self.waves.omega()
+        self.cond.omega
     }
     /// `T_a = −(K_bb + P_a)⁻¹ K_ba`: `u_{k+1} = T_a u_k` right of a load.
     pub fn ta(&self) -> &Array2<A> {
@@ -85,8 +128,8 @@ impl<A: Field> InfiniteChain<A> {
 
     /// Prepares a point for use as load or observation at this frequency.
     pub fn prepare(&self, p: &ChainPoint<A>) -> PreparedPoint<A> {
-        let (load, interior) = self.waves.cond.condensed_load(&p.shape);
-        let nf = 2 * self.waves.cond.n;
+        let (load, interior) = self.cond.condensed_load(&p.shape);
+        let nf = 2 * self.cond.n;
         PreparedPoint {
             cell: p.cell,
             load,
@@ -123,7 +166,7 @@ impl<A: Field> InfiniteChain<A> {
     }
 
     fn interface_from_faces(&self, q: &Array1<A>, cell: i64, k: i64) -> Array1<A> {
-        let n = self.waves.cond.n;
+        let n = self.cond.n;
         if k > cell {
             let mut u = q.slice(s![n..]).to_owned();
             for _ in 0..(k - cell - 1) {
@@ -143,7 +186,7 @@ impl<A: Field> InfiniteChain<A> {
     /// this frequency). For beam shape functions this is the displacement at one point due to a
     /// unit force at another. By reciprocity it is symmetric in its two arguments.
     pub fn receptance(&self, obs: &PreparedPoint<A>, load: &PreparedPoint<A>) -> A {
-        let n = self.waves.cond.n;
+        let n = self.cond.n;
         let q = self.loaded_faces(load);
         if obs.cell == load.cell {
             return dotu(obs.load.view(), q.view())
@@ -171,7 +214,7 @@ impl<A: Field> InfiniteChain<A> {
             let ur = self.interface_from_faces(&q, load.cell, obs_cell + 1);
             concatenate![Axis(0), ul, ur]
         };
-        let c = &self.waves.cond;
+        let c = &self.cond;
         let mut interior = -c.dii_inv.dot(&c.dfi.t().dot(&faces));
         if obs_cell == load.cell {
             interior += &load.interior;

@@ -47,6 +47,12 @@
 //!
 //! Interfaces are numbered globally: interface `k` is the left face of cell `k`.
 //!
+//! # Without S
+//! `P_a` and `P_b` also solve the chain's own equations, `P_a = K_aa − K_ab (K_bb + P_a)⁻¹ K_ba`
+//! and its mirror image. [`PeriodicCell::solve_by_reduction`] finds them from the condensed
+//! blocks alone by cyclic reduction, for long cells whose S cannot be formed; and every chain
+//! solved through S is checked against these equations ([`RICCATI_TOLERANCE`]).
+//!
 //! # References
 //! F. Lu, D. Kennedy, F.W. Williams, J.H. Lin, J. Sound Vib. 317 (2008) 236–249, Section 4.1;
 //! W.X. Zhong, F.W. Williams, Proc. IMechE C 206 (1992) 371–379.
@@ -57,10 +63,11 @@ mod chain;
 mod condense;
 mod finite;
 pub(crate) mod kernel2;
+mod reduction;
 mod waves;
 
 pub use cell::{CellDamping, ChainPoint, Partition, PeriodicCell};
-pub use chain::{InfiniteChain, PreparedPoint};
+pub use chain::{InfiniteChain, PreparedPoint, RICCATI_TOLERANCE};
 pub use condense::Condensed;
 pub use finite::{FiniteChain, FiniteChainSolution};
 pub use waves::{symplectic_residual, Waves};

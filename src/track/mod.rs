@@ -24,6 +24,7 @@
 //! left face `x = c l` is over a sleeper (the sleeper of cell `c − 1`).
 
 pub mod fem;
+pub mod pattern;
 pub mod rail;
 
 pub use rail::{RailElement, RailModel, RailSection};
