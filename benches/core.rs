@@ -192,5 +192,58 @@ fn time_domain(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, one_frequency, sweeps, runs_by_speed, time_domain);
+/// The rail models and the super-cells: one coupled transfer per rail model (the kernel path;
+/// Timoshenko with 1 and 12 elements per span), the exact span's dynamic stiffness alone, and
+/// the infinite chain of a pattern of 1–20 spans by cyclic reduction (its cost against its
+/// number of spans).
+fn rail_models(c: &mut Criterion) {
+    use railvib::track::rail::exact_span_stiffness;
+    use railvib::track::{pattern::Pattern, RailModel};
+    let mut g = c.benchmark_group("rail_models");
+    for (name, model, ne) in [
+        ("euler_bernoulli_1", RailModel::EulerBernoulli, 1),
+        ("timoshenko_1", RailModel::Timoshenko, 1),
+        ("timoshenko_12", RailModel::Timoshenko, 12),
+    ] {
+        let p = TrackParams {
+            rail_model: model,
+            elements_per_span: ne,
+            ..TrackParams::default()
+        };
+        let m = paper_model(&p).unwrap();
+        g.bench_function(format!("transfer_{name}"), |b| {
+            b.iter(|| m.transfer(black_box(OMEGA)).unwrap())
+        });
+    }
+    let s = TrackParams {
+        rail_model: RailModel::Timoshenko,
+        ..TrackParams::default()
+    }
+    .rail_section();
+    g.bench_function("exact_span_stiffness_timoshenko", |b| {
+        b.iter(|| exact_span_stiffness(&s, 0.54, black_box(OMEGA), railvib::c64::new(1.0, 0.0)))
+    });
+    for spans in [1usize, 5, 10, 20] {
+        let pat = Pattern::uniform(&TrackParams::default(), spans).unwrap();
+        let cell = pat.cell::<railvib::c64>().unwrap();
+        let x = pat.rail_point(&cell, 0.2);
+        g.bench_function(format!("pattern_reduction_receptance_{spans}_spans"), |b| {
+            b.iter(|| {
+                let ch = cell.solve_by_reduction(black_box(OMEGA)).unwrap();
+                let p = ch.prepare(&x);
+                ch.receptance(&p, &p)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    one_frequency,
+    sweeps,
+    runs_by_speed,
+    time_domain,
+    rail_models
+);
 criterion_main!(benches);

@@ -393,3 +393,63 @@ fn simulate_writes_its_files_and_refuses_what_it_cannot_do() {
     }
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `[analysis] receptance_at`: `railvib track` writes the point receptances at those positions
+/// (`f_hz,x1_re,x1_im,x2_re,x2_im`), equal to `Track::point_receptance` there (1e-12; here on a
+/// Timoshenko rail); a bad position is refused by key.
+#[test]
+fn track_writes_receptances_at_the_asked_positions() {
+    let d = tmp("receptance_at");
+    let text = "[track]\nrail_model = \"timoshenko\"\nelements_per_span = 3\n[analysis]\nf_min_hz = 10\nf_max_hz = 2000\npoints = 7\nreceptance_at = [0.1, 1.37]\n";
+    std::fs::write(d.join("s.toml"), text).unwrap();
+    let o = bin()
+        .arg("track")
+        .arg(d.join("s.toml"))
+        .arg("--out")
+        .arg(d.join("track"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = std::fs::read_to_string(d.join("track/receptance.csv")).unwrap();
+    let mut lines = r.lines();
+    assert_eq!(lines.next().unwrap(), "f_hz,x1_re,x1_im,x2_re,x2_im");
+    let t = railvib::track::Track::<railvib::c64>::new(&railvib::track::TrackParams {
+        rail_model: railvib::track::RailModel::Timoshenko,
+        elements_per_span: 3,
+        ..Default::default()
+    })
+    .unwrap();
+    let mut rows = 0;
+    for line in lines {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        for (k, x) in [0.1, 1.37].iter().enumerate() {
+            let g = t
+                .point_receptance(*x, 2.0 * std::f64::consts::PI * v[0])
+                .unwrap();
+            let got = railvib::c64::new(v[1 + 2 * k], v[2 + 2 * k]);
+            assert!(
+                (got - g).norm() <= 1e-12 * g.norm(),
+                "{} Hz at {x}: {got} vs {g}",
+                v[0]
+            );
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 7);
+    std::fs::write(
+        d.join("bad.toml"),
+        "[analysis]\nreceptance_at = [0.1, inf]\n",
+    )
+    .unwrap();
+    let o = bin()
+        .arg("track")
+        .arg(d.join("bad.toml"))
+        .arg("--out")
+        .arg(d.join("bad"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`analysis.receptance_at`"));
+    assert!(!d.join("bad").exists());
+    std::fs::remove_dir_all(&d).ok();
+}

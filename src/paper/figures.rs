@@ -713,8 +713,11 @@ pub fn write_curves(
 pub struct TrackTables {
     /// `f_hz, mu1_re, mu1_im, mu2_re, mu2_im`.
     pub propagation: Vec<Vec<f64>>,
-    /// `f_hz, mid_span_re, mid_span_im, over_sleeper_re, over_sleeper_im`.
+    /// `f_hz, mid_span_re, mid_span_im, over_sleeper_re, over_sleeper_im`, or with positions
+    /// `f_hz, x1_re, x1_im, x2_re, …` (see [`receptance_header`](Self::receptance_header)).
     pub receptance: Vec<Vec<f64>>,
+    /// The columns of [`receptance`](Self::receptance).
+    pub receptance_header: Vec<String>,
 }
 
 impl TrackTables {
@@ -728,27 +731,23 @@ impl TrackTables {
             &["f_hz", "mu1_re", "mu1_im", "mu2_re", "mu2_im"],
             &self.propagation,
         )?;
-        crate::study::output::write_csv(
-            &dir.join("receptance.csv"),
-            &[
-                "f_hz",
-                "mid_span_re",
-                "mid_span_im",
-                "over_sleeper_re",
-                "over_sleeper_im",
-            ],
-            &self.receptance,
-        )
+        let header: Vec<&str> = self.receptance_header.iter().map(String::as_str).collect();
+        crate::study::output::write_csv(&dir.join("receptance.csv"), &header, &self.receptance)
     }
 }
 
 /// The tables of `railvib track`: rows `f_hz, mu1_re, mu1_im, mu2_re, mu2_im` (|μ| ascending,
-/// the track's own ν) and `f_hz, mid_span_re, mid_span_im, over_sleeper_re, over_sleeper_im`
-/// (rail point receptances, m/N) at the frequencies `f_hz`.
+/// the track's own ν) and the rail point receptances (m/N) at the frequencies `f_hz`: at the
+/// track coordinates `positions` (m; columns `x1_re, x1_im, …` in their order), or, with none,
+/// `mid_span_re, mid_span_im, over_sleeper_re, over_sleeper_im`.
 ///
 /// # Errors
 /// As [`Track::new`] and [`Track::solve`].
-pub fn track_tables<A: Field>(params: &TrackParams, f_hz: &[f64]) -> Result<TrackTables> {
+pub fn track_tables<A: Field>(
+    params: &TrackParams,
+    f_hz: &[f64],
+    positions: &[f64],
+) -> Result<TrackTables> {
     let track = Track::<A>::new(params)?;
     let l = params.sleeper_spacing;
     let mut prop = Vec::with_capacity(f_hz.len());
@@ -767,19 +766,38 @@ pub fn track_tables<A: Field>(params: &TrackParams, f_hz: &[f64]) -> Result<Trac
             row.push(to_f64::<A>(m.im()));
         }
         prop.push(row);
-        let mid = chain.prepare(&track.rail_point_in_cell(0, 0.5 * l));
-        let over = chain.prepare(&track.rail_point_in_cell(0, 0.0));
-        let (g1, g2) = (chain.receptance(&mid, &mid), chain.receptance(&over, &over));
-        rec.push(vec![
-            f,
-            to_f64::<A>(g1.re()),
-            to_f64::<A>(g1.im()),
-            to_f64::<A>(g2.re()),
-            to_f64::<A>(g2.im()),
-        ]);
+        let points: Vec<_> = if positions.is_empty() {
+            vec![
+                track.rail_point_in_cell(0, 0.5 * l),
+                track.rail_point_in_cell(0, 0.0),
+            ]
+        } else {
+            positions.iter().map(|&x| track.rail_point(x)).collect()
+        };
+        let mut row = vec![f];
+        for p in &points {
+            let p = chain.prepare(p);
+            let g = chain.receptance(&p, &p);
+            row.push(to_f64::<A>(g.re()));
+            row.push(to_f64::<A>(g.im()));
+        }
+        rec.push(row);
+    }
+    let mut receptance_header = vec!["f_hz".to_string()];
+    if positions.is_empty() {
+        for name in ["mid_span", "over_sleeper"] {
+            receptance_header.push(format!("{name}_re"));
+            receptance_header.push(format!("{name}_im"));
+        }
+    } else {
+        for k in 1..=positions.len() {
+            receptance_header.push(format!("x{k}_re"));
+            receptance_header.push(format!("x{k}_im"));
+        }
     }
     Ok(TrackTables {
         propagation: prop,
         receptance: rec,
+        receptance_header,
     })
 }

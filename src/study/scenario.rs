@@ -49,6 +49,7 @@
 //! model = "symplectic"       # "fem" | "rigid"
 //! fem_margin = 20.0          # m, for model = "fem"
 //! bands = [[0.5, 20.0], [20.0, 1000.0]]   # Hz, extra sigma bands in summary.json
+//! receptance_at = [0.0, 0.27]  # m: railvib track writes these point receptances
 //!
 //! [simulation]               # railvib simulate (needs [track] damping = "viscous")
 //! mode = "fixed-contact"     # the vehicle stands, the irregularity passes with the lags;
@@ -98,6 +99,7 @@ struct FileAnalysis {
     fem_margin: Option<f64>,
     grid_density: Option<f64>,
     bands: Option<Vec<Vec<f64>>>,
+    receptance_at: Option<Vec<f64>>,
 }
 
 /// The file's shape. `[vehicle]` and `[track]` are read into [`VehicleParams`] and
@@ -189,7 +191,14 @@ pub struct Analysis {
     pub grid_density: f64,
     /// Extra σ bands, Hz.
     pub bands: Vec<(f64, f64)>,
+    /// Track coordinates (m) where `railvib track` writes the rail's point receptance
+    /// (`receptance.csv`: `f_hz, x1_re, x1_im, …`); empty (the default) for the mid-span and
+    /// over-sleeper columns. At most [`MAX_RECEPTANCE_POINTS`].
+    pub receptance_at: Vec<f64>,
 }
+
+/// The most positions of `[analysis] receptance_at`.
+pub const MAX_RECEPTANCE_POINTS: usize = 100;
 
 /// The most points of the output grid: `psd.csv` then stays under 5 MB.
 pub const MAX_POINTS: usize = 10_000;
@@ -542,6 +551,28 @@ impl Scenario {
             }
             bands.push((b[0], b[1]));
         }
+        let receptance_at = a.receptance_at.clone().unwrap_or_default();
+        let limit = 1e6 * track.sleeper_spacing;
+        if receptance_at.len() > MAX_RECEPTANCE_POINTS {
+            return Err(bad(
+                "analysis",
+                "receptance_at",
+                format!(
+                    "{} positions: at most {MAX_RECEPTANCE_POINTS}",
+                    receptance_at.len()
+                ),
+            ));
+        }
+        if let Some(x) = receptance_at
+            .iter()
+            .find(|x| !(x.is_finite() && x.abs() <= limit))
+        {
+            return Err(bad(
+                "analysis",
+                "receptance_at",
+                format!("{x} is not allowed: positions must be finite and within 1e6 sleeper spacings of x = 0 (m)"),
+            ));
+        }
         let simulation: super::simulate::Simulation =
             read_section(&file.simulation, &[]).map_err(|e| section_err("simulation", e))?;
         simulation
@@ -562,6 +593,7 @@ impl Scenario {
                 model,
                 grid_density,
                 bands,
+                receptance_at,
             },
             simulation,
         };
@@ -722,6 +754,12 @@ impl Scenario {
             .map(|&(lo, hi)| Value::Array(vec![Value::Float(lo), Value::Float(hi)]))
             .collect();
         analysis.insert("bands".into(), Value::Array(bands));
+        if !a.receptance_at.is_empty() {
+            analysis.insert(
+                "receptance_at".into(),
+                Value::Array(a.receptance_at.iter().map(|&x| Value::Float(x)).collect()),
+            );
+        }
         let mut t = toml::Table::new();
         t.insert("vehicle".into(), table(toml::Table::try_from(self.vehicle)));
         t.insert("track".into(), Value::Table(track));
@@ -849,6 +887,7 @@ impl Scenario {
                 "fem_margin": match a.model { TrackModel::Fem { margin } => Some(margin), _ => None },
                 "grid_density": a.grid_density,
                 "bands": a.bands.iter().map(|(l, h)| vec![*l, *h]).collect::<Vec<_>>(),
+                "receptance_at": a.receptance_at,
             },
             "simulation": serde_json::to_value(self.simulation).unwrap_or_default(),
         })
