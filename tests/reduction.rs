@@ -209,3 +209,131 @@ fn reduction_refuses_an_undamped_pass_band() {
     );
     assert!(rel(gr, gs) <= 1e-12, "{gr} vs {gs}");
 }
+
+/// The vehicle on a pattern: ten identical spans give the one-span model's transfer (1e-9
+/// relative, 5 Hz–2 kHz, planned as cyclic reduction), whatever the wheels' place in the
+/// pattern; with a voided sleeper every tenth the wheel force's σ (Filon, 0.5–1000 Hz, 100
+/// km/h) depends on where the vehicle stands: with wheelset 1 in a span next to the void it
+/// falls to 14.5 kN against the regular track's 19.36 kN (the soft support lowers the
+/// wheel–rail force of this stationary, irregularity-driven model; asserted below 0.8 × regular),
+/// nearly the same on both sides of the void (0.2 %; asserted 1 %), and mid-pattern it is the
+/// regular track's (0.02 %; asserted 0.5 %).
+#[test]
+fn the_vehicle_on_a_pattern() {
+    use railvib::coupled::filon::{variances, BandVariance};
+    use railvib::coupled::{CoupledModel, Response, Solver};
+    use railvib::irregularity::PaperComposite;
+    use railvib::vehicle::VehicleParams;
+    let v = VehicleParams::default();
+    let p = TrackParams::default();
+    let l = p.sleeper_spacing;
+    let uniform = Pattern::uniform(&p, 10).unwrap();
+    for x1 in [0.27, 3.0 * l + 0.1] {
+        let on = CoupledModel::<c64>::on_pattern(&v, &uniform, x1).unwrap();
+        assert_eq!(on.plan().solver(), Solver::CyclicReduction);
+        let plain = CoupledModel::<c64>::new(&v, &p, x1 - (x1 / l).floor() * l).unwrap();
+        for f in [5.0, 80.0, 700.0, 2000.0] {
+            let a = on.transfer(2.0 * PI * f).unwrap();
+            assert_eq!(a.solver, Solver::CyclicReduction);
+            let b = plain.transfer(2.0 * PI * f).unwrap();
+            let scale = b.h.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let diff = (&a.h - &b.h).iter().map(|z| z.norm()).fold(0.0, f64::max);
+            assert!(diff <= 1e-9 * scale, "x1 {x1}, {f} Hz: {diff:e}");
+        }
+    }
+    let mut spans = vec![p; 10];
+    spans[9].ballast_stiffness *= 0.01;
+    let voided = Pattern::new(spans).unwrap();
+    let sp = PaperComposite::new();
+    let band = [BandVariance::new(Response::WheelForce(0), 0.5, 1000.0)];
+    let sigma = |m: &CoupledModel<c64>| {
+        variances(m, &sp, 100.0 / 3.6, &band, 0.5, true)
+            .unwrap()
+            .values[0]
+            .sqrt()
+    };
+    let regular = sigma(&CoupledModel::<c64>::new(&v, &p, 0.27).unwrap());
+    let at: Vec<(f64, f64)> = (0..10)
+        .map(|k| {
+            let x1 = k as f64 * l + 0.27;
+            (
+                x1,
+                sigma(&CoupledModel::<c64>::on_pattern(&v, &voided, x1).unwrap()),
+            )
+        })
+        .collect();
+    let (after, before, middle) = (at[0].1, at[9].1, at[5].1);
+    assert!(
+        after < 0.8 * regular && before < 0.8 * regular,
+        "{at:?} vs {regular}"
+    );
+    assert!((after / before - 1.0).abs() < 1e-2, "{after} vs {before}");
+    assert!(
+        (middle / regular - 1.0).abs() < 5e-3,
+        "{middle} vs {regular}"
+    );
+}
+
+/// `[track.pattern]` in a scenario: a voided sleeper every tenth runs (planned as cyclic
+/// reduction), its σ are the library's on the same pattern (1e-6), `first_wheel_offset` runs
+/// over the whole pattern, the pattern survives `with` (a sweep's edit), and bad pattern keys are
+/// refused by name.
+#[test]
+fn patterns_in_scenarios() {
+    use railvib::study::Scenario;
+    use std::path::Path;
+    let text = "[track]\nfirst_wheel_offset = 5.13\n[track.pattern]\nspans = 10\n[[track.pattern.sleepers]]\nspan = 10\nballast_stiffness = 4.8e6\n[analysis]\nf_min_hz = 0.5\nf_max_hz = 1000.0\npoints = 50\n";
+    let s = Scenario::from_toml_str(text, "p.toml", Path::new(".")).unwrap();
+    let spec = s.pattern.clone().unwrap();
+    assert_eq!((spec.spans, spec.sleepers.len()), (10, 1));
+    let r = s.run::<c64>(false, &|_, _| {}).unwrap();
+    assert_eq!(r.plan.solver(), railvib::coupled::Solver::CyclicReduction);
+    // the library on the same pattern
+    let p = TrackParams::default();
+    let mut spans = vec![p; 10];
+    spans[9].ballast_stiffness = 4.8e6;
+    let m = railvib::coupled::CoupledModel::<c64>::on_pattern(
+        &railvib::vehicle::VehicleParams::default(),
+        &Pattern::new(spans).unwrap(),
+        5.13,
+    )
+    .unwrap();
+    let v = railvib::coupled::filon::variances(
+        &m,
+        &railvib::irregularity::PaperComposite::new(),
+        100.0 / 3.6,
+        &[railvib::coupled::filon::BandVariance::new(
+            railvib::coupled::Response::WheelForce(0),
+            0.5,
+            1000.0,
+        )],
+        0.5,
+        false,
+    )
+    .unwrap();
+    let got = r.sigma(railvib::coupled::Response::WheelForce(0)).unwrap();
+    // (the run's quadrature also breaks its panels at the other requests' band edges: the two
+    // agree to the quadrature's accuracy, 1e-6; measured 2e-9)
+    assert!(
+        (got / v.values[0].sqrt() - 1.0).abs() < 1e-6,
+        "{got} vs {}",
+        v.values[0].sqrt()
+    );
+    // a sweep's edit keeps the pattern
+    let moved = s.with("track.first_wheel_offset", 2.97).unwrap();
+    assert_eq!(moved.pattern, s.pattern);
+    for (bad, key) in [
+        ("[track.pattern]\nspans = 0\n", "track.pattern.spans"),
+        ("[track.pattern]\nspans = 3\nspan_lengths = [0.5]\n", "track.pattern.span_lengths"),
+        ("[track.pattern]\nspans = 3\n[[track.pattern.sleepers]]\nspan = 4\n", "track.pattern.sleepers"),
+        ("[track.pattern]\nspans = 3\n[[track.pattern.sleepers]]\nspan = 2\nballast_stiffness = -1.0\n", "track.pattern.ballast_stiffness"),
+        ("[track.pattern]\nspans = 3\nvoids = 1\n", "track.pattern"),
+        ("[track.pattern]\nspans = 3\n[analysis]\nmodel = \"fem\"\n", "analysis.model"),
+        ("[track]\nfirst_wheel_offset = 2.0\n[track.pattern]\nspans = 3\n", "track.first_wheel_offset"),
+    ] {
+        let e = Scenario::from_toml_str(bad, "p.toml", Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(&format!("`{key}`")), "{bad}: {e}");
+    }
+}

@@ -41,6 +41,8 @@ pub struct CoupledModel<A: Field> {
     symplectic: SymplecticRail<A>,
     kind: TrackModel,
     fem: Option<FemTrack<A>>,
+    /// A periodic pattern of spans, when the model stands on one ([`on_pattern`](Self::on_pattern)).
+    pattern: Option<super::rail::PatternRail<A>>,
     plan: Plan,
 }
 
@@ -143,6 +145,7 @@ impl<A: Field> CoupledModel<A> {
             symplectic: SymplecticRail::lapack(track, &x),
             kind: TrackModel::Symplectic,
             fem: None,
+            pattern: None,
             plan: Plan {
                 solver: Solver::Lapack,
                 strict: false,
@@ -228,9 +231,44 @@ impl<A: Field> CoupledModel<A> {
         Ok(self)
     }
 
+    /// The vehicle on a periodic pattern of spans (the infinite track repeating `pattern`),
+    /// wheelset 1 at pattern coordinate `first_wheel_x` (m; 0 is the sleeper at the right end of
+    /// the pattern's last span, see [`crate::track::pattern`]) and the others at their true
+    /// distances behind it. The rail is solved by cyclic reduction per frequency
+    /// ([`Solver::CyclicReduction`]); the transfer-matrix path where that cannot converge,
+    /// reported as a fallback. [`track`](Self::track) is the pattern's first span alone.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new) for the vehicle and the pattern's first span; as
+    /// [`crate::track::pattern::Pattern::cell`].
+    pub fn on_pattern(
+        vehicle: &VehicleParams,
+        pattern: &crate::track::pattern::Pattern,
+        first_wheel_x: f64,
+    ) -> Result<Self> {
+        let base = pattern.spans()[0];
+        let d = vehicle.wheel_distances();
+        let x = [0, 1, 2, 3].map(|i| first_wheel_x + d[i]);
+        let mut m = Self::with_wheel_positions(vehicle, &base, x)?;
+        m.pattern = Some(super::rail::PatternRail::new(pattern, &x)?);
+        Ok(m)
+    }
+
+    /// The pattern the model stands on, if any.
+    pub fn pattern(&self) -> Option<&crate::track::pattern::Pattern> {
+        self.pattern.as_ref().map(|p| p.pattern())
+    }
+
     /// The plan: which solver computes the rail receptance, and why. On the FEM and rigid
     /// tracks, the banded solver and no solve.
     pub fn plan(&self) -> Plan {
+        if self.pattern.is_some() {
+            return Plan {
+                solver: Solver::CyclicReduction,
+                strict: false,
+                reason: "a periodic pattern of spans: cyclic reduction; the transfer matrix for a frequency it cannot take".into(),
+            };
+        }
         match self.kind {
             TrackModel::Symplectic => self.plan.clone(),
             TrackModel::Fem { .. } => Plan {
@@ -248,6 +286,9 @@ impl<A: Field> CoupledModel<A> {
 
     /// The rail of the track model in use.
     pub fn rail(&self) -> &dyn RailReceptance<A> {
+        if let Some(p) = &self.pattern {
+            return p;
+        }
         match (&self.kind, &self.fem) {
             (TrackModel::Fem { .. }, Some(fem)) => fem,
             (TrackModel::Rigid, _) => &RigidRail,
@@ -260,6 +301,12 @@ impl<A: Field> CoupledModel<A> {
     /// # Errors
     /// [`Error::InvalidParameter`] for a bad FEM margin.
     pub fn with_track_model(mut self, kind: TrackModel) -> Result<Self> {
+        if self.pattern.is_some() && kind != TrackModel::Symplectic {
+            return Err(Error::InvalidInput {
+                name: "model",
+                reason: "a model on a pattern of spans has the infinite periodic track only".into(),
+            });
+        }
         self.fem = match kind {
             TrackModel::Fem { margin } => Some(FemTrack::new(
                 self.symplectic.track(),
@@ -359,8 +406,9 @@ impl<A: Field> CoupledModel<A> {
     ) -> Result<(StackMatrix<A>, RailSolution<A>)> {
         // the symplectic track is called statically (the hot path of every sweep), the others
         // through the trait
-        let rail = match self.kind {
-            TrackModel::Symplectic => self.symplectic.contact_receptance(omega)?,
+        let rail = match (&self.pattern, self.kind) {
+            (Some(p), _) => p.contact_receptance(omega)?,
+            (None, TrackModel::Symplectic) => self.symplectic.contact_receptance(omega)?,
             _ => self.rail().contact_receptance(omega)?,
         };
         let h = self.coupling.couple(omega, &rail.g)?;

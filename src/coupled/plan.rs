@@ -17,6 +17,8 @@ pub enum Solver {
     BandedFem,
     /// No solve: the rigid track has `G = 0`.
     Rigid,
+    /// Cyclic reduction on the condensed blocks of a pattern's cell (no transfer matrix).
+    CyclicReduction,
 }
 
 impl fmt::Display for Solver {
@@ -26,6 +28,7 @@ impl fmt::Display for Solver {
             Solver::Lapack => "LAPACK",
             Solver::BandedFem => "banded FEM",
             Solver::Rigid => "rigid track",
+            Solver::CyclicReduction => "cyclic reduction (no transfer matrix)",
         })
     }
 }

@@ -182,3 +182,58 @@ fn finite<A: Field>(g: ContactReceptance<A>, omega: f64) -> Result<()> {
         })
     }
 }
+
+/// A periodic pattern of spans ([`crate::track::pattern::Pattern`]) between four rail points,
+/// solved per frequency by cyclic reduction ([`crate::periodic::PeriodicCell::solve_by_reduction`]);
+/// where that cannot converge (a wave on the unit circle, ν = 0) by the transfer matrix, reported
+/// as a fallback.
+#[derive(Debug, Clone)]
+pub struct PatternRail<A: Field> {
+    pattern: crate::track::pattern::Pattern,
+    cell: crate::periodic::PeriodicCell<A>,
+    points: Vec<ChainPoint<A>>,
+}
+
+impl<A: Field> PatternRail<A> {
+    /// The pattern between the rail points at `x` (m, pattern coordinates).
+    ///
+    /// # Errors
+    /// As [`crate::track::pattern::Pattern::cell`].
+    pub fn new(pattern: &crate::track::pattern::Pattern, x: &[f64; WHEELS]) -> Result<Self> {
+        let cell = pattern.cell::<A>()?;
+        let points = x.iter().map(|&xi| pattern.rail_point(&cell, xi)).collect();
+        Ok(Self {
+            pattern: pattern.clone(),
+            cell,
+            points,
+        })
+    }
+
+    /// The pattern.
+    pub fn pattern(&self) -> &crate::track::pattern::Pattern {
+        &self.pattern
+    }
+}
+
+impl<A: Field> RailReceptance<A> for PatternRail<A> {
+    fn contact_receptance(&self, omega: f64) -> Result<RailSolution<A>> {
+        let w = crate::scalar::re::<A>(omega);
+        let (chain, solver, fallback) = match self.cell.solve_by_reduction(w) {
+            Ok(c) => (c, Solver::CyclicReduction, None),
+            Err(e) => (self.cell.solve(w)?, Solver::Lapack, Some(e.to_string())),
+        };
+        let pts: Vec<_> = self.points.iter().map(|p| chain.prepare(p)).collect();
+        let g =
+            std::array::from_fn(|i| std::array::from_fn(|j| chain.receptance(&pts[i], &pts[j])));
+        finite(g, omega)?;
+        Ok(RailSolution {
+            g,
+            solver,
+            fallback,
+        })
+    }
+
+    fn solver(&self) -> Solver {
+        Solver::CyclicReduction
+    }
+}

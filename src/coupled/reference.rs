@@ -26,6 +26,12 @@ impl<A: Field> CoupledModel<A> {
     /// As [`transfer`](Self::transfer).
     pub fn transfer_26(&self, omega: f64) -> Result<Transfer<A>> {
         crate::error::positive("omega", omega)?;
+        if self.pattern().is_some() {
+            return Err(Error::InvalidInput {
+                name: "track",
+                reason: "the 26×26 system is for the one-span periodic track, not a pattern".into(),
+            });
+        }
         let chain = self.track().solve(omega)?;
         let pts = self.prepare(&chain);
         let wv = chain

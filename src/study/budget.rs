@@ -13,6 +13,7 @@
 //! | symplectic, two-dof kernel | 8 |
 //! | symplectic, LAPACK (`e` elements per span) | 40 + 0.4 e² |
 //! | FEM, `n` = spans × `e` elements | 2 n (1 + n / 20000) |
+//! | a pattern of `N` spans (`d` = 2 (N e + 1) + 2 N dofs), cyclic reduction | 20 + 4e-4 d³ |
 //!
 //! A scenario whose estimate exceeds [`WORK_BUDGET_S`] one-core seconds is refused when it is
 //! read, with a message that names what drives the cost; on two cores the budget leaves room for
@@ -64,6 +65,21 @@ impl Scenario {
         let panels = crate::coupled::filon::panels(&requests, &breaks, self.analysis.grid_density)?;
         let quadrature_solves = 2 * panels.len() + panels.len().div_ceil(64);
         let e = self.track.elements_per_span as f64;
+        if let Some(p) = &self.pattern {
+            // the pattern's cell: 2 (N e + 1) rail dofs and 2 N support dofs, condensed densely
+            let n = p.spans as f64;
+            let dofs = 2.0 * (n * e + 1.0) + 2.0 * n;
+            return Ok(Work {
+                output_solves: self.analysis.points,
+                quadrature_solves,
+                us_per_solve: 20.0 + 4e-4 * dofs.powi(3),
+                per_solve: format!(
+                    "a pattern of {} spans by cyclic reduction ({dofs} dofs per cell)",
+                    p.spans
+                ),
+                cost_key: "track.pattern.spans",
+            });
+        }
         let (us_per_solve, per_solve, cost_key) = match self.analysis.model {
             TrackModel::Rigid => (3.0, "the rigid track".to_string(), "analysis.model"),
             TrackModel::Symplectic => {

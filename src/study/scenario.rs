@@ -35,6 +35,13 @@
 //! damping = "hysteretic"     # or "viscous": k cos(nu) and a dashpot k sin(nu)/omega_ref
 //! damping_reference_hz = 50.0 # where viscous equals hysteretic
 //! first_wheel_offset = 0.27  # m from the sleeper at the start of wheelset 1's span; default l/2
+//!                            # (with a pattern: from the pattern's start, up to its length)
+//! [track.pattern]            # optional: a repeating pattern of spans (cyclic reduction)
+//! spans = 10
+//! span_lengths = [0.54, 0.54, 0.54, 0.54, 0.54, 0.54, 0.54, 0.54, 0.54, 0.54]  # optional
+//! [[track.pattern.sleepers]] # the sleeper at the right end of span 10: voided
+//! span = 10
+//! ballast_stiffness = 4.8e6  # and/or railpad_stiffness, subgrade_stiffness, sleeper_mass, ballast_mass
 //!
 //! [excitation]
 //! speed_kmh = 100.0          # or speed_m_s
@@ -222,6 +229,10 @@ pub struct Scenario {
     pub analysis: Analysis,
     /// Time-domain settings (`railvib simulate`).
     pub simulation: super::simulate::Simulation,
+    /// `[track.pattern]`: a periodic pattern of spans built on `track` (`None`: every span
+    /// alike). With a pattern, `first_wheel_offset` is wheelset 1's pattern coordinate, in
+    /// `[0, pattern length]`.
+    pub pattern: Option<crate::track::pattern::PatternSpec>,
 }
 
 fn scenario_err(file: &str, key: &str, reason: impl Into<String>, line: Option<usize>) -> Error {
@@ -384,10 +395,26 @@ impl Scenario {
         let vehicle: VehicleParams =
             read_section(&file.vehicle, &[]).map_err(|e| section_err("vehicle", e))?;
         vehicle.validate().map_err(|e| from_param("vehicle", e))?;
-        let track: TrackParams = read_section(&file.track, &["first_wheel_offset"])
+        let track: TrackParams = read_section(&file.track, &["first_wheel_offset", "pattern"])
             .map_err(|e| section_err("track", e))?;
         track.validate().map_err(|e| from_param("track", e))?;
-        let l = track.sleeper_spacing;
+        let pattern = match file.track.get("pattern") {
+            None => None,
+            Some(v) => {
+                let spec: crate::track::pattern::PatternSpec =
+                    v.clone().try_into().map_err(|e: toml::de::Error| {
+                        bad("track", "pattern", e.message().to_string())
+                    })?;
+                let built = spec
+                    .build(&track)
+                    .map_err(|(key, reason)| bad("track", &format!("pattern.{key}"), reason))?;
+                Some((spec, built.length()))
+            }
+        };
+        let l = match &pattern {
+            Some((_, len)) => *len,
+            None => track.sleeper_spacing,
+        };
         let first_wheel_offset = match file.track.get("first_wheel_offset") {
             None => 0.5 * l,
             Some(v) => v
@@ -406,7 +433,7 @@ impl Scenario {
                 "track",
                 "first_wheel_offset",
                 format!(
-                    "{first_wheel_offset} is not allowed: must be in [0, sleeper_spacing = {l}] m"
+                    "{first_wheel_offset} is not allowed: must be in [0, {l}] m (the sleeper spacing, or the pattern's length)"
                 ),
             ));
         }
@@ -596,7 +623,16 @@ impl Scenario {
                 receptance_at,
             },
             simulation,
+            pattern: pattern.map(|(spec, _)| spec),
         };
+        if scenario.pattern.is_some() && scenario.analysis.model != TrackModel::Symplectic {
+            return Err(bad(
+                "analysis",
+                "model",
+                "a [track.pattern] runs on the infinite periodic track only (\"symplectic\")"
+                    .into(),
+            ));
+        }
         scenario.check_budget().map_err(|e| match e {
             Error::Scenario { key, reason, .. } => {
                 let (sec, name) = key.split_once('.').unwrap_or(("analysis", "-"));
@@ -717,6 +753,11 @@ impl Scenario {
             "first_wheel_offset".into(),
             Value::Float(self.first_wheel_offset),
         );
+        if let Some(p) = &self.pattern {
+            if let Ok(v) = Value::try_from(p) {
+                track.insert("pattern".into(), v);
+            }
+        }
         let spectrum = match &self.spectrum {
             Spectrum::Table { path, .. } => {
                 let mut t = toml::Table::new();
@@ -865,6 +906,17 @@ impl Scenario {
     /// # Errors
     /// As [`CoupledModel::new`].
     pub fn model<A: Field>(&self) -> Result<CoupledModel<A>> {
+        if let Some(spec) = &self.pattern {
+            let pattern = spec
+                .build(&self.track)
+                .map_err(|(key, reason)| Error::Scenario {
+                    file: self.source.clone(),
+                    key: format!("track.pattern.{key}"),
+                    reason,
+                    line: None,
+                })?;
+            return CoupledModel::on_pattern(&self.vehicle, &pattern, self.first_wheel_offset);
+        }
         CoupledModel::new(&self.vehicle, &self.track, self.first_wheel_offset)?
             .with_track_model(self.analysis.model)
     }
@@ -875,6 +927,12 @@ impl Scenario {
         let mut track = serde_json::to_value(self.track).unwrap_or_default();
         if let Some(t) = track.as_object_mut() {
             t.insert("first_wheel_offset".into(), self.first_wheel_offset.into());
+            if let Some(p) = &self.pattern {
+                t.insert(
+                    "pattern".into(),
+                    serde_json::to_value(p).unwrap_or_default(),
+                );
+            }
         }
         serde_json::json!({
             "vehicle": serde_json::to_value(self.vehicle).unwrap_or_default(),

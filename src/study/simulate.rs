@@ -205,6 +205,16 @@ impl Scenario {
         parallel: bool,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<SimulationResult> {
+        if self.pattern.is_some() {
+            return Err(Error::Scenario {
+                file: self.source.clone(),
+                key: "track.pattern".into(),
+                reason:
+                    "the time domain runs on a track of identical spans only (not yet on a pattern)"
+                        .into(),
+                line: None,
+            });
+        }
         if self.track.damping != crate::track::Damping::Viscous {
             return Err(Error::Scenario {
                 file: self.source.clone(),

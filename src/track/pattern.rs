@@ -166,3 +166,135 @@ impl Pattern {
         cell.point(c as i64, v.mapv(re::<A>).view())
     }
 }
+
+/// The most spans of a pattern read from a scenario file (its cell's condensation is dense,
+/// cubic in the dofs).
+pub const MAX_PATTERN_SPANS: usize = 50;
+
+/// A pattern as a scenario file's `[track.pattern]` gives it: `spans` spans of the track's
+/// parameters, optional `span_lengths`, and per-sleeper overrides.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct PatternSpec {
+    /// Number of spans in the pattern (1..=[`MAX_PATTERN_SPANS`]).
+    pub spans: usize,
+    /// The spans' lengths, m (`spans` of them); empty for the track's `sleeper_spacing`.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub span_lengths: Vec<f64>,
+    /// Overrides for the sleepers at the right ends of some spans.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub sleepers: Vec<SleeperOverride>,
+}
+
+/// The parameters of the sleeper at the right end of span `span` (1-based) of a pattern that
+/// differ from the track's (every field but `span` optional).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct SleeperOverride {
+    /// The span, 1-based.
+    pub span: usize,
+    /// Railpad stiffness, N/m.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub railpad_stiffness: Option<f64>,
+    /// Ballast stiffness, N/m.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub ballast_stiffness: Option<f64>,
+    /// Subgrade stiffness, N/m.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub subgrade_stiffness: Option<f64>,
+    /// Sleeper mass, kg.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub sleeper_mass: Option<f64>,
+    /// Ballast mass, kg.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub ballast_mass: Option<f64>,
+}
+
+impl PatternSpec {
+    /// The pattern of this spec on the track `base`.
+    ///
+    /// # Errors
+    /// `(key, reason)` for a bad span count, length list or override (the key inside
+    /// `[track.pattern]`); a span's own error as `(field, reason)`.
+    pub fn build(&self, base: &TrackParams) -> std::result::Result<Pattern, (String, String)> {
+        if !(1..=MAX_PATTERN_SPANS).contains(&self.spans) {
+            return Err((
+                "spans".into(),
+                format!(
+                    "{} is not allowed: must be in 1..={MAX_PATTERN_SPANS}",
+                    self.spans
+                ),
+            ));
+        }
+        if !self.span_lengths.is_empty() && self.span_lengths.len() != self.spans {
+            return Err((
+                "span_lengths".into(),
+                format!(
+                    "{} lengths for {} spans: give one per span, or none",
+                    self.span_lengths.len(),
+                    self.spans
+                ),
+            ));
+        }
+        let mut spans = vec![*base; self.spans];
+        for (s, &len) in spans.iter_mut().zip(&self.span_lengths) {
+            s.sleeper_spacing = len;
+        }
+        for o in &self.sleepers {
+            if !(1..=self.spans).contains(&o.span) {
+                return Err((
+                    "sleepers".into(),
+                    format!(
+                        "span = {} is not allowed: must be in 1..={}",
+                        o.span, self.spans
+                    ),
+                ));
+            }
+            let s = &mut spans[o.span - 1];
+            let set = |field: &mut f64, v: Option<f64>| {
+                if let Some(v) = v {
+                    *field = v;
+                }
+            };
+            set(&mut s.railpad_stiffness, o.railpad_stiffness);
+            set(&mut s.ballast_stiffness, o.ballast_stiffness);
+            set(&mut s.subgrade_stiffness, o.subgrade_stiffness);
+            set(&mut s.sleeper_mass, o.sleeper_mass);
+            set(&mut s.ballast_mass, o.ballast_mass);
+        }
+        Pattern::new(spans).map_err(|e| match e {
+            Error::InvalidParameter {
+                name,
+                value,
+                allowed,
+            } => (
+                name.to_string(),
+                format!("{value} is not allowed in the pattern: {allowed}"),
+            ),
+            other => ("spans".into(), other.to_string()),
+        })
+    }
+}
