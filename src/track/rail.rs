@@ -394,3 +394,167 @@ fn nondimensional_span(s: &RailSection, l: f64, omega: f64, eta: c64) -> Option<
     }
     Some(mul4(&f, &inv4(b)?))
 }
+
+/// `e^{Â x̂}` by its series (the span short against the wavelengths: `|ŝ| < 1.5`, `x̂ ≤ 1`).
+fn series(a: &[[c64; 4]; 4], x: f64) -> [[c64; 4]; 4] {
+    let one = c64::new(1.0, 0.0);
+    let mut t = [[c64::new(0.0, 0.0); 4]; 4];
+    let mut term = t;
+    for i in 0..4 {
+        t[i][i] = one;
+        term[i][i] = one;
+    }
+    for k in 1..80 {
+        term = mul4(&term, a).map(|r| r.map(|v| v * (x / k as f64)));
+        let size = term.iter().flatten().map(|v| v.norm()).fold(0.0, f64::max);
+        for i in 0..4 {
+            for j in 0..4 {
+                t[i][j] += term[i][j];
+            }
+        }
+        if size < 1e-18 {
+            break;
+        }
+    }
+    t
+}
+
+/// The nondimensional state matrix `Â` of the span.
+fn state_matrix(s: &RailSection, l: f64, omega: f64, eta: c64) -> [[c64; 4]; 4] {
+    let (lam, rho, gam, eps) = scaled(s, l, omega, eta);
+    let (z, o) = (c64::new(0.0, 0.0), c64::new(1.0, 0.0));
+    [[z, o, z, gam], [z, z, eps, z], [z, -rho, z, -o], [-lam, z, z, z]]
+}
+
+/// The four roots `ŝ` and, per root, `(θ̂, M̂, V̂)` of its wave with `w = 1`.
+fn waves(s: &RailSection, l: f64, omega: f64, eta: c64) -> ([c64; 4], [[c64; 3]; 4]) {
+    let (lam, _, gam, eps) = scaled(s, l, omega, eta);
+    let z = scaled_roots(s, l, omega, eta);
+    let r = [z[0].sqrt(), z[1].sqrt()];
+    let roots = [r[0], -r[0], r[1], -r[1]];
+    let parts = roots.map(|sj| {
+        let v = -lam / sj;
+        let th = sj - gam * v;
+        [th, sj * th / eps, v]
+    });
+    (roots, parts)
+}
+
+/// True when the span is short against its wavelengths (the series regime).
+fn short(s: &RailSection, l: f64, omega: f64, eta: c64) -> bool {
+    scaled_roots(s, l, omega, eta)
+        .iter()
+        .map(|z| z.norm().sqrt())
+        .fold(0.0, f64::max)
+        < 1.5
+}
+
+/// The span's dynamic shape functions at `xi ∈ [0, l]` (m): the deflection there under end
+/// displacements `q = (w_0, θ_0, w_l, θ_l)` is `N(ξ)ᵀ q`, at `omega` with the stiffnesses times
+/// `eta` (the exact span's counterpart of [`element_shape`]; by reciprocity also the end forces
+/// that a unit point load at ξ puts on the clamped span's ends). `None` at a resonance of the
+/// clamped span.
+pub fn span_shape(s: &RailSection, l: f64, xi: f64, omega: f64, eta: c64) -> Option<[c64; 4]> {
+    let x = xi / l;
+    let sq = [1.0, l, 1.0, l];
+    let zero = c64::new(0.0, 0.0);
+    let one = c64::new(1.0, 0.0);
+    let n: [c64; 4] = if short(s, l, omega, eta) {
+        let a = state_matrix(s, l, omega, eta);
+        let t1 = series(&a, 1.0);
+        let tx = series(&a, x);
+        let det = t1[0][2] * t1[1][3] - t1[0][3] * t1[1][2];
+        if det.norm() == 0.0 || det.norm().is_nan() {
+            return None;
+        }
+        let inv = [[t1[1][3] / det, -t1[0][3] / det], [-t1[1][2] / det, t1[0][2] / det]];
+        std::array::from_fn(|k| {
+            let (u0, u1) = match k {
+                0 => ([one, zero], [zero, zero]),
+                1 => ([zero, one], [zero, zero]),
+                2 => ([zero, zero], [one, zero]),
+                _ => ([zero, zero], [zero, one]),
+            };
+            let r = [
+                u1[0] - t1[0][0] * u0[0] - t1[0][1] * u0[1],
+                u1[1] - t1[1][0] * u0[0] - t1[1][1] * u0[1],
+            ];
+            let p0 = [inv[0][0] * r[0] + inv[0][1] * r[1], inv[1][0] * r[0] + inv[1][1] * r[1]];
+            tx[0][0] * u0[0] + tx[0][1] * u0[1] + tx[0][2] * p0[0] + tx[0][3] * p0[1]
+        })
+    } else {
+        let (roots, parts) = waves(s, l, omega, eta);
+        let mut b = [[zero; 4]; 4];
+        let mut phi = [zero; 4];
+        for (j, &sj) in roots.iter().enumerate() {
+            let th = parts[j][0];
+            let (e0, e1, ex) = if sj.re > 0.0 {
+                ((-sj).exp(), one, (sj * (x - 1.0)).exp())
+            } else {
+                (one, sj.exp(), (sj * x).exp())
+            };
+            b[0][j] = e0;
+            b[1][j] = th * e0;
+            b[2][j] = e1;
+            b[3][j] = th * e1;
+            phi[j] = ex;
+        }
+        let binv = inv4(b)?;
+        std::array::from_fn(|k| (0..4).map(|j| phi[j] * binv[j][k]).sum())
+    };
+    let out: [c64; 4] = std::array::from_fn(|k| n[k] * sq[k]);
+    out.iter().all(|z| z.re.is_finite() && z.im.is_finite()).then_some(out)
+}
+
+/// The deflection (m) and rotation (rad) at `x` (m) of the infinite uniform beam under a unit
+/// point force at 0 (the outgoing, decaying waves), at `omega` with the stiffnesses times
+/// `eta`. `None` without a decaying or outgoing pair (ω = 0).
+fn infinite_beam(s: &RailSection, l: f64, x: f64, omega: f64, eta: c64) -> Option<(c64, c64)> {
+    let (roots, parts) = waves(s, l, omega, eta);
+    // for x > 0: the roots with Re ŝ < 0, or on the imaginary axis with Im ŝ < 0 (outgoing)
+    let picked: Vec<usize> = (0..4)
+        .filter(|&j| {
+            let r = roots[j];
+            r.re < -1e-14 * r.norm() || (r.re.abs() <= 1e-14 * r.norm() && r.im < 0.0)
+        })
+        .collect();
+    if picked.len() != 2 {
+        return None;
+    }
+    let (j1, j2) = (picked[0], picked[1]);
+    // θ(0+) = 0 and V(0+) = −P/2 with P̂ = l³/EI
+    let p_hat = l.powi(3) / s.bending_stiffness;
+    let (t1, t2, v1, v2) = (parts[j1][0], parts[j2][0], parts[j1][2], parts[j2][2]);
+    let det = t1 * v2 - t2 * v1;
+    if det.norm() == 0.0 || det.norm().is_nan() {
+        return None;
+    }
+    let rhs = c64::new(-0.5 * p_hat, 0.0);
+    // [t1 t2; v1 v2] [A1; A2] = [0; rhs]
+    let a1 = -t2 * rhs / det;
+    let a2 = t1 * rhs / det;
+    let xa = (x / l).abs();
+    let (e1, e2) = ((roots[j1] * xa).exp(), (roots[j2] * xa).exp());
+    let w = a1 * e1 + a2 * e2;
+    let th = (a1 * t1 * e1 + a2 * t2 * e2) / l;
+    Some((w, if x < 0.0 { -th } else { th }))
+}
+
+/// The span clamped at both ends: the deflection at `x` (m) under a unit point force at `xi`
+/// (both in `[0, l]`), m/N — the infinite beam's response less the homogeneous solution with
+/// its end values. `None` at a resonance of the clamped span or at ω = 0.
+pub fn clamped_span_receptance(
+    s: &RailSection,
+    l: f64,
+    x: f64,
+    xi: f64,
+    omega: f64,
+    eta: c64,
+) -> Option<c64> {
+    let (g, _) = infinite_beam(s, l, x - xi, omega, eta)?;
+    let (w0, t0) = infinite_beam(s, l, -xi, omega, eta)?;
+    let (w1, t1) = infinite_beam(s, l, l - xi, omega, eta)?;
+    let n = span_shape(s, l, x, omega, eta)?;
+    let out = g - (n[0] * w0 + n[1] * t0 + n[2] * w1 + n[3] * t1);
+    (out.re.is_finite() && out.im.is_finite()).then_some(out)
+}
