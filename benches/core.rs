@@ -200,14 +200,37 @@ fn rail_models(c: &mut Criterion) {
     use railvib::track::rail::exact_span_stiffness;
     use railvib::track::{pattern::Pattern, RailModel};
     let mut g = c.benchmark_group("rail_models");
-    for (name, model, ne) in [
-        ("euler_bernoulli_1", RailModel::EulerBernoulli, 1),
-        ("timoshenko_1", RailModel::Timoshenko, 1),
-        ("timoshenko_12", RailModel::Timoshenko, 12),
+    use railvib::track::RailElement;
+    for (name, model, ne, element) in [
+        (
+            "euler_bernoulli_1",
+            RailModel::EulerBernoulli,
+            1,
+            RailElement::Finite,
+        ),
+        (
+            "timoshenko_1",
+            RailModel::Timoshenko,
+            1,
+            RailElement::Finite,
+        ),
+        (
+            "timoshenko_12",
+            RailModel::Timoshenko,
+            12,
+            RailElement::Finite,
+        ),
+        (
+            "timoshenko_exact",
+            RailModel::Timoshenko,
+            1,
+            RailElement::Exact,
+        ),
     ] {
         let p = TrackParams {
             rail_model: model,
             elements_per_span: ne,
+            rail_element: element,
             ..TrackParams::default()
         };
         let m = paper_model(&p).unwrap();

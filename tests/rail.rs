@@ -288,8 +288,8 @@ fn new_rails_run_through_every_track_path() {
 }
 
 /// The scenario keys: `rail_model`, `rail_shear_stiffness`, `rail_rotary_inertia` reach the
-/// track; an unknown model is refused naming the key and the accepted names; the exact span
-/// element is refused by name, with the reason, until the coupled model can take it.
+/// track; an unknown model is refused naming the key and the accepted names; the exact span is
+/// read, and with more than one element per span refused naming `elements_per_span`.
 #[test]
 fn rail_keys_in_scenarios() {
     use railvib::study::Scenario;
@@ -307,17 +307,21 @@ fn rail_keys_in_scenarios() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("rail_model") && e.contains("timoshenko"), "{e}");
-    let e = Scenario::from_toml_str(
+    let s = Scenario::from_toml_str(
         "[track]\nrail_element = \"exact\"\n",
+        "s.toml",
+        Path::new("."),
+    )
+    .unwrap();
+    assert_eq!(s.track.rail_element, railvib::track::RailElement::Exact);
+    let e = Scenario::from_toml_str(
+        "[track]\nrail_element = \"exact\"\nelements_per_span = 2\n",
         "s.toml",
         Path::new("."),
     )
     .unwrap_err()
     .to_string();
-    assert!(
-        e.contains("rail_element") && e.contains("not available"),
-        "{e}"
-    );
+    assert!(e.contains("elements_per_span"), "{e}");
 }
 
 /// What the rail model changes on the paper's track (12 elements per span): shear flexibility
@@ -383,14 +387,22 @@ fn exact_span_shape_functions() {
             let n0 = span_shape(&s, L, 0.0, w, one()).unwrap();
             let n1 = span_shape(&s, L, L, w, one()).unwrap();
             let unit = |n: [c64; 4], k: usize| {
-                (0..4).all(|j| (n[j] - if j == k { one() } else { c64::new(0.0, 0.0) }).norm() < 1e-12)
+                (0..4).all(|j| {
+                    (n[j] - if j == k { one() } else { c64::new(0.0, 0.0) }).norm() < 1e-12
+                })
             };
-            assert!(unit(n0, 0) && unit(n1, 2), "{model:?} {f} Hz: {n0:?} {n1:?}");
+            assert!(
+                unit(n0, 0) && unit(n1, 2),
+                "{model:?} {f} Hz: {n0:?} {n1:?}"
+            );
         }
         let n = span_shape(&s, L, 0.3 * L, 2.0 * PI * 0.01, one()).unwrap();
         let e = element_shape(&s, 0.3 * L, L);
         for k in 0..4 {
-            assert!((n[k].re - e[k]).abs() <= 1e-9 * (1.0 + e[k].abs()), "{model:?}: {n:?} vs {e:?}");
+            assert!(
+                (n[k].re - e[k]).abs() <= 1e-9 * (1.0 + e[k].abs()),
+                "{model:?}: {n:?} vs {e:?}"
+            );
         }
     }
 }
@@ -404,14 +416,20 @@ fn clamped_span_point_receptance() {
     use ndarray_linalg::Solve;
     use railvib::track::rail::clamped_span_receptance;
     let eta = c64::from_polar(1.0, 0.2);
-    for (model, tol) in [(RailModel::EulerBernoulli, 1e-6), (RailModel::Timoshenko, 2e-3)] {
+    for (model, tol) in [
+        (RailModel::EulerBernoulli, 1e-6),
+        (RailModel::Timoshenko, 2e-3),
+    ] {
         let s = section(model);
         for f in [100.0, 1000.0, 2500.0] {
             let w = 2.0 * PI * f;
             let (x, xi) = (16.0 / 64.0 * L, 40.0 / 64.0 * L);
             let g1 = clamped_span_receptance(&s, L, x, xi, w, eta).unwrap();
             let g2 = clamped_span_receptance(&s, L, xi, x, w, eta).unwrap();
-            assert!((g1 - g2).norm() <= 1e-10 * g1.norm(), "{model:?} {f}: {g1} vs {g2}");
+            assert!(
+                (g1 - g2).norm() <= 1e-10 * g1.norm(),
+                "{model:?} {f}: {g1} vs {g2}"
+            );
             // 64 elements, ends clamped
             let n = 64;
             let le = L / n as f64;
@@ -421,17 +439,144 @@ fn clamped_span_point_receptance() {
             for e in 0..n {
                 for r in 0..4 {
                     for c in 0..4 {
-                        d[[2 * e + r, 2 * e + c]] += eta * ke[r][c] - c64::new(w * w * me[r][c], 0.0);
+                        d[[2 * e + r, 2 * e + c]] +=
+                            eta * ke[r][c] - c64::new(w * w * me[r][c], 0.0);
                     }
                 }
             }
             let keep: Vec<usize> = (2..nd - 2).collect();
-            let dk = Array2::from_shape_fn((keep.len(), keep.len()), |(i, j)| d[[keep[i], keep[j]]]);
+            let dk =
+                Array2::from_shape_fn((keep.len(), keep.len()), |(i, j)| d[[keep[i], keep[j]]]);
             let mut b = ndarray::Array1::<c64>::zeros(keep.len());
             b[2 * 40 - 2] = one();
             let u = dk.solve_into(b).unwrap();
             let fe = u[2 * 16 - 2];
-            assert!((g1 - fe).norm() <= tol * fe.norm(), "{model:?} {f} Hz: {g1} vs FE {fe}");
+            assert!(
+                (g1 - fe).norm() <= tol * fe.norm(),
+                "{model:?} {f} Hz: {g1} vs FE {fe}"
+            );
+        }
+    }
+}
+
+/// The exact span in the coupled model (`rail_element = "exact"`): planned on LAPACK (the
+/// kernel declines frequency-dependent cells), and the finite elements converge to it — the
+/// coupled transfer (all 18 responses, 10 Hz–2 kHz, the wheels inside elements). A wheel load
+/// inside an element converges more slowly than the span's stiffness: under a point force the
+/// Euler–Bernoulli deflection's third derivative jumps, so the cubic interpolation errs as h³
+/// (measured ratio 9.8 from 8 to 16 elements; asserted 8–12; 16 elements within 4e-5 at 900 Hz,
+/// asserted 1e-4), and the Timoshenko deflection's slope jumps (shear), so it errs as h (ratio
+/// 1.79–2.0 from 32 to 64, not yet asymptotic at 900 Hz; asserted 1.6–2.4, first order, where
+/// second order would give 4): 64 Timoshenko elements are still 0.9 % off at 900 Hz
+/// (asserted 2e-2). The exact span has no such error. The point receptance inside a span
+/// likewise (64 Timoshenko elements within 2e-3 at 100 Hz; 1.5 % off at the pinned–pinned
+/// 1266 Hz, asserted 3e-2).
+#[test]
+fn the_exact_span_in_the_coupled_model() {
+    use railvib::coupled::Solver;
+    let v = VehicleParams::default();
+    let params = |model, element, ne| TrackParams {
+        rail_model: model,
+        rail_element: element,
+        elements_per_span: ne,
+        ..TrackParams::default()
+    };
+    let rel = |a: &CoupledModel<c64>, b: &CoupledModel<c64>, f: f64| {
+        let (x, y) = (
+            a.transfer(2.0 * PI * f).unwrap().h,
+            b.transfer(2.0 * PI * f).unwrap().h,
+        );
+        let scale = y.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        (&x - &y).iter().map(|z| z.norm()).fold(0.0, f64::max) / scale
+    };
+    use railvib::track::RailElement;
+    let eb = CoupledModel::<c64>::new(
+        &v,
+        &params(RailModel::EulerBernoulli, RailElement::Exact, 1),
+        0.2,
+    )
+    .unwrap();
+    assert_eq!(eb.plan().solver(), Solver::Lapack);
+    let eb16 = CoupledModel::<c64>::new(
+        &v,
+        &params(RailModel::EulerBernoulli, RailElement::Finite, 16),
+        0.2,
+    )
+    .unwrap();
+    let eb8 = CoupledModel::<c64>::new(
+        &v,
+        &params(RailModel::EulerBernoulli, RailElement::Finite, 8),
+        0.2,
+    )
+    .unwrap();
+    let ti = CoupledModel::<c64>::new(
+        &v,
+        &params(RailModel::Timoshenko, RailElement::Exact, 1),
+        0.2,
+    )
+    .unwrap();
+    let ti32 = CoupledModel::<c64>::new(
+        &v,
+        &params(RailModel::Timoshenko, RailElement::Finite, 32),
+        0.2,
+    )
+    .unwrap();
+    let ti64 = CoupledModel::<c64>::new(
+        &v,
+        &params(RailModel::Timoshenko, RailElement::Finite, 64),
+        0.2,
+    )
+    .unwrap();
+    for f in [10.0, 150.0, 900.0, 2000.0] {
+        let (e8, e16) = (rel(&eb8, &eb, f), rel(&eb16, &eb, f));
+        assert!(e16 <= 1e-4, "EB {f} Hz: {e16:e}");
+        assert!(
+            (8.0..=12.0).contains(&(e8 / e16)),
+            "EB {f} Hz: {e8:e} / {e16:e}"
+        );
+        let (e32, e64) = (rel(&ti32, &ti, f), rel(&ti64, &ti, f));
+        assert!(e64 <= 2e-2, "Timoshenko {f} Hz: {e64:e}");
+        assert!(
+            (1.6..=2.4).contains(&(e32 / e64)),
+            "Timoshenko {f} Hz: {e32:e} / {e64:e}"
+        );
+    }
+    let t = Track::<c64>::new(&params(RailModel::Timoshenko, RailElement::Exact, 1)).unwrap();
+    let t64 = Track::<c64>::new(&params(RailModel::Timoshenko, RailElement::Finite, 64)).unwrap();
+    for (f, tol) in [(100.0, 2e-3), (1266.0, 3e-2)] {
+        let w = 2.0 * PI * f;
+        let (a, b) = (
+            t.point_receptance(0.19, w).unwrap(),
+            t64.point_receptance(0.19, w).unwrap(),
+        );
+        assert!((a - b).norm() <= tol * a.norm(), "{f} Hz: {a} vs {b}");
+    }
+}
+
+/// Reciprocity with exact spans: the coupled physical receptance (vehicle dofs and the rail at
+/// the contacts, the wheels inside spans, two of them in one span's neighbourhood) is
+/// complex-symmetric to 1e-10 for Euler–Bernoulli and Timoshenko exact spans, 5 Hz–3 kHz.
+#[test]
+fn exact_spans_are_reciprocal_in_the_coupled_model() {
+    let v = VehicleParams::default();
+    for model in [RailModel::EulerBernoulli, RailModel::Timoshenko] {
+        let p = TrackParams {
+            rail_model: model,
+            rail_element: railvib::track::RailElement::Exact,
+            ..TrackParams::default()
+        };
+        let m = CoupledModel::<c64>::with_wheel_positions(&v, &p, [0.11, 0.4, 18.3, 20.9]).unwrap();
+        for f in [5.0, 200.0, 1266.0, 3000.0] {
+            let h = m.physical_receptance(2.0 * PI * f).unwrap();
+            let scale = h.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            for r in 0..h.nrows() {
+                for c in 0..r {
+                    assert!(
+                        (h[[r, c]] - h[[c, r]]).norm() <= 1e-10 * scale,
+                        "{model:?} {f} Hz ({r},{c})"
+                    );
+                }
+            }
         }
     }
 }

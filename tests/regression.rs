@@ -211,6 +211,26 @@ fn sensitivity_rows() {
         0.4049,
         5e-4,
     );
+    // the exact spans: the finite elements' limits (Timoshenko's 12 elements are 2e-4 high: the
+    // element errs as h at a wheel inside it)
+    pin(
+        "force sigma Euler-Bernoulli exact",
+        get("Euler-Bernoulli rail, exact span").wheel1_force_std_n,
+        18.966e3,
+        1e-4,
+    );
+    pin(
+        "force sigma Rayleigh exact",
+        get("Rayleigh rail, exact span").wheel1_force_std_n,
+        18.959e3,
+        1e-4,
+    );
+    pin(
+        "force sigma Timoshenko exact",
+        get("Timoshenko rail, exact span").wheel1_force_std_n,
+        17.453e3,
+        1e-4,
+    );
     let lit = get("eq. 30 short-wave part literally per rad/m");
     pin(
         "literal eq. 30 bogie sigma",

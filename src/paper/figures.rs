@@ -436,6 +436,19 @@ pub fn sensitivity<A: Field>(base: &Scenario) -> Result<Vec<SensitivityRow>> {
             reading: format!("{name} rail, 12 elements per span"),
             sigmas: fig6_symplectic::<A>(&c)?.sigmas,
         });
+        let c = Scenario {
+            track: TrackParams {
+                elements_per_span: 1,
+                rail_model: model,
+                rail_element: crate::track::RailElement::Exact,
+                ..base.track
+            },
+            ..base.clone()
+        };
+        rows.push(SensitivityRow {
+            reading: format!("{name} rail, exact span"),
+            sigmas: fig6_symplectic::<A>(&c)?.sigmas,
+        });
     }
     Ok(rows)
 }

@@ -3,7 +3,7 @@
 use super::*;
 use crate::error::{loss_angle, Error, Result};
 use crate::linalg::{all_finite, inv};
-use crate::scalar::{to_f64, Field};
+use crate::scalar::{c64, to_f64, Field};
 use ndarray::{s, Array1, Array2, ArrayView1};
 
 /// The split of a cell's dofs into left interface, right interface and interior (indices into the
@@ -38,6 +38,22 @@ pub struct PeriodicCell<A: Field> {
     pub(super) kp: Array2<A>,
     pub(super) nu: f64,
     pub(super) damping: CellDamping,
+    /// A frequency-dependent element between the faces, if any.
+    pub(super) exact: Option<std::sync::Arc<dyn ExactSpan>>,
+}
+
+/// A frequency-dependent element between a cell's two faces (a two-dof interface each), added
+/// to `D(ω)`: for a rail span, its exact dynamic stiffness. It also gives the response and
+/// load at a point inside it: the dynamic shape functions and the response with both faces
+/// clamped. `eta` is the damping factor on its stiffness at that frequency. Values are `None`
+/// where they do not exist (a resonance of the element clamped at both faces).
+pub trait ExactSpan: std::fmt::Debug + Send + Sync {
+    /// `f = D q` between the face dofs `q = (a₁, a₂, b₁, b₂)`.
+    fn stiffness(&self, omega: f64, eta: c64) -> Option<[[c64; 4]; 4]>;
+    /// The field at `x` under face displacements `q`: `N(x)ᵀ q`.
+    fn shape(&self, x: f64, omega: f64, eta: c64) -> Option<[c64; 4]>;
+    /// The response at `x` to a unit load at `xi`, both faces clamped.
+    fn clamped(&self, x: f64, xi: f64, omega: f64, eta: c64) -> Option<c64>;
 }
 
 /// How the loss angle ν damps a cell's stiffness `K`.
@@ -186,6 +202,7 @@ impl<A: Field> PeriodicCell<A> {
             kp,
             nu,
             damping: CellDamping::Hysteretic,
+            exact: None,
         })
     }
 
@@ -198,6 +215,36 @@ impl<A: Field> PeriodicCell<A> {
         crate::error::positive("reference_omega", reference_omega)?;
         self.damping = CellDamping::Viscous { reference_omega };
         Ok(self)
+    }
+
+    /// The same cell with a frequency-dependent element between its faces added to `D(ω)`
+    /// (its stiffness damped by the cell's own factor, `e^{iν}` or the viscous one).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming `exact` unless the faces have two dofs each.
+    pub fn with_exact_span(mut self, span: std::sync::Arc<dyn ExactSpan>) -> Result<Self> {
+        if self.n != 2 {
+            return Err(Error::InvalidInput {
+                name: "exact",
+                reason: format!(
+                    "the faces have {} dofs each (an exact span joins two)",
+                    self.n
+                ),
+            });
+        }
+        self.exact = Some(span);
+        Ok(self)
+    }
+
+    /// The frequency-dependent element between the faces, if any.
+    pub fn exact_span(&self) -> Option<&dyn ExactSpan> {
+        self.exact.as_deref()
+    }
+
+    /// The damping factor on the stiffness at `omega`.
+    pub(crate) fn eta(&self, omega: f64) -> c64 {
+        let (a, b) = self.damping.factor(self.nu, omega);
+        c64::new(a, b)
     }
 
     /// How ν damps the stiffness.
@@ -253,6 +300,17 @@ impl<A: Field> PeriodicCell<A> {
             }
         };
         d.zip_mut_with(&self.mp, |x, &m| *x -= m.mul_real(w2));
+        if let Some(span) = &self.exact {
+            let w = to_f64::<A>(omega);
+            let ds = span.stiffness(w, self.eta(w));
+            for r in 0..4 {
+                for c in 0..4 {
+                    let z = ds.map_or(c64::new(f64::NAN, f64::NAN), |m| m[r][c]);
+                    d[[r, c]] +=
+                        A::complex(crate::scalar::re::<A>(z.re), crate::scalar::re::<A>(z.im));
+                }
+            }
+        }
         d
     }
 
@@ -336,12 +394,18 @@ impl<A: Field> PeriodicCell<A> {
         crate::error::non_negative("omega", to_f64::<A>(omega))?;
         let cond = self.condense_unchecked(omega)?;
         let (pa, pb) = super::reduction::semi_infinite(&cond)?;
-        InfiniteChain::from_stiffnesses(cond, &pa, &pb, None)
+        let w = to_f64::<A>(omega);
+        Ok(InfiniteChain::from_stiffnesses(cond, &pa, &pb, None)?
+            .with_exact(self.exact.clone().map(|e| (e, self.eta(w)))))
     }
 
     /// [`solve`](Self::solve) for an `omega` the caller has validated (the sweeps' inner loop).
     pub(crate) fn solve_unchecked(&self, omega: A::Real) -> Result<InfiniteChain<A>> {
-        InfiniteChain::new(Waves::from_condensed(self.condense_unchecked(omega)?)?)
+        let w = to_f64::<A>(omega);
+        Ok(
+            InfiniteChain::new(Waves::from_condensed(self.condense_unchecked(omega)?)?)?
+                .with_exact(self.exact.clone().map(|e| (e, self.eta(w)))),
+        )
     }
 
     /// Prepares a point of the chain: `shape` is a load (and observation) distribution over the
@@ -356,6 +420,18 @@ impl<A: Field> PeriodicCell<A> {
         ChainPoint {
             cell,
             shape: permuted,
+            exact_xi: None,
+        }
+    }
+
+    /// A point at `xi` inside the cell's exact span (see [`with_exact_span`](Self::with_exact_span))
+    /// of cell `cell`: its load and response come from the span's dynamic shape functions and
+    /// its clamped response, per frequency.
+    pub fn exact_point(&self, cell: i64, xi: f64) -> ChainPoint<A> {
+        ChainPoint {
+            cell,
+            shape: Array1::zeros(self.dofs),
+            exact_xi: Some(xi),
         }
     }
 
@@ -372,11 +448,18 @@ pub struct ChainPoint<A: Field> {
     /// Index of the cell.
     pub cell: i64,
     pub(super) shape: Array1<A::Real>,
+    /// The place inside the cell's exact span, for a point of [`PeriodicCell::exact_point`].
+    pub(super) exact_xi: Option<f64>,
 }
 
 impl<A: Field> ChainPoint<A> {
     /// The shape vector over the cell's dofs in the order [a, b, i], as `f64`.
     pub fn shape_values(&self) -> Vec<f64> {
         self.shape.iter().map(|&v| to_f64::<A>(v)).collect()
+    }
+
+    /// The place inside the cell's exact span, for a point of [`PeriodicCell::exact_point`].
+    pub fn exact_position(&self) -> Option<f64> {
+        self.exact_xi
     }
 }

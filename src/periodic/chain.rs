@@ -23,6 +23,8 @@ pub struct InfiniteChain<A: Field> {
     pub(super) z_inv: Array2<A>,
     pub(super) ta: Array2<A>,
     pub(super) tb: Array2<A>,
+    /// The cell's exact span and its damping factor at this frequency, if any.
+    pub(super) exact: Option<(std::sync::Arc<dyn super::ExactSpan>, crate::scalar::c64)>,
 }
 
 /// A load prepared at one frequency: its cell, condensed load vector and clamped-interior response.
@@ -35,6 +37,8 @@ pub struct PreparedPoint<A: Field> {
     pub(super) interior: Array1<A>,
     /// The interior part of the shape (for observation).
     pub(super) shape_i: Array1<A>,
+    /// The place inside the exact span, for such a point.
+    pub(super) xi: Option<f64>,
 }
 
 impl<A: Field> PreparedPoint<A> {
@@ -104,7 +108,33 @@ impl<A: Field> InfiniteChain<A> {
             z_inv,
             ta,
             tb,
+            exact: None,
         })
+    }
+
+    /// With the cell's exact span (and its damping factor) for the points inside it.
+    pub(super) fn with_exact(
+        mut self,
+        exact: Option<(std::sync::Arc<dyn super::ExactSpan>, crate::scalar::c64)>,
+    ) -> Self {
+        self.exact = exact;
+        self
+    }
+
+    fn to_a(z: Option<crate::scalar::c64>) -> A {
+        let z = z.unwrap_or(crate::scalar::c64::new(f64::NAN, f64::NAN));
+        A::complex(crate::scalar::re::<A>(z.re), crate::scalar::re::<A>(z.im))
+    }
+
+    /// The same-cell term of two points inside the exact span: the response with both faces
+    /// clamped (zero otherwise).
+    fn exact_clamped(&self, obs: &PreparedPoint<A>, load: &PreparedPoint<A>) -> A {
+        match (&self.exact, obs.xi, load.xi) {
+            (Some((span, eta)), Some(x), Some(xi)) if obs.cell == load.cell => {
+                Self::to_a(span.clamped(x, xi, self.omega(), *eta))
+            }
+            _ => A::zero(),
+        }
     }
 
     /// The waves at this frequency, when the chain was solved through the transfer matrix
@@ -128,13 +158,27 @@ impl<A: Field> InfiniteChain<A> {
 
     /// Prepares a point for use as load or observation at this frequency.
     pub fn prepare(&self, p: &ChainPoint<A>) -> PreparedPoint<A> {
-        let (load, interior) = self.cond.condensed_load(&p.shape);
         let nf = 2 * self.cond.n;
+        if let (Some((span, eta)), Some(xi)) = (&self.exact, p.exact_xi) {
+            // the exact span's dynamic shape functions carry the load to the faces; the interior
+            // does not move under it with the faces clamped
+            let n = span.shape(xi, self.omega(), *eta);
+            let ni = p.shape.len() - nf;
+            return PreparedPoint {
+                cell: p.cell,
+                load: Array1::from_shape_fn(nf, |k| Self::to_a(n.map(|n| n[k]))),
+                interior: Array1::zeros(ni),
+                shape_i: Array1::zeros(ni),
+                xi: Some(xi),
+            };
+        }
+        let (load, interior) = self.cond.condensed_load(&p.shape);
         PreparedPoint {
             cell: p.cell,
             load,
             interior,
             shape_i: p.shape.slice(s![nf..]).mapv(A::from_real),
+            xi: None,
         }
     }
 
@@ -147,7 +191,7 @@ impl<A: Field> InfiniteChain<A> {
         load: &PreparedPoint<A>,
     ) -> A {
         if obs.cell == load.cell {
-            dotu(obs.shape_i.view(), load.interior.view())
+            dotu(obs.shape_i.view(), load.interior.view()) + self.exact_clamped(obs, load)
         } else {
             A::zero()
         }
@@ -190,7 +234,8 @@ impl<A: Field> InfiniteChain<A> {
         let q = self.loaded_faces(load);
         if obs.cell == load.cell {
             return dotu(obs.load.view(), q.view())
-                + dotu(obs.shape_i.view(), load.interior.view());
+                + dotu(obs.shape_i.view(), load.interior.view())
+                + self.exact_clamped(obs, load);
         }
         let ul = self.interface_from_faces(&q, load.cell, obs.cell);
         let ur = self.interface_from_faces(&q, load.cell, obs.cell + 1);

@@ -125,6 +125,12 @@ impl<A: Field> FiniteChainSolution<A> {
     }
 
     fn local(&self, p: &ChainPoint<A>) -> Result<usize> {
+        if p.exact_xi.is_some() {
+            return Err(Error::InvalidInput {
+                name: "point",
+                reason: "a point inside an exact span: the finite chain takes points of finite elements only".into(),
+            });
+        }
         let c = p.cell - self.chain.first;
         if c < 0 || c >= self.chain.cells as i64 {
             return Err(Error::InvalidInput {

@@ -113,6 +113,9 @@ impl<A: Field> TwoDofKernel<A> {
     /// Why the kernel cannot take `cell` with points in `cells`, or `None` when it can.
     pub(crate) fn unsuitable(cell: &PeriodicCell<A>, cells: &[i64; POINTS]) -> Option<String> {
         let nd = cell.dofs();
+        if cell.exact_span().is_some() {
+            return Some("the cell has an exact (frequency-dependent) span".into());
+        }
         if cell.interface_dofs() != 2 {
             return Some(format!(
                 "the cell has {} interface dofs (the kernel takes 2)",

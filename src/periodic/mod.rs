@@ -66,7 +66,7 @@ pub(crate) mod kernel2;
 mod reduction;
 mod waves;
 
-pub use cell::{CellDamping, ChainPoint, Partition, PeriodicCell};
+pub use cell::{CellDamping, ChainPoint, ExactSpan, Partition, PeriodicCell};
 pub use chain::{InfiniteChain, PreparedPoint, RICCATI_TOLERANCE};
 pub use condense::Condensed;
 pub use finite::{FiniteChain, FiniteChainSolution};

@@ -31,7 +31,7 @@
 //! rail_model = "euler-bernoulli"    # or "rayleigh", "timoshenko"
 //! rail_shear_stiffness = 4.97e8     # N, kappa G A of both rails (timoshenko)
 //! rail_rotary_inertia = 0.48        # kg m, rho I of both rails (rayleigh, timoshenko)
-//! rail_element = "finite"    # elements_per_span finite elements ("exact": not yet)
+//! rail_element = "finite"    # elements_per_span finite elements; "exact": one exact span
 //! damping = "hysteretic"     # or "viscous": k cos(nu) and a dashpot k sin(nu)/omega_ref
 //! damping_reference_hz = 50.0 # where viscous equals hysteretic
 //! first_wheel_offset = 0.27  # m from the sleeper at the start of wheelset 1's span; default l/2

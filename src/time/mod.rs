@@ -258,6 +258,12 @@ impl TrackBands {
                         .into(),
             });
         }
+        if track.rail_element == crate::track::RailElement::Exact {
+            return Err(Error::InvalidInput {
+                name: "rail_element",
+                reason: "the exact span is frequency-dependent: time stepping needs rail_element = \"finite\"".into(),
+            });
+        }
         let t = Track::<c64>::new(track)?;
         let fem = crate::track::fem::FemTrack::new(&t, x, margin)?;
         let chain = FiniteChain::new(t.cell().clone(), fem.first_cell(), fem.spans())?;

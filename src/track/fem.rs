@@ -31,9 +31,16 @@ impl<A: Field> FemTrack<A> {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-positive or non-finite margin, or a track longer than
-    /// 10⁶ cells.
+    /// 10⁶ cells; [`Error::InvalidInput`] naming `rail_element` for the exact span.
     pub fn new(track: &Track<A>, x: &[f64], margin: f64) -> Result<Self> {
         crate::error::positive("margin", margin)?;
+        if track.params().rail_element == crate::track::RailElement::Exact {
+            return Err(Error::InvalidInput {
+                name: "rail_element",
+                reason: "the FEM track takes finite rail elements (rail_element = \"finite\")"
+                    .into(),
+            });
+        }
         let l = track.params().sleeper_spacing;
         let lo = x.iter().copied().fold(f64::INFINITY, f64::min) - margin;
         let hi = x.iter().copied().fold(f64::NEG_INFINITY, f64::max) + margin;

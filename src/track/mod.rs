@@ -212,15 +212,11 @@ impl TrackParams {
         }
         positive("rail_shear_stiffness", self.rail_shear_stiffness)?;
         crate::error::non_negative("rail_rotary_inertia", self.rail_rotary_inertia)?;
-        if self.rail_element == RailElement::Exact {
-            return Err(Error::InvalidInput {
-                name: "rail_element",
-                reason: "\"exact\" is not available in the track model yet (a contact inside a \
-                         span needs the span's frequency-dependent shape functions); \
-                         track::rail::exact_span_stiffness gives the span's exact dynamic \
-                         stiffness, and \"finite\" with enough elements_per_span converges \
-                         to it"
-                    .into(),
+        if self.rail_element == RailElement::Exact && self.elements_per_span != 1 {
+            return Err(Error::InvalidParameter {
+                name: "elements_per_span",
+                value: self.elements_per_span as f64,
+                allowed: "1 with rail_element = \"exact\" (the exact span is one element)",
             });
         }
         self.representable()
@@ -364,13 +360,19 @@ pub fn shape_functions(xi: f64, l: f64) -> [f64; 4] {
 /// The rail elements are [`rail::element_matrices`] of the track's [`RailSection`] (the
 /// Hermite element of [`beam_stiffness`] and [`beam_mass`] for Euler–Bernoulli).
 pub fn cell_matrices(p: &TrackParams) -> (Array2<f64>, Array2<f64>) {
+    cell_matrices_with(p, true)
+}
+
+/// [`cell_matrices`], with the rail elements or without them (the supports alone, for the
+/// exact span added per frequency).
+fn cell_matrices_with(p: &TrackParams, rail: bool) -> (Array2<f64>, Array2<f64>) {
     let ne = p.elements_per_span;
     let le = p.sleeper_spacing / ne as f64;
     let nd = 2 * (ne + 1) + 2;
     let mut k = Array2::<f64>::zeros((nd, nd));
     let mut m = Array2::<f64>::zeros((nd, nd));
     let (ke, me) = rail::element_matrices(&p.rail_section(), le);
-    for e in 0..ne {
+    for e in (0..ne).filter(|_| rail) {
         for r in 0..4 {
             for c in 0..4 {
                 k[[2 * e + r, 2 * e + c]] += ke[r][c];
@@ -416,7 +418,8 @@ impl<A: Field> Track<A> {
     /// ```
     pub fn new(params: &TrackParams) -> Result<Self> {
         params.validate()?;
-        let (k, m) = cell_matrices(params);
+        let exact = params.rail_element == RailElement::Exact;
+        let (k, m) = cell_matrices_with(params, !exact);
         let ne = params.elements_per_span;
         let nd = k.nrows();
         let mut interior: Vec<usize> = (2..2 * ne).collect();
@@ -437,6 +440,14 @@ impl<A: Field> Track<A> {
             Damping::Viscous => {
                 cell.with_viscous_damping(2.0 * std::f64::consts::PI * params.damping_reference_hz)?
             }
+        };
+        let cell = if exact {
+            cell.with_exact_span(std::sync::Arc::new(rail::ExactRailSpan {
+                section: params.rail_section(),
+                length: params.sleeper_spacing,
+            }))?
+        } else {
+            cell
         };
         Ok(Self {
             params: *params,
@@ -471,6 +482,9 @@ impl<A: Field> Track<A> {
 
     /// The rail point at offset `xi` ∈ [0, l] (m) from the left face of cell `cell`.
     pub fn rail_point_in_cell(&self, cell: i64, xi: f64) -> ChainPoint<A> {
+        if self.params.rail_element == RailElement::Exact {
+            return self.cell.exact_point(cell, xi);
+        }
         let v = self.rail_shape(xi).mapv(re::<A>);
         self.cell.point(cell, v.view())
     }

@@ -40,6 +40,13 @@ impl Pattern {
         })?;
         for (k, s) in spans.iter().enumerate() {
             s.validate()?;
+            if s.rail_element == super::RailElement::Exact {
+                return Err(Error::InvalidInput {
+                    name: "rail_element",
+                    reason: "a pattern takes finite rail elements only (not yet the exact span)"
+                        .into(),
+                });
+            }
             // the same values, bit for bit (one cell has one of each)
             if s.loss_angle.to_bits() != first.loss_angle.to_bits()
                 || s.damping != first.damping

@@ -423,7 +423,12 @@ fn series(a: &[[c64; 4]; 4], x: f64) -> [[c64; 4]; 4] {
 fn state_matrix(s: &RailSection, l: f64, omega: f64, eta: c64) -> [[c64; 4]; 4] {
     let (lam, rho, gam, eps) = scaled(s, l, omega, eta);
     let (z, o) = (c64::new(0.0, 0.0), c64::new(1.0, 0.0));
-    [[z, o, z, gam], [z, z, eps, z], [z, -rho, z, -o], [-lam, z, z, z]]
+    [
+        [z, o, z, gam],
+        [z, z, eps, z],
+        [z, -rho, z, -o],
+        [-lam, z, z, z],
+    ]
 }
 
 /// The four roots `ŝ` and, per root, `(θ̂, M̂, V̂)` of its wave with `w = 1`.
@@ -467,7 +472,10 @@ pub fn span_shape(s: &RailSection, l: f64, xi: f64, omega: f64, eta: c64) -> Opt
         if det.norm() == 0.0 || det.norm().is_nan() {
             return None;
         }
-        let inv = [[t1[1][3] / det, -t1[0][3] / det], [-t1[1][2] / det, t1[0][2] / det]];
+        let inv = [
+            [t1[1][3] / det, -t1[0][3] / det],
+            [-t1[1][2] / det, t1[0][2] / det],
+        ];
         std::array::from_fn(|k| {
             let (u0, u1) = match k {
                 0 => ([one, zero], [zero, zero]),
@@ -479,7 +487,10 @@ pub fn span_shape(s: &RailSection, l: f64, xi: f64, omega: f64, eta: c64) -> Opt
                 u1[0] - t1[0][0] * u0[0] - t1[0][1] * u0[1],
                 u1[1] - t1[1][0] * u0[0] - t1[1][1] * u0[1],
             ];
-            let p0 = [inv[0][0] * r[0] + inv[0][1] * r[1], inv[1][0] * r[0] + inv[1][1] * r[1]];
+            let p0 = [
+                inv[0][0] * r[0] + inv[0][1] * r[1],
+                inv[1][0] * r[0] + inv[1][1] * r[1],
+            ];
             tx[0][0] * u0[0] + tx[0][1] * u0[1] + tx[0][2] * p0[0] + tx[0][3] * p0[1]
         })
     } else {
@@ -503,7 +514,9 @@ pub fn span_shape(s: &RailSection, l: f64, xi: f64, omega: f64, eta: c64) -> Opt
         std::array::from_fn(|k| (0..4).map(|j| phi[j] * binv[j][k]).sum())
     };
     let out: [c64; 4] = std::array::from_fn(|k| n[k] * sq[k]);
-    out.iter().all(|z| z.re.is_finite() && z.im.is_finite()).then_some(out)
+    out.iter()
+        .all(|z| z.re.is_finite() && z.im.is_finite())
+        .then_some(out)
 }
 
 /// The deflection (m) and rotation (rad) at `x` (m) of the infinite uniform beam under a unit
@@ -557,4 +570,26 @@ pub fn clamped_span_receptance(
     let n = span_shape(s, l, x, omega, eta)?;
     let out = g - (n[0] * w0 + n[1] * t0 + n[2] * w1 + n[3] * t1);
     (out.re.is_finite() && out.im.is_finite()).then_some(out)
+}
+
+/// A rail span as the exact element between a cell's faces (for
+/// [`crate::periodic::PeriodicCell::with_exact_span`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExactRailSpan {
+    /// The rail's section.
+    pub section: RailSection,
+    /// The span's length, m.
+    pub length: f64,
+}
+
+impl crate::periodic::ExactSpan for ExactRailSpan {
+    fn stiffness(&self, omega: f64, eta: c64) -> Option<[[c64; 4]; 4]> {
+        exact_span_stiffness(&self.section, self.length, omega, eta)
+    }
+    fn shape(&self, x: f64, omega: f64, eta: c64) -> Option<[c64; 4]> {
+        span_shape(&self.section, self.length, x, omega, eta)
+    }
+    fn clamped(&self, x: f64, xi: f64, omega: f64, eta: c64) -> Option<c64> {
+        clamped_span_receptance(&self.section, self.length, x, xi, omega, eta)
+    }
 }
