@@ -38,14 +38,30 @@ const FINITE_CHAIN: Tol = Tol {
     c32: 5e-3,
 };
 
+/// `ne` finite elements per span, or (a quarter of the cases) the exact span: the property
+/// tests below run over both rail elements as over the rail models.
+fn with_element(p: TrackParams, ne: usize, exact: bool) -> TrackParams {
+    TrackParams {
+        elements_per_span: if exact { 1 } else { ne },
+        rail_element: if exact {
+            railvib::track::RailElement::Exact
+        } else {
+            railvib::track::RailElement::Finite
+        },
+        ..p
+    }
+}
+
 /// ‖S'ᵀJS' − J‖/‖S'‖² of the scaled transfer matrix.
 /// c64: S' has entries up to ~1e2 at 3 kHz, and forming it costs a few ulps of ‖K‖: 1e-12.
 /// c32: the same in f32 arithmetic: 1e-4.
-fn symplectic<A: Field>(p: TrackParams, ne: usize, f: f64) -> Result<(), TestCaseError> {
-    let p = TrackParams {
-        elements_per_span: ne,
-        ..p
-    };
+fn symplectic<A: Field>(
+    p: TrackParams,
+    ne: usize,
+    exact: bool,
+    f: f64,
+) -> Result<(), TestCaseError> {
+    let p = with_element(p, ne, exact);
     let t = Track::<A>::new(&p).unwrap();
     let w = t.cell().waves(re::<A>(2.0 * PI * f)).unwrap();
     let r = w.symplectic_residual();
@@ -55,7 +71,7 @@ fn symplectic<A: Field>(p: TrackParams, ne: usize, f: f64) -> Result<(), TestCas
     );
     Ok(())
 }
-for_both!(256, symplectic, (p in track_params(), ne in 1usize..5, f in freq_hz(0.1, 3000.0)));
+for_both!(256, symplectic, (p in track_params(), ne in 1usize..5, exact in proptest::bool::weighted(0.25), f in freq_hz(0.1, 3000.0)));
 
 /// μ ↔ 1/μ pairing measured on the eigenvalues of S(ω) alone (eq. 12; computed here by LAPACK
 /// from `transfer_matrix()`, not from the library's split): they can be matched into pairs with
@@ -66,12 +82,9 @@ for_both!(256, symplectic, (p in track_params(), ne in 1usize..5, f in freq_hz(0
 /// the smallest eigenvalue, whose relative error grows as ε κ(S) ≈ ε/|λ_min|² (λ_min from the
 /// eigenvalues computed here). Where that model exceeds 0.1 — only in c32, above ~2 kHz on soft
 /// tracks, |λ_min| < 1e-3 — single precision cannot resolve the pair and the case is skipped.
-fn pairing<A: Field>(p: TrackParams, ne: usize, f: f64) -> Result<(), TestCaseError> {
+fn pairing<A: Field>(p: TrackParams, ne: usize, exact: bool, f: f64) -> Result<(), TestCaseError> {
     use ndarray_linalg::Eig;
-    let p = TrackParams {
-        elements_per_span: ne,
-        ..p
-    };
+    let p = with_element(p, ne, exact);
     let t = Track::<A>::new(&p).unwrap();
     let w = t.cell().waves(re::<A>(2.0 * PI * f)).unwrap();
     let tl = PAIRING.of::<A>();
@@ -123,7 +136,7 @@ fn pairing<A: Field>(p: TrackParams, ne: usize, f: f64) -> Result<(), TestCaseEr
     }
     Ok(())
 }
-for_both!(256, pairing, (p in track_params(), ne in 1usize..5, f in freq_hz(0.1, 3000.0)));
+for_both!(256, pairing, (p in track_params(), ne in 1usize..5, exact in proptest::bool::weighted(0.25), f in freq_hz(0.1, 3000.0)));
 
 /// Reciprocity G(x, x') = G(x', x) of the infinite track for random pairs of points up to
 /// ~5 cells apart. Propagating across cells uses T_a one way and T_b the other, so the two sides
@@ -131,15 +144,13 @@ for_both!(256, pairing, (p in track_params(), ne in 1usize..5, f in freq_hz(0.1,
 fn reciprocity<A: Field>(
     p: TrackParams,
     ne: usize,
+    exact: bool,
     f: f64,
     x1: f64,
     x2: f64,
 ) -> Result<(), TestCaseError> {
     // ν = 0 is covered too; an exact pass-band edge is a measure-zero event.
-    let p = TrackParams {
-        elements_per_span: ne,
-        ..p
-    };
+    let p = with_element(p, ne, exact);
     let t = Track::<A>::new(&p).unwrap();
     let ch = t.solve(2.0 * PI * f).unwrap();
     let l = p.sleeper_spacing;
@@ -156,7 +167,7 @@ fn reciprocity<A: Field>(
     );
     Ok(())
 }
-for_both!(256, reciprocity, (p in track_params(), ne in 1usize..5, f in freq_hz(0.1, 3000.0), x1 in -5.0..5.0f64, x2 in -5.0..5.0f64));
+for_both!(256, reciprocity, (p in track_params(), ne in 1usize..5, exact in proptest::bool::weighted(0.25), f in freq_hz(0.1, 3000.0), x1 in -5.0..5.0f64, x2 in -5.0..5.0f64));
 
 /// The periodic (infinite) solution against a long finite chain of the same cells with clamped
 /// ends, for 1–3 elements per span. The chain is made long enough that the slowest wave decays by
