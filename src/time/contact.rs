@@ -84,7 +84,7 @@ pub struct ContactOptions {
 struct ElementColumns {
     /// (cell, element in the cell).
     key: (i64, usize),
-    /// (local dof in the cell, global unknown) of the element's rail dofs.
+    /// (index into the element's shape functions, global unknown) of its rail dofs.
     dofs: Vec<(usize, usize)>,
     /// `A⁻¹ e_g` per dof.
     cols: Vec<Vec<f64>>,
@@ -370,8 +370,8 @@ impl ContactSystem {
     }
 
     /// Makes `cache` hold the columns of the element at `x`, and returns the shape values on
-    /// its dofs (in the order of `cache.dofs`).
-    fn columns(&self, cache: &mut Option<ElementColumns>, x: f64) -> Vec<f64> {
+    /// its dofs (in the order of `cache.dofs`; no allocation unless the element changes).
+    fn columns(&self, cache: &mut Option<ElementColumns>, x: f64) -> [f64; 4] {
         let (first, _) = self.chain.span();
         let (c, xi) = self.track.locate(x);
         let p = self.track.params();
@@ -379,16 +379,14 @@ impl ContactSystem {
         let le = p.sleeper_spacing / ne as f64;
         let e = ((xi / le).floor().max(0.0) as usize).min(ne - 1);
         if cache.as_ref().map(|k| k.key) != Some((c, e)) {
-            // shape values in the chain's order [a, b, i]
-            let mid = self
-                .track
-                .rail_point_in_cell(c, (e as f64 + 0.5) * le)
-                .shape_values();
-            let dofs: Vec<(usize, usize)> = mid
-                .iter()
-                .enumerate()
-                .filter(|(_, v)| **v != 0.0)
-                .filter_map(|(j, _)| self.chain.global((c - first) as usize, j).map(|g| (j, g)))
+            // the element's rail dofs 2e..2e+4 (the cell's original order) in the chain's
+            // order [a, b, i], and their global unknowns
+            let perm = self.track.cell().perm();
+            let dofs: Vec<(usize, usize)> = (0..4)
+                .filter_map(|q| {
+                    let j = perm.iter().position(|&old| old == 2 * e + q)?;
+                    self.chain.global((c - first) as usize, j).map(|g| (q, g))
+                })
                 .collect();
             let cols = dofs
                 .iter()
@@ -405,9 +403,13 @@ impl ContactSystem {
                 cols,
             });
         }
-        let v = self.track.rail_point_in_cell(c, xi).shape_values();
+        let n = crate::track::rail::element_shape(&p.rail_section(), xi - e as f64 * le, le);
         let k = cache.as_ref().expect("filled above");
-        k.dofs.iter().map(|&(j, _)| v[j]).collect()
+        let mut out = [0.0; 4];
+        for (o, &(q, _)) in out.iter_mut().zip(&k.dofs) {
+            *o = n[q];
+        }
+        out
     }
 
     /// One step: the vehicle travels on to `run.travelled + V h` and the irregularities under
@@ -438,7 +440,7 @@ impl ContactSystem {
             });
         }
         // the contact elements' columns and shape values at the end of the step
-        let shapes: [Vec<f64>; WHEELS] = std::array::from_fn(|i| {
+        let shapes: [[f64; 4]; WHEELS] = std::array::from_fn(|i| {
             let x = self.wheel_position(i, s_next);
             self.columns(&mut cache[i], x)
         });

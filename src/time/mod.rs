@@ -624,6 +624,18 @@ pub trait CoupledSimulation: Sync {
     ) -> Result<()>;
 }
 
+/// A sample's end state must be finite (the response did not overflow).
+fn finite_state(u: &[f64]) -> Result<()> {
+    if u.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite {
+            what: "time-domain response",
+            omega: 0.0,
+        })
+    }
+}
+
 impl CoupledSimulation for FixedContact {
     fn time_step(&self) -> f64 {
         self.h
@@ -648,13 +660,7 @@ impl CoupledSimulation for FixedContact {
             newmark_step(self, &mut st, &f);
             visit(n, &self.responses(&st, &rn));
         }
-        if !st.u.iter().all(|x| x.is_finite()) {
-            return Err(Error::NonFinite {
-                what: "time-domain response",
-                omega: 0.0,
-            });
-        }
-        Ok(())
+        finite_state(&st.u)
     }
 }
 
@@ -680,13 +686,7 @@ impl CoupledSimulation for ContactSystem {
             let s = self.step(&mut run, &rn)?;
             visit(n, &s.responses);
         }
-        if !run.state.u.iter().all(|x| x.is_finite()) {
-            return Err(Error::NonFinite {
-                what: "time-domain response",
-                omega: 0.0,
-            });
-        }
-        Ok(())
+        finite_state(&run.state.u)
     }
 }
 

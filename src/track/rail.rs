@@ -299,94 +299,93 @@ pub fn exact_span_stiffness(
         .then_some(out)
 }
 
-/// `D̂` of the span in the state `(w, θ̂ = θ l, M̂ = M l²/EI, V̂ = V l³/EI)` over `x̂ = x/l`.
-fn nondimensional_span(s: &RailSection, l: f64, omega: f64, eta: c64) -> Option<[[c64; 4]; 4]> {
-    let (lam, rho, gam, eps) = scaled(s, l, omega, eta);
-    let z = scaled_roots(s, l, omega, eta);
-    let big = z.iter().map(|z| z.norm().sqrt()).fold(0.0, f64::max);
-    let zero = c64::new(0.0, 0.0);
-    let one = c64::new(1.0, 0.0);
-    if big < 1.5 {
-        // the series of e^{Â}, Â = [[0, 1, 0, γ], [0, 0, ε, 0], [0, −ρ̂, 0, −1], [−λ, 0, 0, 0]]
-        let a = [
-            [zero, one, zero, gam],
-            [zero, zero, eps, zero],
-            [zero, -rho, zero, -one],
-            [-lam, zero, zero, zero],
-        ];
-        let mut t = [[zero; 4]; 4];
-        let mut term = [[zero; 4]; 4];
-        for i in 0..4 {
-            t[i][i] = one;
-            term[i][i] = one;
-        }
-        for k in 1..80 {
-            term = mul4(&term, &a).map(|r| r.map(|v| v / k as f64));
-            let size = term.iter().flatten().map(|v| v.norm()).fold(0.0, f64::max);
-            for i in 0..4 {
-                for j in 0..4 {
-                    t[i][j] += term[i][j];
-                }
-            }
-            if size < 1e-18 {
-                break;
-            }
-        }
-        // u = (w, θ̂), p = (M̂, V̂): p0 = T_up⁻¹ (u1 − T_uu u0), p1 = T_pu u0 + T_pp p0
-        let det = t[0][2] * t[1][3] - t[0][3] * t[1][2];
-        if det.norm() == 0.0 || det.norm().is_nan() {
-            return None;
-        }
-        let tup_inv = [
-            [t[1][3] / det, -t[0][3] / det],
-            [-t[1][2] / det, t[0][2] / det],
-        ];
-        let mut d = [[zero; 4]; 4];
-        for j in 0..4 {
-            let (u0, u1) = match j {
-                0 => ([one, zero], [zero, zero]),
-                1 => ([zero, one], [zero, zero]),
-                2 => ([zero, zero], [one, zero]),
-                _ => ([zero, zero], [zero, one]),
-            };
-            let r = [
-                u1[0] - t[0][0] * u0[0] - t[0][1] * u0[1],
-                u1[1] - t[1][0] * u0[0] - t[1][1] * u0[1],
-            ];
-            let p0 = [
-                tup_inv[0][0] * r[0] + tup_inv[0][1] * r[1],
-                tup_inv[1][0] * r[0] + tup_inv[1][1] * r[1],
-            ];
-            let p1 = [
-                t[2][0] * u0[0] + t[2][1] * u0[1] + t[2][2] * p0[0] + t[2][3] * p0[1],
-                t[3][0] * u0[0] + t[3][1] * u0[1] + t[3][2] * p0[0] + t[3][3] * p0[1],
-            ];
-            // f̂ = (−V̂0, −M̂0, V̂1, M̂1)
-            d[0][j] = -p0[1];
-            d[1][j] = -p0[0];
-            d[2][j] = p1[1];
-            d[3][j] = p1[0];
-        }
-        return Some(d);
+/// The unit end displacements `q̂ = e_k` as `(u0, u1)`, `u = (w, θ̂)`.
+fn unit_ends(k: usize) -> ([c64; 2], [c64; 2]) {
+    let (z, o) = (c64::new(0.0, 0.0), c64::new(1.0, 0.0));
+    match k {
+        0 => ([o, z], [z, z]),
+        1 => ([z, o], [z, z]),
+        2 => ([z, z], [o, z]),
+        _ => ([z, z], [z, o]),
     }
-    // the four waves; a growing one (Re ŝ > 0) referred to the far end
-    let r = [z[0].sqrt(), z[1].sqrt()];
-    let roots = [r[0], -r[0], r[1], -r[1]];
-    let mut b = [[zero; 4]; 4];
-    let mut f = [[zero; 4]; 4];
-    for (j, &sj) in roots.iter().enumerate() {
-        let v = -lam / sj;
-        let th = sj - gam * v;
-        let m = sj * th / eps;
-        let (e0, e1) = if sj.re > 0.0 {
+}
+
+/// In the series regime, the span's transfer matrix `T = e^{Â}` gives, for each unit end
+/// displacement `e_k`, the initial state `y0 = (u0, p0)` with `p0 = T_up⁻¹ (u1 − T_uu u0)`
+/// (`u = (w, θ̂)`, `p = (M̂, V̂)`). `None` where `T_up` is singular (a clamped-span resonance).
+fn initial_states(t: &[[c64; 4]; 4]) -> Option<[[c64; 4]; 4]> {
+    let det = t[0][2] * t[1][3] - t[0][3] * t[1][2];
+    if det.norm() == 0.0 || det.norm().is_nan() {
+        return None;
+    }
+    let inv = [
+        [t[1][3] / det, -t[0][3] / det],
+        [-t[1][2] / det, t[0][2] / det],
+    ];
+    Some(std::array::from_fn(|k| {
+        let (u0, u1) = unit_ends(k);
+        let r = [
+            u1[0] - t[0][0] * u0[0] - t[0][1] * u0[1],
+            u1[1] - t[1][0] * u0[0] - t[1][1] * u0[1],
+        ];
+        [
+            u0[0],
+            u0[1],
+            inv[0][0] * r[0] + inv[0][1] * r[1],
+            inv[1][0] * r[0] + inv[1][1] * r[1],
+        ]
+    }))
+}
+
+/// In the wave regime, the values of each wave at the two ends (a growing one, Re ŝ > 0,
+/// referred to the far end so that nothing overflows) and the matrix `B` of end displacements
+/// `(w0, θ̂0, w1, θ̂1)` of the waves.
+fn end_values(roots: &[c64; 4], parts: &[[c64; 3]; 4]) -> ([(c64, c64); 4], [[c64; 4]; 4]) {
+    let one = c64::new(1.0, 0.0);
+    let ends: [(c64, c64); 4] = std::array::from_fn(|j| {
+        let sj = roots[j];
+        if sj.re > 0.0 {
             ((-sj).exp(), one)
         } else {
             (one, sj.exp())
-        };
+        }
+    });
+    let mut b = [[c64::new(0.0, 0.0); 4]; 4];
+    for j in 0..4 {
+        let ((e0, e1), th) = (ends[j], parts[j][0]);
         b[0][j] = e0;
         b[1][j] = th * e0;
         b[2][j] = e1;
         b[3][j] = th * e1;
+    }
+    (ends, b)
+}
+
+/// `D̂` of the span in the state `(w, θ̂ = θ l, M̂ = M l²/EI, V̂ = V l³/EI)` over `x̂ = x/l`:
+/// end forces `f̂ = (−V̂0, −M̂0, V̂1, M̂1)` per unit end displacement.
+fn nondimensional_span(s: &RailSection, l: f64, omega: f64, eta: c64) -> Option<[[c64; 4]; 4]> {
+    let zero = c64::new(0.0, 0.0);
+    if short(s, l, omega, eta) {
+        let t = series(&state_matrix(s, l, omega, eta), 1.0);
+        let y0 = initial_states(&t)?;
+        let mut d = [[zero; 4]; 4];
+        for (k, y) in y0.iter().enumerate() {
+            let p1 = [
+                (0..4).map(|c| t[2][c] * y[c]).sum::<c64>(),
+                (0..4).map(|c| t[3][c] * y[c]).sum::<c64>(),
+            ];
+            d[0][k] = -y[3];
+            d[1][k] = -y[2];
+            d[2][k] = p1[1];
+            d[3][k] = p1[0];
+        }
+        return Some(d);
+    }
+    let (roots, parts) = waves(s, l, omega, eta);
+    let (ends, b) = end_values(&roots, &parts);
+    let mut f = [[zero; 4]; 4];
+    for j in 0..4 {
+        let ((e0, e1), [_, m, v]) = (ends[j], parts[j]);
         f[0][j] = -v * e0;
         f[1][j] = -m * e0;
         f[2][j] = v * e1;
@@ -462,54 +461,23 @@ fn short(s: &RailSection, l: f64, omega: f64, eta: c64) -> bool {
 pub fn span_shape(s: &RailSection, l: f64, xi: f64, omega: f64, eta: c64) -> Option<[c64; 4]> {
     let x = xi / l;
     let sq = [1.0, l, 1.0, l];
-    let zero = c64::new(0.0, 0.0);
-    let one = c64::new(1.0, 0.0);
     let n: [c64; 4] = if short(s, l, omega, eta) {
         let a = state_matrix(s, l, omega, eta);
-        let t1 = series(&a, 1.0);
+        let y0 = initial_states(&series(&a, 1.0))?;
         let tx = series(&a, x);
-        let det = t1[0][2] * t1[1][3] - t1[0][3] * t1[1][2];
-        if det.norm() == 0.0 || det.norm().is_nan() {
-            return None;
-        }
-        let inv = [
-            [t1[1][3] / det, -t1[0][3] / det],
-            [-t1[1][2] / det, t1[0][2] / det],
-        ];
-        std::array::from_fn(|k| {
-            let (u0, u1) = match k {
-                0 => ([one, zero], [zero, zero]),
-                1 => ([zero, one], [zero, zero]),
-                2 => ([zero, zero], [one, zero]),
-                _ => ([zero, zero], [zero, one]),
-            };
-            let r = [
-                u1[0] - t1[0][0] * u0[0] - t1[0][1] * u0[1],
-                u1[1] - t1[1][0] * u0[0] - t1[1][1] * u0[1],
-            ];
-            let p0 = [
-                inv[0][0] * r[0] + inv[0][1] * r[1],
-                inv[1][0] * r[0] + inv[1][1] * r[1],
-            ];
-            tx[0][0] * u0[0] + tx[0][1] * u0[1] + tx[0][2] * p0[0] + tx[0][3] * p0[1]
-        })
+        std::array::from_fn(|k| (0..4).map(|c| tx[0][c] * y0[k][c]).sum())
     } else {
         let (roots, parts) = waves(s, l, omega, eta);
-        let mut b = [[zero; 4]; 4];
-        let mut phi = [zero; 4];
-        for (j, &sj) in roots.iter().enumerate() {
-            let th = parts[j][0];
-            let (e0, e1, ex) = if sj.re > 0.0 {
-                ((-sj).exp(), one, (sj * (x - 1.0)).exp())
+        let (_, b) = end_values(&roots, &parts);
+        // each wave at x, referred to the end it was referred to in B
+        let phi: [c64; 4] = std::array::from_fn(|j| {
+            let sj = roots[j];
+            if sj.re > 0.0 {
+                (sj * (x - 1.0)).exp()
             } else {
-                (one, sj.exp(), (sj * x).exp())
-            };
-            b[0][j] = e0;
-            b[1][j] = th * e0;
-            b[2][j] = e1;
-            b[3][j] = th * e1;
-            phi[j] = ex;
-        }
+                (sj * x).exp()
+            }
+        });
         let binv = inv4(b)?;
         std::array::from_fn(|k| (0..4).map(|j| phi[j] * binv[j][k]).sum())
     };
