@@ -210,6 +210,72 @@ fn reduction_refuses_an_undamped_pass_band() {
     assert!(rel(gr, gs) <= 1e-12, "{gr} vs {gs}");
 }
 
+/// Never a wrong answer without damping: on the paper's track and on a soft Rayleigh rail with
+/// 0.81 m exact spans (a case the property tests drew), ν = 0, 20 Hz–3 kHz, wherever the S path has
+/// a wave on the unit circle (|μ| = 1 to 1e-9) the reduction refuses, and elsewhere it equals
+/// the S path (1e-10). The couplings of the reduction can shrink while `A₀` grows; it used to
+/// accept such a result — 94 % off at 2159 Hz on the Rayleigh rail, 3e-8 off at 1 kHz.
+#[test]
+fn reduction_never_answers_on_the_unit_circle() {
+    use railvib::track::RailModel;
+    let soft = TrackParams {
+        rail_mass_per_length: 178.279_298_928_087_3,
+        rail_bending_stiffness: 10_703_419.093_465_496,
+        sleeper_spacing: 0.808_726_515_553_446_8,
+        loss_angle: 0.0,
+        rail_model: RailModel::Rayleigh,
+        rail_rotary_inertia: 0.24,
+        rail_element: railvib::track::RailElement::Exact,
+        ..TrackParams::default()
+    };
+    let paper = TrackParams {
+        loss_angle: 0.0,
+        ..TrackParams::default()
+    };
+    let (mut refused, mut agreed) = (0, 0);
+    for p in [paper, soft] {
+        let t = Track::<c64>::new(&p).unwrap();
+        let pt = t.rail_point(0.1);
+        let grid = (0..60).map(|i| 20.0 * (3000.0f64 / 20.0).powf(i as f64 / 59.0));
+        for f in grid.chain([300.0, 1000.0, 2_158.627_031_691_924_5]) {
+            let w = 2.0 * PI * f;
+            let s = t.cell().solve(w).unwrap();
+            let on_circle = s
+                .waves()
+                .unwrap()
+                .mu()
+                .iter()
+                .any(|m| (m.norm() - 1.0).abs() < 1e-9);
+            match t.cell().solve_by_reduction(w) {
+                Ok(r) => {
+                    assert!(
+                        !on_circle,
+                        "{f} Hz: answered with a wave on the unit circle"
+                    );
+                    let (gs, gr) = (
+                        infinite(t.cell(), (&pt, &pt), &s),
+                        infinite(t.cell(), (&pt, &pt), &r),
+                    );
+                    assert!(rel(gr, gs) <= 1e-10, "{f} Hz: {gr} vs {gs}");
+                    agreed += 1;
+                }
+                Err(e) => {
+                    assert!(
+                        on_circle,
+                        "{f} Hz: refused without a wave on the unit circle: {e}"
+                    );
+                    refused += 1;
+                }
+            }
+        }
+    }
+    // both kinds of band were met
+    assert!(
+        refused >= 20 && agreed >= 20,
+        "{refused} refused, {agreed} agreed"
+    );
+}
+
 /// The vehicle on a pattern: ten identical spans give the one-span model's transfer (1e-9
 /// relative, 5 Hz–2 kHz, planned as cyclic reduction), whatever the wheels' place in the
 /// pattern; with a voided sleeper every tenth the wheel force's σ (Filon, 0.5–1000 Hz, 100

@@ -54,6 +54,29 @@ pub trait ExactSpan: std::fmt::Debug + Send + Sync {
     fn shape(&self, x: f64, omega: f64, eta: c64) -> Option<[c64; 4]>;
     /// The response at `x` to a unit load at `xi`, both faces clamped.
     fn clamped(&self, x: f64, xi: f64, omega: f64, eta: c64) -> Option<c64>;
+    /// Everything a solver needs at one frequency, at once: returns `D` and writes the shape
+    /// functions at the points `xs` into `shapes` and the clamped response at `xs[o]` to a
+    /// unit load at `xs[l]` of each pair `(o, l)` of `pairs` into `clamped`. The default calls
+    /// the three methods above; an implementation overrides it to share the work of one
+    /// frequency between them (as [`crate::track::rail::ExactRailSpan`] does). `None` where
+    /// any of them does not exist. The slices' lengths are the caller's to match.
+    fn evaluate(
+        &self,
+        omega: f64,
+        eta: c64,
+        xs: &[f64],
+        pairs: &[(usize, usize)],
+        shapes: &mut [[c64; 4]],
+        clamped: &mut [c64],
+    ) -> Option<[[c64; 4]; 4]> {
+        for (n, &x) in shapes.iter_mut().zip(xs) {
+            *n = self.shape(x, omega, eta)?;
+        }
+        for (g, &(o, l)) in clamped.iter_mut().zip(pairs) {
+            *g = self.clamped(xs[o], xs[l], omega, eta)?;
+        }
+        self.stiffness(omega, eta)
+    }
 }
 
 /// How the loss angle ν damps a cell's stiffness `K`.
@@ -393,7 +416,7 @@ impl<A: Field> PeriodicCell<A> {
     pub fn solve_by_reduction(&self, omega: A::Real) -> Result<InfiniteChain<A>> {
         crate::error::non_negative("omega", to_f64::<A>(omega))?;
         let cond = self.condense_unchecked(omega)?;
-        let (pa, pb) = super::reduction::semi_infinite(&cond)?;
+        let (pa, pb) = super::reduction::semi_infinite(&cond, self.nu == 0.0)?;
         let w = to_f64::<A>(omega);
         Ok(InfiniteChain::from_stiffnesses(cond, &pa, &pb, None)?
             .with_exact(self.exact.clone().map(|e| (e, self.eta(w)))))
