@@ -17,10 +17,25 @@ const FAST_GENERAL: Tol = Tol {
     c64: 1e-9,
     c32: 2e-2,
 };
+/// The same with the exact span: it carries the near field's evanescent wave exactly
+/// (|μ_min| down to 3e-3 at 2 kHz, against 4e-2 with one finite element), so that κ(S) ~
+/// |μ_min|⁻² is some 200 times larger and both paths, which form S, keep fewer digits. c64:
+/// measured 8e-11 over 750 random exact-span cases, and 2.6e-8 on the worst case found (a soft
+/// 0.81 m Rayleigh span, ν = 0, 2.16 kHz: there the rail receptance of each path is 1e-9 from
+/// a cyclic reduction at ν = 1e-10, which forms no S, and the coupled rows, near an undamped
+/// track resonance, amplify it twenty times); asserted 1e-7. c32 (against c64): the span's
+/// `D(ω)` is formed in f64 but rounded to f32 before it joins the sleeper's blocks, and near a
+/// resonance of the clamped span its entries are 1e3 times theirs and cancel; measured 5.5e-2
+/// over 3000 cases (2.9 kHz, ν = 0.026, a car-body row; in c64 the same case is the hardest
+/// too, 5e-10); asserted 1e-1.
+const FAST_GENERAL_EXACT: Tol = Tol {
+    c64: 1e-7,
+    c32: 1e-1,
+};
 
 /// Every output row of the transfer matrix agrees with the general path **in c64**, relative
-/// to the row's size, over random tracks (±50 % of Table 2, ν in [0, 0.5] with exact zeros),
-/// 1–4 elements per span, random wheel offsets and frequencies 0.1–3000 Hz. c64: both paths are
+/// to the row's size, over random tracks (±50 % of Table 2, ν in [0, 0.5] with exact zeros,
+/// the three rail models), 1–4 elements per span, random wheel offsets and frequencies 0.1–3000 Hz (the exact span: [`fast_equals_general_exact`]). c64: both paths are
 /// backward stable on matrices with |μ|⁻¹ up to ~1e2; measured worst 1.1e-10 (the car-body row
 /// at 2.9 kHz, ten decades below its low-frequency size, where the two paths' different orders
 /// of elimination differ in the last digits of the row's terms); asserted 1e-9. c32: the
@@ -35,10 +50,30 @@ fn fast_equals_general<A: Field>(
     off: f64,
     f: f64,
 ) -> Result<(), TestCaseError> {
-    let p = railvib::track::TrackParams {
-        elements_per_span: ne,
-        ..p
-    };
+    fast_against_general::<A>(with_element(p, ne, false), off, f)
+}
+for_both!(256, fast_equals_general, (p in track_params(), ne in 1usize..5, off in 0.0..1.0f64, f in freq_hz(0.1, 3000.0)));
+
+/// [`fast_equals_general`] with the exact span (`rail_element = "exact"`), which the kernel
+/// takes since it adds the span's `D(ω)`, shape functions and clamped response per frequency.
+/// In c32 a refusal (a typed `Singular` from the kernel and from LAPACK, where κ(S) ε₃₂ is
+/// near 1e-2) is an accepted outcome; in c64 the kernel must answer.
+fn fast_equals_general_exact<A: Field>(
+    p: railvib::track::TrackParams,
+    off: f64,
+    f: f64,
+) -> Result<(), TestCaseError> {
+    fast_against_general::<A>(with_element(p, 1, true), off, f)
+}
+for_both!(256, fast_equals_general_exact, (p in track_params(), off in 0.0..1.0f64, f in freq_hz(0.1, 3000.0)));
+
+fn fast_against_general<A: Field>(
+    p: railvib::track::TrackParams,
+    off: f64,
+    f: f64,
+) -> Result<(), TestCaseError> {
+    let exact = p.rail_element == railvib::track::RailElement::Exact;
+    let ne = p.elements_per_span;
     let m = CoupledModel::<A>::new(&VehicleParams::default(), &p, off * p.sleeper_spacing).unwrap();
     let lapack =
         CoupledModel::<railvib::c64>::new(&VehicleParams::default(), &p, off * p.sleeper_spacing)
@@ -52,7 +87,14 @@ fn fast_equals_general<A: Field>(
     // In c64 the fast path never declines on these inputs; in c32 it may decline where a
     // 2×2 basis block is singular to working precision, and then falls back to the general
     // path, which the transfer reports.
-    let t = m.transfer(w).unwrap();
+    let t = match m.transfer(w) {
+        Ok(t) => t,
+        // with the exact span, c32 may refuse (kernel and LAPACK both): a typed error
+        Err(railvib::Error::Singular { .. }) if exact && railvib::scalar::eps::<A>() > 1e-10 => {
+            return Ok(())
+        }
+        Err(e) => return Err(TestCaseError::fail(format!("{f} Hz: {e}"))),
+    };
     if railvib::scalar::eps::<A>() < 1e-10 {
         prop_assert!(
             t.fallback.is_none() && t.solver == Solver::TwoDofKernel,
@@ -69,11 +111,16 @@ fn fast_equals_general<A: Field>(
         for c in 0..4 {
             let d = (c64_of(a.h[[r, c]]) - c64_of(b[[r, c]])).norm();
             prop_assert!(
-                d < FAST_GENERAL.of::<A>() * scale,
+                d < if exact {
+                    FAST_GENERAL_EXACT
+                } else {
+                    FAST_GENERAL
+                }
+                .of::<A>()
+                    * scale,
                 "row {r} col {c} at {f} Hz, ne {ne}: {d:e} of {scale:e}"
             );
         }
     }
     Ok(())
 }
-for_both!(256, fast_equals_general, (p in track_params(), ne in 1usize..5, off in 0.0..1.0f64, f in freq_hz(0.1, 3000.0)));

@@ -66,3 +66,21 @@ macro_rules! for_both {
         }
     };
 }
+
+/// `ne` finite elements per span, or (a quarter of the cases) the exact span: the property
+/// tests below run over both rail elements as over the rail models.
+pub fn with_element(
+    p: railvib::track::TrackParams,
+    ne: usize,
+    exact: bool,
+) -> railvib::track::TrackParams {
+    railvib::track::TrackParams {
+        elements_per_span: if exact { 1 } else { ne },
+        rail_element: if exact {
+            railvib::track::RailElement::Exact
+        } else {
+            railvib::track::RailElement::Finite
+        },
+        ..p
+    }
+}

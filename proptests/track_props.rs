@@ -38,20 +38,6 @@ const FINITE_CHAIN: Tol = Tol {
     c32: 5e-3,
 };
 
-/// `ne` finite elements per span, or (a quarter of the cases) the exact span: the property
-/// tests below run over both rail elements as over the rail models.
-fn with_element(p: TrackParams, ne: usize, exact: bool) -> TrackParams {
-    TrackParams {
-        elements_per_span: if exact { 1 } else { ne },
-        rail_element: if exact {
-            railvib::track::RailElement::Exact
-        } else {
-            railvib::track::RailElement::Finite
-        },
-        ..p
-    }
-}
-
 /// ‖S'ᵀJS' − J‖/‖S'‖² of the scaled transfer matrix.
 /// c64: S' has entries up to ~1e2 at 3 kHz, and forming it costs a few ulps of ‖K‖: 1e-12.
 /// c32: the same in f32 arithmetic: 1e-4.

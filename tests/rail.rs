@@ -459,8 +459,10 @@ fn clamped_span_point_receptance() {
     }
 }
 
-/// The exact span in the coupled model (`rail_element = "exact"`): planned on LAPACK (the
-/// kernel declines frequency-dependent cells), and the finite elements converge to it — the
+/// The exact span in the coupled model (`rail_element = "exact"`): planned on the two-dof
+/// kernel (which adds the span's `D(ω)`, shape functions and clamped response per frequency;
+/// the property `fast_equals_general_exact` holds it to LAPACK), and the finite elements
+/// converge to it — the
 /// coupled transfer (all 18 responses, 10 Hz–2 kHz, the wheels inside elements). A wheel load
 /// inside an element converges more slowly than the span's stiffness: under a point force the
 /// Euler–Bernoulli deflection's third derivative jumps, so the cubic interpolation errs as h³
@@ -496,7 +498,7 @@ fn the_exact_span_in_the_coupled_model() {
         0.2,
     )
     .unwrap();
-    assert_eq!(eb.plan().solver(), Solver::Lapack);
+    assert_eq!(eb.plan().solver(), Solver::TwoDofKernel);
     let eb16 = CoupledModel::<c64>::new(
         &v,
         &params(RailModel::EulerBernoulli, RailElement::Finite, 16),
@@ -578,5 +580,79 @@ fn exact_spans_are_reciprocal_in_the_coupled_model() {
                 }
             }
         }
+    }
+}
+
+/// The clamped span's point receptance at ω = 0 and 10⁻⁴ Hz is the static clamped–clamped Euler–Bernoulli
+/// beam's closed form, `w(x) = b² x² (3al − 3ax − bx) / (6 EI l³)` for `x ≤ a` under a unit load
+/// at `a` (`b = l − a`), to 1e-12 (the series regime has the statics exactly; only rounding of
+/// its ~25 terms is left), on both sides of the load; `SpanAtFrequency` (one evaluation per
+/// frequency, shared by the points) gives the free function's bits.
+#[test]
+fn clamped_span_static_limit() {
+    use railvib::track::rail::{clamped_span_receptance, SpanAtFrequency};
+    let s = section(RailModel::EulerBernoulli);
+    let ei = s.bending_stiffness;
+    let stat = |x: f64, a: f64| {
+        let (x, a) = if x <= a { (x, a) } else { (L - x, L - a) };
+        let b = L - a;
+        b * b * x * x * (3.0 * a * L - 3.0 * a * x - b * x) / (6.0 * ei * L.powi(3))
+    };
+    for w in [0.0, 2.0 * PI * 1e-4] {
+        let span = SpanAtFrequency::new(&s, L, w, one()).unwrap();
+        for (x, a) in [(0.1, 0.5), (0.5, 0.1), (0.3, 0.3), (0.05, 0.95), (0.7, 0.2)] {
+            let (x, a) = (x * L, a * L);
+            let g = clamped_span_receptance(&s, L, x, a, w, one()).unwrap();
+            let h = span.clamped(&span.point(x), &span.point(a));
+            let e = stat(x, a);
+            assert!(
+                (g - e).norm() <= 1e-12 * stat(0.5 * L, 0.5 * L),
+                "{x} {a}: {g} vs {e}"
+            );
+            assert_eq!(g, h);
+        }
+    }
+}
+
+/// `ExactSpan::evaluate`: the rail span's override (one `SpanAtFrequency` per frequency shared
+/// by the points) gives the provided method's bits (which asks `stiffness`, `shape` and
+/// `clamped` one by one, as a user's own span would be asked), in both regimes (80 Hz: series,
+/// 2 kHz: waves), for points in one span and pairs in both orders.
+#[test]
+fn exact_span_evaluate_equals_its_default() {
+    use railvib::periodic::ExactSpan;
+    use railvib::track::rail::ExactRailSpan;
+    #[derive(Debug)]
+    struct OneByOne(ExactRailSpan);
+    impl ExactSpan for OneByOne {
+        fn stiffness(&self, omega: f64, eta: c64) -> Option<[[c64; 4]; 4]> {
+            self.0.stiffness(omega, eta)
+        }
+        fn shape(&self, x: f64, omega: f64, eta: c64) -> Option<[c64; 4]> {
+            self.0.shape(x, omega, eta)
+        }
+        fn clamped(&self, x: f64, xi: f64, omega: f64, eta: c64) -> Option<c64> {
+            self.0.clamped(x, xi, omega, eta)
+        }
+    }
+    let span = ExactRailSpan {
+        section: section(RailModel::Timoshenko),
+        length: L,
+    };
+    let by_one = OneByOne(span);
+    let xs = [0.0, 0.1, 0.33, L];
+    let pairs = [(0, 0), (1, 2), (2, 1), (3, 3), (1, 1)];
+    let eta = c64::from_polar(1.0, 0.2);
+    for f in [80.0, 2000.0] {
+        let w = 2.0 * PI * f;
+        let (mut n1, mut n2) = ([[one(); 4]; 4], [[one(); 4]; 4]);
+        let (mut g1, mut g2) = ([one(); 5], [one(); 5]);
+        let d1 = span
+            .evaluate(w, eta, &xs, &pairs, &mut n1, &mut g1)
+            .unwrap();
+        let d2 = by_one
+            .evaluate(w, eta, &xs, &pairs, &mut n2, &mut g2)
+            .unwrap();
+        assert_eq!((d1, n1, g1), (d2, n2, g2), "{f} Hz");
     }
 }

@@ -72,7 +72,18 @@ impl<A: Field> SymplecticRail<A> {
         let cells: [i64; WHEELS] = std::array::from_fn(|w| self.points[w].cell);
         let shapes: [Vec<f64>; WHEELS] =
             std::array::from_fn(|w| self.track.rail_shape(self.track.locate(x[w]).1).to_vec());
-        self.kernel = Some(TwoDofKernel::new(self.track.cell(), cells, &shapes)?);
+        let exact_xi = self
+            .points
+            .iter()
+            .map(|p| p.exact_position())
+            .collect::<Option<Vec<f64>>>()
+            .map(|v| std::array::from_fn(|w| v[w]));
+        self.kernel = Some(TwoDofKernel::new(
+            self.track.cell(),
+            cells,
+            &shapes,
+            exact_xi,
+        )?);
         self.strict = strict;
         Ok(self)
     }

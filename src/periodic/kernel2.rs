@@ -26,6 +26,11 @@
 //! - **Loaded cell (eq. 14)** by a 4×4 LU with the point loads as right-hand sides, and
 //!   **propagation (eq. 15)** by binary powers of the 2×2 propagators `T_a`, `T_b`.
 //!
+//! - **An exact span** between the faces (a frequency-dependent element,
+//!   [`super::ExactSpan`]) adds its `D(ω)` to the condensed face blocks; its points load the
+//!   faces through the span's dynamic shape functions and add the span's clamped response to
+//!   the same-cell terms, all from one [`super::ExactSpan::evaluate`] per frequency.
+//!
 //! The coupled model's plan chooses this kernel once per model; where it declines a frequency
 //! (an undamped clamped-interior resonance, `λ_k = ω²`, or a face block too ill-conditioned for
 //! elimination without LAPACK's safeguards) the caller is told, and the LAPACK path solves that
@@ -107,15 +112,27 @@ pub(crate) struct TwoDofKernel<A: Field> {
     spp: [[f64; MAX_INTERIOR]; POINTS],
     cells: [i64; POINTS],
     tau: f64,
+    /// ε of the scalar.
+    eps: f64,
+    /// The cell's exact span and the points' places in it, if the cell has one.
+    exact: Option<ExactPoints>,
+}
+
+/// The points of a cell with an exact span: their places in it and the pairs of points in the
+/// same cell, whose clamped response the span gives.
+#[derive(Debug, Clone)]
+struct ExactPoints {
+    span: std::sync::Arc<dyn super::ExactSpan>,
+    xs: [f64; POINTS],
+    /// `(observed, loaded)`, for every ordered pair of points in the same cell.
+    pairs: [(usize, usize); POINTS * POINTS],
+    npairs: usize,
 }
 
 impl<A: Field> TwoDofKernel<A> {
     /// Why the kernel cannot take `cell` with points in `cells`, or `None` when it can.
     pub(crate) fn unsuitable(cell: &PeriodicCell<A>, cells: &[i64; POINTS]) -> Option<String> {
         let nd = cell.dofs();
-        if cell.exact_span().is_some() {
-            return Some("the cell has an exact (frequency-dependent) span".into());
-        }
         if cell.interface_dofs() != 2 {
             return Some(format!(
                 "the cell has {} interface dofs (the kernel takes 2)",
@@ -142,10 +159,15 @@ impl<A: Field> TwoDofKernel<A> {
     ///
     /// # Errors
     /// [`Error::InvalidInput`] naming `solver` when [`unsuitable`](Self::unsuitable) says why.
+    ///
+    /// With an exact span in the cell, `exact_xi` gives each point's place in it (m from the
+    /// left face) and `shapes` are not used: the span's dynamic shape functions carry the
+    /// points' loads to the faces.
     pub(crate) fn new(
         cell: &PeriodicCell<A>,
         cells: [i64; POINTS],
         shapes: &[Vec<f64>; POINTS],
+        exact_xi: Option<[f64; POINTS]>,
     ) -> Result<Self> {
         if let Some(reason) = Self::unsuitable(cell, &cells) {
             return Err(Error::InvalidInput {
@@ -160,10 +182,44 @@ impl<A: Field> TwoDofKernel<A> {
         let k = |r: usize, c: usize| to_f64::<A>(kk[[r, c]].re());
         let m = |r: usize, c: usize| to_f64::<A>(mm[[r, c]].re());
         let perm = cell.perm();
-        let shape = |w: usize, pos: usize| shapes[w][perm[pos]];
         let fail = |why: String| Error::InvalidInput {
             name: "solver",
             reason: format!("the two-dof kernel cannot take this model: {why}"),
+        };
+        let exact = match (cell.exact.clone(), exact_xi) {
+            (None, _) => None,
+            (Some(span), Some(xs)) => {
+                let mut pairs = [(0, 0); POINTS * POINTS];
+                let mut npairs = 0;
+                for o in 0..POINTS {
+                    for l in 0..POINTS {
+                        if cells[o] == cells[l] {
+                            pairs[npairs] = (o, l);
+                            npairs += 1;
+                        }
+                    }
+                }
+                Some(ExactPoints {
+                    span,
+                    xs,
+                    pairs,
+                    npairs,
+                })
+            }
+            (Some(_), None) => {
+                return Err(fail(
+                    "the cell has an exact span but the points are not placed in it".into(),
+                ))
+            }
+        };
+        // the points of an exact span load the faces through its shape functions only
+        let has_exact = exact.is_some();
+        let shape = |w: usize, pos: usize| {
+            if has_exact {
+                0.0
+            } else {
+                shapes[w][perm[pos]]
+            }
         };
         // clamped-interior modes, in f64 whatever A is
         let (lam, phi) = if ni == 0 {
@@ -238,6 +294,8 @@ impl<A: Field> TwoDofKernel<A> {
             spp: [[z; MAX_INTERIOR]; POINTS],
             cells,
             tau: crate::scalar::eps::<A>().sqrt(),
+            eps: crate::scalar::eps::<A>(),
+            exact,
         };
         let dot = |f: &dyn Fn(usize) -> f64, g: &dyn Fn(usize) -> f64| -> f64 {
             (0..ni).map(|i| f(i) * g(i)).sum()
@@ -363,7 +421,11 @@ impl<A: Field> TwoDofKernel<A> {
             let big = if norm2(m1) >= 1.0 { m1 } else { m2 };
             let small = A::one() / big;
             let lnr = -0.5 * norm2(big).ln();
-            mu[k] = if lnr.abs() > self.tau {
+            // the unit circle's width, as in `super::Waves`: √ε or ~100 ε |μ_max|, ≤ 1e-2
+            let tau = self
+                .tau
+                .max((100.0 * self.eps * norm2(big).sqrt()).min(1e-2));
+            mu[k] = if lnr.abs() > tau {
                 small
             } else {
                 // on the unit circle: the one whose power flow (ω/2) Im(xᴴ p) is positive
@@ -560,7 +622,8 @@ impl<A: Field> TwoDofKernel<A> {
                 bc[a][k] = b[a][k] * c[k];
             }
         }
-        let mut kc = [[A::zero(); 4]; 4];
+        let zero = C64::new(0.0, 0.0);
+        let mut kc = [[zero; 4]; 4];
         for a in 0..4 {
             for e in a..4 {
                 let mut acc =
@@ -568,31 +631,68 @@ impl<A: Field> TwoDofKernel<A> {
                 for k in 0..ni {
                     acc -= bc[a][k] * b[e][k];
                 }
-                kc[a][e] = to_a::<A>(acc);
-                kc[e][a] = kc[a][e];
+                kc[a][e] = acc;
+                kc[e][a] = acc;
             }
         }
-        let mut loads = [[A::zero(); 4]; POINTS];
+        let mut loads = [[zero; 4]; POINTS];
         for w in 0..POINTS {
             for a in 0..4 {
                 let mut acc = C64::new(self.ls[w][a], 0.0) + emiv * (w2 * self.lm[w][a]);
                 for k in 0..ni {
                     acc -= bc[a][k] * self.spp[w][k];
                 }
-                loads[w][a] = to_a::<A>(acc);
+                loads[w][a] = acc;
             }
         }
-        let mut gint = [[A::zero(); POINTS]; POINTS];
+        let mut gint = [[zero; POINTS]; POINTS];
         for v in 0..POINTS {
             for w in v..POINTS {
                 let mut acc = emiv * self.gs[v][w];
                 for k in 0..ni {
                     acc += c[k] * (self.spp[v][k] * self.spp[w][k]);
                 }
-                gint[v][w] = to_a::<A>(acc);
-                gint[w][v] = gint[v][w];
+                gint[v][w] = acc;
+                gint[w][v] = acc;
             }
         }
+        if let Some(ex) = &self.exact {
+            // the span between the faces: its D joins the faces' blocks, its shape functions
+            // are the points' loads, its clamped response their same-cell term
+            let mut shapes = [[zero; 4]; POINTS];
+            let mut clamped = [zero; POINTS * POINTS];
+            let n = ex.npairs;
+            let d = ex
+                .span
+                .evaluate(
+                    omega,
+                    eiv,
+                    &ex.xs,
+                    &ex.pairs[..n],
+                    &mut shapes,
+                    &mut clamped[..n],
+                )
+                .ok_or(Error::Singular {
+                    what: "exact span (a resonance of the span clamped at both faces)",
+                    omega,
+                })?;
+            for a in 0..4 {
+                for e in 0..4 {
+                    kc[a][e] += d[a][e];
+                }
+            }
+            for w in 0..POINTS {
+                for a in 0..4 {
+                    loads[w][a] += shapes[w][a];
+                }
+            }
+            for (&(o, l), g) in ex.pairs[..n].iter().zip(&clamped) {
+                gint[o][l] += g;
+            }
+        }
+        let kc = kc.map(|r| r.map(to_a::<A>));
+        let loads = loads.map(|r| r.map(to_a::<A>));
+        let gint = gint.map(|r| r.map(to_a::<A>));
         let blk = |r0: usize, c0: usize| -> M2<A> {
             [
                 [kc[r0][c0], kc[r0][c0 + 1]],

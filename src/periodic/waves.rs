@@ -55,8 +55,14 @@ impl<A: Field> Waves<A> {
             });
         }
         let (lam, vecs) = ss.eig()?;
-        // Classify: modulus first, power flow on the unit circle.
-        let tau = crate::scalar::eps::<A>().sqrt();
+        // Classify: modulus first, power flow on the unit circle. The circle's width: √ε, or
+        // the rounding of the eigenvalues of S, ~ε max|λ| (times a margin of 100), where that
+        // is larger (in c32 near a clamped-span resonance an undamped propagating wave
+        // measured |μ| = 1.0005, against √ε = 3.5e-4, and was taken for a growing one), at
+        // most 1e-2.
+        let eps = crate::scalar::eps::<A>();
+        let rho = lam.iter().map(|z| to_f64::<A>(z.abs())).fold(0.0, f64::max);
+        let tau = eps.sqrt().max((100.0 * eps * rho).min(1e-2));
         let keys: Vec<f64> = (0..2 * n)
             .map(|j| {
                 let lnr = to_f64::<A>(lam[j].abs()).ln();

@@ -210,7 +210,11 @@ pub fn wavenumbers(s: &RailSection, omega: f64, eta: c64) -> [c64; 4] {
 /// (`ŝ = s l`): `ŝ⁴ + (γλ + ε ρ̂) ŝ² + ε λ (ρ̂ γ − 1) = 0`, `λ = ρA ω² l⁴/EI`,
 /// `ρ̂ = ρI ω² l²/EI`, `γ = EI/(κGA η l²)`, `ε = 1/η`.
 fn scaled_roots(s: &RailSection, l: f64, omega: f64, eta: c64) -> [c64; 2] {
-    let (lam, rho, gam, eps) = scaled(s, l, omega, eta);
+    roots_of(scaled(s, l, omega, eta))
+}
+
+/// [`scaled_roots`] from the scaled parameters `(λ, ρ̂, γ, ε)`.
+fn roots_of((lam, rho, gam, eps): (c64, c64, c64, c64)) -> [c64; 2] {
     let b = gam * lam + eps * rho;
     let c = eps * lam * (rho * gam - 1.0);
     let disc = (b * b - c * 4.0).sqrt();
@@ -220,7 +224,7 @@ fn scaled_roots(s: &RailSection, l: f64, omega: f64, eta: c64) -> [c64; 2] {
     } else {
         -(b - disc) * 0.5
     };
-    if q.norm() == 0.0 {
+    if q == c64::new(0.0, 0.0) {
         [c64::new(0.0, 0.0), c64::new(0.0, 0.0)]
     } else {
         [q, c / q]
@@ -273,7 +277,17 @@ fn inv4(a: [[c64; 4]; 4]) -> Option<[[c64; 4]; 4]> {
 }
 
 fn mul4(a: &[[c64; 4]; 4], b: &[[c64; 4]; 4]) -> [[c64; 4]; 4] {
-    std::array::from_fn(|i| std::array::from_fn(|j| (0..4).map(|k| a[i][k] * b[k][j]).sum()))
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] + a[i][3] * b[3][j]
+        })
+    })
+}
+
+/// `Σ_k a_k b_k` of four terms, written out (the iterator sum is not inlined in the hot path).
+#[inline(always)]
+fn dot4(a: [c64; 4], b: [c64; 4]) -> c64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
 }
 
 /// The exact dynamic stiffness of a span of length `l` at `omega` (rad/s, ≥ 0), its
@@ -286,17 +300,389 @@ pub fn exact_span_stiffness(
     omega: f64,
     eta: c64,
 ) -> Option<[[c64; 4]; 4]> {
-    let d = nondimensional_span(s, l, omega, eta)?;
-    // f = S_f D̂ S_q q with q̂ = (w, θ l), f̂ = f ./ (EI/l³, EI/l², EI/l³, EI/l²)
-    let ei = s.bending_stiffness;
-    let sf = [ei / l.powi(3), ei / (l * l), ei / l.powi(3), ei / (l * l)];
-    let sq = [1.0, l, 1.0, l];
-    let out: [[c64; 4]; 4] =
-        std::array::from_fn(|i| std::array::from_fn(|j| d[i][j] * (sf[i] * sq[j])));
-    out.iter()
-        .flatten()
-        .all(|z| z.re.is_finite() && z.im.is_finite())
-        .then_some(out)
+    Some(SpanAtFrequency::new(s, l, omega, eta)?.stiffness())
+}
+
+/// The span's dynamic shape functions at `xi ∈ [0, l]` (m): the deflection there under end
+/// displacements `q = (w_0, θ_0, w_l, θ_l)` is `N(ξ)ᵀ q`, at `omega` with the stiffnesses times
+/// `eta` (the exact span's counterpart of [`element_shape`]; by reciprocity also the end forces
+/// that a unit point load at ξ puts on the clamped span's ends). `None` at a resonance of the
+/// clamped span.
+pub fn span_shape(s: &RailSection, l: f64, xi: f64, omega: f64, eta: c64) -> Option<[c64; 4]> {
+    let p = SpanAtFrequency::new(s, l, omega, eta)?.point(xi);
+    finite(&p.shape).then_some(p.shape)
+}
+
+/// The span clamped at both ends: the deflection at `x` (m) under a unit point force at `xi`
+/// (both in `[0, l]`), m/N. `None` at a resonance of the clamped span.
+pub fn clamped_span_receptance(
+    s: &RailSection,
+    l: f64,
+    x: f64,
+    xi: f64,
+    omega: f64,
+    eta: c64,
+) -> Option<c64> {
+    let span = SpanAtFrequency::new(s, l, omega, eta)?;
+    let g = span.clamped(&span.point(x), &span.point(xi));
+    finite(&[g]).then_some(g)
+}
+
+fn finite(z: &[c64]) -> bool {
+    z.iter().all(|z| z.re.is_finite() && z.im.is_finite())
+}
+
+/// Most terms of each half (even and odd powers) of the span's transfer-matrix series (the
+/// series regime needs at most 12: `1.5²³/23! ≈ 4e-19`).
+const HALF_TERMS: usize = 12;
+
+/// `e^{Âx̂} = Σ_k α_k(x̂) Â^k` by its reduced powers: `Âⁿ/n! = Σ_k q_nk Â^k`, where an even n
+/// has only `k = 0, 2` and an odd n only `k = 1, 3`, so `α_0, α_2` are polynomials in `x̂²` and
+/// `α_1, α_3` are `x̂` times such.
+#[derive(Debug, Clone, Copy)]
+struct Series {
+    /// `(q_{2j,0}, q_{2j,2})`.
+    even: [[c64; 2]; HALF_TERMS],
+    /// `(q_{2j+1,1}, q_{2j+1,3})`.
+    odd: [[c64; 2]; HALF_TERMS],
+    /// Terms kept in each half.
+    m: usize,
+}
+
+impl Series {
+    /// From `Â⁴ = −b Â² − c I`, for `|ŝ| ≤ smax` (the terms fall as `smaxⁿ/n!`).
+    fn new(b: c64, c: c64, smax: f64) -> Self {
+        let zero = c64::new(0.0, 0.0);
+        let mut out = Self {
+            even: [[zero; 2]; HALF_TERMS],
+            odd: [[zero; 2]; HALF_TERMS],
+            m: HALF_TERMS,
+        };
+        out.even[0] = [c64::new(1.0, 0.0), zero];
+        let mut p = [c64::new(1.0, 0.0), zero, zero, zero];
+        let mut bound = 1.0;
+        for n in 1..2 * HALF_TERMS {
+            let f = 1.0 / n as f64;
+            p = [-c * p[3] * f, p[0] * f, (p[1] - b * p[3]) * f, p[2] * f];
+            if n % 2 == 0 {
+                out.even[n / 2] = [p[0], p[2]];
+            } else {
+                out.odd[n / 2] = [p[1], p[3]];
+            }
+            bound *= smax * f;
+            // both halves complete up to n, and the rest below 1e-18 of the leading terms
+            if n % 2 == 1 && n >= 5 && bound < 1e-18 {
+                out.m = n / 2 + 1;
+                break;
+            }
+        }
+        out
+    }
+
+    /// `α_k(x̂)`, k = 0..4 (Horner in `x̂²`).
+    #[inline]
+    fn alpha(&self, x: f64) -> [c64; 4] {
+        let y = x * x;
+        let (mut e, mut o) = (self.even[self.m - 1], self.odd[self.m - 1]);
+        for j in (0..self.m - 1).rev() {
+            e = [e[0] * y + self.even[j][0], e[1] * y + self.even[j][1]];
+            o = [o[0] * y + self.odd[j][0], o[1] * y + self.odd[j][1]];
+        }
+        [e[0], o[0] * x, e[1], o[1] * x]
+    }
+}
+
+/// The exact span at one frequency: the work every point shares (the dispersion roots, the
+/// span's transfer matrix or its wave basis, the stiffness) done once, so that the shape
+/// functions and the clamped response of a point cost a few exponentials
+/// ([`point`](Self::point), [`clamped`](Self::clamped)). On the stack; no allocation.
+///
+/// In the state `y = (w, θ̂ = θl, M̂ = M l²/EI, V̂ = V l³/EI)` over `x̂ = x/l`, `y' = Â y`,
+/// in two regimes (module documentation):
+/// - **series** (`|ŝ| < 1.5`): `e^{Âx̂} = Σ_k α_k(x̂) Â^k` (k < 4) by Cayley–Hamilton,
+///   `Â⁴ = −b Â² − c I` with `b = γλ + ερ̂`, `c = ελ(ρ̂γ − 1)` (the dispersion relation), the
+///   `α_k` polynomials in `x̂` from the reduced powers `Âⁿ/n!`: terms that fall fast, do not
+///   cancel, and give the statics exactly at ω = 0. A unit load at ξ̂ is a jump `−l³/EI` in
+///   `V̂`; with both ends clamped, the moment and shear at 0 follow from `w(1) = θ(1) = 0`.
+/// - **waves**: of each pair `±r`, the decaying (undamped: outgoing) member ρ referred to
+///   `x̂ = 0` and the growing one `−ρ` referred to `x̂ = 1`, so that no exponential exceeds 1;
+///   the clamped response is the infinite beam's (decaying waves from the load) less the
+///   homogeneous solution with its end values.
+#[derive(Debug, Clone, Copy)]
+pub struct SpanAtFrequency {
+    l: f64,
+    /// `l³/EI`: the state's `V̂` per newton.
+    p_hat: f64,
+    d: [[c64; 4]; 4],
+    form: Form,
+}
+
+// the series variant is the larger, and the one of most frequencies: boxing it would cost
+// an allocation per frequency
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy)]
+enum Form {
+    Series {
+        /// The reduced series of `e^{Âx̂}`.
+        q: Series,
+        /// Row 0 of `I, Â, Â², Â³` (`row0[k][c] = (Â^k)_{0c}`).
+        row0: [[c64; 4]; 4],
+        /// Column 3 of `I, Â, Â², Â³` (`col3[k][r] = (Â^k)_{r3}`).
+        col3: [[c64; 4]; 4],
+        /// Rows 0, 1 (the displacements) of `T(1)`.
+        t1u: [[c64; 4]; 2],
+        /// Per unit end displacement `e_k`: the state at 0, `(u0, p0)`.
+        y0: [[c64; 4]; 4],
+        /// `T_up(1)⁻¹`.
+        tup_inv: [[c64; 2]; 2],
+    },
+    Waves {
+        /// The decaying member ρ of each pair.
+        rho: [c64; 2],
+        /// `θ̂` of the waves `ρ₀` and `ρ₁` with `w = 1`.
+        theta: [c64; 2],
+        /// `B⁻¹`, `B` the end displacements `(w0, θ̂0, w1, θ̂1)` of the waves
+        /// `ρ₀, −ρ₀, ρ₁, −ρ₁`.
+        binv: [[c64; 4]; 4],
+        /// The infinite beam: `w(x̂) = Σ_k amp_k e^{ρ_k |x̂|}`, `θ̂ = ± Σ_k amp_k θ̂_k e^{ρ_k|x̂|}`.
+        amp: [c64; 2],
+    },
+}
+
+/// A point of a span at one frequency ([`SpanAtFrequency::point`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SpanPoint {
+    /// `x̂ = x/l`.
+    x: f64,
+    /// The shape functions `N(x)` (physical units, as [`span_shape`]).
+    shape: [c64; 4],
+    /// Series: row 0 of `T(x̂)` in `[0..4]`, the clamped state `p0` of a unit load here in
+    /// `[4..6]`. Waves: the infinite beam's `(w, θ)` at `−x` and at `l − x` in `[0..4]`.
+    aux: [c64; 6],
+}
+
+impl SpanPoint {
+    /// The shape functions at the point: the deflection there is `N(x)ᵀ q` (physical units).
+    pub fn shape(&self) -> [c64; 4] {
+        self.shape
+    }
+}
+
+impl SpanAtFrequency {
+    /// The span of length `l` (m) of section `s` at `omega` (rad/s, ≥ 0), stiffnesses times
+    /// `eta`. `None` where the span clamped at both ends resonates or `D` is not finite.
+    #[inline]
+    pub fn new(s: &RailSection, l: f64, omega: f64, eta: c64) -> Option<Self> {
+        let sc = scaled(s, l, omega, eta);
+        let (lam, rho, gam, eps) = sc;
+        let z = roots_of(sc);
+        let smax = z[0].norm_sqr().max(z[1].norm_sqr()).sqrt().sqrt();
+        let ei = s.bending_stiffness;
+        let zero = c64::new(0.0, 0.0);
+        let (dh, form) = if smax < 1.5 {
+            // Cayley–Hamilton: Â⁴ = −b Â² − c I
+            let (b, c) = (gam * lam + eps * rho, eps * lam * (rho * gam - 1.0));
+            let q = Series::new(b, c, smax);
+            let a = state_matrix(sc);
+            let mut pw = [[[zero; 4]; 4]; 4];
+            for i in 0..4 {
+                pw[0][i][i] = c64::new(1.0, 0.0);
+            }
+            pw[1] = a;
+            pw[2] = state_times(sc, &a);
+            pw[3] = state_times(sc, &pw[2]);
+            let alpha = q.alpha(1.0);
+            let t: [[c64; 4]; 4] = std::array::from_fn(|i| {
+                std::array::from_fn(|j| {
+                    dot4(alpha, [pw[0][i][j], pw[1][i][j], pw[2][i][j], pw[3][i][j]])
+                })
+            });
+            let (y0, tup_inv) = initial_states(&t)?;
+            let mut d = [[zero; 4]; 4];
+            for (k, y) in y0.iter().enumerate() {
+                let p1 = [dot4(t[2], *y), dot4(t[3], *y)];
+                d[0][k] = -y[3];
+                d[1][k] = -y[2];
+                d[2][k] = p1[1];
+                d[3][k] = p1[0];
+            }
+            let row0 = std::array::from_fn(|k| pw[k][0]);
+            let col3 = std::array::from_fn(|k| std::array::from_fn(|r| pw[k][r][3]));
+            let t1u = [t[0], t[1]];
+            (
+                d,
+                Form::Series {
+                    q,
+                    row0,
+                    col3,
+                    t1u,
+                    y0,
+                    tup_inv,
+                },
+            )
+        } else {
+            // the decaying (undamped: outgoing, Im < 0) member of each pair
+            let rho_k = z.map(|zk| {
+                let r = zk.sqrt();
+                if r.re > 1e-14 * r.norm() || r.im >= 0.0 {
+                    -r
+                } else {
+                    r
+                }
+            });
+            // (θ̂, M̂, V̂) of the wave e^{s x̂} with w = 1
+            let part = |sj: c64| {
+                let v = -lam / sj;
+                let th = sj - gam * v;
+                [th, sj * th / eps, v]
+            };
+            let parts = [
+                part(rho_k[0]),
+                part(-rho_k[0]),
+                part(rho_k[1]),
+                part(-rho_k[1]),
+            ];
+            let one = c64::new(1.0, 0.0);
+            let e = rho_k.map(|r| r.exp());
+            // the values at x̂ = 0 and 1: ρ referred to 0, −ρ to 1
+            let ends = [(one, e[0]), (e[0], one), (one, e[1]), (e[1], one)];
+            let mut bm = [[zero; 4]; 4];
+            let mut f = [[zero; 4]; 4];
+            for j in 0..4 {
+                let ((e0, e1), [th, m, v]) = (ends[j], parts[j]);
+                bm[0][j] = e0;
+                bm[1][j] = th * e0;
+                bm[2][j] = e1;
+                bm[3][j] = th * e1;
+                f[0][j] = -v * e0;
+                f[1][j] = -m * e0;
+                f[2][j] = v * e1;
+                f[3][j] = m * e1;
+            }
+            let binv = inv4(bm)?;
+            // the infinite beam: θ(0+) = 0 and V̂(0+) = −P̂/2
+            let (t1, t2, v1, v2) = (parts[0][0], parts[2][0], parts[0][2], parts[2][2]);
+            let det = t1 * v2 - t2 * v1;
+            if det == c64::new(0.0, 0.0) || det.re.is_nan() || det.im.is_nan() {
+                return None;
+            }
+            let rhs = c64::new(-0.5 * l.powi(3) / ei, 0.0);
+            (
+                mul4(&f, &binv),
+                Form::Waves {
+                    rho: rho_k,
+                    theta: [t1, t2],
+                    binv,
+                    amp: [-t2 * rhs / det, t1 * rhs / det],
+                },
+            )
+        };
+        // f = S_f D̂ S_q q with q̂ = (w, θ l), f̂ = f ./ (EI/l³, EI/l², EI/l³, EI/l²)
+        let sf = [ei / l.powi(3), ei / (l * l), ei / l.powi(3), ei / (l * l)];
+        let sq = [1.0, l, 1.0, l];
+        let d: [[c64; 4]; 4] =
+            std::array::from_fn(|i| std::array::from_fn(|j| dh[i][j] * (sf[i] * sq[j])));
+        d.iter().all(|r| finite(r)).then_some(Self {
+            l,
+            p_hat: l.powi(3) / ei,
+            d,
+            form,
+        })
+    }
+
+    /// The dynamic stiffness `D` (physical units, as [`exact_span_stiffness`]).
+    pub fn stiffness(&self) -> [[c64; 4]; 4] {
+        self.d
+    }
+
+    /// The point at `xi ∈ [0, l]` (m): its shape functions and what its clamped response needs.
+    #[inline]
+    pub fn point(&self, xi: f64) -> SpanPoint {
+        let x = xi / self.l;
+        let sq = [1.0, self.l, 1.0, self.l];
+        let mut aux = [c64::new(0.0, 0.0); 6];
+        let nh: [c64; 4] = match &self.form {
+            Form::Series {
+                q,
+                row0,
+                col3,
+                t1u,
+                y0,
+                tup_inv,
+            } => {
+                // α_k(x̂), and α_k(−x̂) from the same polynomials (odd ones change sign)
+                let a = q.alpha(x);
+                let am = [a[0], -a[1], a[2], -a[3]];
+                let row: [c64; 4] = std::array::from_fn(|c| {
+                    dot4(a, [row0[0][c], row0[1][c], row0[2][c], row0[3][c]])
+                });
+                // a unit load at x̂, both ends clamped: p0 = −T_up(1)⁻¹ T(1 − x̂)_{u,V̂} j, with
+                // T(1 − x̂) = T(1) T(−x̂) (a factor ≤ e^{2|ŝ|} < 20 of cancellation at most)
+                let back: [c64; 4] = std::array::from_fn(|r| {
+                    dot4(am, [col3[0][r], col3[1][r], col3[2][r], col3[3][r]])
+                });
+                let col = [dot4(t1u[0], back), dot4(t1u[1], back)];
+                let r = [col[0] * -self.p_hat, col[1] * -self.p_hat];
+                aux[..4].copy_from_slice(&row);
+                aux[4] = -(tup_inv[0][0] * r[0] + tup_inv[0][1] * r[1]);
+                aux[5] = -(tup_inv[1][0] * r[0] + tup_inv[1][1] * r[1]);
+                std::array::from_fn(|k| dot4(row, y0[k]))
+            }
+            Form::Waves {
+                rho,
+                theta,
+                binv,
+                amp,
+            } => {
+                let e1 = rho.map(|r| (r * x).exp());
+                let e2 = rho.map(|r| (r * (1.0 - x)).exp());
+                let phi = [e1[0], e2[0], e1[1], e2[1]];
+                let l = self.l;
+                aux[0] = amp[0] * e1[0] + amp[1] * e1[1];
+                aux[1] = -(amp[0] * theta[0] * e1[0] + amp[1] * theta[1] * e1[1]) / l;
+                aux[2] = amp[0] * e2[0] + amp[1] * e2[1];
+                aux[3] = (amp[0] * theta[0] * e2[0] + amp[1] * theta[1] * e2[1]) / l;
+                std::array::from_fn(|k| dot4(phi, [binv[0][k], binv[1][k], binv[2][k], binv[3][k]]))
+            }
+        };
+        SpanPoint {
+            x,
+            shape: std::array::from_fn(|k| nh[k] * sq[k]),
+            aux,
+        }
+    }
+
+    /// The deflection (m) at `obs` under a unit point force at `load`, both ends of the span
+    /// clamped (m/N; as [`clamped_span_receptance`]).
+    pub fn clamped(&self, obs: &SpanPoint, load: &SpanPoint) -> c64 {
+        match &self.form {
+            Form::Series { q, col3, .. } => {
+                let mut g = obs.aux[2] * load.aux[4] + obs.aux[3] * load.aux[5];
+                if obs.x > load.x {
+                    g += series_col3(q, col3, obs.x - load.x)[0] * -self.p_hat;
+                }
+                g
+            }
+            Form::Waves { rho, amp, .. } => {
+                let d = (obs.x - load.x).abs();
+                let inf = if d == 0.0 {
+                    amp[0] + amp[1]
+                } else {
+                    amp[0] * (rho[0] * d).exp() + amp[1] * (rho[1] * d).exp()
+                };
+                inf - dot4(
+                    obs.shape,
+                    [load.aux[0], load.aux[1], load.aux[2], load.aux[3]],
+                )
+            }
+        }
+    }
+}
+
+/// Rows 0 and 1 of column 3 of `T(x̂)`: the displacements `(w, θ̂)` under a unit `V̂` at 0.
+fn series_col3(q: &Series, col3: &[[c64; 4]; 4], x: f64) -> [c64; 2] {
+    let a = q.alpha(x);
+    std::array::from_fn(|r| dot4(a, [col3[0][r], col3[1][r], col3[2][r], col3[3][r]]))
 }
 
 /// The unit end displacements `q̂ = e_k` as `(u0, u1)`, `u = (w, θ̂)`.
@@ -312,17 +698,17 @@ fn unit_ends(k: usize) -> ([c64; 2], [c64; 2]) {
 
 /// In the series regime, the span's transfer matrix `T = e^{Â}` gives, for each unit end
 /// displacement `e_k`, the initial state `y0 = (u0, p0)` with `p0 = T_up⁻¹ (u1 − T_uu u0)`
-/// (`u = (w, θ̂)`, `p = (M̂, V̂)`). `None` where `T_up` is singular (a clamped-span resonance).
-fn initial_states(t: &[[c64; 4]; 4]) -> Option<[[c64; 4]; 4]> {
+/// (`u = (w, θ̂)`, `p = (M̂, V̂)`), and `T_up⁻¹`. `None` where `T_up` is singular (a
+/// clamped-span resonance).
+#[allow(clippy::type_complexity)]
+fn initial_states(t: &[[c64; 4]; 4]) -> Option<([[c64; 4]; 4], [[c64; 2]; 2])> {
     let det = t[0][2] * t[1][3] - t[0][3] * t[1][2];
-    if det.norm() == 0.0 || det.norm().is_nan() {
+    let rd = c64::new(1.0, 0.0) / det;
+    if det == c64::new(0.0, 0.0) || !(rd.re.is_finite() && rd.im.is_finite()) {
         return None;
     }
-    let inv = [
-        [t[1][3] / det, -t[0][3] / det],
-        [-t[1][2] / det, t[0][2] / det],
-    ];
-    Some(std::array::from_fn(|k| {
+    let inv = [[t[1][3] * rd, -t[0][3] * rd], [-t[1][2] * rd, t[0][2] * rd]];
+    let y0 = std::array::from_fn(|k| {
         let (u0, u1) = unit_ends(k);
         let r = [
             u1[0] - t[0][0] * u0[0] - t[0][1] * u0[1],
@@ -334,93 +720,12 @@ fn initial_states(t: &[[c64; 4]; 4]) -> Option<[[c64; 4]; 4]> {
             inv[0][0] * r[0] + inv[0][1] * r[1],
             inv[1][0] * r[0] + inv[1][1] * r[1],
         ]
-    }))
-}
-
-/// In the wave regime, the values of each wave at the two ends (a growing one, Re ŝ > 0,
-/// referred to the far end so that nothing overflows) and the matrix `B` of end displacements
-/// `(w0, θ̂0, w1, θ̂1)` of the waves.
-fn end_values(roots: &[c64; 4], parts: &[[c64; 3]; 4]) -> ([(c64, c64); 4], [[c64; 4]; 4]) {
-    let one = c64::new(1.0, 0.0);
-    let ends: [(c64, c64); 4] = std::array::from_fn(|j| {
-        let sj = roots[j];
-        if sj.re > 0.0 {
-            ((-sj).exp(), one)
-        } else {
-            (one, sj.exp())
-        }
     });
-    let mut b = [[c64::new(0.0, 0.0); 4]; 4];
-    for j in 0..4 {
-        let ((e0, e1), th) = (ends[j], parts[j][0]);
-        b[0][j] = e0;
-        b[1][j] = th * e0;
-        b[2][j] = e1;
-        b[3][j] = th * e1;
-    }
-    (ends, b)
-}
-
-/// `D̂` of the span in the state `(w, θ̂ = θ l, M̂ = M l²/EI, V̂ = V l³/EI)` over `x̂ = x/l`:
-/// end forces `f̂ = (−V̂0, −M̂0, V̂1, M̂1)` per unit end displacement.
-fn nondimensional_span(s: &RailSection, l: f64, omega: f64, eta: c64) -> Option<[[c64; 4]; 4]> {
-    let zero = c64::new(0.0, 0.0);
-    if short(s, l, omega, eta) {
-        let t = series(&state_matrix(s, l, omega, eta), 1.0);
-        let y0 = initial_states(&t)?;
-        let mut d = [[zero; 4]; 4];
-        for (k, y) in y0.iter().enumerate() {
-            let p1 = [
-                (0..4).map(|c| t[2][c] * y[c]).sum::<c64>(),
-                (0..4).map(|c| t[3][c] * y[c]).sum::<c64>(),
-            ];
-            d[0][k] = -y[3];
-            d[1][k] = -y[2];
-            d[2][k] = p1[1];
-            d[3][k] = p1[0];
-        }
-        return Some(d);
-    }
-    let (roots, parts) = waves(s, l, omega, eta);
-    let (ends, b) = end_values(&roots, &parts);
-    let mut f = [[zero; 4]; 4];
-    for j in 0..4 {
-        let ((e0, e1), [_, m, v]) = (ends[j], parts[j]);
-        f[0][j] = -v * e0;
-        f[1][j] = -m * e0;
-        f[2][j] = v * e1;
-        f[3][j] = m * e1;
-    }
-    Some(mul4(&f, &inv4(b)?))
-}
-
-/// `e^{Â x̂}` by its series (the span short against the wavelengths: `|ŝ| < 1.5`, `x̂ ≤ 1`).
-fn series(a: &[[c64; 4]; 4], x: f64) -> [[c64; 4]; 4] {
-    let one = c64::new(1.0, 0.0);
-    let mut t = [[c64::new(0.0, 0.0); 4]; 4];
-    let mut term = t;
-    for i in 0..4 {
-        t[i][i] = one;
-        term[i][i] = one;
-    }
-    for k in 1..80 {
-        term = mul4(&term, a).map(|r| r.map(|v| v * (x / k as f64)));
-        let size = term.iter().flatten().map(|v| v.norm()).fold(0.0, f64::max);
-        for i in 0..4 {
-            for j in 0..4 {
-                t[i][j] += term[i][j];
-            }
-        }
-        if size < 1e-18 {
-            break;
-        }
-    }
-    t
+    Some((y0, inv))
 }
 
 /// The nondimensional state matrix `Â` of the span.
-fn state_matrix(s: &RailSection, l: f64, omega: f64, eta: c64) -> [[c64; 4]; 4] {
-    let (lam, rho, gam, eps) = scaled(s, l, omega, eta);
+fn state_matrix((lam, rho, gam, eps): (c64, c64, c64, c64)) -> [[c64; 4]; 4] {
     let (z, o) = (c64::new(0.0, 0.0), c64::new(1.0, 0.0));
     [
         [z, o, z, gam],
@@ -430,114 +735,14 @@ fn state_matrix(s: &RailSection, l: f64, omega: f64, eta: c64) -> [[c64; 4]; 4] 
     ]
 }
 
-/// The four roots `ŝ` and, per root, `(θ̂, M̂, V̂)` of its wave with `w = 1`.
-fn waves(s: &RailSection, l: f64, omega: f64, eta: c64) -> ([c64; 4], [[c64; 3]; 4]) {
-    let (lam, _, gam, eps) = scaled(s, l, omega, eta);
-    let z = scaled_roots(s, l, omega, eta);
-    let r = [z[0].sqrt(), z[1].sqrt()];
-    let roots = [r[0], -r[0], r[1], -r[1]];
-    let parts = roots.map(|sj| {
-        let v = -lam / sj;
-        let th = sj - gam * v;
-        [th, sj * th / eps, v]
-    });
-    (roots, parts)
-}
-
-/// True when the span is short against its wavelengths (the series regime).
-fn short(s: &RailSection, l: f64, omega: f64, eta: c64) -> bool {
-    scaled_roots(s, l, omega, eta)
-        .iter()
-        .map(|z| z.norm().sqrt())
-        .fold(0.0, f64::max)
-        < 1.5
-}
-
-/// The span's dynamic shape functions at `xi ∈ [0, l]` (m): the deflection there under end
-/// displacements `q = (w_0, θ_0, w_l, θ_l)` is `N(ξ)ᵀ q`, at `omega` with the stiffnesses times
-/// `eta` (the exact span's counterpart of [`element_shape`]; by reciprocity also the end forces
-/// that a unit point load at ξ puts on the clamped span's ends). `None` at a resonance of the
-/// clamped span.
-pub fn span_shape(s: &RailSection, l: f64, xi: f64, omega: f64, eta: c64) -> Option<[c64; 4]> {
-    let x = xi / l;
-    let sq = [1.0, l, 1.0, l];
-    let n: [c64; 4] = if short(s, l, omega, eta) {
-        let a = state_matrix(s, l, omega, eta);
-        let y0 = initial_states(&series(&a, 1.0))?;
-        let tx = series(&a, x);
-        std::array::from_fn(|k| (0..4).map(|c| tx[0][c] * y0[k][c]).sum())
-    } else {
-        let (roots, parts) = waves(s, l, omega, eta);
-        let (_, b) = end_values(&roots, &parts);
-        // each wave at x, referred to the end it was referred to in B
-        let phi: [c64; 4] = std::array::from_fn(|j| {
-            let sj = roots[j];
-            if sj.re > 0.0 {
-                (sj * (x - 1.0)).exp()
-            } else {
-                (sj * x).exp()
-            }
-        });
-        let binv = inv4(b)?;
-        std::array::from_fn(|k| (0..4).map(|j| phi[j] * binv[j][k]).sum())
-    };
-    let out: [c64; 4] = std::array::from_fn(|k| n[k] * sq[k]);
-    out.iter()
-        .all(|z| z.re.is_finite() && z.im.is_finite())
-        .then_some(out)
-}
-
-/// The deflection (m) and rotation (rad) at `x` (m) of the infinite uniform beam under a unit
-/// point force at 0 (the outgoing, decaying waves), at `omega` with the stiffnesses times
-/// `eta`. `None` without a decaying or outgoing pair (ω = 0).
-fn infinite_beam(s: &RailSection, l: f64, x: f64, omega: f64, eta: c64) -> Option<(c64, c64)> {
-    let (roots, parts) = waves(s, l, omega, eta);
-    // for x > 0: the roots with Re ŝ < 0, or on the imaginary axis with Im ŝ < 0 (outgoing)
-    let picked: Vec<usize> = (0..4)
-        .filter(|&j| {
-            let r = roots[j];
-            r.re < -1e-14 * r.norm() || (r.re.abs() <= 1e-14 * r.norm() && r.im < 0.0)
-        })
-        .collect();
-    if picked.len() != 2 {
-        return None;
-    }
-    let (j1, j2) = (picked[0], picked[1]);
-    // θ(0+) = 0 and V(0+) = −P/2 with P̂ = l³/EI
-    let p_hat = l.powi(3) / s.bending_stiffness;
-    let (t1, t2, v1, v2) = (parts[j1][0], parts[j2][0], parts[j1][2], parts[j2][2]);
-    let det = t1 * v2 - t2 * v1;
-    if det.norm() == 0.0 || det.norm().is_nan() {
-        return None;
-    }
-    let rhs = c64::new(-0.5 * p_hat, 0.0);
-    // [t1 t2; v1 v2] [A1; A2] = [0; rhs]
-    let a1 = -t2 * rhs / det;
-    let a2 = t1 * rhs / det;
-    let xa = (x / l).abs();
-    let (e1, e2) = ((roots[j1] * xa).exp(), (roots[j2] * xa).exp());
-    let w = a1 * e1 + a2 * e2;
-    let th = (a1 * t1 * e1 + a2 * t2 * e2) / l;
-    Some((w, if x < 0.0 { -th } else { th }))
-}
-
-/// The span clamped at both ends: the deflection at `x` (m) under a unit point force at `xi`
-/// (both in `[0, l]`), m/N — the infinite beam's response less the homogeneous solution with
-/// its end values. `None` at a resonance of the clamped span or at ω = 0.
-pub fn clamped_span_receptance(
-    s: &RailSection,
-    l: f64,
-    x: f64,
-    xi: f64,
-    omega: f64,
-    eta: c64,
-) -> Option<c64> {
-    let (g, _) = infinite_beam(s, l, x - xi, omega, eta)?;
-    let (w0, t0) = infinite_beam(s, l, -xi, omega, eta)?;
-    let (w1, t1) = infinite_beam(s, l, l - xi, omega, eta)?;
-    let n = span_shape(s, l, x, omega, eta)?;
-    let out = g - (n[0] * w0 + n[1] * t0 + n[2] * w1 + n[3] * t1);
-    (out.re.is_finite() && out.im.is_finite()).then_some(out)
+/// `Â B` for the sparse `Â` of [`state_matrix`] (two entries per row at most).
+fn state_times((lam, rho, gam, eps): (c64, c64, c64, c64), b: &[[c64; 4]; 4]) -> [[c64; 4]; 4] {
+    std::array::from_fn(|j| match j {
+        0 => std::array::from_fn(|c| b[1][c] + gam * b[3][c]),
+        1 => std::array::from_fn(|c| eps * b[2][c]),
+        2 => std::array::from_fn(|c| -rho * b[1][c] - b[3][c]),
+        _ => std::array::from_fn(|c| -lam * b[0][c]),
+    })
 }
 
 /// A rail span as the exact element between a cell's faces (for
@@ -559,5 +764,32 @@ impl crate::periodic::ExactSpan for ExactRailSpan {
     }
     fn clamped(&self, x: f64, xi: f64, omega: f64, eta: c64) -> Option<c64> {
         clamped_span_receptance(&self.section, self.length, x, xi, omega, eta)
+    }
+    fn evaluate(
+        &self,
+        omega: f64,
+        eta: c64,
+        xs: &[f64],
+        pairs: &[(usize, usize)],
+        shapes: &mut [[c64; 4]],
+        clamped: &mut [c64],
+    ) -> Option<[[c64; 4]; 4]> {
+        // the points' shared data on the stack (beyond MAX points, recomputed per pair)
+        const MAX: usize = 4;
+        let span = SpanAtFrequency::new(&self.section, self.length, omega, eta)?;
+        let mut pts = [SpanPoint::default(); MAX];
+        for (k, (&x, n)) in xs.iter().zip(shapes.iter_mut()).enumerate() {
+            let p = span.point(x);
+            *n = p.shape;
+            if k < MAX {
+                pts[k] = p;
+            }
+        }
+        let pt = |k: usize| if k < MAX { pts[k] } else { span.point(xs[k]) };
+        for (g, &(o, l)) in clamped.iter_mut().zip(pairs) {
+            *g = span.clamped(&pt(o), &pt(l));
+        }
+        let ok = shapes.iter().all(|n| finite(n)) && finite(clamped);
+        ok.then_some(span.d)
     }
 }
