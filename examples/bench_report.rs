@@ -4,7 +4,8 @@
 //! `--quick` makes a hundredth of the repetitions (a smoke test). With `--json` the standard
 //! output is exactly one JSON object:
 //! `{"per_frequency_us": {"symplectic_receptance": …, "symplectic_26x26": …, "fem_banded_20m": …,
-//!   "direct_hsht": …, "pem": …}, "parallel_speedup": …}`.
+//!   "direct_hsht": …, "pem": …, "timoshenko_exact": …, "pattern_10_spans": …}, "sweep_10000_ms": …,
+//!   "parallel_speedup": …}`.
 //!
 //! (Timings here use `std::time::Instant`, the minimum over repeats; `cargo bench` gives the
 //! same measurements with criterion's statistics.)
@@ -94,6 +95,28 @@ fn main() {
             )
         })
         .collect();
+    // the new models: the exact Timoshenko span (on the kernel) and a pattern of ten spans
+    // (cyclic reduction on its cell)
+    let exact = common::or_fail(paper_model(&TrackParams {
+        rail_model: railvib::track::RailModel::Timoshenko,
+        rail_element: railvib::track::RailElement::Exact,
+        ..TrackParams::default()
+    }));
+    let t_exact = time_us(reps(5000), || {
+        black_box(all_responses(&exact, black_box(w), &lags, s).unwrap());
+    });
+    let pattern = common::or_fail(
+        railvib::track::pattern::Pattern::uniform(&TrackParams::default(), 10).and_then(|p| {
+            railvib::coupled::CoupledModel::<railvib::c64>::on_pattern(
+                &railvib::vehicle::VehicleParams::default(),
+                &p,
+                0.2,
+            )
+        }),
+    );
+    let t_pattern = time_us(reps(200), || {
+        black_box(all_responses(&pattern, black_box(w), &lags, s).unwrap());
+    });
     let grid = railvib::stats::log_grid(0.5, 1000.0, 10_000);
     let t_ser = time_us(1, || {
         black_box(sweep(&m, &grid, false).unwrap());
@@ -104,7 +127,7 @@ fn main() {
     let speedup = t_ser / t_par;
     if args.json {
         println!(
-            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}}}",
+            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}}}",
             fems[0].1,
             t_ser / 1e3,
             t_par / 1e3
@@ -131,6 +154,14 @@ fn main() {
             t / t_fast
         );
     }
+    println!(
+        "| the exact Timoshenko span (two-dof kernel) | {t_exact:.2} | {:.1} |",
+        t_exact / t_fast
+    );
+    println!(
+        "| a pattern of ten spans (cyclic reduction) | {t_pattern:.2} | {:.1} |",
+        t_pattern / t_fast
+    );
     println!("\n| PEM against the direct product (18 outputs, 4 inputs) | µs |\n|---|---|");
     println!("| PEM (eq. 6) | {t_pem:.3} |\n| direct H* S_in H^T (eq. 4) | {t_dir:.3} |\n| ratio direct / PEM | {:.1} |", t_dir / t_pem);
     println!("\n| elements per span (fast path) | µs |\n|---|---|");

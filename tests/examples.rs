@@ -266,6 +266,8 @@ fn bench_report_json() {
         "fem_banded_20m",
         "direct_hsht",
         "pem",
+        "timoshenko_exact",
+        "pattern_10_spans",
     ] {
         assert!(per[k].as_f64().unwrap() > 0.0, "{k}");
     }

@@ -76,6 +76,11 @@ fn auto_row<A: Field>(
     }
 }
 
+/// Frequencies per task of a sweep (and per progress report): large enough that the shared
+/// counter and rayon's splitting cost nothing against 128 solves of ~2 µs, small enough that two
+/// cores share a 10 000-point sweep evenly.
+const SWEEP_CHUNK: usize = 128;
+
 fn omega_of(f: f64) -> f64 {
     2.0 * std::f64::consts::PI * f
 }
@@ -199,35 +204,47 @@ pub fn psds<A: Field>(
     let lags = model.lags(speed);
     let done = AtomicUsize::new(0);
     let n = f_hz.len();
-    let one = |f: &f64| {
-        let omega = omega_of(*f);
-        let r = auto_row(model, omega, &lags, spectrum.temporal_psd(omega, speed));
-        progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
-        r
+    // chunks of frequencies: one progress count (a shared atomic) and one result vector per
+    // chunk, not per frequency
+    let chunk = |c: &[f64]| -> Result<Vec<([f64; OUTPUTS], Option<String>)>> {
+        let rows = c
+            .iter()
+            .map(|&f| {
+                let omega = omega_of(f);
+                auto_row(model, omega, &lags, spectrum.temporal_psd(omega, speed))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        progress(done.fetch_add(c.len(), Ordering::Relaxed) + c.len(), n);
+        Ok(rows)
     };
-    let rows: Vec<([f64; OUTPUTS], Option<String>)> = if parallel {
-        f_hz.par_iter().map(one).collect::<Result<_>>()?
+    let parts: Vec<Vec<([f64; OUTPUTS], Option<String>)>> = if parallel {
+        f_hz.par_chunks(SWEEP_CHUNK)
+            .map(chunk)
+            .collect::<Result<_>>()?
     } else {
-        f_hz.iter().map(one).collect::<Result<_>>()?
+        f_hz.chunks(SWEEP_CHUNK).map(chunk).collect::<Result<_>>()?
     };
     let omega: Vec<f64> = f_hz.iter().map(|&f| omega_of(f)).collect();
+    // one pass over the rows, one write stream per response
+    let mut values: Vec<Vec<f64>> = responses.iter().map(|_| Vec::with_capacity(n)).collect();
+    let mut fallbacks = Vec::new();
+    for ((row, fb), &w) in parts.into_iter().flatten().zip(&omega) {
+        for (v, r) in values.iter_mut().zip(responses) {
+            v.push(row[r.row()] * r.psd_factor(w));
+        }
+        if let Some(reason) = fb {
+            fallbacks.push(Fallback { omega: w, reason });
+        }
+    }
     let psds = responses
         .iter()
-        .map(|r| Psd {
+        .zip(values)
+        .map(|(r, values)| Psd {
             name: r.name(),
             unit: r.unit().to_string(),
             omega: omega.clone(),
-            values: rows
-                .iter()
-                .zip(&omega)
-                .map(|((row, _), &w)| row[r.row()] * r.psd_factor(w))
-                .collect(),
+            values,
         })
-        .collect();
-    let fallbacks = rows
-        .into_iter()
-        .zip(&omega)
-        .filter_map(|((_, fb), &w)| fb.map(|reason| Fallback { omega: w, reason }))
         .collect();
     Ok(PsdSweep {
         psds,
