@@ -251,16 +251,18 @@ fn inv4(a: [[c64; 4]; 4]) -> Option<[[c64; 4]; 4]> {
         row[i] = c64::new(1.0, 0.0);
     }
     for k in 0..4 {
-        let p = (k..4).max_by(|&i, &j| m[i][k].norm().total_cmp(&m[j][k].norm()))?;
-        if m[p][k].norm() == 0.0 || m[p][k].norm().is_nan() {
+        // pivot on |re| + |im| (no hypot)
+        let size = |z: c64| z.re.abs() + z.im.abs();
+        let p = (k..4).max_by(|&i, &j| size(m[i][k]).total_cmp(&size(m[j][k])))?;
+        if size(m[p][k]) == 0.0 || size(m[p][k]).is_nan() {
             return None;
         }
         m.swap(k, p);
         inv.swap(k, p);
-        let d = m[k][k];
+        let d = c64::new(1.0, 0.0) / m[k][k];
         for c in 0..4 {
-            m[k][c] /= d;
-            inv[k][c] /= d;
+            m[k][c] *= d;
+            inv[k][c] *= d;
         }
         for r in 0..4 {
             if r != k {
@@ -446,6 +448,8 @@ enum Form {
         binv: [[c64; 4]; 4],
         /// The infinite beam: `w(x̂) = Σ_k amp_k e^{ρ_k |x̂|}`, `θ̂ = ± Σ_k amp_k θ̂_k e^{ρ_k|x̂|}`.
         amp: [c64; 2],
+        /// `e^{ρ_k}`, across the span.
+        across: [c64; 2],
     },
 }
 
@@ -492,11 +496,16 @@ impl SpanAtFrequency {
             pw[2] = state_times(sc, &a);
             pw[3] = state_times(sc, &pw[2]);
             let alpha = q.alpha(1.0);
-            let t: [[c64; 4]; 4] = std::array::from_fn(|i| {
-                std::array::from_fn(|j| {
-                    dot4(alpha, [pw[0][i][j], pw[1][i][j], pw[2][i][j], pw[3][i][j]])
-                })
+            // T(1) = α₀I + α₁Â + α₂Â² + α₃Â³, with I and Â sparse
+            let mut t: [[c64; 4]; 4] = std::array::from_fn(|i| {
+                std::array::from_fn(|j| alpha[2] * pw[2][i][j] + alpha[3] * pw[3][i][j])
             });
+            for (i, j) in [(0, 1), (0, 3), (1, 2), (2, 1), (2, 3), (3, 0)] {
+                t[i][j] += alpha[1] * a[i][j];
+            }
+            for (i, row) in t.iter_mut().enumerate() {
+                row[i] += alpha[0];
+            }
             let (y0, tup_inv) = initial_states(&t)?;
             let mut d = [[zero; 4]; 4];
             for (k, y) in y0.iter().enumerate() {
@@ -524,7 +533,7 @@ impl SpanAtFrequency {
             // the decaying (undamped: outgoing, Im < 0) member of each pair
             let rho_k = z.map(|zk| {
                 let r = zk.sqrt();
-                if r.re > 1e-14 * r.norm() || r.im >= 0.0 {
+                if (r.re > 0.0 && r.re * r.re > 1e-28 * r.norm_sqr()) || r.im >= 0.0 {
                     -r
                 } else {
                     r
@@ -574,6 +583,7 @@ impl SpanAtFrequency {
                     theta: [t1, t2],
                     binv,
                     amp: [-t2 * rhs / det, t1 * rhs / det],
+                    across: e,
                 },
             )
         };
@@ -613,29 +623,52 @@ impl SpanAtFrequency {
                 // α_k(x̂), and α_k(−x̂) from the same polynomials (odd ones change sign)
                 let a = q.alpha(x);
                 let am = [a[0], -a[1], a[2], -a[3]];
-                let row: [c64; 4] = std::array::from_fn(|c| {
-                    dot4(a, [row0[0][c], row0[1][c], row0[2][c], row0[3][c]])
-                });
+                // row 0 of I and Â are (1, 0, 0, 0) and (0, 1, 0, γ)
+                let mut row: [c64; 4] =
+                    std::array::from_fn(|c| a[2] * row0[2][c] + a[3] * row0[3][c]);
+                row[0] += a[0];
+                row[1] += a[1];
+                row[3] += a[1] * row0[1][3];
                 // a unit load at x̂, both ends clamped: p0 = −T_up(1)⁻¹ T(1 − x̂)_{u,V̂} j, with
                 // T(1 − x̂) = T(1) T(−x̂) (a factor ≤ e^{2|ŝ|} < 20 of cancellation at most)
-                let back: [c64; 4] = std::array::from_fn(|r| {
-                    dot4(am, [col3[0][r], col3[1][r], col3[2][r], col3[3][r]])
-                });
+                // column 3 of I and Â are (0, 0, 0, 1) and (γ, 0, −1, 0)
+                let mut back: [c64; 4] =
+                    std::array::from_fn(|r| am[2] * col3[2][r] + am[3] * col3[3][r]);
+                back[0] += am[1] * col3[1][0];
+                back[2] += am[1] * col3[1][2];
+                back[3] += am[0];
                 let col = [dot4(t1u[0], back), dot4(t1u[1], back)];
                 let r = [col[0] * -self.p_hat, col[1] * -self.p_hat];
                 aux[..4].copy_from_slice(&row);
                 aux[4] = -(tup_inv[0][0] * r[0] + tup_inv[0][1] * r[1]);
                 aux[5] = -(tup_inv[1][0] * r[0] + tup_inv[1][1] * r[1]);
-                std::array::from_fn(|k| dot4(row, y0[k]))
+                // y0[k] = (e_k, p0) for k < 2 and (0, p0) otherwise
+                std::array::from_fn(|k| {
+                    let p = row[2] * y0[k][2] + row[3] * y0[k][3];
+                    if k < 2 {
+                        row[k] + p
+                    } else {
+                        p
+                    }
+                })
             }
             Form::Waves {
                 rho,
                 theta,
                 binv,
                 amp,
+                across,
             } => {
                 let e1 = rho.map(|r| (r * x).exp());
-                let e2 = rho.map(|r| (r * (1.0 - x)).exp());
+                // e^{ρ(1−x̂)} = e^{ρ}/e^{ρx̂} where neither underflows (Re ρ > −600), else
+                // its own exponential
+                let e2: [c64; 2] = std::array::from_fn(|k| {
+                    if rho[k].re > -600.0 {
+                        across[k] / e1[k]
+                    } else {
+                        (rho[k] * (1.0 - x)).exp()
+                    }
+                });
                 let phi = [e1[0], e2[0], e1[1], e2[1]];
                 let l = self.l;
                 aux[0] = amp[0] * e1[0] + amp[1] * e1[1];
@@ -775,19 +808,22 @@ impl crate::periodic::ExactSpan for ExactRailSpan {
         clamped: &mut [c64],
     ) -> Option<[[c64; 4]; 4]> {
         // the points' shared data on the stack (beyond MAX points, recomputed per pair)
-        const MAX: usize = 4;
         let span = SpanAtFrequency::new(&self.section, self.length, omega, eta)?;
-        let mut pts = [SpanPoint::default(); MAX];
+        // each point once; a point's own pairs (o = l, the usual case) at once, the pairs of
+        // two points (two wheels in one span) from the points computed again
         for (k, (&x, n)) in xs.iter().zip(shapes.iter_mut()).enumerate() {
             let p = span.point(x);
             *n = p.shape;
-            if k < MAX {
-                pts[k] = p;
+            for (g, _) in clamped
+                .iter_mut()
+                .zip(pairs)
+                .filter(|(_, &(o, l))| o == k && l == k)
+            {
+                *g = span.clamped(&p, &p);
             }
         }
-        let pt = |k: usize| if k < MAX { pts[k] } else { span.point(xs[k]) };
-        for (g, &(o, l)) in clamped.iter_mut().zip(pairs) {
-            *g = span.clamped(&pt(o), &pt(l));
+        for (g, &(o, l)) in clamped.iter_mut().zip(pairs).filter(|(_, &(o, l))| o != l) {
+            *g = span.clamped(&span.point(xs[o]), &span.point(xs[l]));
         }
         let ok = shapes.iter().all(|n| finite(n)) && finite(clamped);
         ok.then_some(span.d)
