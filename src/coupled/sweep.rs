@@ -204,20 +204,27 @@ pub fn psds<A: Field>(
     let lags = model.lags(speed);
     let done = AtomicUsize::new(0);
     let n = f_hz.len();
-    // chunks of frequencies: one progress count (a shared atomic) and one result vector per
-    // chunk, not per frequency
-    let chunk = |c: &[f64]| -> Result<Vec<([f64; OUTPUTS], Option<String>)>> {
-        let rows = c
-            .iter()
-            .map(|&f| {
-                let omega = omega_of(f);
-                auto_row(model, omega, &lags, spectrum.temporal_psd(omega, speed))
-            })
-            .collect::<Result<Vec<_>>>()?;
+    // chunks of frequencies: one progress count (a shared atomic) per chunk, and each chunk's
+    // PSDs already scaled and laid out per response (`[response][frequency]`), so that what is
+    // left after the parallel part is copying
+    let nr = responses.len();
+    let chunk = |c: &[f64]| -> Result<(Vec<f64>, Vec<Fallback>)> {
+        let mut vals = vec![0.0; nr * c.len()];
+        let mut fbs = Vec::new();
+        for (i, &f) in c.iter().enumerate() {
+            let omega = omega_of(f);
+            let (row, fb) = auto_row(model, omega, &lags, spectrum.temporal_psd(omega, speed))?;
+            for (k, r) in responses.iter().enumerate() {
+                vals[k * c.len() + i] = row[r.row()] * r.psd_factor(omega);
+            }
+            if let Some(reason) = fb {
+                fbs.push(Fallback { omega, reason });
+            }
+        }
         progress(done.fetch_add(c.len(), Ordering::Relaxed) + c.len(), n);
-        Ok(rows)
+        Ok((vals, fbs))
     };
-    let parts: Vec<Vec<([f64; OUTPUTS], Option<String>)>> = if parallel {
+    let parts: Vec<(Vec<f64>, Vec<Fallback>)> = if parallel {
         f_hz.par_chunks(SWEEP_CHUNK)
             .map(chunk)
             .collect::<Result<_>>()?
@@ -225,16 +232,14 @@ pub fn psds<A: Field>(
         f_hz.chunks(SWEEP_CHUNK).map(chunk).collect::<Result<_>>()?
     };
     let omega: Vec<f64> = f_hz.iter().map(|&f| omega_of(f)).collect();
-    // one pass over the rows, one write stream per response
-    let mut values: Vec<Vec<f64>> = responses.iter().map(|_| Vec::with_capacity(n)).collect();
+    let mut values: Vec<Vec<f64>> = (0..nr).map(|_| Vec::with_capacity(n)).collect();
     let mut fallbacks = Vec::new();
-    for ((row, fb), &w) in parts.into_iter().flatten().zip(&omega) {
-        for (v, r) in values.iter_mut().zip(responses) {
-            v.push(row[r.row()] * r.psd_factor(w));
+    for (vals, fbs) in parts {
+        let len = vals.len() / nr.max(1);
+        for (k, v) in values.iter_mut().enumerate() {
+            v.extend_from_slice(&vals[k * len..(k + 1) * len]);
         }
-        if let Some(reason) = fb {
-            fallbacks.push(Fallback { omega: w, reason });
-        }
+        fallbacks.extend(fbs);
     }
     let psds = responses
         .iter()
