@@ -16,7 +16,10 @@ use std::f64::consts::PI;
 
 // Tolerances of this file, (c64, c32), each with its reason.
 /// PEM against the direct product, relative to the summed terms (Σ a_j |h_rj|)² S: exact
-/// formulas whose difference is rounding in sums of m² products.
+/// formulas whose difference is rounding in sums of m² products — and in the phases: PEM
+/// rounds each `ω t_j` and the direct product each `ω (t_j − t_k)`, which differ by
+/// ~ε max|ω t_j| (4.5e4 rad at 2 kHz and 20 km/h: 1e-11), so the coupled test adds
+/// `4 ε max|ω t_j|` ([`phase_rounding`]).
 const PEM_DIRECT: Tol = Tol {
     c64: 1e-12,
     c32: 1e-4,
@@ -276,11 +279,17 @@ fn formulations_agree<A: Field>(
 }
 for_both!(64, formulations_agree, (p in track_params(), v in vehicle_params(), ne in 1usize..5, off in 0.0..1.0f64, place in placement(), f in freq_hz(0.5, 2000.0)));
 
+/// The rounding of the wheels' phases, relative: `4 ε max_j |ω t_j|` (see [`PEM_DIRECT`]).
+fn phase_rounding<A: Field>(omega: f64, lags: &[f64; 4]) -> f64 {
+    4.0 * railvib::scalar::eps::<A>() * lags.iter().map(|t| (omega * t).abs()).fold(0.0, f64::max)
+}
+
 /// The PSDs that `CoupledModel::psd` returns (the production path: fast transfer and PEM per
 /// frequency) equal the direct H* S_in Hᵀ (eq. 4) formed from the general path's transfer with
 /// the wheel lags, for random vehicles, speeds, positions and meshes. The four lagged inputs
 /// can cancel in a row, so rounding is bounded by the size of the summed terms,
-/// (Σ_j |h_j|)² S: 1e-10 (c64; the two transfers agree to ~1e-11), 2e-2 (c32) of that.
+/// (Σ_j |h_j|)² S: 1e-10 (c64; the two transfers agree to ~1e-11), 2e-2 (c32) of that, plus the
+/// rounding of the phases ([`phase_rounding`]).
 fn coupled_pem_equals_direct<A: Field>(
     p: railvib::track::TrackParams,
     v: VehicleParams,
@@ -305,13 +314,14 @@ fn coupled_pem_equals_direct<A: Field>(
         .chain((0..4).map(Response::RailDisplacement))
         .collect();
     let got = m.psd(&sp, speed, &[f], &responses).unwrap();
+    let phase = phase_rounding::<A>(w, &lags);
     prop_assert!(got.fallbacks.is_empty() || railvib::scalar::eps::<A>() > 1e-10);
     for (r, psd) in got.psds.iter().enumerate() {
         let terms: f64 = (0..4).map(|c| c64_of(t.h[[r, c]]).norm()).sum();
         let scale = (terms * terms * s).max(1e-300);
         let d = (psd.values[0] - c64_of(dir[[r, r]]).re).abs();
         prop_assert!(
-            d < PRODUCTION_DIRECT.of::<A>() * scale,
+            d < (PRODUCTION_DIRECT.of::<A>() + phase) * scale,
             "row {r}: {d} of {scale}"
         );
     }
@@ -322,7 +332,7 @@ fn coupled_pem_equals_direct<A: Field>(
         let scale = (terms * terms * s).max(1e-300);
         let d = (c64_of(pem[[r, r]]) - c64_of(dir[[r, r]])).norm();
         prop_assert!(
-            d < PEM_DIRECT.of::<A>() * scale,
+            d < (PEM_DIRECT.of::<A>() + phase) * scale,
             "eq. 6 row {r}: {d} of {scale}"
         );
     }

@@ -118,7 +118,8 @@ impl<A: Field> Waves<A> {
         // S is too ill-conditioned for its eigenvalues to mean anything (|μ_min| far below
         // ε^{1/2}: e.g. a rail mass of 1e27 kg/m), the split comes out violating this; refuse it
         // rather than return waves that grow.
-        if mu.iter().any(|z| to_f64::<A>(z.abs()) > 1.0 + 10.0 * tau) {
+        // (against √ε, not the widened circle: a split that keeps |μ| = 1.07 is refused)
+        if mu.iter().any(|z| to_f64::<A>(z.abs()) > 1.0 + 10.0 * eps.sqrt()) {
             return Err(Error::Singular {
                 what: "wave split (transfer matrix S too ill-conditioned: a right-going |mu| > 1)",
                 omega,
