@@ -411,20 +411,26 @@ impl<A: Field> TwoDofKernel<A> {
         let two = A::from_real(re::<A>(2.0));
         let four = A::from_real(re::<A>(4.0));
         let mut mu = [A::zero(); 2];
-        for (k, &lam) in lams.iter().enumerate() {
+        // the larger member of each pair, computed without cancellation: μ_small = 1/μ_big.
+        // As m1 m2 = 1, |m1| ≥ |m2| exactly when |m1| ≥ 1 (either serves on the unit circle,
+        // where the power flow below decides; |m1|² overflowing or underflowing still compares
+        // right).
+        let bigs = lams.map(|lam| {
             let sq = csqrt(lam * lam - four);
             let (m1, m2) = ((lam + sq) / two, (lam - sq) / two);
-            // the smaller of the pair computed without cancellation: μ_small = 1/μ_big. As
-            // m1 m2 = 1, |m1| ≥ |m2| exactly when |m1| ≥ 1 (either serves on the unit circle,
-            // where the power flow below decides; |m1|² overflowing or underflowing still
-            // compares right).
-            let big = if norm2(m1) >= 1.0 { m1 } else { m2 };
+            if norm2(m1) >= 1.0 {
+                m1
+            } else {
+                m2
+            }
+        });
+        // the unit circle's width, as in `super::Waves`: √ε, or ~100 ε max|μ| (the rounding
+        // of S's eigenvalues) where that is larger, at most 1e-2
+        let mu_max = norm2(bigs[0]).max(norm2(bigs[1])).sqrt();
+        let tau = self.tau.max((100.0 * self.eps * mu_max).min(1e-2));
+        for (k, &big) in bigs.iter().enumerate() {
             let small = A::one() / big;
             let lnr = -0.5 * norm2(big).ln();
-            // the unit circle's width, as in `super::Waves`: √ε or ~100 ε |μ_max|, ≤ 1e-2
-            let tau = self
-                .tau
-                .max((100.0 * self.eps * norm2(big).sqrt()).min(1e-2));
             mu[k] = if lnr.abs() > tau {
                 small
             } else {

@@ -119,7 +119,10 @@ impl<A: Field> Waves<A> {
         // ε^{1/2}: e.g. a rail mass of 1e27 kg/m), the split comes out violating this; refuse it
         // rather than return waves that grow.
         // (against √ε, not the widened circle: a split that keeps |μ| = 1.07 is refused)
-        if mu.iter().any(|z| to_f64::<A>(z.abs()) > 1.0 + 10.0 * eps.sqrt()) {
+        if mu
+            .iter()
+            .any(|z| to_f64::<A>(z.abs()) > 1.0 + 10.0 * eps.sqrt())
+        {
             return Err(Error::Singular {
                 what: "wave split (transfer matrix S too ill-conditioned: a right-going |mu| > 1)",
                 omega,
