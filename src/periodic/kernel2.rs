@@ -111,9 +111,6 @@ pub(crate) struct TwoDofKernel<A: Field> {
     /// `S_iᵀ Φ` (one row per point).
     spp: [[f64; MAX_INTERIOR]; POINTS],
     cells: [i64; POINTS],
-    tau: f64,
-    /// ε of the scalar.
-    eps: f64,
     /// The cell's exact span and the points' places in it, if the cell has one.
     exact: Option<ExactPoints>,
 }
@@ -293,8 +290,6 @@ impl<A: Field> TwoDofKernel<A> {
             mfp: [[z; MAX_INTERIOR]; 4],
             spp: [[z; MAX_INTERIOR]; POINTS],
             cells,
-            tau: crate::scalar::eps::<A>().sqrt(),
-            eps: crate::scalar::eps::<A>(),
             exact,
         };
         let dot = |f: &dyn Fn(usize) -> f64, g: &dyn Fn(usize) -> f64| -> f64 {
@@ -424,10 +419,9 @@ impl<A: Field> TwoDofKernel<A> {
                 m2
             }
         });
-        // the unit circle's width, as in `super::Waves`: √ε, or ~100 ε max|μ| (the rounding
-        // of S's eigenvalues) where that is larger, at most 1e-2
+        // the unit circle's width, as in `super::Waves`
         let mu_max = norm2(bigs[0]).max(norm2(bigs[1])).sqrt();
-        let tau = self.tau.max((100.0 * self.eps * mu_max).min(1e-2));
+        let tau = super::waves::unit_circle_width(crate::scalar::eps::<A>(), mu_max);
         for (k, &big) in bigs.iter().enumerate() {
             let small = A::one() / big;
             let lnr = -0.5 * norm2(big).ln();

@@ -25,6 +25,15 @@ pub struct Waves<A: Field> {
     pub(super) pb: Array2<A>,
 }
 
+/// How far from the unit circle (in `|ln|μ||`) a wave is taken as propagating and classified by
+/// its power flow: `√ε`, or the rounding of the eigenvalues of S, ~`ε max|μ|` (with a margin
+/// of 100), where that is larger — in c32 near a clamped-span resonance an undamped
+/// propagating wave measured `|μ| = 1.0005`, against `√ε = 3.5e-4`, and was taken for a
+/// growing one — at most 1e-2. Used by [`Waves`] and the two-dof kernel alike.
+pub(crate) fn unit_circle_width(eps: f64, mu_max: f64) -> f64 {
+    eps.sqrt().max((100.0 * eps * mu_max).min(1e-2))
+}
+
 impl<A: Field> Waves<A> {
     /// Computes the waves from a condensed cell.
     ///
@@ -55,14 +64,10 @@ impl<A: Field> Waves<A> {
             });
         }
         let (lam, vecs) = ss.eig()?;
-        // Classify: modulus first, power flow on the unit circle. The circle's width: √ε, or
-        // the rounding of the eigenvalues of S, ~ε max|λ| (times a margin of 100), where that
-        // is larger (in c32 near a clamped-span resonance an undamped propagating wave
-        // measured |μ| = 1.0005, against √ε = 3.5e-4, and was taken for a growing one), at
-        // most 1e-2.
+        // Classify: modulus first, power flow on the unit circle ([`unit_circle_width`]).
         let eps = crate::scalar::eps::<A>();
         let rho = lam.iter().map(|z| to_f64::<A>(z.abs())).fold(0.0, f64::max);
-        let tau = eps.sqrt().max((100.0 * eps * rho).min(1e-2));
+        let tau = unit_circle_width(eps, rho);
         let keys: Vec<f64> = (0..2 * n)
             .map(|j| {
                 let lnr = to_f64::<A>(lam[j].abs()).ln();

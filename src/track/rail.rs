@@ -32,7 +32,8 @@
 //! closed-form solution between the nodes — the four waves `e^{s x}` (each growing wave
 //! referred to the far end so that no exponential overflows), or, where the span is short
 //! against the wavelengths (`|s| l < 1.5`), the series of the span's transfer matrix
-//! `e^{A l}`, whose terms then fall fast and do not cancel. Exact at every frequency; damping
+//! `e^{A l}`, whose terms then fall fast and do not cancel, reduced by Cayley–Hamilton to four
+//! scalar polynomials ([`SpanAtFrequency`]). Exact at every frequency; damping
 //! multiplies `EI` and `κGA` by the track's factor.
 
 // 4×4 matrices indexed by row and column, as numerical codes do
@@ -213,10 +214,16 @@ fn scaled_roots(s: &RailSection, l: f64, omega: f64, eta: c64) -> [c64; 2] {
     roots_of(scaled(s, l, omega, eta))
 }
 
+/// The coefficients `(b, c)` of the nondimensional dispersion relation `ŝ⁴ + b ŝ² + c = 0`
+/// (`b = γλ + ερ̂`, `c = ελ(ρ̂γ − 1)`), from the scaled parameters `(λ, ρ̂, γ, ε)`: also the
+/// Cayley–Hamilton relation `Â⁴ = −bÂ² − cI` of the span's state matrix.
+fn dispersion((lam, rho, gam, eps): (c64, c64, c64, c64)) -> (c64, c64) {
+    (gam * lam + eps * rho, eps * lam * (rho * gam - 1.0))
+}
+
 /// [`scaled_roots`] from the scaled parameters `(λ, ρ̂, γ, ε)`.
-fn roots_of((lam, rho, gam, eps): (c64, c64, c64, c64)) -> [c64; 2] {
-    let b = gam * lam + eps * rho;
-    let c = eps * lam * (rho * gam - 1.0);
+fn roots_of(sc: (c64, c64, c64, c64)) -> [c64; 2] {
+    let (b, c) = dispersion(sc);
     let disc = (b * b - c * 4.0).sqrt();
     // the larger root first, the other from the product (no cancellation)
     let q = if (b.conj() * disc).re >= 0.0 {
@@ -427,10 +434,12 @@ enum Form {
     Series {
         /// The reduced series of `e^{Âx̂}`.
         q: Series,
-        /// Row 0 of `I, Â, Â², Â³` (`row0[k][c] = (Â^k)_{0c}`).
-        row0: [[c64; 4]; 4],
-        /// Column 3 of `I, Â, Â², Â³` (`col3[k][r] = (Â^k)_{r3}`).
-        col3: [[c64; 4]; 4],
+        /// `γ`: row 0 of `Â` is `(0, 1, 0, γ)` and its column 3 `(γ, 0, −1, 0)`.
+        gam: c64,
+        /// Row 0 of `Â²` and `Â³`.
+        row0: [[c64; 4]; 2],
+        /// Column 3 of `Â²` and `Â³`.
+        col3: [[c64; 4]; 2],
         /// Rows 0, 1 (the displacements) of `T(1)`.
         t1u: [[c64; 4]; 2],
         /// Per unit end displacement `e_k`: the state at 0, `(u0, p0)`.
@@ -454,7 +463,7 @@ enum Form {
 }
 
 /// A point of a span at one frequency ([`SpanAtFrequency::point`]).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub struct SpanPoint {
     /// `x̂ = x/l`.
     x: f64,
@@ -478,14 +487,14 @@ impl SpanAtFrequency {
     #[inline]
     pub fn new(s: &RailSection, l: f64, omega: f64, eta: c64) -> Option<Self> {
         let sc = scaled(s, l, omega, eta);
-        let (lam, rho, gam, eps) = sc;
+        let (lam, _, gam, eps) = sc;
         let z = roots_of(sc);
         let smax = z[0].norm_sqr().max(z[1].norm_sqr()).sqrt().sqrt();
         let ei = s.bending_stiffness;
         let zero = c64::new(0.0, 0.0);
         let (dh, form) = if smax < 1.5 {
             // Cayley–Hamilton: Â⁴ = −b Â² − c I
-            let (b, c) = (gam * lam + eps * rho, eps * lam * (rho * gam - 1.0));
+            let (b, c) = dispersion(sc);
             let q = Series::new(b, c, smax);
             let a = state_matrix(sc);
             let mut pw = [[[zero; 4]; 4]; 4];
@@ -515,13 +524,14 @@ impl SpanAtFrequency {
                 d[2][k] = p1[1];
                 d[3][k] = p1[0];
             }
-            let row0 = std::array::from_fn(|k| pw[k][0]);
-            let col3 = std::array::from_fn(|k| std::array::from_fn(|r| pw[k][r][3]));
+            let row0 = [pw[2][0], pw[3][0]];
+            let col3 = [2, 3].map(|k| std::array::from_fn(|r| pw[k][r][3]));
             let t1u = [t[0], t[1]];
             (
                 d,
                 Form::Series {
                     q,
+                    gam,
                     row0,
                     col3,
                     t1u,
@@ -614,6 +624,7 @@ impl SpanAtFrequency {
         let nh: [c64; 4] = match &self.form {
             Form::Series {
                 q,
+                gam,
                 row0,
                 col3,
                 t1u,
@@ -625,18 +636,13 @@ impl SpanAtFrequency {
                 let am = [a[0], -a[1], a[2], -a[3]];
                 // row 0 of I and Â are (1, 0, 0, 0) and (0, 1, 0, γ)
                 let mut row: [c64; 4] =
-                    std::array::from_fn(|c| a[2] * row0[2][c] + a[3] * row0[3][c]);
+                    std::array::from_fn(|c| a[2] * row0[0][c] + a[3] * row0[1][c]);
                 row[0] += a[0];
                 row[1] += a[1];
-                row[3] += a[1] * row0[1][3];
+                row[3] += a[1] * *gam;
                 // a unit load at x̂, both ends clamped: p0 = −T_up(1)⁻¹ T(1 − x̂)_{u,V̂} j, with
                 // T(1 − x̂) = T(1) T(−x̂) (a factor ≤ e^{2|ŝ|} < 20 of cancellation at most)
-                // column 3 of I and Â are (0, 0, 0, 1) and (γ, 0, −1, 0)
-                let mut back: [c64; 4] =
-                    std::array::from_fn(|r| am[2] * col3[2][r] + am[3] * col3[3][r]);
-                back[0] += am[1] * col3[1][0];
-                back[2] += am[1] * col3[1][2];
-                back[3] += am[0];
+                let back = series_col3(am, *gam, col3);
                 let col = [dot4(t1u[0], back), dot4(t1u[1], back)];
                 let r = [col[0] * -self.p_hat, col[1] * -self.p_hat];
                 aux[..4].copy_from_slice(&row);
@@ -689,10 +695,10 @@ impl SpanAtFrequency {
     /// clamped (m/N; as [`clamped_span_receptance`]).
     pub fn clamped(&self, obs: &SpanPoint, load: &SpanPoint) -> c64 {
         match &self.form {
-            Form::Series { q, col3, .. } => {
+            Form::Series { q, gam, col3, .. } => {
                 let mut g = obs.aux[2] * load.aux[4] + obs.aux[3] * load.aux[5];
                 if obs.x > load.x {
-                    g += series_col3(q, col3, obs.x - load.x)[0] * -self.p_hat;
+                    g += series_col3(q.alpha(obs.x - load.x), *gam, col3)[0] * -self.p_hat;
                 }
                 g
             }
@@ -712,10 +718,15 @@ impl SpanAtFrequency {
     }
 }
 
-/// Rows 0 and 1 of column 3 of `T(x̂)`: the displacements `(w, θ̂)` under a unit `V̂` at 0.
-fn series_col3(q: &Series, col3: &[[c64; 4]; 4], x: f64) -> [c64; 2] {
-    let a = q.alpha(x);
-    std::array::from_fn(|r| dot4(a, [col3[0][r], col3[1][r], col3[2][r], col3[3][r]]))
+/// Column 3 of `T = Σ_k a_k Â^k` (the state under a unit `V̂` at 0) from the `α_k` in `a`:
+/// column 3 of `I` and `Â` are `(0, 0, 0, 1)` and `(γ, 0, −1, 0)`, those of `Â²`, `Â³` in
+/// `col3`.
+fn series_col3(a: [c64; 4], gam: c64, col3: &[[c64; 4]; 2]) -> [c64; 4] {
+    let mut c: [c64; 4] = std::array::from_fn(|r| a[2] * col3[0][r] + a[3] * col3[1][r]);
+    c[0] += a[1] * gam;
+    c[2] -= a[1];
+    c[3] += a[0];
+    c
 }
 
 /// The unit end displacements `q̂ = e_k` as `(u0, u1)`, `u = (w, θ̂)`.
