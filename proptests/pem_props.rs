@@ -48,6 +48,14 @@ const PRODUCTION_DIRECT: Tol = Tol {
     c32: 2e-2,
 };
 
+/// The one-load-case response against the transfer matrix times the pseudo excitation, relative
+/// to Σ_j |h_rj||r̃_j|: one LU, one right-hand side or four, so the contact system's conditioning
+/// times ε. Measured over 1000 cases × 18 rows: 1.8e-14 (c64), 1.1e-5 (c32).
+const ONE_LOAD_CASE: Tol = Tol {
+    c64: 1e-12,
+    c32: 1e-4,
+};
+
 fn random_h<A: Field>(rows: usize, cols: usize, vals: &[(f64, f64)]) -> Array2<A> {
     Array2::from_shape_fn((rows, cols), |(r, c)| {
         let (a, b) = vals[(r * cols + c) % vals.len()];
@@ -143,7 +151,10 @@ fn placement() -> impl Strategy<Value = (f64, [f64; 4])> {
 /// Reciprocity and equilibrium of the transfer that sweeps run (the fast path's
 /// `transfer_array`, which every `psd` and sweep uses on the symplectic track):
 /// - the wheel–rail force block is symmetric: the force at contact i due to the irregularity
-///   under wheel j is the force at j due to i (Maxwell–Betti for the contact gaps);
+///   under wheel j is the force at j due to i (Maxwell–Betti for the contact gaps; the
+///   kernel's rail receptance is symmetric by construction, so here this checks the vehicle's
+///   receptance and the contact solve; `track_props::reciprocity` checks the rail's on the
+///   LAPACK path, which computes both triangles);
 /// - the contact law f = k_h (u_rail + r − u_w) holds row by row;
 /// - the vehicle rows are in equilibrium with the forces, K_v^d u_v = (0, f), for the vehicle
 ///   matrices written independently in `independent.rs`.
@@ -339,3 +350,51 @@ fn coupled_pem_equals_direct<A: Field>(
     Ok(())
 }
 for_both!(64, coupled_pem_equals_direct, (p in track_params(), v in vehicle_params(), ne in 1usize..5, off in 0.0..1.0f64, place in placement(), f in freq_hz(0.5, 2000.0), v_kmh in 20.0..400.0f64));
+
+/// PEM's one load case: [`CoupledModel::pseudo_response`] (the contact system solved for the
+/// pseudo excitation alone, what every PSD sweep runs) equals the transfer matrix times the
+/// pseudo excitation, row by row, for random vehicles, positions, meshes, speeds and
+/// frequencies. The same LU on the same matrix, one right-hand side against four combined
+/// afterwards: rounding in the solve and in the sum over the four lagged inputs (which can
+/// cancel), so relative to the summed terms Σ_j |h_rj||r̃_j| ([`ONE_LOAD_CASE`]).
+fn pseudo_response_equals_transfer_times_pseudo<A: Field>(
+    p: railvib::track::TrackParams,
+    v: VehicleParams,
+    ne: usize,
+    off: f64,
+    place: (f64, [f64; 4]),
+    f: f64,
+    v_kmh: f64,
+) -> Result<(), TestCaseError> {
+    let m = model::<A>(p, v, ne, off, place);
+    let w = 2.0 * PI * f;
+    let lags = m.lags(v_kmh / 3.6);
+    let pseudo: [A; 4] = railvib::pem::pseudo_excitation_array(w, &lags, 1e-6);
+    let (t, y) = match (m.transfer_array(w), m.pseudo_response(w, &pseudo)) {
+        (Ok(t), Ok(y)) => (t, y),
+        (Err(_), Err(_)) if railvib::scalar::eps::<A>() > 1e-10 => return Ok(()),
+        (t, y) => {
+            return Err(TestCaseError::fail(format!(
+                "one path failed alone at {f} Hz: {:?} / {:?}",
+                t.err(),
+                y.err()
+            )))
+        }
+    };
+    prop_assert_eq!(t.solver, y.solver);
+    for r in 0..OUTPUTS {
+        let hp = (0..4).fold(railvib::c64::new(0.0, 0.0), |acc, j| {
+            acc + c64_of(t.h[r][j]) * c64_of(pseudo[j])
+        });
+        let terms: f64 = (0..4)
+            .map(|j| c64_of(t.h[r][j]).norm() * c64_of(pseudo[j]).norm())
+            .sum();
+        let d = (c64_of(y.y[r]) - hp).norm();
+        prop_assert!(
+            d <= ONE_LOAD_CASE.of::<A>() * terms,
+            "row {r} at {f} Hz: {d:e} of {terms:e}"
+        );
+    }
+    Ok(())
+}
+for_both!(64, pseudo_response_equals_transfer_times_pseudo, (p in track_params(), v in vehicle_params(), ne in 1usize..5, off in 0.0..1.0f64, place in placement(), f in freq_hz(0.5, 2000.0), v_kmh in 20.0..400.0f64));

@@ -224,6 +224,23 @@ fn coupled_inputs_are_validated() {
         m.transfer(-1.0),
         Err(Error::InvalidParameter { name: "omega", .. })
     ));
+    let unit = [c64::new(1e-3, 0.0); 4];
+    assert!(matches!(
+        m.pseudo_response(f64::NAN, &unit),
+        Err(Error::InvalidParameter { name: "omega", .. })
+    ));
+    let mut bad = unit;
+    bad[2] = c64::new(0.0, f64::INFINITY);
+    match m.pseudo_response(10.0, &bad) {
+        Err(Error::InvalidInput {
+            name: "pseudo",
+            reason,
+        }) => {
+            assert!(reason.contains("amplitude 2"), "{reason}")
+        }
+        other => panic!("{:?}", other.map(|r| r.solver)),
+    }
+    assert!(m.pseudo_response(10.0, &unit).is_ok());
     assert!(matches!(
         m.psd(
             &PaperComposite::new(),

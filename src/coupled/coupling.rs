@@ -25,6 +25,10 @@ pub(crate) struct Coupling<A: Field> {
     kv: [[A::Real; VEHICLE_DOFS]; VEHICLE_DOFS],
     cv: [[A::Real; VEHICLE_DOFS]; VEHICLE_DOFS],
     mv: [[A::Real; VEHICLE_DOFS]; VEHICLE_DOFS],
+    /// the body and bogie dofs each wheelset is coupled to (a nonzero entry of `K`, `C` or `M`
+    /// in its column), `nlinks[w]` of them
+    links: [[usize; WHEEL_DOF0]; WHEELS],
+    nlinks: [usize; WHEELS],
     kh_inv: A,
 }
 
@@ -42,7 +46,22 @@ impl<A: Field> Coupling<A> {
                 }
             }
         }
+        let mut links = [[0; WHEEL_DOF0]; WHEELS];
+        let mut nlinks = [0; WHEELS];
+        for w in 0..WHEELS {
+            for r in 0..WHEEL_DOF0 {
+                let c = WHEEL_DOF0 + w;
+                let [k, cc, m] = [vehicle.stiffness(), vehicle.damping(), vehicle.mass()];
+                let linked = |a: &ndarray::Array2<f64>| a[[r, c]] != 0.0 || a[[c, r]] != 0.0;
+                if linked(k) || linked(cc) || linked(m) {
+                    links[w][nlinks[w]] = r;
+                    nlinks[w] += 1;
+                }
+            }
+        }
         Self {
+            links,
+            nlinks,
             kv: conv(vehicle.stiffness()),
             cv: conv(vehicle.damping()),
             mv: conv(vehicle.mass()),
@@ -50,36 +69,22 @@ impl<A: Field> Coupling<A> {
         }
     }
 
-    /// The transfer matrix `[output][input]` (rows as [`super::Transfer`]) at `omega` (rad/s,
-    /// validated by the caller) for the rail receptance `g` between the four contacts (eq. 22).
-    /// No heap allocation.
-    ///
-    /// # Errors
-    /// [`Error::Singular`] at a singular vehicle or contact system, [`Error::NonFinite`] when
-    /// the result overflows.
+    /// The vehicle's receptances to unit wheel loads, `H_v E` (`[dof][wheel]`, m/N, eq. 17), at
+    /// `omega` (rad/s, validated by the caller). The wheel block of `K_v^d` is diagonal (a
+    /// wheelset touches only its bogie), so the wheels are eliminated first and a 6×6 Schur
+    /// complement `S = A − B D⁻¹ Bᵀ` is solved for `u = −S⁻¹ B D⁻¹`; then
+    /// `w = D⁻¹ − D⁻¹ Bᵀ u`. Only the couplings present in `K`, `C`, `M` are visited.
     #[inline]
-    pub(crate) fn couple(
-        &self,
-        omega: f64,
-        g: &[[A; WHEELS]; WHEELS],
-    ) -> Result<[[A; WHEELS]; OUTPUTS]> {
+    fn wheel_columns(&self, omega: f64) -> Result<[[A; WHEELS]; VEHICLE_DOFS]> {
         let sing = |what| Error::Singular { what, omega };
         let w2 = re::<A>(omega * omega);
-        // vehicle: H_v[:, wheels], the responses to unit wheel loads. The wheel block of K_v^d
-        // is diagonal (a wheelset touches only its bogie), so the wheels are eliminated first and
-        // a 6×6 Schur complement S = A − B D⁻¹ Bᵀ is solved for u = −S⁻¹ B D⁻¹; then
-        // w = D⁻¹ − D⁻¹ Bᵀ u.
         let om = re::<A>(omega);
-        let mut kd = [[A::zero(); VEHICLE_DOFS]; VEHICLE_DOFS];
-        for r in 0..VEHICLE_DOFS {
-            for c in 0..VEHICLE_DOFS {
-                kd[r][c] = A::complex(self.kv[r][c] - self.mv[r][c] * w2, self.cv[r][c] * om);
-            }
-        }
+        let kd =
+            |r: usize, c: usize| A::complex(self.kv[r][c] - self.mv[r][c] * w2, self.cv[r][c] * om);
         let n6 = WHEEL_DOF0;
         let mut dinv = [A::zero(); WHEELS];
         for w in 0..WHEELS {
-            let d = kd[n6 + w][n6 + w];
+            let d = kd(n6 + w, n6 + w);
             if cabs1(d).is_nan() || cabs1(d) == 0.0 {
                 return Err(sing("vehicle wheelset block"));
             }
@@ -88,16 +93,25 @@ impl<A: Field> Coupling<A> {
         let mut sch = [[A::zero(); WHEEL_DOF0 + WHEELS]; WHEEL_DOF0];
         for r in 0..n6 {
             for c in 0..n6 {
-                sch[r][c] = kd[r][c];
+                sch[r][c] = kd(r, c);
             }
-            for w in 0..WHEELS {
-                let b = kd[r][n6 + w];
-                if b == A::zero() {
-                    continue;
-                }
-                let bd = b * dinv[w];
-                for c in 0..n6 {
-                    sch[r][c] -= bd * kd[n6 + w][c];
+        }
+        // the wheels' couplings: column w of B (`bw`) and row w of its transpose block (`bt`),
+        // on the rows `links[w]`
+        let mut bw = [[A::zero(); WHEEL_DOF0]; WHEELS];
+        let mut bt = [[A::zero(); WHEEL_DOF0]; WHEELS];
+        for w in 0..WHEELS {
+            for &r in &self.links[w][..self.nlinks[w]] {
+                bw[w][r] = kd(r, n6 + w);
+                bt[w][r] = kd(n6 + w, r);
+            }
+        }
+        for w in 0..WHEELS {
+            let links = &self.links[w][..self.nlinks[w]];
+            for &r in links {
+                let bd = bw[w][r] * dinv[w];
+                for &c in links {
+                    sch[r][c] -= bd * bt[w][c];
                 }
                 sch[r][n6 + w] = -bd;
             }
@@ -114,24 +128,57 @@ impl<A: Field> Coupling<A> {
         for i in 0..WHEELS {
             for k in 0..WHEELS {
                 let mut s = A::zero();
-                for r in 0..n6 {
-                    s += kd[n6 + i][r] * hv[r][k];
+                for &r in &self.links[i][..self.nlinks[i]] {
+                    s += bt[i][r] * hv[r][k];
                 }
                 hv[n6 + i][k] = -dinv[i] * s;
             }
             hv[n6 + i][i] += dinv[i];
         }
-        // contact system (G + H_ww + I/k_h) H_f = I
-        let mut a = [[A::zero(); 2 * WHEELS]; WHEELS];
+        Ok(hv)
+    }
+
+    /// The contact matrix `G + H_ww + I/k_h` (eq. 22) in the leading `WHEELS` columns.
+    #[inline]
+    fn contact_matrix<const C: usize>(
+        &self,
+        hv: &[[A; WHEELS]; VEHICLE_DOFS],
+        g: &[[A; WHEELS]; WHEELS],
+    ) -> [[A; C]; WHEELS] {
+        let mut a = [[A::zero(); C]; WHEELS];
         for i in 0..WHEELS {
             for j in 0..WHEELS {
                 a[i][j] = g[i][j] + hv[WHEEL_DOF0 + i][j];
             }
             a[i][i] += self.kh_inv;
+        }
+        a
+    }
+
+    /// The transfer matrix `[output][input]` (rows as [`super::Transfer`]) at `omega` (rad/s,
+    /// validated by the caller) for the rail receptance `g` between the four contacts (eq. 22).
+    /// No heap allocation.
+    ///
+    /// # Errors
+    /// [`Error::Singular`] at a singular vehicle or contact system, [`Error::NonFinite`] when
+    /// the result overflows.
+    #[inline]
+    pub(crate) fn couple(
+        &self,
+        omega: f64,
+        g: &[[A; WHEELS]; WHEELS],
+    ) -> Result<[[A; WHEELS]; OUTPUTS]> {
+        let hv = self.wheel_columns(omega)?;
+        // contact system (G + H_ww + I/k_h) H_f = I
+        let mut a: [[A; 2 * WHEELS]; WHEELS] = self.contact_matrix(&hv, g);
+        for i in 0..WHEELS {
             a[i][WHEELS + i] = A::one();
         }
         if !lu_solve(&mut a, WHEELS, WHEELS) {
-            return Err(sing("wheel-rail contact system"));
+            return Err(Error::Singular {
+                what: "wheel-rail contact system",
+                omega,
+            });
         }
         let mut h = [[A::zero(); WHEELS]; OUTPUTS];
         for c in 0..WHEELS {
@@ -158,5 +205,57 @@ impl<A: Field> Coupling<A> {
             });
         }
         Ok(h)
+    }
+
+    /// The responses `ỹ = H r̃` (rows as [`super::Transfer`]) to the one harmonic pseudo
+    /// excitation `r̃` of eq. 5 at `omega` (rad/s, validated by the caller): the contact system
+    /// solved for one right-hand side, `(G + H_ww + I/k_h) f = r̃`, then `u_v = H_v E f`,
+    /// `u_t = −G f`. The same numbers as `couple(…) · r̃` to rounding, at a third of the work
+    /// after the vehicle: what PEM is for (eq. 6). No heap allocation.
+    ///
+    /// # Errors
+    /// As [`couple`](Self::couple).
+    #[inline]
+    pub(crate) fn respond(
+        &self,
+        omega: f64,
+        g: &[[A; WHEELS]; WHEELS],
+        pseudo: &[A; WHEELS],
+    ) -> Result<[A; OUTPUTS]> {
+        let hv = self.wheel_columns(omega)?;
+        let mut a: [[A; WHEELS + 1]; WHEELS] = self.contact_matrix(&hv, g);
+        for i in 0..WHEELS {
+            a[i][WHEELS] = pseudo[i];
+        }
+        if !lu_solve(&mut a, WHEELS, 1) {
+            return Err(Error::Singular {
+                what: "wheel-rail contact system",
+                omega,
+            });
+        }
+        let f: [A; WHEELS] = std::array::from_fn(|i| a[i][WHEELS]);
+        let mut y = [A::zero(); OUTPUTS];
+        for r in 0..VEHICLE_DOFS {
+            let mut s = A::zero();
+            for k in 0..WHEELS {
+                s += hv[r][k] * f[k];
+            }
+            y[r] = s;
+        }
+        for i in 0..WHEELS {
+            y[VEHICLE_DOFS + i] = f[i];
+            let mut s = A::zero();
+            for k in 0..WHEELS {
+                s += g[i][k] * f[k];
+            }
+            y[VEHICLE_DOFS + WHEELS + i] = -s;
+        }
+        if y.iter().any(|&x| !crate::scalar::finite(x)) {
+            return Err(Error::NonFinite {
+                what: "pseudo response",
+                omega,
+            });
+        }
+        Ok(y)
     }
 }

@@ -46,7 +46,7 @@ pub mod sweep;
 pub use model::{CoupledModel, TrackModel};
 pub use plan::{Plan, Solver, SolverChoice};
 pub use rail::{ContactReceptance, PatternRail, RailReceptance, RailSolution};
-pub use response::{Response, Transfer, TransferArray};
+pub use response::{PseudoResponse, Response, Transfer, TransferArray};
 pub use sweep::{psd_from_transfers, Fallback, PsdSweep};
 
 use crate::error::{Error, Result};

@@ -4,8 +4,8 @@
 use super::coupling::Coupling;
 use super::rail::{RailSolution, RigidRail, SymplecticRail};
 use super::{
-    Plan, RailReceptance, Solver, SolverChoice, StackMatrix, Transfer, TransferArray,
-    MAX_CELL_INDEX, MAX_SPANS_APART, OUTPUTS, WHEELS,
+    Plan, PseudoResponse, RailReceptance, Solver, SolverChoice, StackMatrix, Transfer,
+    TransferArray, MAX_CELL_INDEX, MAX_SPANS_APART, OUTPUTS, WHEELS,
 };
 use crate::error::{Error, Result};
 use crate::linalg::inv;
@@ -404,15 +404,62 @@ impl<A: Field> CoupledModel<A> {
         &self,
         omega: f64,
     ) -> Result<(StackMatrix<A>, RailSolution<A>)> {
-        // the symplectic track is called statically (the hot path of every sweep), the others
-        // through the trait
-        let rail = match (&self.pattern, self.kind) {
-            (Some(p), _) => p.contact_receptance(omega)?,
-            (None, TrackModel::Symplectic) => self.symplectic.contact_receptance(omega)?,
-            _ => self.rail().contact_receptance(omega)?,
-        };
+        let rail = self.rail_solution(omega)?;
         let h = self.coupling.couple(omega, &rail.g)?;
         Ok((h, rail))
+    }
+
+    /// The rail receptance between the contacts by the plan, `omega` validated by the caller.
+    #[inline]
+    fn rail_solution(&self, omega: f64) -> Result<RailSolution<A>> {
+        // the symplectic track is called statically (the hot path of every sweep), the others
+        // through the trait
+        match (&self.pattern, self.kind) {
+            (Some(p), _) => p.contact_receptance(omega),
+            (None, TrackModel::Symplectic) => self.symplectic.contact_receptance(omega),
+            _ => self.rail().contact_receptance(omega),
+        }
+    }
+
+    /// The complex responses `ỹ = H r̃` of every output row (as [`Transfer`]) to the pseudo
+    /// excitation `pseudo` (the wheels' irregularity amplitudes in m, e.g.
+    /// [`crate::pem::pseudo_excitation_array`], eq. 5) at `omega` (rad/s, > 0), following the
+    /// [`plan`](Self::plan). PEM's point (eq. 6): one harmonic load case, so the contact system
+    /// is solved for one right-hand side, not four; the auto-PSDs are `|ỹ_r|²` and the
+    /// cross-PSDs `ỹ_r* ỹ_s`. Equal to `transfer(omega).h · pseudo` to rounding. No heap
+    /// allocation on the planned path.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `omega` ≤ 0 or non-finite, [`Error::InvalidInput`]
+    /// naming `pseudo` for a non-finite amplitude; otherwise as [`transfer`](Self::transfer).
+    pub fn pseudo_response(&self, omega: f64, pseudo: &[A; WHEELS]) -> Result<PseudoResponse<A>> {
+        crate::error::positive("omega", omega)?;
+        if let Some(j) = pseudo.iter().position(|&p| !crate::scalar::finite(p)) {
+            return Err(Error::InvalidInput {
+                name: "pseudo",
+                reason: format!("amplitude {j} is {} (must be finite)", pseudo[j]),
+            });
+        }
+        let (y, rail) = self.pseudo_response_unchecked(omega, pseudo)?;
+        Ok(PseudoResponse {
+            omega,
+            y,
+            solver: rail.solver,
+            fallback: rail.fallback,
+        })
+    }
+
+    /// The per-frequency work of every PSD sweep: `omega` and `pseudo` validated by the
+    /// caller.
+    #[inline]
+    pub(super) fn pseudo_response_unchecked(
+        &self,
+        omega: f64,
+        pseudo: &[A; WHEELS],
+    ) -> Result<([A; OUTPUTS], RailSolution<A>)> {
+        let rail = self.rail_solution(omega)?;
+        let y = self.coupling.respond(omega, &rail.g, pseudo)?;
+        Ok((y, rail))
     }
 
     /// The receptance matrix of the coupled system in physical dofs (m/N), `14 × 14`: the 10

@@ -36,6 +36,21 @@ pub struct TransferArray<A: Field> {
     pub fallback: Option<String>,
 }
 
+/// The coupled system's complex responses to one harmonic pseudo excitation (eqs 5, 6), from
+/// [`super::CoupledModel::pseudo_response`].
+#[derive(Debug, Clone)]
+pub struct PseudoResponse<A: Field> {
+    /// Angular frequency, rad/s.
+    pub omega: f64,
+    /// `ỹ = H r̃`, one entry per output row (rows as [`Transfer`]; m, rad or N per the
+    /// pseudo excitation's m). Auto-PSD of row r: `|ỹ_r|²`; cross-PSD of rows r, s: `ỹ_r* ỹ_s`.
+    pub y: [A; super::OUTPUTS],
+    /// The algorithm that computed the rail receptance at this frequency.
+    pub solver: Solver,
+    /// Why the planned kernel declined this frequency, when it did.
+    pub fallback: Option<String>,
+}
+
 /// One response of the coupled system.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Response {

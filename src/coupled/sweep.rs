@@ -11,7 +11,7 @@ use super::{CoupledModel, Plan, Response, Transfer, OUTPUTS, WHEELS};
 use crate::error::{Error, Result};
 use crate::irregularity::IrregularitySpectrum;
 use crate::pem::{auto_psd_row, pseudo_excitation_array};
-use crate::scalar::Field;
+use crate::scalar::{to_f64, Field};
 use crate::stats::Psd;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -63,9 +63,9 @@ fn auto_row<A: Field>(
     lags: &[f64; WHEELS],
     s_tilde: f64,
 ) -> Result<([f64; OUTPUTS], Option<String>)> {
-    let (h, rail) = model.transfer_array_unchecked(omega)?;
     let pseudo: [A; WHEELS] = pseudo_excitation_array(omega, lags, s_tilde);
-    let row: [f64; OUTPUTS] = std::array::from_fn(|r| auto_psd_row(&h[r], &pseudo));
+    let (y, rail) = model.pseudo_response_unchecked(omega, &pseudo)?;
+    let row: [f64; OUTPUTS] = std::array::from_fn(|r| to_f64::<A>(y[r].square()));
     if row.iter().all(|v| v.is_finite()) {
         Ok((row, rail.fallback))
     } else {
