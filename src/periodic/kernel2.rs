@@ -348,7 +348,9 @@ impl<A: Field> TwoDofKernel<A> {
 
     /// The receptance matrix `G[i][j]` between the points (the response at point `i` to a unit
     /// load at point `j`) at `omega` (rad/s, validated by the caller): eqs 12–15 for a two-dof
-    /// interface. No heap allocation.
+    /// interface. Complex-symmetric by construction (each pair computed once, by reciprocity;
+    /// the LAPACK path computes both triangles, so the property tests check reciprocity there
+    /// and this kernel's every entry against it). No heap allocation.
     ///
     /// # Errors
     /// [`Error::Singular`] at an undamped clamped-interior resonance or where an elimination
@@ -393,17 +395,19 @@ impl<A: Field> TwoDofKernel<A> {
         let c2 = p[0][0] * r[1][1] + q[0][0] * q[1][1] + r[0][0] * p[1][1]
             - (p[0][1] * r[1][0] + q[0][1] * q[1][0] + r[0][1] * p[1][0]);
         let (a2, b2, cc) = (c4, c3, c2 - c4 - c4);
-        let disc = csqrt(b2 * b2 - a2 * cc * A::from_real(re::<A>(4.0)));
+        // (products and quotients by 2 and 4 as real scalings: exact, and a third of the work)
+        let half = re::<A>(0.5);
+        let disc = csqrt(b2 * b2 - (a2 * cc).mul_real(re::<A>(4.0)));
         let qq = if (b2.conj() * disc).re() >= re::<A>(0.0) {
             -(b2 + disc)
         } else {
             -(b2 - disc)
-        } * A::from_real(re::<A>(0.5));
+        }
+        .mul_real(half);
         if qq == A::zero() || a2 == A::zero() {
             return Err(sing("dispersion quadratic"));
         }
         let lams = [qq / a2, cc / qq];
-        let two = A::from_real(re::<A>(2.0));
         let four = A::from_real(re::<A>(4.0));
         let mut mu = [A::zero(); 2];
         // the larger member of each pair, computed without cancellation: μ_small = 1/μ_big.
@@ -412,7 +416,7 @@ impl<A: Field> TwoDofKernel<A> {
         // right).
         let bigs = lams.map(|lam| {
             let sq = csqrt(lam * lam - four);
-            let (m1, m2) = ((lam + sq) / two, (lam - sq) / two);
+            let (m1, m2) = ((lam + sq).mul_real(half), (lam - sq).mul_real(half));
             if norm2(m1) >= 1.0 {
                 m1
             } else {
@@ -471,17 +475,17 @@ impl<A: Field> TwoDofKernel<A> {
                 }
                 w[i][i] += prod;
             }
-            let norm = |j: usize| {
+            let norm: [f64; 4] = std::array::from_fn(|j| {
                 (0..4)
                     .map(|i| to_f64::<A>(w[i][j].square()))
                     .sum::<f64>()
                     .sqrt()
-            };
+            });
             let mut best = (0usize, 1usize, -1.0);
             for j in 0..4 {
                 for k in (j + 1)..4 {
                     let det = w[0][j] * w[1][k] - w[0][k] * w[1][j];
-                    let sc = norm(j) * norm(k);
+                    let sc = norm[j] * norm[k];
                     let v = if sc > 0.0 { cabs1(det) / sc } else { 0.0 };
                     if v > best.2 {
                         best = (j, k, v);
@@ -519,10 +523,6 @@ impl<A: Field> TwoDofKernel<A> {
             &inv2(&add2(&kbb, &pa)).ok_or_else(|| sing("K_bb + P_a"))?,
             &kba,
         ));
-        let tb = neg2(&mul2(
-            &inv2(&add2(&kaa, &pb)).ok_or_else(|| sing("K_aa + P_b"))?,
-            &kab,
-        ));
         let maxd = {
             let mut m = 0i64;
             for i in 0..POINTS {
@@ -534,42 +534,44 @@ impl<A: Field> TwoDofKernel<A> {
         };
         let bits = (64 - (maxd as u64).leading_zeros()) as usize;
         let mut pow_a = [[[A::zero(); 2]; 2]; MAX_POW];
-        let mut pow_b = [[[A::zero(); 2]; 2]; MAX_POW];
         pow_a[0] = ta;
-        pow_b[0] = tb;
         for k in 1..bits.max(1) {
             pow_a[k] = mul2(&pow_a[k - 1], &pow_a[k - 1]);
-            pow_b[k] = mul2(&pow_b[k - 1], &pow_b[k - 1]);
         }
-        let apply = |pw: &[M2<A>; MAX_POW], mut v: [A; 2], mut e: i64| -> [A; 2] {
+        let apply = |mut v: [A; 2], mut e: i64| -> [A; 2] {
             let mut k = 0;
             while e > 0 {
                 if e & 1 == 1 {
-                    v = mv2(&pw[k], v);
+                    v = mv2(&pow_a[k], v);
                 }
                 e >>= 1;
                 k += 1;
             }
             v
         };
+        // reciprocity (the cell's dynamic stiffness is complex-symmetric, so G is): each pair
+        // is computed once, from the load at its left point to the response at its right one
+        // (T_a across the cells between), and mirrored
         let mut g = [[A::zero(); POINTS]; POINTS];
-        for j in 0..POINTS {
-            let qa = [z[0][4 + j], z[1][4 + j]];
-            let qb = [z[2][4 + j], z[3][4 + j]];
-            for i in 0..POINTS {
-                let l = &loads[i];
-                let dd = self.cells[i] - self.cells[j];
-                g[i][j] = if dd == 0 {
-                    l[0] * qa[0] + l[1] * qa[1] + l[2] * qb[0] + l[3] * qb[1] + gint[i][j]
-                } else if dd > 0 {
-                    let ul = apply(&pow_a, qb, dd - 1);
+        for i in 0..POINTS {
+            for j in 0..=i {
+                let (r, c) = if self.cells[i] >= self.cells[j] {
+                    (i, j)
+                } else {
+                    (j, i)
+                };
+                let dd = self.cells[r] - self.cells[c];
+                let (qa, qb) = ([z[0][4 + c], z[1][4 + c]], [z[2][4 + c], z[3][4 + c]]);
+                let l = &loads[r];
+                let v = if dd == 0 {
+                    l[0] * qa[0] + l[1] * qa[1] + l[2] * qb[0] + l[3] * qb[1] + gint[r][c]
+                } else {
+                    let ul = apply(qb, dd - 1);
                     let ur = mv2(&ta, ul);
                     l[0] * ul[0] + l[1] * ul[1] + l[2] * ur[0] + l[3] * ur[1]
-                } else {
-                    let ur = apply(&pow_b, qa, -dd - 1);
-                    let ul = mv2(&tb, ur);
-                    l[0] * ul[0] + l[1] * ul[1] + l[2] * ur[0] + l[3] * ur[1]
                 };
+                g[i][j] = v;
+                g[j][i] = v;
             }
         }
         Ok(g)
@@ -600,7 +602,28 @@ impl<A: Field> TwoDofKernel<A> {
                 (eta, eta.inv())
             }
         };
-        let mut c = [C64::new(0.0, 0.0); MAX_INTERIOR];
+        // the static parts, then the clamped-interior modes one at a time (no per-mode arrays:
+        // nothing of MAX_INTERIOR size is cleared per frequency)
+        let zero = C64::new(0.0, 0.0);
+        let mut kc = [[zero; 4]; 4];
+        for a in 0..4 {
+            for e in a..4 {
+                kc[a][e] =
+                    eiv * self.ks[a][e] - wc * self.mc[a][e] - emiv * (w2 * w2 * self.q[a][e]);
+            }
+        }
+        let mut loads = [[zero; 4]; POINTS];
+        for w in 0..POINTS {
+            for a in 0..4 {
+                loads[w][a] = C64::new(self.ls[w][a], 0.0) + emiv * (w2 * self.lm[w][a]);
+            }
+        }
+        let mut gint = [[zero; POINTS]; POINTS];
+        for v in 0..POINTS {
+            for w in v..POINTS {
+                gint[v][w] = emiv * self.gs[v][w];
+            }
+        }
         for k in 0..ni {
             let el = eiv * self.lam[k];
             let d = el - wc;
@@ -612,48 +635,33 @@ impl<A: Field> TwoDofKernel<A> {
                     omega,
                 });
             }
-            c[k] = wc / (el * d);
-        }
-        let mut b = [[C64::new(0.0, 0.0); MAX_INTERIOR]; 4];
-        let mut bc = [[C64::new(0.0, 0.0); MAX_INTERIOR]; 4];
-        for a in 0..4 {
-            for k in 0..ni {
-                b[a][k] = eiv * self.kfp[a][k] - wc * self.mfp[a][k];
-                bc[a][k] = b[a][k] * c[k];
-            }
-        }
-        let zero = C64::new(0.0, 0.0);
-        let mut kc = [[zero; 4]; 4];
-        for a in 0..4 {
-            for e in a..4 {
-                let mut acc =
-                    eiv * self.ks[a][e] - wc * self.mc[a][e] - emiv * (w2 * w2 * self.q[a][e]);
-                for k in 0..ni {
-                    acc -= bc[a][k] * b[e][k];
-                }
-                kc[a][e] = acc;
-                kc[e][a] = acc;
-            }
-        }
-        let mut loads = [[zero; 4]; POINTS];
-        for w in 0..POINTS {
+            let ck = wc / (el * d);
+            let b: [C64; 4] = std::array::from_fn(|a| eiv * self.kfp[a][k] - wc * self.mfp[a][k]);
+            let bc = b.map(|x| x * ck);
             for a in 0..4 {
-                let mut acc = C64::new(self.ls[w][a], 0.0) + emiv * (w2 * self.lm[w][a]);
-                for k in 0..ni {
-                    acc -= bc[a][k] * self.spp[w][k];
+                for e in a..4 {
+                    kc[a][e] -= bc[a] * b[e];
                 }
-                loads[w][a] = acc;
+            }
+            for w in 0..POINTS {
+                for a in 0..4 {
+                    loads[w][a] -= bc[a] * self.spp[w][k];
+                }
+            }
+            for v in 0..POINTS {
+                for w in v..POINTS {
+                    gint[v][w] += ck * (self.spp[v][k] * self.spp[w][k]);
+                }
             }
         }
-        let mut gint = [[zero; POINTS]; POINTS];
+        for a in 0..4 {
+            for e in 0..a {
+                kc[a][e] = kc[e][a];
+            }
+        }
         for v in 0..POINTS {
-            for w in v..POINTS {
-                let mut acc = emiv * self.gs[v][w];
-                for k in 0..ni {
-                    acc += c[k] * (self.spp[v][k] * self.spp[w][k]);
-                }
-                gint[v][w] = acc;
-                gint[w][v] = acc;
+            for w in 0..v {
+                gint[v][w] = gint[w][v];
             }
         }
         if let Some(ex) = &self.exact {
