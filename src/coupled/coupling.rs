@@ -116,7 +116,7 @@ impl<A: Field> Coupling<A> {
                 sch[r][n6 + w] = -bd;
             }
         }
-        if !lu_solve(&mut sch, n6, WHEELS) {
+        if !lu_solve(&mut sch) {
             return Err(sing("vehicle dynamic stiffness"));
         }
         let mut hv = [[A::zero(); WHEELS]; VEHICLE_DOFS];
@@ -174,7 +174,7 @@ impl<A: Field> Coupling<A> {
         for i in 0..WHEELS {
             a[i][WHEELS + i] = A::one();
         }
-        if !lu_solve(&mut a, WHEELS, WHEELS) {
+        if !lu_solve(&mut a) {
             return Err(Error::Singular {
                 what: "wheel-rail contact system",
                 omega,
@@ -227,7 +227,7 @@ impl<A: Field> Coupling<A> {
         for i in 0..WHEELS {
             a[i][WHEELS] = pseudo[i];
         }
-        if !lu_solve(&mut a, WHEELS, 1) {
+        if !lu_solve(&mut a) {
             return Err(Error::Singular {
                 what: "wheel-rail contact system",
                 omega,

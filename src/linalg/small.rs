@@ -112,14 +112,12 @@ pub(crate) fn mul4<A: Field>(a: &M4<A>, b: &M4<A>) -> M4<A> {
     c
 }
 
-/// In-place LU with partial pivoting of an `n × n` leading block, then solves for `m` right-hand
-/// sides stored as columns `n..n+m` of the same rows. Returns false on a (numerically) zero pivot.
+/// In-place LU with partial pivoting of the leading `R × R` block, then solves for the `C − R`
+/// right-hand sides stored as its columns `R..C`. Returns false on a (numerically) zero pivot.
+/// The sizes are constants, so the loops are the compiler's to unroll.
 #[inline]
-pub(crate) fn lu_solve<A: Field, const R: usize, const C: usize>(
-    a: &mut [[A; C]; R],
-    n: usize,
-    m: usize,
-) -> bool {
+pub(crate) fn lu_solve<A: Field, const R: usize, const C: usize>(a: &mut [[A; C]; R]) -> bool {
+    let (n, m) = (R, C - R);
     // reciprocal pivots, reused by the back substitution (a multiplication instead of a
     // complex division per entry)
     let mut inv_piv = [A::zero(); R];

@@ -516,7 +516,7 @@ impl<A: Field> TwoDofKernel<A> {
                 z[i][4 + w] = l[i];
             }
         }
-        if !lu_solve(&mut z, 4, POINTS) {
+        if !lu_solve(&mut z) {
             return Err(sing("loaded-cell stiffness"));
         }
         let ta = neg2(&mul2(
