@@ -81,6 +81,12 @@ fn sweeps(c: &mut Criterion) {
         b.iter(|| sweep(&m, black_box(&f), true).unwrap())
     });
     g.finish();
+    // a sweep of cases: eight whole scenario runs over speed, one per task
+    let mut g = c.benchmark_group("sweep_8_cases");
+    g.sample_size(10);
+    g.bench_function("serial", |b| b.iter(|| case_sweep(false).unwrap()));
+    g.bench_function("parallel", |b| b.iter(|| case_sweep(true).unwrap()));
+    g.finish();
 }
 
 /// A whole `Scenario::run` (output grid of 2000 points and the σ quadrature), one core, at the

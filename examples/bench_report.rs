@@ -7,8 +7,15 @@
 //!   "direct_hsht": …, "pem": …, "timoshenko_exact": …, "pattern_10_spans": …}, "sweep_10000_ms": …,
 //!   "parallel_speedup": …}`.
 //!
-//! (Timings here use `std::time::Instant`, the minimum over repeats; `cargo bench` gives the
-//! same measurements with criterion's statistics.)
+//! `"case_sweep_ms"`, `"parallel_speedup_cases"` and `"two_thread_ceiling"` follow: a sweep of
+//! eight cases over speed (each a whole scenario run) serial and parallel, and the speed-up
+//! that two threads sharing nothing but the model reach on this machine (what bounds the
+//! sweeps').
+//!
+//! (Timings here use `std::time::Instant`: each number is the median of repeated runs in this
+//! process; speed-ups are medians of serial/parallel pairs run back to back, so that the
+//! machine's slow and fast moments fall on both sides. `cargo bench` gives the same
+//! measurements with criterion's statistics.)
 mod common;
 #[path = "../benches/common/mod.rs"]
 mod workloads;
@@ -19,17 +26,49 @@ use std::hint::black_box;
 use std::time::Instant;
 use workloads::*;
 
-/// Minimum over 5 repeats of the mean time of `n` calls, in µs.
+/// The median of a sample.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Median over 7 repeats of the mean time of `n` calls, in µs.
 fn time_us(n: usize, mut f: impl FnMut()) -> f64 {
-    (0..5)
-        .map(|_| {
-            let t = Instant::now();
-            for _ in 0..n {
-                f();
-            }
-            t.elapsed().as_secs_f64() * 1e6 / n as f64
-        })
-        .fold(f64::INFINITY, f64::min)
+    median(
+        (0..7)
+            .map(|_| {
+                let t = Instant::now();
+                for _ in 0..n {
+                    f();
+                }
+                t.elapsed().as_secs_f64() * 1e6 / n as f64
+            })
+            .collect(),
+    )
+}
+
+/// `pairs` back-to-back runs of `serial` then `parallel` (seconds each): the medians of each
+/// and the median of the pairs' ratios.
+fn paired(
+    pairs: usize,
+    mut serial: impl FnMut() -> f64,
+    mut parallel: impl FnMut() -> f64,
+) -> (f64, f64, f64) {
+    let (mut s, mut p, mut r) = (vec![], vec![], vec![]);
+    for _ in 0..pairs {
+        let (a, b) = (serial(), parallel());
+        s.push(a);
+        p.push(b);
+        r.push(a / b);
+    }
+    (median(s), median(p), median(r))
+}
+
+/// Seconds of one call of `f`.
+fn secs(f: impl FnOnce()) -> f64 {
+    let t = Instant::now();
+    f();
+    t.elapsed().as_secs_f64()
 }
 
 fn main() {
@@ -118,19 +157,50 @@ fn main() {
         black_box(all_responses(&pattern, black_box(w), &lags, s).unwrap());
     });
     let grid = railvib::stats::log_grid(0.5, 1000.0, 10_000);
-    let t_ser = time_us(1, || {
-        black_box(sweep(&m, &grid, false).unwrap());
-    });
-    let t_par = time_us(1, || {
-        black_box(sweep(&m, &grid, true).unwrap());
-    });
-    let speedup = t_ser / t_par;
+    let pairs = if args.quick { 1 } else { 15 };
+    let (t_ser, t_par, speedup) = paired(
+        pairs,
+        || {
+            secs(|| {
+                black_box(sweep(&m, &grid, false).unwrap());
+            })
+        },
+        || {
+            secs(|| {
+                black_box(sweep(&m, &grid, true).unwrap());
+            })
+        },
+    );
+    let (t_ser, t_par) = (t_ser * 1e6, t_par * 1e6);
+    let (c_ser, c_par, c_speedup) = paired(
+        if args.quick { 1 } else { 5 },
+        || {
+            secs(|| {
+                black_box(case_sweep(false).unwrap());
+            })
+        },
+        || {
+            secs(|| {
+                black_box(case_sweep(true).unwrap());
+            })
+        },
+    );
+    let ceiling = median(
+        (0..pairs)
+            .map(|_| {
+                let (one, two) = two_threads(&m, if args.quick { 200 } else { 10_000 });
+                one / two
+            })
+            .collect(),
+    );
     if args.json {
         println!(
-            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}}}",
+            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}, \"case_sweep_ms\": {{\"serial\": {:.1}, \"parallel\": {:.1}}}, \"parallel_speedup_cases\": {c_speedup:.3}, \"two_thread_ceiling\": {ceiling:.3}}}",
             fems[0].1,
             t_ser / 1e3,
-            t_par / 1e3
+            t_par / 1e3,
+            c_ser * 1e3,
+            c_par * 1e3
         );
         return;
     }
@@ -170,8 +240,14 @@ fn main() {
     }
     println!("\n| 10 000-frequency sweep, all responses | ms |\n|---|---|");
     println!(
-        "| serial | {:.1} |\n| parallel | {:.1} |\n| speed-up | {speedup:.2} |",
+        "| serial | {:.1} |\n| parallel | {:.1} |\n| speed-up (median of pairs) | {speedup:.2} |",
         t_ser / 1e3,
         t_par / 1e3
     );
+    println!(
+        "\n| eight cases over speed (whole scenario runs) | ms |\n|---|---|\n| serial | {:.0} |\n| parallel | {:.0} |\n| speed-up (median of pairs) | {c_speedup:.2} |",
+        c_ser * 1e3,
+        c_par * 1e3
+    );
+    println!("\n| two threads sharing only the model, against one (this machine's ceiling) | {ceiling:.2} |\n|---|---|");
 }

@@ -256,7 +256,14 @@ fn paper_writes_everything_and_json() {
 fn bench_report_json() {
     let v = one_json_object(
         &run("bench_report", &["--quick", "--json"]),
-        &["per_frequency_us", "sweep_10000_ms", "parallel_speedup"],
+        &[
+            "per_frequency_us",
+            "sweep_10000_ms",
+            "parallel_speedup",
+            "case_sweep_ms",
+            "parallel_speedup_cases",
+            "two_thread_ceiling",
+        ],
     );
     let per = v["per_frequency_us"].as_object().unwrap();
     for k in [
@@ -271,7 +278,18 @@ fn bench_report_json() {
     ] {
         assert!(per[k].as_f64().unwrap() > 0.0, "{k}");
     }
-    assert!(v["parallel_speedup"].as_f64().unwrap() > 0.0);
+    for k in [
+        "parallel_speedup",
+        "parallel_speedup_cases",
+        "two_thread_ceiling",
+    ] {
+        assert!(v[k].as_f64().unwrap() > 0.0, "{k}");
+    }
+    for k in ["sweep_10000_ms", "case_sweep_ms"] {
+        for run in ["serial", "parallel"] {
+            assert!(v[k][run].as_f64().unwrap() > 0.0, "{k}.{run}");
+        }
+    }
     // and the table form
     let table = run("bench_report", &["--quick"]);
     assert!(table.contains('|'), "{table}");

@@ -90,3 +90,42 @@ pub fn sweep(model: &CoupledModel<c64>, f_hz: &[f64], parallel: bool) -> Result<
     )?;
     Ok(p.psds[0].std())
 }
+
+/// A sweep of eight cases (the paper's scenario at 60–200 km/h, each a whole `Scenario::run`)
+/// through `railvib::study::Sweep::run`, in parallel over cases when `parallel`; returns the
+/// number of rows.
+///
+/// # Errors
+/// As `railvib::study::Sweep::run`.
+pub fn case_sweep(parallel: bool) -> Result<usize> {
+    let sweep = railvib::study::Sweep::new(
+        &railvib::study::Scenario::paper(),
+        &["excitation.speed_kmh=60:200:20".to_string()],
+    )?;
+    Ok(sweep.run::<c64>(parallel, &|_, _| {})?.rows.len())
+}
+
+/// The machine's own two-core scaling: `n` coupled frequencies (every response, PEM) on one
+/// thread, against the same work split between two threads that share nothing but the model.
+/// Returns (one thread, two threads) in seconds: what a parallel sweep could reach here.
+pub fn two_threads(m: &CoupledModel<c64>, n: usize) -> (f64, f64) {
+    let lags = m.lags(100.0 / 3.6);
+    let work = |k0: usize, step: usize| {
+        let mut acc = 0.0;
+        for k in (k0..n).step_by(step) {
+            let w = 2.0 * std::f64::consts::PI * (0.5 + k as f64 * 0.1);
+            acc += all_responses(m, w, &lags, 1e-9).map_or(0.0, |r| r[0]);
+        }
+        acc
+    };
+    let t = std::time::Instant::now();
+    std::hint::black_box(work(0, 1));
+    let one = t.elapsed().as_secs_f64();
+    let t = std::time::Instant::now();
+    std::thread::scope(|s| {
+        let h = s.spawn(|| work(1, 2));
+        std::hint::black_box(work(0, 2));
+        std::hint::black_box(h.join().ok());
+    });
+    (one, t.elapsed().as_secs_f64())
+}
