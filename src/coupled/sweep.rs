@@ -204,43 +204,48 @@ pub fn psds<A: Field>(
     let lags = model.lags(speed);
     let done = AtomicUsize::new(0);
     let n = f_hz.len();
-    // chunks of frequencies: one progress count (a shared atomic) per chunk, and each chunk's
-    // PSDs already scaled and laid out per response (`[response][frequency]`), so that what is
-    // left after the parallel part is copying
+    // chunks of frequencies: one progress count (a shared atomic) per chunk, and each chunk
+    // writes its PSDs, scaled, straight into its slice of every response's values, so that
+    // nothing is copied after the parallel part
     let nr = responses.len();
-    let chunk = |c: &[f64]| -> Result<(Vec<f64>, Vec<Fallback>)> {
-        let mut vals = vec![0.0; nr * c.len()];
+    let mut values: Vec<Vec<f64>> = (0..nr).map(|_| vec![0.0; n]).collect();
+    let mut slots: Vec<Vec<&mut [f64]>> = (0..n.div_ceil(SWEEP_CHUNK))
+        .map(|_| Vec::with_capacity(nr))
+        .collect();
+    for v in values.iter_mut() {
+        for (slot, part) in slots.iter_mut().zip(v.chunks_mut(SWEEP_CHUNK)) {
+            slot.push(part);
+        }
+    }
+    let chunk = |(c, out): (&[f64], &mut Vec<&mut [f64]>)| -> Result<Vec<Fallback>> {
         let mut fbs = Vec::new();
         for (i, &f) in c.iter().enumerate() {
             let omega = omega_of(f);
             let (row, fb) = auto_row(model, omega, &lags, spectrum.temporal_psd(omega, speed))?;
-            for (k, r) in responses.iter().enumerate() {
-                vals[k * c.len() + i] = row[r.row()] * r.psd_factor(omega);
+            for (o, r) in out.iter_mut().zip(responses) {
+                o[i] = row[r.row()] * r.psd_factor(omega);
             }
             if let Some(reason) = fb {
                 fbs.push(Fallback { omega, reason });
             }
         }
         progress(done.fetch_add(c.len(), Ordering::Relaxed) + c.len(), n);
-        Ok((vals, fbs))
+        Ok(fbs)
     };
-    let parts: Vec<(Vec<f64>, Vec<Fallback>)> = if parallel {
+    let fallbacks: Vec<Vec<Fallback>> = if parallel {
         f_hz.par_chunks(SWEEP_CHUNK)
+            .zip(slots.par_iter_mut())
             .map(chunk)
             .collect::<Result<_>>()?
     } else {
-        f_hz.chunks(SWEEP_CHUNK).map(chunk).collect::<Result<_>>()?
+        f_hz.chunks(SWEEP_CHUNK)
+            .zip(slots.iter_mut())
+            .map(chunk)
+            .collect::<Result<_>>()?
     };
+    drop(slots);
+    let fallbacks = fallbacks.into_iter().flatten().collect();
     let omega: Vec<f64> = f_hz.iter().map(|&f| omega_of(f)).collect();
-    let mut values: Vec<Vec<f64>> = (0..nr).map(|_| Vec::with_capacity(n)).collect();
-    let mut fallbacks = Vec::new();
-    for (vals, fbs) in parts {
-        let len = vals.len() / nr.max(1);
-        for (k, v) in values.iter_mut().enumerate() {
-            v.extend_from_slice(&vals[k * len..(k + 1) * len]);
-        }
-        fallbacks.extend(fbs);
-    }
     let psds = responses
         .iter()
         .zip(values)
