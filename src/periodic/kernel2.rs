@@ -42,9 +42,7 @@
 
 use super::PeriodicCell;
 use crate::error::{Error, Result};
-use crate::linalg::small::{
-    add2, cabs1, csqrt, inv2, lu_solve, mul2, mul4, mv2, neg2, norm2, t2, M2,
-};
+use crate::linalg::small::{add2, cabs1, csqrt, inv2, mul2, mul4, mv2, neg2, norm2, t2, M2};
 use crate::scalar::{re, to_f64, Field};
 
 /// Largest cell (dofs) the kernel takes: 2 + 2 interface dofs and up to 28 interior ones
@@ -501,28 +499,23 @@ impl<A: Field> TwoDofKernel<A> {
         let pb_s = subspace(mu).ok_or_else(|| sing("wave basis X_b"))?;
         let pa: M2<A> = std::array::from_fn(|i| std::array::from_fn(|j| pa_s[i][j].mul_real(kap)));
         let pb: M2<A> = std::array::from_fn(|i| std::array::from_fn(|j| -pb_s[i][j].mul_real(kap)));
-        // loaded cell: Z q_w = L_w for the four wheel loads
-        let mut z = [[A::zero(); 4 + POINTS]; 4];
-        for i in 0..2 {
-            for j in 0..2 {
-                z[i][j] = kaa[i][j] + pb[i][j];
-                z[i][j + 2] = kab[i][j];
-                z[i + 2][j] = kba[i][j];
-                z[i + 2][j + 2] = kbb[i][j] + pa[i][j];
-            }
-        }
-        for (w, l) in loads.iter().enumerate() {
-            for i in 0..4 {
-                z[i][4 + w] = l[i];
-            }
-        }
-        if !lu_solve(&mut z) {
-            return Err(sing("loaded-cell stiffness"));
-        }
-        let ta = neg2(&mul2(
-            &inv2(&add2(&kbb, &pa)).ok_or_else(|| sing("K_bb + P_a"))?,
-            &kba,
-        ));
+        let zbb_inv = inv2(&add2(&kbb, &pa)).ok_or_else(|| sing("K_bb + P_a"))?;
+        let ta = neg2(&mul2(&zbb_inv, &kba));
+        // loaded cell, Z q_w = L_w for the four wheel loads (eq. 14), with
+        // Z = [[K_aa + P_b, K_ab], [K_ba, K_bb + P_a]], by eliminating face b (whose block
+        // inverse T_a needs anyway): (K_aa + P_b + K_ab T_a) q_a = l_a − K_ab (K_bb + P_a)⁻¹ l_b,
+        // then q_b = (K_bb + P_a)⁻¹ l_b + T_a q_a. (The face-a block is P_a + P_b by the chain's
+        // own equation for P_a; it is formed from its terms, as elimination gives it.)
+        let sa = add2(&add2(&kaa, &pb), &mul2(&kab, &ta));
+        let sa_inv = inv2(&sa).ok_or_else(|| sing("loaded-cell stiffness"))?;
+        let q: [([A; 2], [A; 2]); POINTS] = std::array::from_fn(|w| {
+            let l = &loads[w];
+            let v = mv2(&zbb_inv, [l[2], l[3]]);
+            let kv = mv2(&kab, v);
+            let qa = mv2(&sa_inv, [l[0] - kv[0], l[1] - kv[1]]);
+            let tq = mv2(&ta, qa);
+            (qa, [v[0] + tq[0], v[1] + tq[1]])
+        });
         let maxd = {
             let mut m = 0i64;
             for i in 0..POINTS {
@@ -561,7 +554,7 @@ impl<A: Field> TwoDofKernel<A> {
                     (j, i)
                 };
                 let dd = self.cells[r] - self.cells[c];
-                let (qa, qb) = ([z[0][4 + c], z[1][4 + c]], [z[2][4 + c], z[3][4 + c]]);
+                let (qa, qb) = q[c];
                 let l = &loads[r];
                 let v = if dd == 0 {
                     l[0] * qa[0] + l[1] * qa[1] + l[2] * qb[0] + l[3] * qb[1] + gint[r][c]
