@@ -25,10 +25,11 @@ pub(crate) struct Coupling<A: Field> {
     kv: [[A::Real; VEHICLE_DOFS]; VEHICLE_DOFS],
     cv: [[A::Real; VEHICLE_DOFS]; VEHICLE_DOFS],
     mv: [[A::Real; VEHICLE_DOFS]; VEHICLE_DOFS],
-    /// the body and bogie dofs each wheelset is coupled to (a nonzero entry of `K`, `C` or `M`
-    /// in its column), `nlinks[w]` of them
-    links: [[usize; WHEEL_DOF0]; WHEELS],
-    nlinks: [usize; WHEELS],
+    /// the two body and bogie dofs each wheelset is coupled to (eq. 17: its bogie's bounce and
+    /// pitch; a nonzero entry of `K`, `C` or `M` in its row or column). A wheelset at its
+    /// bogie's centre has one; the other slot then holds a dof it is not coupled to, whose
+    /// couplings are exact zeros (fixed-length loops, which the compiler unrolls)
+    links: [[usize; 2]; WHEELS],
     kh_inv: A,
 }
 
@@ -46,22 +47,22 @@ impl<A: Field> Coupling<A> {
                 }
             }
         }
-        let mut links = [[0; WHEEL_DOF0]; WHEELS];
-        let mut nlinks = [0; WHEELS];
-        for w in 0..WHEELS {
-            for r in 0..WHEEL_DOF0 {
-                let c = WHEEL_DOF0 + w;
-                let [k, cc, m] = [vehicle.stiffness(), vehicle.damping(), vehicle.mass()];
-                let linked = |a: &ndarray::Array2<f64>| a[[r, c]] != 0.0 || a[[c, r]] != 0.0;
-                if linked(k) || linked(cc) || linked(m) {
-                    links[w][nlinks[w]] = r;
-                    nlinks[w] += 1;
-                }
-            }
-        }
+        let linked = |r: usize, w: usize| {
+            let c = WHEEL_DOF0 + w;
+            [vehicle.stiffness(), vehicle.damping(), vehicle.mass()]
+                .iter()
+                .any(|a| a[[r, c]] != 0.0 || a[[c, r]] != 0.0)
+        };
+        let links = std::array::from_fn(|w| {
+            let on: Vec<usize> = (0..WHEEL_DOF0).filter(|&r| linked(r, w)).collect();
+            let off = (0..WHEEL_DOF0).filter(|&r| !linked(r, w));
+            // eq. 17: a wheelset is coupled to its bogie's two dofs and nothing else
+            assert!(on.len() <= 2, "wheelset {w} coupled to {on:?}");
+            let mut l = on.into_iter().chain(off);
+            [l.next().unwrap_or(0), l.next().unwrap_or(1)]
+        });
         Self {
             links,
-            nlinks,
             kv: conv(vehicle.stiffness()),
             cv: conv(vehicle.damping()),
             mv: conv(vehicle.mass()),
@@ -101,16 +102,16 @@ impl<A: Field> Coupling<A> {
         let mut bw = [[A::zero(); WHEEL_DOF0]; WHEELS];
         let mut bt = [[A::zero(); WHEEL_DOF0]; WHEELS];
         for w in 0..WHEELS {
-            for &r in &self.links[w][..self.nlinks[w]] {
+            for r in self.links[w] {
                 bw[w][r] = kd(r, n6 + w);
                 bt[w][r] = kd(n6 + w, r);
             }
         }
         for w in 0..WHEELS {
-            let links = &self.links[w][..self.nlinks[w]];
-            for &r in links {
+            let links = self.links[w];
+            for r in links {
                 let bd = bw[w][r] * dinv[w];
-                for &c in links {
+                for c in links {
                     sch[r][c] -= bd * bt[w][c];
                 }
                 sch[r][n6 + w] = -bd;
@@ -128,7 +129,7 @@ impl<A: Field> Coupling<A> {
         for i in 0..WHEELS {
             for k in 0..WHEELS {
                 let mut s = A::zero();
-                for &r in &self.links[i][..self.nlinks[i]] {
+                for r in self.links[i] {
                     s += bt[i][r] * hv[r][k];
                 }
                 hv[n6 + i][k] = -dinv[i] * s;
