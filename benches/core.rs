@@ -19,6 +19,9 @@ fn one_frequency(c: &mut Criterion) {
     g.bench_function("symplectic_fast", |b| {
         b.iter(|| all_responses(&m, black_box(OMEGA), &lags, s).unwrap())
     });
+    g.bench_function("symplectic_one_load_case", |b| {
+        b.iter(|| one_load_case(&m, black_box(OMEGA), &lags, s).unwrap())
+    });
     g.bench_function("symplectic_receptance_general", |b| {
         b.iter(|| {
             pem_all(

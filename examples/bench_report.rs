@@ -3,9 +3,10 @@
 //! serial / parallel) and how the cost grows with elements per span and FEM margin.
 //! `--quick` makes a hundredth of the repetitions (a smoke test). With `--json` the standard
 //! output is exactly one JSON object:
-//! `{"per_frequency_us": {"symplectic_receptance": …, "symplectic_26x26": …, "fem_banded_20m": …,
-//!   "direct_hsht": …, "pem": …, "timoshenko_exact": …, "pattern_10_spans": …}, "sweep_10000_ms": …,
-//!   "parallel_speedup": …}`.
+//! `{"per_frequency_us": {"symplectic_receptance": …, "symplectic_one_load_case": …,
+//!   "symplectic_receptance_general": …, "symplectic_26x26": …, "fem_banded_20m": …,
+//!   "direct_hsht": …, "pem": …, "timoshenko_exact": …, "pattern_10_spans": …},
+//!   "sweep_10000_ms": …, "parallel_speedup": …, …}`.
 //!
 //! `"case_sweep_ms"`, `"parallel_speedup_cases"` and `"two_thread_ceiling"` follow: a sweep of
 //! eight cases over speed (each a whole scenario run) serial and parallel, and the speed-up
@@ -83,6 +84,9 @@ fn main() {
     let s = PaperComposite::new().temporal_psd(w, 100.0 / 3.6);
     let t_fast = time_us(reps(20_000), || {
         black_box(all_responses(&m, black_box(w), &lags, s).unwrap());
+    });
+    let t_one = time_us(reps(20_000), || {
+        black_box(one_load_case(&m, black_box(w), &lags, s).unwrap());
     });
     let t_gen = time_us(reps(500), || {
         black_box(pem_all(
@@ -195,7 +199,7 @@ fn main() {
     );
     if args.json {
         println!(
-            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}, \"case_sweep_ms\": {{\"serial\": {:.1}, \"parallel\": {:.1}}}, \"parallel_speedup_cases\": {c_speedup:.3}, \"two_thread_ceiling\": {ceiling:.3}}}",
+            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_one_load_case\": {t_one:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}, \"case_sweep_ms\": {{\"serial\": {:.1}, \"parallel\": {:.1}}}, \"parallel_speedup_cases\": {c_speedup:.3}, \"two_thread_ceiling\": {ceiling:.3}}}",
             fems[0].1,
             t_ser / 1e3,
             t_par / 1e3,
@@ -210,6 +214,10 @@ fn main() {
     );
     println!("| one frequency, all 18 responses | µs | ratio to fast path |\n|---|---|---|");
     println!("| symplectic, fast path (receptance coupling, stack arithmetic) | {t_fast:.2} | 1 |");
+    println!(
+        "| the same, PEM's one load case (what sweeps run) | {t_one:.2} | {:.2} |",
+        t_one / t_fast
+    );
     println!(
         "| symplectic, general LAPACK receptance path | {t_gen:.2} | {:.1} |",
         t_gen / t_fast

@@ -268,6 +268,7 @@ fn bench_report_json() {
     let per = v["per_frequency_us"].as_object().unwrap();
     for k in [
         "symplectic_receptance",
+        "symplectic_one_load_case",
         "symplectic_receptance_general",
         "symplectic_26x26",
         "fem_banded_20m",

@@ -55,6 +55,23 @@ pub fn all_responses(
     }))
 }
 
+/// The same 18 auto-PSDs as [`all_responses`] by PEM's one load case
+/// (`CoupledModel::pseudo_response`: the contact system solved for the pseudo excitation
+/// alone), what every PSD sweep runs per frequency.
+///
+/// # Errors
+/// As `CoupledModel::pseudo_response`.
+pub fn one_load_case(
+    m: &CoupledModel<c64>,
+    omega: f64,
+    lags: &[f64; 4],
+    s: f64,
+) -> Result<[f64; OUTPUTS]> {
+    let p: [c64; 4] = railvib::pem::pseudo_excitation_array(omega, lags, s);
+    let y = m.pseudo_response(omega, &p)?.y;
+    Ok(std::array::from_fn(|r| y[r].norm_sqr()))
+}
+
 /// All 18 auto-PSDs at one frequency by a general-path transfer (receptance, 26×26 or FEM).
 pub fn pem_all(h: &Array2<c64>, omega: f64, lags: &[f64; 4], s: f64) -> Vec<f64> {
     let p = railvib::pem::pseudo_excitation::<c64>(omega, lags, &[1.0; 4], s);
