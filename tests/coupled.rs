@@ -478,3 +478,43 @@ fn the_plan_says_which_solver_and_why() {
     assert_eq!(rigid.plan().solver(), Solver::Rigid);
     assert_eq!(rigid.transfer(100.0).unwrap().solver, Solver::Rigid);
 }
+
+/// The plan (the two-dof kernel, PEM's one load case) against the general LAPACK path on the
+/// paper's case, every response of a run at 100 km/h, 2000 frequencies over 0.5–1000 Hz (c64):
+/// σ within 1e-12 (measured 1.6e-15) and each PSD value within 1e-11 of the general path's
+/// (measured 4.7e-12: the car-body pitch near a deep minimum of its PSD, where the value is
+/// orders below its neighbours and the two paths' different elimination orders show).
+#[test]
+fn the_plan_equals_the_general_path_on_the_papers_case() {
+    use railvib::coupled::{Solver, SolverChoice};
+    let (v, t) = (VehicleParams::default(), TrackParams::default());
+    let m = CoupledModel::<c64>::new(&v, &t, 0.5 * t.sleeper_spacing).unwrap();
+    assert_eq!(m.plan().solver(), Solver::TwoDofKernel);
+    let g = m.clone().with_solver(SolverChoice::Lapack).unwrap();
+    let grid = railvib::stats::log_grid(0.5, 1000.0, 2000);
+    let resp: Vec<Response> = railvib::study::run_responses()
+        .into_iter()
+        .map(|r| r.0)
+        .collect();
+    let sp = PaperComposite::new();
+    let a = m.psd(&sp, 100.0 / 3.6, &grid, &resp).unwrap();
+    let b = g.psd(&sp, 100.0 / 3.6, &grid, &resp).unwrap();
+    assert!(a.fallbacks.is_empty());
+    for (pa, pb) in a.psds.iter().zip(&b.psds) {
+        assert!(
+            rel(pa.std(), pb.std()) <= 1e-12,
+            "{}: σ {} vs {}",
+            pa.name,
+            pa.std(),
+            pb.std()
+        );
+        for (k, (x, y)) in pa.values.iter().zip(&pb.values).enumerate() {
+            assert!(
+                (x - y).abs() <= 1e-11 * y.abs(),
+                "{} at {} Hz: {x:e} vs {y:e}",
+                pa.name,
+                grid[k]
+            );
+        }
+    }
+}
