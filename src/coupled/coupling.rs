@@ -26,9 +26,10 @@ pub(crate) struct Coupling<A: Field> {
     cv: [[A::Real; VEHICLE_DOFS]; VEHICLE_DOFS],
     mv: [[A::Real; VEHICLE_DOFS]; VEHICLE_DOFS],
     /// the two body and bogie dofs each wheelset is coupled to (eq. 17: its bogie's bounce and
-    /// pitch; a nonzero entry of `K`, `C` or `M` in its row or column). A wheelset at its
-    /// bogie's centre has one; the other slot then holds a dof it is not coupled to, whose
-    /// couplings are exact zeros (fixed-length loops, which the compiler unrolls)
+    /// pitch; a nonzero entry of `K`, `C` or `M` in its row or column), in fixed-length loops
+    /// that the compiler unrolls. A wheelset at its bogie's centre would have one (the
+    /// parameters keep `half_wheelbase > 0`); the spare slot would then hold a dof it is not
+    /// coupled to, whose couplings are exact zeros
     links: [[usize; 2]; WHEELS],
     kh_inv: A,
 }
