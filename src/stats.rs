@@ -122,12 +122,26 @@ pub fn band_integral(x: &[f64], y: &[f64], a: f64, b: f64) -> f64 {
     s
 }
 
-/// `n` points geometrically spaced from `f0` to `f1` (both included).
+/// `n` points geometrically spaced from `f0` to `f1` (both included; both > 0). Where `f1 / f0`
+/// overflows (a subnormal `f0`), the points are spaced in the logarithms instead, so that every
+/// point stays finite.
 pub fn log_grid(f0: f64, f1: f64, n: usize) -> Vec<f64> {
     if n < 2 {
         return vec![f0];
     }
-    let r = (f1 / f0).ln() / (n - 1) as f64;
+    let ratio = f1 / f0;
+    if !ratio.is_finite() {
+        let (l0, l1) = (f0.ln(), f1.ln());
+        let r = (l1 - l0) / (n - 1) as f64;
+        return (0..n)
+            .map(|i| match i {
+                0 => f0,
+                _ if i == n - 1 => f1,
+                _ => (l0 + r * i as f64).exp(),
+            })
+            .collect();
+    }
+    let r = ratio.ln() / (n - 1) as f64;
     (0..n)
         .map(|i| {
             if i == n - 1 {

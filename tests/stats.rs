@@ -20,6 +20,21 @@ fn linear_and_log_grids() {
     assert!(close(&log_grid(1.0, 100.0, 3), &[1.0, 10.0, 100.0]));
     assert!(close(&log_grid(1.0, 100.0, 2), &[1.0, 100.0]));
     assert!(close(&log_grid(1.0, 100.0, 1), &[1.0]));
+    // a subnormal start (f1 / f0 overflows): still finite, strictly ascending, ends exact, and
+    // geometric (each step the same ratio to 1e-12 in the logarithms)
+    let g = log_grid(5.562684646268003e-309, 200.0, 10);
+    assert_eq!((g[0], g[9]), (5.562684646268003e-309, 200.0));
+    assert!(
+        g.iter().all(|f| f.is_finite()) && g.windows(2).all(|w| w[1] > w[0]),
+        "{g:?}"
+    );
+    let steps: Vec<f64> = g.windows(2).map(|w| w[1].ln() - w[0].ln()).collect();
+    assert!(
+        steps
+            .iter()
+            .all(|s| (s - steps[0]).abs() <= 1e-12 * steps[0]),
+        "{steps:?}"
+    );
 }
 
 /// Eq. 30 jumps at Ω = 2π rad/m, which a wheel at V m/s meets at f = Ω V / 2π = V Hz.
