@@ -23,8 +23,10 @@
 //!   `S` is the range of `(S − μ₃I)(S − μ₄I)` (μ₃, μ₄ the left-going eigenvalues), so
 //!   `P_a = W₂ W₁⁻¹` from the pair of columns of `W` with the best-conditioned top block;
 //!   likewise `P_b`. This keeps the digits where μ₁ ≈ μ₂ (Fig. 4).
-//! - **Loaded cell (eq. 14)** by a 4×4 LU with the point loads as right-hand sides, and
-//!   **propagation (eq. 15)** by binary powers of the 2×2 propagators `T_a`, `T_b`.
+//! - **Loaded cell (eq. 14)** by eliminating face b with `(K_bb + P_a)⁻¹` (which `T_a` needs
+//!   too), the point loads as right-hand sides, and **propagation (eq. 15)** by binary powers
+//!   of the 2×2 propagator `T_a`: each pair of points is computed once, from its left point to
+//!   its right one, and mirrored (reciprocity: `G` is complex-symmetric).
 //!
 //! - **An exact span** between the faces (a frequency-dependent element,
 //!   [`super::ExactSpan`]) adds its `D(ω)` to the condensed face blocks; its points load the
