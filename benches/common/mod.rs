@@ -122,8 +122,9 @@ pub fn case_sweep(parallel: bool) -> Result<usize> {
     Ok(sweep.run::<c64>(parallel, &|_, _| {})?.rows.len())
 }
 
-/// The machine's own two-core scaling: `n` coupled frequencies (every response, PEM) on one
-/// thread, against the same work split between two threads that share nothing but the model.
+/// The machine's own two-core scaling: `n` coupled frequencies (every response, PEM's one load
+/// case, as sweeps run them) on one thread, against the same work split between two threads
+/// that share nothing but the model.
 /// Returns (one thread, two threads) in seconds: what a parallel sweep could reach here.
 pub fn two_threads(m: &CoupledModel<c64>, n: usize) -> (f64, f64) {
     let lags = m.lags(100.0 / 3.6);
@@ -131,7 +132,7 @@ pub fn two_threads(m: &CoupledModel<c64>, n: usize) -> (f64, f64) {
         let mut acc = 0.0;
         for k in (k0..n).step_by(step) {
             let w = 2.0 * std::f64::consts::PI * (0.5 + k as f64 * 0.1);
-            acc += all_responses(m, w, &lags, 1e-9).map_or(0.0, |r| r[0]);
+            acc += one_load_case(m, w, &lags, 1e-9).map_or(0.0, |r| r[0]);
         }
         acc
     };
