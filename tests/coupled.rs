@@ -371,6 +371,56 @@ fn fast_path_picks_the_same_waves_undamped() {
     }
 }
 
+/// c32 on short, stiff Timoshenko elements (0.41 m spans, three elements, stiffnesses ~1e10):
+/// the kernel's dispersion coefficients are quadratic in the face blocks and their
+/// discriminant quadratic again — ~1e40, beyond f32 — and the c32 kernel answered `G = 0` (every
+/// rail row 100 % off, the wheel forces 290 %) without declining. It now works on the blocks
+/// divided by a power of two near ‖K_ab‖ and answers. Every row within 2e-2 of the c64 LAPACK
+/// path (c32's stated accuracy; measured ≤ 2.3e-3), with no fallback, 20 Hz–3 kHz.
+#[test]
+fn c32_kernel_on_stiff_short_elements() {
+    use railvib::coupled::{Solver, SolverChoice};
+    use railvib::track::RailModel;
+    let p = TrackParams {
+        rail_mass_per_length: 84.13,
+        rail_bending_stiffness: 7.309e6,
+        railpad_stiffness: 1.5358e8,
+        sleeper_spacing: 0.40824,
+        loss_angle: 0.0,
+        elements_per_span: 3,
+        rail_model: RailModel::Timoshenko,
+        rail_shear_stiffness: 5.44e8,
+        rail_rotary_inertia: 0.5859,
+        ..TrackParams::default()
+    };
+    let v = VehicleParams::default();
+    let lapack = CoupledModel::<c64>::new(&v, &p, 0.0)
+        .unwrap()
+        .with_solver(SolverChoice::Lapack)
+        .unwrap();
+    let m32 = CoupledModel::<railvib::c32>::new(&v, &p, 0.0).unwrap();
+    for f in [20.0, 200.0, 1000.0, 1983.63, 2500.0, 3000.0] {
+        let w = 2.0 * PI * f;
+        let a = lapack.transfer(w).unwrap().h;
+        let t = m32.transfer(w).unwrap();
+        assert_eq!(
+            (t.solver, t.fallback),
+            (Solver::TwoDofKernel, None),
+            "{f} Hz"
+        );
+        for r in 0..OUTPUTS {
+            let scale = (0..4).map(|c| a[[r, c]].norm()).fold(0.0, f64::max);
+            for c in 0..4 {
+                let d = (c64_of(t.h[[r, c]]) - a[[r, c]]).norm();
+                assert!(
+                    d <= 2e-2 * scale,
+                    "{f} Hz row {r} col {c}: {d:e} of {scale:e}"
+                );
+            }
+        }
+    }
+}
+
 /// No silent fallback, and no silent wrong answer. Undamped (ν = 0), the clamped interior of a
 /// cell (sleeper on its railpad under a clamped rail, ballast on the subgrade) resonates at the
 /// lower root of `det(K_ii − ω² M_ii) = 0` (64.5 Hz): there the condensed blocks of the cell are

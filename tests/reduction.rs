@@ -104,8 +104,8 @@ fn reduction_equals_a_long_finite_chain_at_the_envelope_corner() {
 
 /// A super-cell of ten identical spans is the one-span track: its receptances by reduction
 /// equal the one-span track's (1e-9 relative) at 100 Hz–3 kHz, points in different spans and
-/// patterns — where the ten-span S cannot be formed (|μ_min| of the pattern ≈ 0.03¹⁰ at a
-/// kilohertz), which the S path now says instead of answering.
+/// patterns; through S (|μ_min| of the pattern ≈ 0.03¹⁰ at a kilohertz) it is exact at 100 Hz
+/// and refused by name at 3 kHz, instead of answering.
 #[test]
 fn a_pattern_of_identical_spans_is_the_one_span_track() {
     let p = TrackParams::default();
@@ -125,18 +125,29 @@ fn a_pattern_of_identical_spans_is_the_one_span_track() {
             );
             assert!(rel(g10, g1) <= 1e-9, "{f} Hz ({x1}, {x2}): {g10} vs {g1}");
         }
-        // through S the ten-span pattern is exact at 100 Hz (|μ|¹⁰ ≈ 3e-4) and refused from a
-        // kilohertz, where its K_ab falls below 1e-7 of its stiffness (it gave 28 % and 69 %
-        // errors at 1 and 3 kHz before the refusal)
-        let x = pat.rail_point(&cell, 0.2);
-        let g1 = infinite(t.cell(), (&t.rail_point(0.2), &t.rail_point(0.2)), &one);
+        // Through S the ten-span pattern is exact at 100 Hz (|μ|¹⁰ ≈ 3e-4; 1e-12, measured
+        // 1.3e-13) and refused at 3 kHz (backward error 0.8; 69 % wrong before the check). At
+        // 1 kHz, κ(S) ~ |μ_min|⁻²⁰ ~ 1e30, the check's tolerance (1e-6) sits at the chain's
+        // backward error (8e-7 here): accepted within 1e-5 (measured 5.4e-7; P_b from the
+        // left-going subspace of S⁻¹ = −J Sᵀ J — from S's smallest eigenvalues it was 28 % off)
+        // or refused by name, depending on the last digits.
+        let (tol, must) = match f {
+            100.0 => (1e-12, Some(true)),
+            1000.0 => (1e-5, None),
+            _ => (0.0, Some(false)),
+        };
         match cell.solve(w) {
             Ok(ch) => {
-                assert!(f < 1000.0, "{f} Hz: S accepted");
-                assert!(rel(infinite(&cell, (&x, &x), &ch), g1) <= 1e-12);
+                assert_ne!(must, Some(false), "{f} Hz: S accepted");
+                for (x1, x2) in [(0.2, 0.2), (0.2, 3.1), (2.7, 6.4), (5.3, 5.35)] {
+                    let g1 = infinite(t.cell(), (&t.rail_point(x1), &t.rail_point(x2)), &one);
+                    let (a, b) = (pat.rail_point(&cell, x1), pat.rail_point(&cell, x2));
+                    let gs = infinite(&cell, (&a, &b), &ch);
+                    assert!(rel(gs, g1) <= tol, "{f} Hz ({x1}, {x2}): {gs} vs {g1}");
+                }
             }
             Err(e) => {
-                assert!(f >= 1000.0, "{f} Hz: {e}");
+                assert_ne!(must, Some(true), "{f} Hz: {e}");
                 assert!(e.to_string().contains("solve_by_reduction"), "{e}");
             }
         }
@@ -401,5 +412,86 @@ fn patterns_in_scenarios() {
             .unwrap_err()
             .to_string();
         assert!(e.contains(&format!("`{key}`")), "{bad}: {e}");
+    }
+}
+
+/// The left-going waves' subspace keeps its digits where S is ill-conditioned. On an undamped
+/// exact span at 1–3 kHz the near field's evanescent wave has |μ_min| down to 2e-3, so κ(S) ~
+/// |μ_min|⁻² ~ 3e5: `P_b` taken from the subspace of S's smallest eigenvalues kept ~κ(S) ε —
+/// in c32 every digit (the rail receptances 110–180 % off at 2.8–2.9 kHz, accepted by the
+/// chain-equation check at its c32 tolerance; the c32 kernel declined there and fell back to
+/// that answer). From the left-going subspace of S⁻¹ = −J Sᵀ J it keeps what `P_a` keeps.
+/// Oracle: cyclic reduction in c64 (forms no S) at ν = 1e-10 (it needs damping). Tolerances:
+/// c64 1e-8 — the oracle's own floor is 6e-10 at 1 kHz, where κ(S) is 1.6e3 (measured ≤ 1.3e-9;
+/// 7.6e-9 before); c32 2e-2, c32's stated accuracy (measured ≤ 6.8e-3).
+/// The c32 coupled model takes the kernel there (no fallback) and every row of its transfer
+/// matrix is within 2e-2 of the c64 LAPACK path's (measured ≤ 6.3e-3; 9.8 before).
+#[test]
+fn the_left_going_subspace_keeps_its_digits_where_s_is_ill_conditioned() {
+    use railvib::c32;
+    use railvib::coupled::{CoupledModel, Solver, SolverChoice, OUTPUTS};
+    use railvib::track::RailElement;
+    use railvib::vehicle::VehicleParams;
+
+    let p = TrackParams {
+        rail_mass_per_length: 160.64,
+        sleeper_spacing: 0.7939,
+        loss_angle: 0.0,
+        rail_element: RailElement::Exact,
+        ..TrackParams::default()
+    };
+    let t64 = Track::<c64>::new(&p).unwrap();
+    let t32 = Track::<c32>::new(&p).unwrap();
+    let damped = TrackParams {
+        loss_angle: 1e-10,
+        ..p
+    };
+    let tr = Track::<c64>::new(&damped).unwrap();
+    let to64 = |z: c32| c64::new(z.re as f64, z.im as f64);
+    let xs = [0.0, 0.3, 2.5, 5.1];
+    for f in [1000.0, 2000.0, 2500.0, 2834.75, 2900.0, 3000.0] {
+        let w = 2.0 * PI * f;
+        let red = tr.cell().solve_by_reduction(w).unwrap();
+        let s64 = t64.cell().solve(w).unwrap();
+        let s32 = t32.cell().solve(w as f32).unwrap();
+        for &x1 in &xs {
+            for &x2 in &xs {
+                let g = infinite(tr.cell(), (&tr.rail_point(x1), &tr.rail_point(x2)), &red);
+                let g64 = infinite(t64.cell(), (&t64.rail_point(x1), &t64.rail_point(x2)), &s64);
+                let (a, b) = (
+                    s32.prepare(&t32.rail_point(x1)),
+                    s32.prepare(&t32.rail_point(x2)),
+                );
+                let g32 = to64(s32.receptance(&a, &b));
+                assert!(rel(g64, g) <= 1e-8, "c64 {f} Hz ({x1}, {x2}): {g64} vs {g}");
+                assert!(rel(g32, g) <= 2e-2, "c32 {f} Hz ({x1}, {x2}): {g32} vs {g}");
+            }
+        }
+    }
+    let v = VehicleParams::default();
+    let lapack = CoupledModel::<c64>::new(&v, &p, 0.0)
+        .unwrap()
+        .with_solver(SolverChoice::Lapack)
+        .unwrap();
+    let m32 = CoupledModel::<c32>::new(&v, &p, 0.0).unwrap();
+    for f in [2800.0, 2834.75, 2900.0, 3000.0] {
+        let w = 2.0 * PI * f;
+        let a = lapack.transfer(w).unwrap().h;
+        let t = m32.transfer(w).unwrap();
+        assert_eq!(
+            (t.solver, t.fallback),
+            (Solver::TwoDofKernel, None),
+            "{f} Hz"
+        );
+        for r in 0..OUTPUTS {
+            let scale = (0..4).map(|c| a[[r, c]].norm()).fold(0.0, f64::max);
+            for c in 0..4 {
+                let d = (to64(t.h[[r, c]]) - a[[r, c]]).norm();
+                assert!(
+                    d <= 2e-2 * scale,
+                    "{f} Hz row {r} col {c}: {d:e} of {scale:e}"
+                );
+            }
+        }
     }
 }

@@ -3,14 +3,15 @@
 
 use super::*;
 use crate::error::Result;
-use crate::linalg::{dotu, fro, inv};
+use crate::linalg::{dotu, inv};
 use crate::scalar::Field;
 use ndarray::{concatenate, s, Array1, Array2, Axis};
 
 /// The largest backward error of `P_a = K_aa + K_ab T_a` (and of `P_b`) accepted from the
 /// transfer matrix's waves, in double precision (`4·10⁵ ε` of the scalar where that is larger:
 /// 4.8e-2 in single precision, where the envelope's corners keep about 2e-2). Accurate chains
-/// measure below 3e-13 (c64); a ten-span cell at 1 kHz, whose S has lost them, measures 0.1–1.4.
+/// measure below 4e-13 (c64); a ten-span cell, whose S loses them as κ(S) ~ |μ_min|⁻²⁰ grows,
+/// measures 5e-9 at 600 Hz, 8e-7 at 1 kHz, 4e-5 at 1.5 kHz and 0.8 at 3 kHz.
 pub const RICCATI_TOLERANCE: f64 = 1e-6;
 
 /// The infinite chain solved at one frequency: loaded-cell matrix (eq. 14) and the interface
@@ -60,15 +61,10 @@ impl<A: Field> InfiniteChain<A> {
         // The stiffnesses from S must solve the chain's own equations, P_a = K_aa + K_ab T_a
         // and P_b = K_bb + K_ba T_b: where S has lost them (a long cell, whose most evanescent
         // wave puts κ(S) beyond 1/ε) they do not, and the answer would be wrong — refuse.
-        // (relative to the size of the terms: a backward error, so that a cell whose condensed
-        // blocks are huge — an undamped interior resonance — is not refused for cancellation)
+        // (a backward error: `super::waves::riccati_residual`)
         let c = &chain.cond;
-        let residual = |k: Array2<A>, kt: Array2<A>, t: &Array2<A>, p: &Array2<A>| {
-            let r = fro((&k + &kt.dot(t) - p).view());
-            r / (fro(k.view()) + fro(kt.view()) * fro(t.view()) + fro(p.view()))
-        };
-        let ra = residual(c.kaa(), c.kab(), &chain.ta, &pa);
-        let rb = residual(c.kbb(), c.kba(), &chain.tb, &pb);
+        let ra = super::waves::riccati_residual(&c.kaa(), &c.kab(), &chain.ta, &pa);
+        let rb = super::waves::riccati_residual(&c.kbb(), &c.kba(), &chain.tb, &pb);
         let tol = RICCATI_TOLERANCE.max(4e5 * crate::scalar::eps::<A>());
         if ra.max(rb) > tol || ra.is_nan() || rb.is_nan() {
             return Err(crate::error::Error::Singular {

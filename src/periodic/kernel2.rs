@@ -368,13 +368,30 @@ impl<A: Field> TwoDofKernel<A> {
             loads,
             gint,
         } = self.condense(omega)?;
-        // transfer matrix, scaled by κ
-        let kab_inv = inv2(&kab).ok_or_else(|| sing("K_ab"))?;
+        // Everything below works on the face blocks divided by κ, the power of two nearest
+        // ‖K_ab‖ (exact scalings): S comes out with both halves of the state O(1), the
+        // dispersion coefficients (quadratic in K) stay representable — in c32 the stiffnesses
+        // of short Timoshenko elements, ~1e10, squared twice overflowed the discriminant and
+        // the kernel answered G = 0 — and the stiffnesses and loaded-cell solutions are those
+        // of K/κ, undone once on G.
         let kappa = {
-            let s: f64 = kab.iter().flatten().map(|z| to_f64::<A>(z.square())).sum();
-            (s.sqrt() / 2.0).max(f64::MIN_POSITIVE)
+            let m = [kab[0][0], kab[0][1], kab[1][0], kab[1][1]]
+                .iter()
+                .map(|&z| cabs1(z))
+                .fold(0.0, f64::max);
+            if !(m.is_finite() && m > 0.0) {
+                return Err(sing("K_ab"));
+            }
+            // 2^e with |e| ≤ 100: exactly representable, and so is 1/κ, in c32 as in c64
+            let e = m.log2().round().clamp(-100.0, 100.0) as i32;
+            f64::from_bits(((e + 1023) as u64) << 52)
         };
-        let kap = re::<A>(kappa);
+        let unscale = re::<A>(1.0 / kappa);
+        let scaled = |k: &M2<A>| -> M2<A> {
+            std::array::from_fn(|i| std::array::from_fn(|j| k[i][j].mul_real(unscale)))
+        };
+        let (kaa, kab, kba, kbb) = (scaled(&kaa), scaled(&kab), scaled(&kba), scaled(&kbb));
+        let kab_inv = inv2(&kab).ok_or_else(|| sing("K_ab"))?;
         let saa = neg2(&mul2(&kab_inv, &kaa));
         let sab = kab_inv;
         let sba = neg2(&add2(&kba, &mul2(&kbb, &saa)));
@@ -383,8 +400,8 @@ impl<A: Field> TwoDofKernel<A> {
         for i in 0..2 {
             for j in 0..2 {
                 s[i][j] = saa[i][j];
-                s[i][j + 2] = sab[i][j].mul_real(kap);
-                s[i + 2][j] = sba[i][j].div_real(kap);
+                s[i][j + 2] = sab[i][j];
+                s[i + 2][j] = sba[i][j];
                 s[i + 2][j + 2] = sbb[i][j];
             }
         }
@@ -464,17 +481,30 @@ impl<A: Field> TwoDofKernel<A> {
             };
         }
         let left = [A::one() / mu[0], A::one() / mu[1]];
-        // P_a, P_b from the ranges of (S − μ₃)(S − μ₄) and (S − μ₁)(S − μ₂)
+        // P_a from the range of W = (S − μ₃)(S − μ₄), the right-going subspace; P_b from the
+        // left-going one, the range of (S⁻¹ − μ₃)(S⁻¹ − μ₄) = −J Wᵀ J (S⁻¹ = −J Sᵀ J, as S is
+        // symplectic). Both annihilate the growing waves of their matrix, which loses nothing;
+        // the range of (S − μ₁)(S − μ₂) instead would annihilate S's smallest eigenvalues
+        // against its norm, ~κ(S) ε (in c32 near 3 kHz, where κ(S) ~ 3e5, it lost them all).
         let s2 = mul4(&s, &s);
-        let subspace = |e: [A; 2]| -> Option<M2<A>> {
-            let (sum, prod) = (e[0] + e[1], e[0] * e[1]);
-            let mut w = [[A::zero(); 4]; 4];
-            for i in 0..4 {
-                for j in 0..4 {
-                    w[i][j] = s2[i][j] - sum * s[i][j];
-                }
-                w[i][i] += prod;
+        let (sum, prod) = (left[0] + left[1], left[0] * left[1]);
+        let mut w = [[A::zero(); 4]; 4];
+        for i in 0..4 {
+            for j in 0..4 {
+                w[i][j] = s2[i][j] - sum * s[i][j];
             }
+            w[i][i] += prod;
+        }
+        let mut wb = [[A::zero(); 4]; 4];
+        for i in 0..2 {
+            for j in 0..2 {
+                wb[i][j] = w[j + 2][i + 2];
+                wb[i][j + 2] = -w[j][i + 2];
+                wb[i + 2][j] = -w[j + 2][i];
+                wb[i + 2][j + 2] = w[j][i];
+            }
+        }
+        let subspace = |w: &[[A; 4]; 4]| -> Option<M2<A>> {
             let norm: [f64; 4] = std::array::from_fn(|j| {
                 (0..4)
                     .map(|i| to_f64::<A>(w[i][j].square()))
@@ -497,10 +527,10 @@ impl<A: Field> TwoDofKernel<A> {
             let w2m = [[w[2][j], w[2][k]], [w[3][j], w[3][k]]];
             Some(mul2(&w2m, &inv2(&w1)?))
         };
-        let pa_s = subspace(left).ok_or_else(|| sing("wave basis X_a"))?;
-        let pb_s = subspace(mu).ok_or_else(|| sing("wave basis X_b"))?;
-        let pa: M2<A> = std::array::from_fn(|i| std::array::from_fn(|j| pa_s[i][j].mul_real(kap)));
-        let pb: M2<A> = std::array::from_fn(|i| std::array::from_fn(|j| -pb_s[i][j].mul_real(kap)));
+        let pa_s = subspace(&w).ok_or_else(|| sing("wave basis X_a"))?;
+        let pb_s = subspace(&wb).ok_or_else(|| sing("wave basis X_b"))?;
+        let pa = pa_s;
+        let pb = neg2(&pb_s);
         let zbb_inv = inv2(&add2(&kbb, &pa)).ok_or_else(|| sing("K_bb + P_a"))?;
         let ta = neg2(&mul2(&zbb_inv, &kba));
         // loaded cell, Z q_w = L_w for the four wheel loads (eq. 14), with
@@ -558,12 +588,14 @@ impl<A: Field> TwoDofKernel<A> {
                 let dd = self.cells[r] - self.cells[c];
                 let (qa, qb) = q[c];
                 let l = &loads[r];
+                // (q solved K/κ: the faces' part of G divided by κ)
                 let v = if dd == 0 {
-                    l[0] * qa[0] + l[1] * qa[1] + l[2] * qb[0] + l[3] * qb[1] + gint[r][c]
+                    (l[0] * qa[0] + l[1] * qa[1] + l[2] * qb[0] + l[3] * qb[1]).mul_real(unscale)
+                        + gint[r][c]
                 } else {
                     let ul = apply(qb, dd - 1);
                     let ur = mv2(&ta, ul);
-                    l[0] * ul[0] + l[1] * ul[1] + l[2] * ur[0] + l[3] * ur[1]
+                    (l[0] * ul[0] + l[1] * ul[1] + l[2] * ur[0] + l[3] * ur[1]).mul_real(unscale)
                 };
                 g[i][j] = v;
                 g[j][i] = v;

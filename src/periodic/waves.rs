@@ -134,8 +134,37 @@ impl<A: Field> Waves<A> {
             });
         }
         // Semi-infinite stiffnesses from orthonormal bases of the invariant subspaces.
-        let pa = subspace_stiffness(&ss, &mu_left, n, omega)?.mapv(|z| z.mul_real(kap));
-        let pb = -subspace_stiffness(&ss, &mu, n, omega)?.mapv(|z| z.mul_real(kap));
+        // P_a from the right-going subspace, the range of W = ∏(S − μ_left): it annihilates
+        // S's growing waves, the dominant ones, which loses nothing.
+        let w = annihilator(&ss, &mu_left);
+        let pa = subspace_stiffness(&w, n, omega)?.mapv(|z| z.mul_real(kap));
+        // P_b from the left-going subspace, two ways, and the one that satisfies the chain's
+        // own equation P_b = K_bb + K_ba T_b better is kept: (i) the range of
+        // ∏(S⁻¹ − μ_left) = −J Wᵀ J (S⁻¹ = −J Sᵀ J for a symplectic S), which again
+        // annihilates dominant eigenvalues; (ii) the range of ∏(S − μ), which annihilates S's
+        // smallest eigenvalues against its norm and keeps ~κ(S) ε (in c32 near 3 kHz on an
+        // exact span, κ(S) ~ 3e5, it kept no digit). (i) needs S symplectic to working
+        // precision, which a cell near an undamped interior resonance is not (its condensed
+        // blocks ~1/(λ − ω²) cancel in S): there (ii) is the accurate one.
+        let stiffness_b = |w: &Array2<A>| -> Result<Array2<A>> {
+            Ok(-subspace_stiffness(w, n, omega)?.mapv(|z| z.mul_real(kap)))
+        };
+        let dual = stiffness_b(&symplectic_inverse(&w));
+        let direct = stiffness_b(&annihilator(&ss, &mu));
+        let (kaa, kab, kba, kbb) = (cond.kaa(), cond.kab(), cond.kba(), cond.kbb());
+        let error_b = |pb: &Array2<A>| riccati_error(&kbb, &kba, &kab, &kaa, pb, omega);
+        let pb = match (dual, direct) {
+            (Ok(d), Ok(r)) => {
+                if error_b(&r) < error_b(&d) {
+                    r
+                } else {
+                    d
+                }
+            }
+            (Ok(d), Err(_)) => d,
+            (Err(_), Ok(r)) => r,
+            (Err(e), Err(_)) => return Err(e),
+        };
         Ok(Self {
             cond,
             s,
@@ -237,6 +266,52 @@ pub fn symplectic_residual<A: Field>(s: &Array2<A>) -> f64 {
     fro(r.view()) / (ns * ns)
 }
 
+/// The backward error of a semi-infinite stiffness in the chain's own equation: for `P_a`,
+/// `‖K_aa + K_ab T_a − P_a‖ / (‖K_aa‖ + ‖K_ab‖ ‖T_a‖ + ‖P_a‖)` with `T_a = −(K_bb + P_a)⁻¹ K_ba`
+/// (arguments `k_aa, k_ab, k_ba, k_bb, p_a`); for `P_b` the faces swapped. Infinite where
+/// `K_bb + P_a` is singular, NaN propagated.
+pub(crate) fn riccati_error<A: Field>(
+    k_self: &Array2<A>,
+    k_cross: &Array2<A>,
+    k_back: &Array2<A>,
+    k_other: &Array2<A>,
+    p: &Array2<A>,
+    omega: f64,
+) -> f64 {
+    let Ok(z) = inv(&(k_other + p), "K + P", omega) else {
+        return f64::INFINITY;
+    };
+    let t = -z.dot(k_back);
+    riccati_residual(k_self, k_cross, &t, p)
+}
+
+/// `‖K + K' T − P‖ / (‖K‖ + ‖K'‖ ‖T‖ + ‖P‖)`, Frobenius: the backward error of `P` in
+/// `P = K + K' T` (relative to the size of the terms, so that a cell whose condensed blocks are
+/// huge — an undamped interior resonance — is not judged by cancellation).
+pub(crate) fn riccati_residual<A: Field>(
+    k: &Array2<A>,
+    kt: &Array2<A>,
+    t: &Array2<A>,
+    p: &Array2<A>,
+) -> f64 {
+    let r = fro((k + &kt.dot(t) - p).view());
+    r / (fro(k.view()) + fro(kt.view()) * fro(t.view()) + fro(p.view()))
+}
+
+/// `S⁻¹ = −J Sᵀ J` of a symplectic `S` (exact: no inversion, the entries of `S` rearranged).
+fn symplectic_inverse<A: Field>(s: &Array2<A>) -> Array2<A> {
+    let n = s.nrows() / 2;
+    Array2::from_shape_fn((2 * n, 2 * n), |(r, c)| {
+        let (ri, ci) = (r % n, c % n);
+        match (r < n, c < n) {
+            (true, true) => s[[n + ci, n + ri]],
+            (true, false) => -s[[ci, n + ri]],
+            (false, true) => -s[[n + ci, ri]],
+            (false, false) => s[[ci, ri]],
+        }
+    })
+}
+
 fn condition_unit_columns<A: Field>(x: &Array2<A>) -> f64 {
     let mut xn = x.clone();
     for mut col in xn.columns_mut() {
@@ -263,16 +338,10 @@ fn condition_unit_columns<A: Field>(x: &Array2<A>) -> f64 {
     }
 }
 
-/// For the invariant subspace of `S` complementary to the eigenvalues `other` (n of them),
-/// returns `Q₂ Q₁⁻¹` where `[Q₁; Q₂]` is an orthonormal basis of that subspace: the range of
-/// `∏_j (S − other_j I)`.
-fn subspace_stiffness<A: Field>(
-    s: &Array2<A>,
-    other: &Array1<A>,
-    n: usize,
-    omega: f64,
-) -> Result<Array2<A>> {
-    let id = eye::<A>(2 * n);
+/// `∏_j (S − other_j I)`, scaled to O(1) as it is formed: its range is the invariant subspace
+/// of `S` complementary to the eigenvalues `other`.
+fn annihilator<A: Field>(s: &Array2<A>, other: &Array1<A>) -> Array2<A> {
+    let id = eye::<A>(s.nrows());
     let mut w = id.clone();
     for &l in other.iter() {
         w = w.dot(&(s - &id.mapv(|z| z * l)));
@@ -282,6 +351,12 @@ fn subspace_stiffness<A: Field>(
             w.mapv_inplace(|z| z.div_real(re::<A>(nw)));
         }
     }
+    w
+}
+
+/// `Q₂ Q₁⁻¹` where `[Q₁; Q₂]` (`n` columns) is an orthonormal basis of the range of `w`
+/// (`2n × 2n`, rank `n`).
+fn subspace_stiffness<A: Field>(w: &Array2<A>, n: usize, omega: f64) -> Result<Array2<A>> {
     let (u, _, _) = w.svd(true, false)?;
     let u = u.expect("U was requested");
     let q1 = u.slice(s![..n, ..n]).to_owned();
