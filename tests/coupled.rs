@@ -421,6 +421,63 @@ fn c32_kernel_on_stiff_short_elements() {
     }
 }
 
+/// c32 between far wheels: on an undamped track in a stop band at 1.98 kHz (the slow wave has
+/// μ = −0.98, the other 0.14) the receptance between wheelsets 43 cells apart was 3 % off in
+/// c32 when T_a's powers were formed by repeated squaring (an error in T_a grows as k|μ|^{k−1}
+/// over k cells), and the car-body rows 16 %. The kernel propagates by Sylvester's formula on
+/// the dispersion relation's μ₁, μ₂. Against the c64 LAPACK path: every G entry within 1e-3
+/// (measured ≤ 3.3e-4; 3e-2 by powers) and every transfer row within 2e-2 (c32's stated
+/// accuracy; measured 5.4e-4), with no fallback.
+#[test]
+fn c32_kernel_between_far_wheels() {
+    use railvib::coupled::{Solver, SolverChoice};
+    use railvib::track::RailModel;
+    let p = TrackParams {
+        rail_mass_per_length: 84.13,
+        rail_bending_stiffness: 7.309e6,
+        sleeper_mass: 221.05,
+        ballast_mass: 717.23,
+        railpad_stiffness: 1.5358e8,
+        ballast_stiffness: 6.4598e8,
+        subgrade_stiffness: 1.9407e8,
+        sleeper_spacing: 0.40824,
+        loss_angle: 0.0,
+        elements_per_span: 3,
+        rail_model: RailModel::Timoshenko,
+        rail_shear_stiffness: 5.44e8,
+        rail_rotary_inertia: 0.5859,
+        ..TrackParams::default()
+    };
+    let v = VehicleParams::default();
+    let off = 0.5129 * p.sleeper_spacing;
+    let lapack = CoupledModel::<c64>::new(&v, &p, off)
+        .unwrap()
+        .with_solver(SolverChoice::Lapack)
+        .unwrap();
+    let m32 = CoupledModel::<railvib::c32>::new(&v, &p, off).unwrap();
+    let w = 2.0 * PI * 1983.63;
+    let (g, g32) = (
+        lapack.rail_receptance(w).unwrap(),
+        m32.rail_receptance(w).unwrap(),
+    );
+    for i in 0..4 {
+        for j in 0..4 {
+            let e = (c64_of(g32[[i, j]]) - g[[i, j]]).norm() / g[[i, j]].norm();
+            assert!(e <= 1e-3, "G[{i}][{j}]: {e:e}");
+        }
+    }
+    let a = lapack.transfer(w).unwrap().h;
+    let t = m32.transfer(w).unwrap();
+    assert_eq!((t.solver, t.fallback), (Solver::TwoDofKernel, None));
+    for r in 0..OUTPUTS {
+        let scale = (0..4).map(|c| a[[r, c]].norm()).fold(0.0, f64::max);
+        for c in 0..4 {
+            let d = (c64_of(t.h[[r, c]]) - a[[r, c]]).norm();
+            assert!(d <= 2e-2 * scale, "row {r} col {c}: {d:e} of {scale:e}");
+        }
+    }
+}
+
 /// No silent fallback, and no silent wrong answer. Undamped (ν = 0), the clamped interior of a
 /// cell (sleeper on its railpad under a clamped rail, ballast on the subgrade) resonates at the
 /// lower root of `det(K_ii − ω² M_ii) = 0` (64.5 Hz): there the condensed blocks of the cell are

@@ -557,22 +557,71 @@ impl<A: Field> TwoDofKernel<A> {
             }
             m
         };
+        // Across cells, T_a^k by Sylvester's formula on its eigenvalues, the right-going μ₁, μ₂
+        // of the dispersion quadratic (Cayley–Hamilton for a 2×2 matrix):
+        //   T^k = ((μ₁^k − μ₂^k)/(μ₁ − μ₂)) T + ((μ₁ μ₂^k − μ₂ μ₁^k)/(μ₁ − μ₂)) I,
+        // so that an error e in T's entries moves T^k by ~|(μ₁^k − μ₂^k)/(μ₁ − μ₂)| e, not by
+        // the k |μ|^{k−1} e that powers of T accumulate: in c32, at 2 kHz on an undamped track
+        // whose slow wave has |μ| = 0.98, the receptance between wheels 43 cells apart was 3 %
+        // off by powers and is 1.4e-4 by this. Where μ₁ ≈ μ₂ (within 1e-2 of |μ|: the formula cancels) T's powers
+        // by repeated squaring, as before.
+        let (m1, m2) = (mu[0], mu[1]);
+        let gap = m1 - m2;
+        let sylvester = cabs1(gap) >= 1e-2 * cabs1(m1).max(cabs1(m2));
+        let inv_gap = if sylvester { A::one() / gap } else { A::zero() };
         let bits = (64 - (maxd as u64).leading_zeros()) as usize;
+        // squares: of T_a for the powers, or of μ₁, μ₂ for Sylvester's formula
         let mut pow_a = [[[A::zero(); 2]; 2]; MAX_POW];
-        pow_a[0] = ta;
-        for k in 1..bits.max(1) {
-            pow_a[k] = mul2(&pow_a[k - 1], &pow_a[k - 1]);
-        }
-        let apply = |mut v: [A; 2], mut e: i64| -> [A; 2] {
-            let mut k = 0;
-            while e > 0 {
-                if e & 1 == 1 {
-                    v = mv2(&pow_a[k], v);
-                }
-                e >>= 1;
-                k += 1;
+        let mut pow_m = [[A::zero(); 2]; MAX_POW];
+        if sylvester {
+            if bits > 0 {
+                pow_m[0] = [m1, m2];
             }
-            v
+            for k in 1..bits {
+                let [x, y] = pow_m[k - 1];
+                pow_m[k] = [x * x, y * y];
+            }
+        } else {
+            if bits > 0 {
+                pow_a[0] = ta;
+            }
+            for k in 1..bits {
+                pow_a[k] = mul2(&pow_a[k - 1], &pow_a[k - 1]);
+            }
+        }
+        // T_a^k v and T_a^{k+1} v (both by the formula: T_a's entries carry its rounding
+        // once, not twice)
+        let propagate = |v: [A; 2], mut e: i64| -> ([A; 2], [A; 2]) {
+            if sylvester {
+                let (mut a1, mut a2) = (A::one(), A::one());
+                let mut k = 0;
+                while e > 0 {
+                    if e & 1 == 1 {
+                        a1 *= pow_m[k][0];
+                        a2 *= pow_m[k][1];
+                    }
+                    e >>= 1;
+                    k += 1;
+                }
+                let tv = mv2(&ta, v);
+                let at = |p1: A, p2: A| -> [A; 2] {
+                    let c1 = (p1 - p2) * inv_gap;
+                    let c0 = (m1 * p2 - m2 * p1) * inv_gap;
+                    [c1 * tv[0] + c0 * v[0], c1 * tv[1] + c0 * v[1]]
+                };
+                (at(a1, a2), at(a1 * m1, a2 * m2))
+            } else {
+                let mut u = v;
+                let mut k = 0;
+                while e > 0 {
+                    if e & 1 == 1 {
+                        u = mv2(&pow_a[k], u);
+                    }
+                    e >>= 1;
+                    k += 1;
+                }
+                (u, mv2(&ta, u))
+            }
         };
         // reciprocity (the cell's dynamic stiffness is complex-symmetric, so G is): each pair
         // is computed once, from the load at its left point to the response at its right one
@@ -593,8 +642,7 @@ impl<A: Field> TwoDofKernel<A> {
                     (l[0] * qa[0] + l[1] * qa[1] + l[2] * qb[0] + l[3] * qb[1]).mul_real(unscale)
                         + gint[r][c]
                 } else {
-                    let ul = apply(qb, dd - 1);
-                    let ur = mv2(&ta, ul);
+                    let (ul, ur) = propagate(qb, dd - 1);
                     (l[0] * ul[0] + l[1] * ul[1] + l[2] * ur[0] + l[3] * ur[1]).mul_real(unscale)
                 };
                 g[i][j] = v;
