@@ -160,6 +160,46 @@ fn main() {
     let t_pattern = time_us(reps(200), || {
         black_box(all_responses(&pattern, black_box(w), &lags, s).unwrap());
     });
+    // the time domain: one Newmark step of the fixed-contact system (paper's case, viscous
+    // track damping, 20 m margins) at the step that resolves 1000 Hz (1/16000 s), and a whole
+    // Monte Carlo sample (profile FFTs and statistics included) of 2 s after 0.5 s of warm-up,
+    // from which a 60 s record after 2 s of warm-up is extrapolated per simulated second
+    use railvib::time::NewmarkSystem;
+    let h = 1.0 / 16000.0;
+    let sys = common::or_fail(railvib::time::FixedContact::new(
+        &railvib::vehicle::VehicleParams::default(),
+        &TrackParams {
+            damping: railvib::track::Damping::Viscous,
+            ..TrackParams::default()
+        },
+        0.27,
+        20.0,
+        100.0 / 3.6,
+        h,
+    ));
+    let load = sys.load(&[1e-3, 0.0, -1e-3, 0.0]);
+    let mut state = railvib::time::State::rest(sys.len());
+    let t_step = time_us(reps(20_000), || {
+        railvib::time::newmark_step(&sys, &mut state, black_box(&load));
+    });
+    let mc = railvib::time::MonteCarlo {
+        band_hz: (0.5, 1000.0),
+        duration_s: if args.quick { 0.05 } else { 2.0 },
+        warm_up_s: if args.quick { 0.0125 } else { 0.5 },
+        samples: 1,
+        seed: 1,
+    };
+    let mc_spectrum = railvib::irregularity::PaperComposite::new();
+    let t_sample = median(
+        (0..if args.quick { 1 } else { 3 })
+            .map(|_| {
+                secs(|| {
+                    black_box(mc.run(&sys, &mc_spectrum, false, &|_, _| {}).unwrap());
+                })
+            })
+            .collect(),
+    );
+    let record_60s = t_sample / (mc.duration_s + mc.warm_up_s) * 62.0;
     let grid = railvib::stats::log_grid(0.5, 1000.0, 10_000);
     let pairs = if args.quick { 1 } else { 15 };
     let (t_ser, t_par, speedup) = paired(
@@ -199,12 +239,14 @@ fn main() {
     );
     if args.json {
         println!(
-            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_one_load_case\": {t_one:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}, \"case_sweep_ms\": {{\"serial\": {:.1}, \"parallel\": {:.1}}}, \"parallel_speedup_cases\": {c_speedup:.3}, \"two_thread_ceiling\": {ceiling:.3}}}",
+            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_one_load_case\": {t_one:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}, \"case_sweep_ms\": {{\"serial\": {:.1}, \"parallel\": {:.1}}}, \"parallel_speedup_cases\": {c_speedup:.3}, \"two_thread_ceiling\": {ceiling:.3}, \"time_domain\": {{\"newmark_step_us\": {t_step:.3}, \"steps_per_second\": {:.0}, \"monte_carlo_sample_ms\": {:.1}, \"record_60s_s\": {record_60s:.2}}}}}",
             fems[0].1,
             t_ser / 1e3,
             t_par / 1e3,
             c_ser * 1e3,
-            c_par * 1e3
+            c_par * 1e3,
+            1e6 / t_step,
+            t_sample * 1e3
         );
         return;
     }
@@ -258,4 +300,11 @@ fn main() {
         c_par * 1e3
     );
     println!("\n| two threads sharing only the model, against one (this machine's ceiling) | {ceiling:.2} |\n|---|---|");
+    println!(
+        "\n| the time domain (fixed contact, 20 m margins, h = 1/16000 s) | |\n|---|---|\n| one Newmark step | {t_step:.2} µs |\n| steps per second | {:.0} |\n| a Monte Carlo sample of {} s after {} s | {:.0} ms |\n| a 60 s record after 2 s (extrapolated per simulated second) | {record_60s:.1} s |",
+        1e6 / t_step,
+        mc.duration_s,
+        mc.warm_up_s,
+        t_sample * 1e3
+    );
 }

@@ -263,6 +263,7 @@ fn bench_report_json() {
             "case_sweep_ms",
             "parallel_speedup_cases",
             "two_thread_ceiling",
+            "time_domain",
         ],
     );
     let per = v["per_frequency_us"].as_object().unwrap();
@@ -291,6 +292,21 @@ fn bench_report_json() {
             assert!(v[k][run].as_f64().unwrap() > 0.0, "{k}.{run}");
         }
     }
+    let td = &v["time_domain"];
+    for k in [
+        "newmark_step_us",
+        "steps_per_second",
+        "monte_carlo_sample_ms",
+        "record_60s_s",
+    ] {
+        assert!(td[k].as_f64().unwrap() > 0.0, "time_domain.{k}");
+    }
+    // steps per second is the step's reciprocal, to its printed digits
+    let (step, rate) = (
+        td["newmark_step_us"].as_f64().unwrap(),
+        td["steps_per_second"].as_f64().unwrap(),
+    );
+    assert!((rate * step / 1e6 - 1.0).abs() < 1e-2, "{rate} {step}");
     // and the table form
     let table = run("bench_report", &["--quick"]);
     assert!(table.contains('|'), "{table}");
