@@ -375,8 +375,10 @@ fn fast_path_picks_the_same_waves_undamped() {
 /// the kernel's dispersion coefficients are quadratic in the face blocks and their
 /// discriminant quadratic again — ~1e40, beyond f32 — and the c32 kernel answered `G = 0` (every
 /// rail row 100 % off, the wheel forces 290 %) without declining. It now works on the blocks
-/// divided by a power of two near ‖K_ab‖ and answers. Every row within 2e-2 of the c64 LAPACK
-/// path (c32's stated accuracy; measured ≤ 2.3e-3), with no fallback, 20 Hz–3 kHz.
+/// divided by a power of two near ‖K_ab‖, and in f64 for every scalar. Every row within 2e-2 of
+/// the c64 LAPACK path (c32's stated accuracy, kept although the kernel's part is now f64's:
+/// what is asserted is the c32 model; measured ≤ 3.1e-6, 2.3e-3 with the kernel in f32), with no
+/// fallback, 20 Hz–3 kHz.
 #[test]
 fn c32_kernel_on_stiff_short_elements() {
     use railvib::coupled::{Solver, SolverChoice};
@@ -423,11 +425,11 @@ fn c32_kernel_on_stiff_short_elements() {
 
 /// c32 between far wheels: on an undamped track in a stop band at 1.98 kHz (the slow wave has
 /// μ = −0.98, the other 0.14) the receptance between wheelsets 43 cells apart was 3 % off in
-/// c32 when T_a's powers were formed by repeated squaring (an error in T_a grows as k|μ|^{k−1}
-/// over k cells), and the car-body rows 16 %. The kernel propagates by Sylvester's formula on
-/// the dispersion relation's μ₁, μ₂. Against the c64 LAPACK path: every G entry within 1e-3
-/// (measured ≤ 3.3e-4; 3e-2 by powers) and every transfer row within 2e-2 (c32's stated
-/// accuracy; measured 5.4e-4), with no fallback.
+/// c32 while the kernel's waves were computed in f32 (an error e in T_a grows as k|μ|^{k−1} e
+/// over k cells of powers), and the car-body rows 16 %. The kernel now works in f64 for every
+/// scalar and rounds G once. Against the c64 LAPACK path: every G entry within 1e-3 (measured
+/// ≤ 3.7e-6) and every transfer row within 2e-2 (c32's stated accuracy; measured 7.2e-6), with
+/// no fallback.
 #[test]
 fn c32_kernel_between_far_wheels() {
     use railvib::coupled::{Solver, SolverChoice};
@@ -622,6 +624,50 @@ fn the_plan_equals_the_general_path_on_the_papers_case() {
                 pa.name,
                 grid[k]
             );
+        }
+    }
+}
+
+/// Units do not matter: every stiffness and every mass of the track times 2^266 (~1e80; exact
+/// in binary) leaves its dynamics unchanged and divides its receptances by 2^266. The kernel's
+/// dispersion discriminant is quartic in the face stiffnesses (~1e90 here): unscaled it
+/// overflowed f64. Measured: bit-identical (the kernel works on the face blocks divided by a
+/// power of two); asserted 1e-12 of each entry, at 0.5 Hz–3 kHz, with no fallback.
+#[test]
+fn the_kernel_does_not_care_for_units() {
+    use railvib::coupled::Solver;
+    let p = TrackParams::default();
+    let s = 2f64.powi(266);
+    let big = TrackParams {
+        rail_mass_per_length: p.rail_mass_per_length * s,
+        rail_bending_stiffness: p.rail_bending_stiffness * s,
+        sleeper_mass: p.sleeper_mass * s,
+        ballast_mass: p.ballast_mass * s,
+        railpad_stiffness: p.railpad_stiffness * s,
+        ballast_stiffness: p.ballast_stiffness * s,
+        subgrade_stiffness: p.subgrade_stiffness * s,
+        rail_shear_stiffness: p.rail_shear_stiffness * s,
+        rail_rotary_inertia: p.rail_rotary_inertia * s,
+        ..p
+    };
+    let v = VehicleParams::default();
+    let m = CoupledModel::<c64>::new(&v, &p, 0.27).unwrap();
+    let mb = CoupledModel::<c64>::new(&v, &big, 0.27).unwrap();
+    assert_eq!(mb.plan().solver(), Solver::TwoDofKernel);
+    for f in [0.5, 50.0, 500.0, 3000.0] {
+        let w = 2.0 * PI * f;
+        let g = m.rail().contact_receptance(w).unwrap().g;
+        let sol = mb.rail().contact_receptance(w).unwrap();
+        assert_eq!(
+            (sol.solver, sol.fallback),
+            (Solver::TwoDofKernel, None),
+            "{f} Hz"
+        );
+        for i in 0..4 {
+            for j in 0..4 {
+                let e = (sol.g[i][j] * s - g[i][j]).norm() / g[i][j].norm();
+                assert!(e <= 1e-12, "{f} Hz G[{i}][{j}]: {e:e}");
+            }
         }
     }
 }

@@ -425,7 +425,8 @@ fn patterns_in_scenarios() {
 /// c64 1e-8 — the oracle's own floor is 6e-10 at 1 kHz, where κ(S) is 1.6e3 (measured ≤ 1.3e-9;
 /// 7.6e-9 before); c32 2e-2, c32's stated accuracy (measured ≤ 6.8e-3).
 /// The c32 coupled model takes the kernel there (no fallback) and every row of its transfer
-/// matrix is within 2e-2 of the c64 LAPACK path's (measured ≤ 5.7e-4; 9.8 before).
+/// matrix is within 2e-2 of the c64 LAPACK path's (measured ≤ 3.9e-7 with the kernel in f64,
+/// 5.7e-4 with it in f32; 9.8 before).
 #[test]
 fn the_left_going_subspace_keeps_its_digits_where_s_is_ill_conditioned() {
     use railvib::c32;

@@ -358,6 +358,17 @@ impl<A: Field> TwoDofKernel<A> {
     /// LAPACK path of [`super::InfiniteChain`] has the safeguards for those frequencies).
     #[inline]
     pub(crate) fn receptance(&self, omega: f64) -> Result<[[A; POINTS]; POINTS]> {
+        // in double precision whatever `A` is (the condensation always was): the kernel is
+        // scalar code, as fast in f64 as in f32, and its waves in f32 kept ~κ(S) ε₃₂ — near an
+        // undamped clamped-span resonance the face blocks cancel in S and c32 answered 6 % off
+        // without declining. G is rounded to `A` once.
+        let g = self.receptance_in::<C64>(omega)?;
+        Ok(g.map(|r| r.map(to_a::<A>)))
+    }
+
+    /// [`receptance`](Self::receptance) in the scalar `B` (called with `Complex64`).
+    #[inline]
+    fn receptance_in<B: Field>(&self, omega: f64) -> Result<[[B; POINTS]; POINTS]> {
         let sing = |what| Error::Singular { what, omega };
 
         let FaceBlocks {
@@ -367,13 +378,13 @@ impl<A: Field> TwoDofKernel<A> {
             kbb,
             loads,
             gint,
-        } = self.condense(omega)?;
+        } = self.condense::<B>(omega)?;
         // Everything below works on the face blocks divided by κ, the power of two nearest
         // ‖K_ab‖ (exact scalings): S comes out with both halves of the state O(1), the
-        // dispersion coefficients (quadratic in K) stay representable — in c32 the stiffnesses
-        // of short Timoshenko elements, ~1e10, squared twice overflowed the discriminant and
-        // the kernel answered G = 0 — and the stiffnesses and loaded-cell solutions are those
-        // of K/κ, undone once on G.
+        // dispersion coefficients (quadratic in K) stay representable — their discriminant is
+        // quartic in K: in f32 stiffnesses ~1e10 overflowed it (the c32 kernel answered G = 0
+        // before it worked in f64), in f64 ~1e77 would, which validation accepts — and the
+        // stiffnesses and loaded-cell solutions are those of K/κ, undone once on G.
         let kappa = {
             let m = [kab[0][0], kab[0][1], kab[1][0], kab[1][1]]
                 .iter()
@@ -382,12 +393,12 @@ impl<A: Field> TwoDofKernel<A> {
             if !(m.is_finite() && m > 0.0) {
                 return Err(sing("K_ab"));
             }
-            // 2^e with |e| ≤ 100: exactly representable, and so is 1/κ, in c32 as in c64
-            let e = m.log2().round().clamp(-100.0, 100.0) as i32;
+            // 2^e with |e| ≤ 1000: exactly representable, and so is 1/κ
+            let e = m.log2().round().clamp(-1000.0, 1000.0) as i32;
             f64::from_bits(((e + 1023) as u64) << 52)
         };
-        let unscale = re::<A>(1.0 / kappa);
-        let scaled = |k: &M2<A>| -> M2<A> {
+        let unscale = re::<B>(1.0 / kappa);
+        let scaled = |k: &M2<B>| -> M2<B> {
             std::array::from_fn(|i| std::array::from_fn(|j| k[i][j].mul_real(unscale)))
         };
         let (kaa, kab, kba, kbb) = (scaled(&kaa), scaled(&kab), scaled(&kba), scaled(&kbb));
@@ -396,7 +407,7 @@ impl<A: Field> TwoDofKernel<A> {
         let sab = kab_inv;
         let sba = neg2(&add2(&kba, &mul2(&kbb, &saa)));
         let sbb = neg2(&mul2(&kbb, &kab_inv));
-        let mut s = [[A::zero(); 4]; 4];
+        let mut s = [[B::zero(); 4]; 4];
         for i in 0..2 {
             for j in 0..2 {
                 s[i][j] = saa[i][j];
@@ -413,20 +424,20 @@ impl<A: Field> TwoDofKernel<A> {
             - (p[0][1] * r[1][0] + q[0][1] * q[1][0] + r[0][1] * p[1][0]);
         let (a2, b2, cc) = (c4, c3, c2 - c4 - c4);
         // (products and quotients by 2 and 4 as real scalings: exact, and a third of the work)
-        let half = re::<A>(0.5);
-        let disc = csqrt(b2 * b2 - (a2 * cc).mul_real(re::<A>(4.0)));
-        let qq = if (b2.conj() * disc).re() >= re::<A>(0.0) {
+        let half = re::<B>(0.5);
+        let disc = csqrt(b2 * b2 - (a2 * cc).mul_real(re::<B>(4.0)));
+        let qq = if (b2.conj() * disc).re() >= re::<B>(0.0) {
             -(b2 + disc)
         } else {
             -(b2 - disc)
         }
         .mul_real(half);
-        if qq == A::zero() || a2 == A::zero() {
+        if qq == B::zero() || a2 == B::zero() {
             return Err(sing("dispersion quadratic"));
         }
         let lams = [qq / a2, cc / qq];
-        let four = A::from_real(re::<A>(4.0));
-        let mut mu = [A::zero(); 2];
+        let four = B::from_real(re::<B>(4.0));
+        let mut mu = [B::zero(); 2];
         // the larger member of each pair, computed without cancellation: μ_small = 1/μ_big.
         // As m1 m2 = 1, |m1| ≥ |m2| exactly when |m1| ≥ 1 (either serves on the unit circle,
         // where the power flow below decides; |m1|² overflowing or underflowing still compares
@@ -442,17 +453,17 @@ impl<A: Field> TwoDofKernel<A> {
         });
         // the unit circle's width, as in `super::Waves`
         let mu_max = norm2(bigs[0]).max(norm2(bigs[1])).sqrt();
-        let tau = super::waves::unit_circle_width(crate::scalar::eps::<A>(), mu_max);
+        let tau = super::waves::unit_circle_width(crate::scalar::eps::<B>(), mu_max);
         for (k, &big) in bigs.iter().enumerate() {
-            let small = A::one() / big;
+            let small = B::one() / big;
             let lnr = -0.5 * norm2(big).ln();
             mu[k] = if lnr.abs() > tau {
                 small
             } else {
                 // on the unit circle: the one whose power flow (ω/2) Im(xᴴ p) is positive
-                let pick = |m: A| -> f64 {
-                    let inv_m = A::one() / m;
-                    let mm: M2<A> = std::array::from_fn(|i| {
+                let pick = |m: B| -> f64 {
+                    let inv_m = B::one() / m;
+                    let mm: M2<B> = std::array::from_fn(|i| {
                         std::array::from_fn(|j| p[i][j] * inv_m + q[i][j] + r[i][j] * m)
                     });
                     let x =
@@ -471,7 +482,7 @@ impl<A: Field> TwoDofKernel<A> {
                         ),
                         x,
                     );
-                    to_f64::<A>((x[0].conj() * f[0] + x[1].conj() * f[1]).im())
+                    to_f64::<B>((x[0].conj() * f[0] + x[1].conj() * f[1]).im())
                 };
                 if pick(small) >= pick(big) {
                     small
@@ -480,7 +491,7 @@ impl<A: Field> TwoDofKernel<A> {
                 }
             };
         }
-        let left = [A::one() / mu[0], A::one() / mu[1]];
+        let left = [B::one() / mu[0], B::one() / mu[1]];
         // P_a from the range of W = (S − μ₃)(S − μ₄), the right-going subspace; P_b from the
         // left-going one, the range of (S⁻¹ − μ₃)(S⁻¹ − μ₄) = −J Wᵀ J (S⁻¹ = −J Sᵀ J, as S is
         // symplectic). Both annihilate the growing waves of their matrix, which loses nothing;
@@ -488,14 +499,14 @@ impl<A: Field> TwoDofKernel<A> {
         // against its norm, ~κ(S) ε (in c32 near 3 kHz, where κ(S) ~ 3e5, it lost them all).
         let s2 = mul4(&s, &s);
         let (sum, prod) = (left[0] + left[1], left[0] * left[1]);
-        let mut w = [[A::zero(); 4]; 4];
+        let mut w = [[B::zero(); 4]; 4];
         for i in 0..4 {
             for j in 0..4 {
                 w[i][j] = s2[i][j] - sum * s[i][j];
             }
             w[i][i] += prod;
         }
-        let mut wb = [[A::zero(); 4]; 4];
+        let mut wb = [[B::zero(); 4]; 4];
         for i in 0..2 {
             for j in 0..2 {
                 wb[i][j] = w[j + 2][i + 2];
@@ -504,10 +515,10 @@ impl<A: Field> TwoDofKernel<A> {
                 wb[i + 2][j + 2] = w[j][i];
             }
         }
-        let subspace = |w: &[[A; 4]; 4]| -> Option<M2<A>> {
+        let subspace = |w: &[[B; 4]; 4]| -> Option<M2<B>> {
             let norm: [f64; 4] = std::array::from_fn(|j| {
                 (0..4)
-                    .map(|i| to_f64::<A>(w[i][j].square()))
+                    .map(|i| to_f64::<B>(w[i][j].square()))
                     .sum::<f64>()
                     .sqrt()
             });
@@ -540,7 +551,7 @@ impl<A: Field> TwoDofKernel<A> {
         // own equation for P_a; it is formed from its terms, as elimination gives it.)
         let sa = add2(&add2(&kaa, &pb), &mul2(&kab, &ta));
         let sa_inv = inv2(&sa).ok_or_else(|| sing("loaded-cell stiffness"))?;
-        let q: [([A; 2], [A; 2]); POINTS] = std::array::from_fn(|w| {
+        let q: [([B; 2], [B; 2]); POINTS] = std::array::from_fn(|w| {
             let l = &loads[w];
             let v = mv2(&zbb_inv, [l[2], l[3]]);
             let kv = mv2(&kab, v);
@@ -557,76 +568,27 @@ impl<A: Field> TwoDofKernel<A> {
             }
             m
         };
-        // Across cells, T_a^k by Sylvester's formula on its eigenvalues, the right-going μ₁, μ₂
-        // of the dispersion quadratic (Cayley–Hamilton for a 2×2 matrix):
-        //   T^k = ((μ₁^k − μ₂^k)/(μ₁ − μ₂)) T + ((μ₁ μ₂^k − μ₂ μ₁^k)/(μ₁ − μ₂)) I,
-        // so that an error e in T's entries moves T^k by ~|(μ₁^k − μ₂^k)/(μ₁ − μ₂)| e, not by
-        // the k |μ|^{k−1} e that powers of T accumulate: in c32, at 2 kHz on an undamped track
-        // whose slow wave has |μ| = 0.98, the receptance between wheels 43 cells apart was 3 %
-        // off by powers and is 1.4e-4 by this. Where μ₁ ≈ μ₂ (within 1e-2 of |μ|: the formula cancels) T's powers
-        // by repeated squaring, as before.
-        let (m1, m2) = (mu[0], mu[1]);
-        let gap = m1 - m2;
-        let sylvester = cabs1(gap) >= 1e-2 * cabs1(m1).max(cabs1(m2));
-        let inv_gap = if sylvester { A::one() / gap } else { A::zero() };
         let bits = (64 - (maxd as u64).leading_zeros()) as usize;
-        // squares: of T_a for the powers, or of μ₁, μ₂ for Sylvester's formula
-        let mut pow_a = [[[A::zero(); 2]; 2]; MAX_POW];
-        let mut pow_m = [[A::zero(); 2]; MAX_POW];
-        if sylvester {
-            if bits > 0 {
-                pow_m[0] = [m1, m2];
-            }
-            for k in 1..bits {
-                let [x, y] = pow_m[k - 1];
-                pow_m[k] = [x * x, y * y];
-            }
-        } else {
-            if bits > 0 {
-                pow_a[0] = ta;
-            }
-            for k in 1..bits {
-                pow_a[k] = mul2(&pow_a[k - 1], &pow_a[k - 1]);
-            }
+        let mut pow_a = [[[B::zero(); 2]; 2]; MAX_POW];
+        pow_a[0] = ta;
+        for k in 1..bits.max(1) {
+            pow_a[k] = mul2(&pow_a[k - 1], &pow_a[k - 1]);
         }
-        // T_a^k v and T_a^{k+1} v (both by the formula: T_a's entries carry its rounding
-        // once, not twice)
-        let propagate = |v: [A; 2], mut e: i64| -> ([A; 2], [A; 2]) {
-            if sylvester {
-                let (mut a1, mut a2) = (A::one(), A::one());
-                let mut k = 0;
-                while e > 0 {
-                    if e & 1 == 1 {
-                        a1 *= pow_m[k][0];
-                        a2 *= pow_m[k][1];
-                    }
-                    e >>= 1;
-                    k += 1;
+        let apply = |mut v: [B; 2], mut e: i64| -> [B; 2] {
+            let mut k = 0;
+            while e > 0 {
+                if e & 1 == 1 {
+                    v = mv2(&pow_a[k], v);
                 }
-                let tv = mv2(&ta, v);
-                let at = |p1: A, p2: A| -> [A; 2] {
-                    let c1 = (p1 - p2) * inv_gap;
-                    let c0 = (m1 * p2 - m2 * p1) * inv_gap;
-                    [c1 * tv[0] + c0 * v[0], c1 * tv[1] + c0 * v[1]]
-                };
-                (at(a1, a2), at(a1 * m1, a2 * m2))
-            } else {
-                let mut u = v;
-                let mut k = 0;
-                while e > 0 {
-                    if e & 1 == 1 {
-                        u = mv2(&pow_a[k], u);
-                    }
-                    e >>= 1;
-                    k += 1;
-                }
-                (u, mv2(&ta, u))
+                e >>= 1;
+                k += 1;
             }
+            v
         };
         // reciprocity (the cell's dynamic stiffness is complex-symmetric, so G is): each pair
         // is computed once, from the load at its left point to the response at its right one
         // (T_a across the cells between), and mirrored
-        let mut g = [[A::zero(); POINTS]; POINTS];
+        let mut g = [[B::zero(); POINTS]; POINTS];
         for i in 0..POINTS {
             for j in 0..=i {
                 let (r, c) = if self.cells[i] >= self.cells[j] {
@@ -642,7 +604,8 @@ impl<A: Field> TwoDofKernel<A> {
                     (l[0] * qa[0] + l[1] * qa[1] + l[2] * qb[0] + l[3] * qb[1]).mul_real(unscale)
                         + gint[r][c]
                 } else {
-                    let (ul, ur) = propagate(qb, dd - 1);
+                    let ul = apply(qb, dd - 1);
+                    let ur = mv2(&ta, ul);
                     (l[0] * ul[0] + l[1] * ul[1] + l[2] * ur[0] + l[3] * ur[1]).mul_real(unscale)
                 };
                 g[i][j] = v;
@@ -664,7 +627,7 @@ impl<A: Field> TwoDofKernel<A> {
     /// (`K_s`, `M_c`, `Q` as stored). The static terms carry the low-frequency digits the
     /// cancellation of `D_ff − D_fi D_ii⁻¹ D_if` would cost a modal sum; `c_k` vanishes as ω².
     #[inline]
-    fn condense(&self, omega: f64) -> Result<FaceBlocks<A>> {
+    fn condense<B: Field>(&self, omega: f64) -> Result<FaceBlocks<B>> {
         let ni = self.ni;
         let w2 = omega * omega;
         let wc = C64::new(w2, 0.0);
@@ -773,10 +736,10 @@ impl<A: Field> TwoDofKernel<A> {
                 gint[o][l] += g;
             }
         }
-        let kc = kc.map(|r| r.map(to_a::<A>));
-        let loads = loads.map(|r| r.map(to_a::<A>));
-        let gint = gint.map(|r| r.map(to_a::<A>));
-        let blk = |r0: usize, c0: usize| -> M2<A> {
+        let kc = kc.map(|r| r.map(to_a::<B>));
+        let loads = loads.map(|r| r.map(to_a::<B>));
+        let gint = gint.map(|r| r.map(to_a::<B>));
+        let blk = |r0: usize, c0: usize| -> M2<B> {
             [
                 [kc[r0][c0], kc[r0][c0 + 1]],
                 [kc[r0 + 1][c0], kc[r0 + 1][c0 + 1]],
