@@ -23,11 +23,13 @@ const FAST_GENERAL: Tol = Tol {
 /// measured 8e-11 over 750 random exact-span cases, and 2.6e-8 on the worst case found (a soft
 /// 0.81 m Rayleigh span, ν = 0, 2.16 kHz: there the rail receptance of each path is 1e-9 from
 /// a cyclic reduction at ν = 1e-10, which forms no S, and the coupled rows, near an undamped
-/// track resonance, amplify it twenty times); asserted 1e-7. c32 (against c64): the span's
-/// `D(ω)` is formed in f64 but rounded to f32 before it joins the sleeper's blocks, and near a
-/// resonance of the clamped span its entries are 1e3 times theirs and cancel; measured 5.5e-2
-/// over 3000 cases (2.9 kHz, ν = 0.026, a car-body row; in c64 the same case is the hardest
-/// too, 5e-10); asserted 1e-1.
+/// track resonance, amplify it twenty times; since `P_b` comes from `S⁻¹` 3.8e-11 over 2048
+/// cases of another seed); asserted 1e-7. c32 (against c64): while the kernel's waves were f32,
+/// the span's `D(ω)` was rounded to f32 before it joined the sleeper's blocks, and near a
+/// resonance of the clamped span its entries are 1e3 times theirs and cancel: 5.5e-2 over 3000
+/// cases (2.9 kHz, ν = 0.026, a car-body row; in c64 the same case is the hardest too, 5e-10);
+/// with the kernel in f64, 3.5e-4 over 2048; asserted 1e-1, for the c32 LAPACK path the model
+/// falls back to.
 const FAST_GENERAL_EXACT: Tol = Tol {
     c64: 1e-7,
     c32: 1e-1,
@@ -39,11 +41,13 @@ const FAST_GENERAL_EXACT: Tol = Tol {
 /// backward stable on matrices with |μ|⁻¹ up to ~1e2; measured worst 1.1e-10 (the car-body row
 /// at 2.9 kHz, ten decades below its low-frequency size, where the two paths' different orders
 /// of elimination differ in the last digits of the row's terms); asserted 1e-9. c32: the
-/// kernel in c32 against the c64 general path, 2e-2 (the vehicle block cancels ~1e3 at low
-/// frequency). The oracle is the c64 path for both scalars because the c32 general path is
-/// itself the less accurate of the two c32 paths: on one case (0.80 m spans, 3 elements,
-/// 2.9 kHz) the c32 kernel is 1.4e-2 from c64 and the c32 LAPACK path 5.2e-2, by an amount that
-/// depends on which OpenBLAS kernels the CPU selects.
+/// c32 model against the c64 general path, 2e-2 (the vehicle block cancels ~1e3 at low
+/// frequency); the kernel itself works in f64 for every scalar, so what is measured is the c32
+/// vehicle and coupling (2.7e-3 over 2048 cases; with the kernel's waves in f32 it was 8.2e-3
+/// over 2000, and 0.16 on one case). The oracle is the c64 path for both scalars because the
+/// c32 general path is itself the less accurate of the two c32 paths: on one case (0.80 m
+/// spans, 3 elements, 2.9 kHz) the then-f32 kernel was 1.4e-2 from c64 and the c32 LAPACK path
+/// 5.2e-2, by an amount that depends on which OpenBLAS kernels the CPU selects.
 fn fast_equals_general<A: Field>(
     p: railvib::track::TrackParams,
     ne: usize,
