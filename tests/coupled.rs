@@ -634,6 +634,7 @@ fn the_plan_equals_the_general_path_on_the_papers_case() {
 /// overflowed f64. Measured: bit-identical (the kernel works on the face blocks divided by a
 /// power of two); asserted 1e-12 of each entry, at 0.5 Hz–3 kHz, with no fallback.
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn the_kernel_does_not_care_for_units() {
     use railvib::coupled::Solver;
     let p = TrackParams::default();
