@@ -38,6 +38,57 @@ const FINITE_CHAIN: Tol = Tol {
     c32: 5e-3,
 };
 
+/// Whether a typed refusal of the LAPACK path in single precision is justified: the c32 transfer
+/// matrix's eigenvalues are farther from the c64 ones (each matched to the nearest) than the
+/// `10 √ε` by which the wave split may let a right-going |μ| exceed 1. Near an undamped
+/// clamped-span resonance the c32 condensation cancels and S's eigenvalues move by 5–10 %
+/// (1.44 kHz, Timoshenko, 0.77 m spans: the propagating pair at |μ| = 1.047); there a refusal
+/// by name is the right answer, and anywhere else one would be a bug.
+fn c32_refusal_justified<A: Field>(p: &TrackParams, f: f64) -> bool {
+    use ndarray_linalg::Eig;
+    if railvib::scalar::eps::<A>() < 1e-10 {
+        return false;
+    }
+    let w = 2.0 * PI * f;
+    let eig64 = |t: Track<railvib::c64>| t.cell().transfer_matrix(w).ok()?.eig().ok();
+    let eig = |t: Track<A>| {
+        let s = t.cell().transfer_matrix(re::<A>(w)).ok()?;
+        s.eig()
+            .ok()
+            .map(|(l, _)| l.iter().map(|z| c64_of(*z)).collect::<Vec<_>>())
+    };
+    let (Some((l64, _)), Some(l)) = (
+        Track::<railvib::c64>::new(p).ok().and_then(eig64),
+        Track::<A>::new(p).ok().and_then(eig),
+    ) else {
+        return true;
+    };
+    let worst = l
+        .iter()
+        .map(|z| {
+            l64.iter()
+                .map(|y| (z - y).norm() / y.norm())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max);
+    worst > 10.0 * railvib::scalar::eps::<A>().sqrt()
+}
+
+/// The waves, or a rejection of the case where c32 refuses justly ([`c32_refusal_justified`]).
+fn waves_or_justified_refusal<A: Field>(
+    p: &TrackParams,
+    f: f64,
+) -> Result<railvib::periodic::Waves<A>, TestCaseError> {
+    let t = Track::<A>::new(p).unwrap();
+    match t.cell().waves(re::<A>(2.0 * PI * f)) {
+        Ok(w) => Ok(w),
+        Err(railvib::Error::Singular { .. }) if c32_refusal_justified::<A>(p, f) => Err(
+            TestCaseError::reject("c32 refused where its S's eigenvalues moved beyond 10 √ε"),
+        ),
+        Err(e) => Err(TestCaseError::fail(format!("{f} Hz: {e}"))),
+    }
+}
+
 /// ‖S'ᵀJS' − J‖/‖S'‖² of the scaled transfer matrix.
 /// c64: S' has entries up to ~1e2 at 3 kHz, and forming it costs a few ulps of ‖K‖: 1e-12.
 /// c32: the same in f32 arithmetic: 1e-4.
@@ -48,8 +99,7 @@ fn symplectic<A: Field>(
     f: f64,
 ) -> Result<(), TestCaseError> {
     let p = with_element(p, ne, exact);
-    let t = Track::<A>::new(&p).unwrap();
-    let w = t.cell().waves(re::<A>(2.0 * PI * f)).unwrap();
+    let w = waves_or_justified_refusal::<A>(&p, f)?;
     let r = w.symplectic_residual();
     prop_assert!(
         r < SYMPLECTIC.of::<A>(),
@@ -71,8 +121,7 @@ for_both!(256, symplectic, (p in track_params(), ne in 1usize..5, exact in propt
 fn pairing<A: Field>(p: TrackParams, ne: usize, exact: bool, f: f64) -> Result<(), TestCaseError> {
     use ndarray_linalg::Eig;
     let p = with_element(p, ne, exact);
-    let t = Track::<A>::new(&p).unwrap();
-    let w = t.cell().waves(re::<A>(2.0 * PI * f)).unwrap();
+    let w = waves_or_justified_refusal::<A>(&p, f)?;
     let tl = PAIRING.of::<A>();
     // eigenvalues of the scaled S' (similar to S, same eigenvalues, entries of order one)
     let (lam, _) = w.scaled_transfer_matrix().eig().unwrap();
@@ -138,7 +187,15 @@ fn reciprocity<A: Field>(
     // ν = 0 is covered too; an exact pass-band edge is a measure-zero event.
     let p = with_element(p, ne, exact);
     let t = Track::<A>::new(&p).unwrap();
-    let ch = t.solve(2.0 * PI * f).unwrap();
+    let ch = match t.solve(2.0 * PI * f) {
+        Ok(ch) => ch,
+        Err(railvib::Error::Singular { .. }) if c32_refusal_justified::<A>(&p, f) => {
+            return Err(TestCaseError::reject(
+                "c32 refused where its S's eigenvalues moved beyond 10 √ε",
+            ))
+        }
+        Err(e) => return Err(TestCaseError::fail(format!("{f} Hz: {e}"))),
+    };
     let l = p.sleeper_spacing;
     let a = ch.prepare(&t.rail_point(x1 * l));
     let b = ch.prepare(&t.rail_point(x2 * l));
