@@ -371,6 +371,23 @@ fn fast_path_picks_the_same_waves_undamped() {
     }
 }
 
+/// An undamped Timoshenko track of short spans (0.41 m, three elements per span) and stiff
+/// elements (the c32 cases below; the rest of Table 2).
+fn short_stiff_timoshenko() -> TrackParams {
+    TrackParams {
+        rail_mass_per_length: 84.13,
+        rail_bending_stiffness: 7.309e6,
+        railpad_stiffness: 1.5358e8,
+        sleeper_spacing: 0.40824,
+        loss_angle: 0.0,
+        elements_per_span: 3,
+        rail_model: railvib::track::RailModel::Timoshenko,
+        rail_shear_stiffness: 5.44e8,
+        rail_rotary_inertia: 0.5859,
+        ..TrackParams::default()
+    }
+}
+
 /// c32 on short, stiff Timoshenko elements (0.41 m spans, three elements, stiffnesses ~1e10):
 /// the kernel's dispersion coefficients are quadratic in the face blocks and their
 /// discriminant quadratic again — ~1e40, beyond f32 — and the c32 kernel answered `G = 0` (every
@@ -381,46 +398,13 @@ fn fast_path_picks_the_same_waves_undamped() {
 /// fallback, 20 Hz–3 kHz.
 #[test]
 fn c32_kernel_on_stiff_short_elements() {
-    use railvib::coupled::{Solver, SolverChoice};
-    use railvib::track::RailModel;
-    let p = TrackParams {
-        rail_mass_per_length: 84.13,
-        rail_bending_stiffness: 7.309e6,
-        railpad_stiffness: 1.5358e8,
-        sleeper_spacing: 0.40824,
-        loss_angle: 0.0,
-        elements_per_span: 3,
-        rail_model: RailModel::Timoshenko,
-        rail_shear_stiffness: 5.44e8,
-        rail_rotary_inertia: 0.5859,
-        ..TrackParams::default()
-    };
-    let v = VehicleParams::default();
-    let lapack = CoupledModel::<c64>::new(&v, &p, 0.0)
-        .unwrap()
-        .with_solver(SolverChoice::Lapack)
-        .unwrap();
-    let m32 = CoupledModel::<railvib::c32>::new(&v, &p, 0.0).unwrap();
-    for f in [20.0, 200.0, 1000.0, 1983.63, 2500.0, 3000.0] {
-        let w = 2.0 * PI * f;
-        let a = lapack.transfer(w).unwrap().h;
-        let t = m32.transfer(w).unwrap();
-        assert_eq!(
-            (t.solver, t.fallback),
-            (Solver::TwoDofKernel, None),
-            "{f} Hz"
-        );
-        for r in 0..OUTPUTS {
-            let scale = (0..4).map(|c| a[[r, c]].norm()).fold(0.0, f64::max);
-            for c in 0..4 {
-                let d = (c64_of(t.h[[r, c]]) - a[[r, c]]).norm();
-                assert!(
-                    d <= 2e-2 * scale,
-                    "{f} Hz row {r} col {c}: {d:e} of {scale:e}"
-                );
-            }
-        }
-    }
+    let p = short_stiff_timoshenko();
+    common::assert_c32_kernel_rows(
+        &p,
+        0.0,
+        &[20.0, 200.0, 1000.0, 1983.63, 2500.0, 3000.0],
+        2e-2,
+    );
 }
 
 /// c32 between far wheels: on an undamped track in a stop band at 1.98 kHz (the slow wave has
@@ -432,23 +416,13 @@ fn c32_kernel_on_stiff_short_elements() {
 /// no fallback.
 #[test]
 fn c32_kernel_between_far_wheels() {
-    use railvib::coupled::{Solver, SolverChoice};
-    use railvib::track::RailModel;
+    use railvib::coupled::SolverChoice;
     let p = TrackParams {
-        rail_mass_per_length: 84.13,
-        rail_bending_stiffness: 7.309e6,
         sleeper_mass: 221.05,
         ballast_mass: 717.23,
-        railpad_stiffness: 1.5358e8,
         ballast_stiffness: 6.4598e8,
         subgrade_stiffness: 1.9407e8,
-        sleeper_spacing: 0.40824,
-        loss_angle: 0.0,
-        elements_per_span: 3,
-        rail_model: RailModel::Timoshenko,
-        rail_shear_stiffness: 5.44e8,
-        rail_rotary_inertia: 0.5859,
-        ..TrackParams::default()
+        ..short_stiff_timoshenko()
     };
     let v = VehicleParams::default();
     let off = 0.5129 * p.sleeper_spacing;
@@ -468,16 +442,7 @@ fn c32_kernel_between_far_wheels() {
             assert!(e <= 1e-3, "G[{i}][{j}]: {e:e}");
         }
     }
-    let a = lapack.transfer(w).unwrap().h;
-    let t = m32.transfer(w).unwrap();
-    assert_eq!((t.solver, t.fallback), (Solver::TwoDofKernel, None));
-    for r in 0..OUTPUTS {
-        let scale = (0..4).map(|c| a[[r, c]].norm()).fold(0.0, f64::max);
-        for c in 0..4 {
-            let d = (c64_of(t.h[[r, c]]) - a[[r, c]]).norm();
-            assert!(d <= 2e-2 * scale, "row {r} col {c}: {d:e} of {scale:e}");
-        }
-    }
+    common::assert_c32_kernel_rows(&p, off, &[1983.63], 2e-2);
 }
 
 /// No silent fallback, and no silent wrong answer. Undamped (ν = 0), the clamped interior of a

@@ -430,9 +430,7 @@ fn patterns_in_scenarios() {
 #[test]
 fn the_left_going_subspace_keeps_its_digits_where_s_is_ill_conditioned() {
     use railvib::c32;
-    use railvib::coupled::{CoupledModel, Solver, SolverChoice, OUTPUTS};
     use railvib::track::RailElement;
-    use railvib::vehicle::VehicleParams;
 
     let p = TrackParams {
         rail_mass_per_length: 160.64,
@@ -469,30 +467,5 @@ fn the_left_going_subspace_keeps_its_digits_where_s_is_ill_conditioned() {
             }
         }
     }
-    let v = VehicleParams::default();
-    let lapack = CoupledModel::<c64>::new(&v, &p, 0.0)
-        .unwrap()
-        .with_solver(SolverChoice::Lapack)
-        .unwrap();
-    let m32 = CoupledModel::<c32>::new(&v, &p, 0.0).unwrap();
-    for f in [2800.0, 2834.75, 2900.0, 3000.0] {
-        let w = 2.0 * PI * f;
-        let a = lapack.transfer(w).unwrap().h;
-        let t = m32.transfer(w).unwrap();
-        assert_eq!(
-            (t.solver, t.fallback),
-            (Solver::TwoDofKernel, None),
-            "{f} Hz"
-        );
-        for r in 0..OUTPUTS {
-            let scale = (0..4).map(|c| a[[r, c]].norm()).fold(0.0, f64::max);
-            for c in 0..4 {
-                let d = (to64(t.h[[r, c]]) - a[[r, c]]).norm();
-                assert!(
-                    d <= 2e-2 * scale,
-                    "{f} Hz row {r} col {c}: {d:e} of {scale:e}"
-                );
-            }
-        }
-    }
+    crate::common::assert_c32_kernel_rows(&p, 0.0, &[2800.0, 2834.75, 2900.0, 3000.0], 2e-2);
 }

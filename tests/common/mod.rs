@@ -64,3 +64,41 @@ macro_rules! both {
         }
     };
 }
+
+/// The c32 coupled model (default vehicle, wheelset 1 at `offset` m) answers on the two-dof
+/// kernel without a fallback at every frequency of `f_hz`, and every row of its transfer matrix
+/// is within `tol` of the c64 LAPACK path's, relative to the row's largest entry.
+pub fn assert_c32_kernel_rows(
+    p: &railvib::track::TrackParams,
+    offset: f64,
+    f_hz: &[f64],
+    tol: f64,
+) {
+    use railvib::coupled::{CoupledModel, Solver, SolverChoice, OUTPUTS};
+    let v = railvib::vehicle::VehicleParams::default();
+    let lapack = CoupledModel::<railvib::c64>::new(&v, p, offset)
+        .unwrap()
+        .with_solver(SolverChoice::Lapack)
+        .unwrap();
+    let m32 = CoupledModel::<railvib::c32>::new(&v, p, offset).unwrap();
+    for &f in f_hz {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let a = lapack.transfer(w).unwrap().h;
+        let t = m32.transfer(w).unwrap();
+        assert_eq!(
+            (t.solver, t.fallback),
+            (Solver::TwoDofKernel, None),
+            "{f} Hz"
+        );
+        for r in 0..OUTPUTS {
+            let scale = (0..4).map(|c| a[[r, c]].norm()).fold(0.0, f64::max);
+            for c in 0..4 {
+                let d = (c64_of(t.h[[r, c]]) - a[[r, c]]).norm();
+                assert!(
+                    d <= tol * scale,
+                    "{f} Hz row {r} col {c}: {d:e} of {scale:e}"
+                );
+            }
+        }
+    }
+}
