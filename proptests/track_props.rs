@@ -57,11 +57,13 @@ fn c32_refusal_justified<A: Field>(p: &TrackParams, f: f64) -> bool {
             .ok()
             .map(|(l, _)| l.iter().map(|z| c64_of(*z)).collect::<Vec<_>>())
     };
-    let (Some((l64, _)), Some(l)) = (
-        Track::<railvib::c64>::new(p).ok().and_then(eig64),
-        Track::<A>::new(p).ok().and_then(eig),
-    ) else {
+    // where c64 cannot form S either, the refusal is c64's too; where only c32 cannot, it is not
+    // justified by this rule
+    let Some((l64, _)) = Track::<railvib::c64>::new(p).ok().and_then(eig64) else {
         return true;
+    };
+    let Some(l) = Track::<A>::new(p).ok().and_then(eig) else {
+        return false;
     };
     let worst = l
         .iter()
@@ -74,19 +76,29 @@ fn c32_refusal_justified<A: Field>(p: &TrackParams, f: f64) -> bool {
     worst > 10.0 * railvib::scalar::eps::<A>().sqrt()
 }
 
-/// The waves, or a rejection of the case where c32 refuses justly ([`c32_refusal_justified`]).
-fn waves_or_justified_refusal<A: Field>(
+/// A result of the LAPACK path at `f` Hz, or a rejection of the case where c32 refuses justly
+/// ([`c32_refusal_justified`]); any other error fails the property.
+fn or_justified_refusal<A: Field, T>(
+    r: railvib::Result<T>,
     p: &TrackParams,
     f: f64,
-) -> Result<railvib::periodic::Waves<A>, TestCaseError> {
-    let t = Track::<A>::new(p).unwrap();
-    match t.cell().waves(re::<A>(2.0 * PI * f)) {
-        Ok(w) => Ok(w),
+) -> Result<T, TestCaseError> {
+    match r {
+        Ok(x) => Ok(x),
         Err(railvib::Error::Singular { .. }) if c32_refusal_justified::<A>(p, f) => Err(
             TestCaseError::reject("c32 refused where its S's eigenvalues moved beyond 10 √ε"),
         ),
         Err(e) => Err(TestCaseError::fail(format!("{f} Hz: {e}"))),
     }
+}
+
+/// The waves at `f` Hz, or a rejection where c32 refuses justly.
+fn waves_or_justified_refusal<A: Field>(
+    p: &TrackParams,
+    f: f64,
+) -> Result<railvib::periodic::Waves<A>, TestCaseError> {
+    let t = Track::<A>::new(p).unwrap();
+    or_justified_refusal::<A, _>(t.cell().waves(re::<A>(2.0 * PI * f)), p, f)
 }
 
 /// ‖S'ᵀJS' − J‖/‖S'‖² of the scaled transfer matrix.
@@ -187,15 +199,7 @@ fn reciprocity<A: Field>(
     // ν = 0 is covered too; an exact pass-band edge is a measure-zero event.
     let p = with_element(p, ne, exact);
     let t = Track::<A>::new(&p).unwrap();
-    let ch = match t.solve(2.0 * PI * f) {
-        Ok(ch) => ch,
-        Err(railvib::Error::Singular { .. }) if c32_refusal_justified::<A>(&p, f) => {
-            return Err(TestCaseError::reject(
-                "c32 refused where its S's eigenvalues moved beyond 10 √ε",
-            ))
-        }
-        Err(e) => return Err(TestCaseError::fail(format!("{f} Hz: {e}"))),
-    };
+    let ch = or_justified_refusal::<A, _>(t.solve(2.0 * PI * f), &p, f)?;
     let l = p.sleeper_spacing;
     let a = ch.prepare(&t.rail_point(x1 * l));
     let b = ch.prepare(&t.rail_point(x2 * l));

@@ -59,13 +59,13 @@ const MAX_POW: usize = 24;
 
 /// The condensed cell at one frequency: face blocks, condensed point loads, clamped-interior
 /// flexibility between the points.
-struct FaceBlocks<A: Field> {
-    kaa: M2<A>,
-    kab: M2<A>,
-    kba: M2<A>,
-    kbb: M2<A>,
-    loads: [[A; 4]; POINTS],
-    gint: [[A; POINTS]; POINTS],
+struct FaceBlocks {
+    kaa: M2<C64>,
+    kab: M2<C64>,
+    kba: M2<C64>,
+    kbb: M2<C64>,
+    loads: [[C64; 4]; POINTS],
+    gint: [[C64; POINTS]; POINTS],
 }
 
 type C64 = num_complex::Complex64;
@@ -362,13 +362,15 @@ impl<A: Field> TwoDofKernel<A> {
         // scalar code, as fast in f64 as in f32, and its waves in f32 kept ~κ(S) ε₃₂ — near an
         // undamped clamped-span resonance the face blocks cancel in S and c32 answered 6 % off
         // without declining. G is rounded to `A` once.
-        let g = self.receptance_in::<C64>(omega)?;
+        let g = self.receptance_c64(omega)?;
         Ok(g.map(|r| r.map(to_a::<A>)))
     }
 
-    /// [`receptance`](Self::receptance) in the scalar `B` (called with `Complex64`).
+    /// [`receptance`](Self::receptance) in double precision.
     #[inline]
-    fn receptance_in<B: Field>(&self, omega: f64) -> Result<[[B; POINTS]; POINTS]> {
+    fn receptance_c64(&self, omega: f64) -> Result<[[C64; POINTS]; POINTS]> {
+        use ndarray_linalg::Scalar as _;
+        use num_traits::{One as _, Zero as _};
         let sing = |what| Error::Singular { what, omega };
 
         let FaceBlocks {
@@ -378,7 +380,7 @@ impl<A: Field> TwoDofKernel<A> {
             kbb,
             loads,
             gint,
-        } = self.condense::<B>(omega)?;
+        } = self.condense(omega)?;
         // Everything below works on the face blocks divided by κ, the power of two nearest
         // ‖K_ab‖ (exact scalings): S comes out with both halves of the state O(1), the
         // dispersion coefficients (quadratic in K) stay representable — their discriminant is
@@ -397,8 +399,8 @@ impl<A: Field> TwoDofKernel<A> {
             let e = m.log2().round().clamp(-1000.0, 1000.0) as i32;
             f64::from_bits(((e + 1023) as u64) << 52)
         };
-        let unscale = re::<B>(1.0 / kappa);
-        let scaled = |k: &M2<B>| -> M2<B> {
+        let unscale = re::<C64>(1.0 / kappa);
+        let scaled = |k: &M2<C64>| -> M2<C64> {
             std::array::from_fn(|i| std::array::from_fn(|j| k[i][j].mul_real(unscale)))
         };
         let (kaa, kab, kba, kbb) = (scaled(&kaa), scaled(&kab), scaled(&kba), scaled(&kbb));
@@ -407,7 +409,7 @@ impl<A: Field> TwoDofKernel<A> {
         let sab = kab_inv;
         let sba = neg2(&add2(&kba, &mul2(&kbb, &saa)));
         let sbb = neg2(&mul2(&kbb, &kab_inv));
-        let mut s = [[B::zero(); 4]; 4];
+        let mut s = [[C64::zero(); 4]; 4];
         for i in 0..2 {
             for j in 0..2 {
                 s[i][j] = saa[i][j];
@@ -424,20 +426,20 @@ impl<A: Field> TwoDofKernel<A> {
             - (p[0][1] * r[1][0] + q[0][1] * q[1][0] + r[0][1] * p[1][0]);
         let (a2, b2, cc) = (c4, c3, c2 - c4 - c4);
         // (products and quotients by 2 and 4 as real scalings: exact, and a third of the work)
-        let half = re::<B>(0.5);
-        let disc = csqrt(b2 * b2 - (a2 * cc).mul_real(re::<B>(4.0)));
-        let qq = if (b2.conj() * disc).re() >= re::<B>(0.0) {
+        let half = re::<C64>(0.5);
+        let disc = csqrt(b2 * b2 - (a2 * cc).mul_real(re::<C64>(4.0)));
+        let qq = if (b2.conj() * disc).re() >= re::<C64>(0.0) {
             -(b2 + disc)
         } else {
             -(b2 - disc)
         }
         .mul_real(half);
-        if qq == B::zero() || a2 == B::zero() {
+        if qq == C64::zero() || a2 == C64::zero() {
             return Err(sing("dispersion quadratic"));
         }
         let lams = [qq / a2, cc / qq];
-        let four = B::from_real(re::<B>(4.0));
-        let mut mu = [B::zero(); 2];
+        let four = C64::from_real(re::<C64>(4.0));
+        let mut mu = [C64::zero(); 2];
         // the larger member of each pair, computed without cancellation: μ_small = 1/μ_big.
         // As m1 m2 = 1, |m1| ≥ |m2| exactly when |m1| ≥ 1 (either serves on the unit circle,
         // where the power flow below decides; |m1|² overflowing or underflowing still compares
@@ -453,17 +455,17 @@ impl<A: Field> TwoDofKernel<A> {
         });
         // the unit circle's width, as in `super::Waves`
         let mu_max = norm2(bigs[0]).max(norm2(bigs[1])).sqrt();
-        let tau = super::waves::unit_circle_width(crate::scalar::eps::<B>(), mu_max);
+        let tau = super::waves::unit_circle_width(crate::scalar::eps::<C64>(), mu_max);
         for (k, &big) in bigs.iter().enumerate() {
-            let small = B::one() / big;
+            let small = C64::one() / big;
             let lnr = -0.5 * norm2(big).ln();
             mu[k] = if lnr.abs() > tau {
                 small
             } else {
                 // on the unit circle: the one whose power flow (ω/2) Im(xᴴ p) is positive
-                let pick = |m: B| -> f64 {
-                    let inv_m = B::one() / m;
-                    let mm: M2<B> = std::array::from_fn(|i| {
+                let pick = |m: C64| -> f64 {
+                    let inv_m = C64::one() / m;
+                    let mm: M2<C64> = std::array::from_fn(|i| {
                         std::array::from_fn(|j| p[i][j] * inv_m + q[i][j] + r[i][j] * m)
                     });
                     let x =
@@ -482,7 +484,7 @@ impl<A: Field> TwoDofKernel<A> {
                         ),
                         x,
                     );
-                    to_f64::<B>((x[0].conj() * f[0] + x[1].conj() * f[1]).im())
+                    to_f64::<C64>((x[0].conj() * f[0] + x[1].conj() * f[1]).im())
                 };
                 if pick(small) >= pick(big) {
                     small
@@ -491,34 +493,35 @@ impl<A: Field> TwoDofKernel<A> {
                 }
             };
         }
-        let left = [B::one() / mu[0], B::one() / mu[1]];
+        let left = [C64::one() / mu[0], C64::one() / mu[1]];
         // P_a from the range of W = (S − μ₃)(S − μ₄), the right-going subspace; P_b from the
         // left-going one, the range of (S⁻¹ − μ₃)(S⁻¹ − μ₄) = −J Wᵀ J (S⁻¹ = −J Sᵀ J, as S is
         // symplectic). Both annihilate the growing waves of their matrix, which loses nothing;
         // the range of (S − μ₁)(S − μ₂) instead would annihilate S's smallest eigenvalues
-        // against its norm, ~κ(S) ε (in c32 near 3 kHz, where κ(S) ~ 3e5, it lost them all).
+        // against its norm, ~κ(S) ε (in f32 near 3 kHz, where κ(S) ~ 3e5, it lost them all).
         let s2 = mul4(&s, &s);
         let (sum, prod) = (left[0] + left[1], left[0] * left[1]);
-        let mut w = [[B::zero(); 4]; 4];
+        let mut w = [[C64::zero(); 4]; 4];
         for i in 0..4 {
             for j in 0..4 {
                 w[i][j] = s2[i][j] - sum * s[i][j];
             }
             w[i][i] += prod;
         }
-        let mut wb = [[B::zero(); 4]; 4];
-        for i in 0..2 {
-            for j in 0..2 {
-                wb[i][j] = w[j + 2][i + 2];
-                wb[i][j + 2] = -w[j][i + 2];
-                wb[i + 2][j] = -w[j + 2][i];
-                wb[i + 2][j + 2] = w[j][i];
-            }
-        }
-        let subspace = |w: &[[B; 4]; 4]| -> Option<M2<B>> {
+        let wb: [[C64; 4]; 4] = std::array::from_fn(|r| {
+            std::array::from_fn(|c| {
+                let (i, j, negate) = super::waves::symplectic_inverse_entry(2, r, c);
+                if negate {
+                    -w[i][j]
+                } else {
+                    w[i][j]
+                }
+            })
+        });
+        let subspace = |w: &[[C64; 4]; 4]| -> Option<M2<C64>> {
             let norm: [f64; 4] = std::array::from_fn(|j| {
                 (0..4)
-                    .map(|i| to_f64::<B>(w[i][j].square()))
+                    .map(|i| to_f64::<C64>(w[i][j].square()))
                     .sum::<f64>()
                     .sqrt()
             });
@@ -538,10 +541,8 @@ impl<A: Field> TwoDofKernel<A> {
             let w2m = [[w[2][j], w[2][k]], [w[3][j], w[3][k]]];
             Some(mul2(&w2m, &inv2(&w1)?))
         };
-        let pa_s = subspace(&w).ok_or_else(|| sing("wave basis X_a"))?;
-        let pb_s = subspace(&wb).ok_or_else(|| sing("wave basis X_b"))?;
-        let pa = pa_s;
-        let pb = neg2(&pb_s);
+        let pa = subspace(&w).ok_or_else(|| sing("wave basis X_a"))?;
+        let pb = neg2(&subspace(&wb).ok_or_else(|| sing("wave basis X_b"))?);
         let zbb_inv = inv2(&add2(&kbb, &pa)).ok_or_else(|| sing("K_bb + P_a"))?;
         let ta = neg2(&mul2(&zbb_inv, &kba));
         // loaded cell, Z q_w = L_w for the four wheel loads (eq. 14), with
@@ -551,7 +552,7 @@ impl<A: Field> TwoDofKernel<A> {
         // own equation for P_a; it is formed from its terms, as elimination gives it.)
         let sa = add2(&add2(&kaa, &pb), &mul2(&kab, &ta));
         let sa_inv = inv2(&sa).ok_or_else(|| sing("loaded-cell stiffness"))?;
-        let q: [([B; 2], [B; 2]); POINTS] = std::array::from_fn(|w| {
+        let q: [([C64; 2], [C64; 2]); POINTS] = std::array::from_fn(|w| {
             let l = &loads[w];
             let v = mv2(&zbb_inv, [l[2], l[3]]);
             let kv = mv2(&kab, v);
@@ -569,12 +570,12 @@ impl<A: Field> TwoDofKernel<A> {
             m
         };
         let bits = (64 - (maxd as u64).leading_zeros()) as usize;
-        let mut pow_a = [[[B::zero(); 2]; 2]; MAX_POW];
+        let mut pow_a = [[[C64::zero(); 2]; 2]; MAX_POW];
         pow_a[0] = ta;
         for k in 1..bits.max(1) {
             pow_a[k] = mul2(&pow_a[k - 1], &pow_a[k - 1]);
         }
-        let apply = |mut v: [B; 2], mut e: i64| -> [B; 2] {
+        let apply = |mut v: [C64; 2], mut e: i64| -> [C64; 2] {
             let mut k = 0;
             while e > 0 {
                 if e & 1 == 1 {
@@ -588,7 +589,7 @@ impl<A: Field> TwoDofKernel<A> {
         // reciprocity (the cell's dynamic stiffness is complex-symmetric, so G is): each pair
         // is computed once, from the load at its left point to the response at its right one
         // (T_a across the cells between), and mirrored
-        let mut g = [[B::zero(); POINTS]; POINTS];
+        let mut g = [[C64::zero(); POINTS]; POINTS];
         for i in 0..POINTS {
             for j in 0..=i {
                 let (r, c) = if self.cells[i] >= self.cells[j] {
@@ -627,7 +628,7 @@ impl<A: Field> TwoDofKernel<A> {
     /// (`K_s`, `M_c`, `Q` as stored). The static terms carry the low-frequency digits the
     /// cancellation of `D_ff − D_fi D_ii⁻¹ D_if` would cost a modal sum; `c_k` vanishes as ω².
     #[inline]
-    fn condense<B: Field>(&self, omega: f64) -> Result<FaceBlocks<B>> {
+    fn condense(&self, omega: f64) -> Result<FaceBlocks> {
         let ni = self.ni;
         let w2 = omega * omega;
         let wc = C64::new(w2, 0.0);
@@ -736,10 +737,7 @@ impl<A: Field> TwoDofKernel<A> {
                 gint[o][l] += g;
             }
         }
-        let kc = kc.map(|r| r.map(to_a::<B>));
-        let loads = loads.map(|r| r.map(to_a::<B>));
-        let gint = gint.map(|r| r.map(to_a::<B>));
-        let blk = |r0: usize, c0: usize| -> M2<B> {
+        let blk = |r0: usize, c0: usize| -> M2<C64> {
             [
                 [kc[r0][c0], kc[r0][c0 + 1]],
                 [kc[r0 + 1][c0], kc[r0 + 1][c0 + 1]],

@@ -298,16 +298,27 @@ pub(crate) fn riccati_residual<A: Field>(
     r / (fro(k.view()) + fro(kt.view()) * fro(t.view()) + fro(p.view()))
 }
 
+/// Where entry `(r, c)` of `S⁻¹ = −J Sᵀ J` comes from in a `2n × 2n` symplectic `S`: its row,
+/// its column, and whether it changes sign (`[[A, B], [C, D]]⁻¹ = [[Dᵀ, −Bᵀ], [−Cᵀ, Aᵀ]]`).
+pub(crate) fn symplectic_inverse_entry(n: usize, r: usize, c: usize) -> (usize, usize, bool) {
+    let (ri, ci) = (r % n, c % n);
+    match (r < n, c < n) {
+        (true, true) => (n + ci, n + ri, false),
+        (true, false) => (ci, n + ri, true),
+        (false, true) => (n + ci, ri, true),
+        (false, false) => (ci, ri, false),
+    }
+}
+
 /// `S⁻¹ = −J Sᵀ J` of a symplectic `S` (exact: no inversion, the entries of `S` rearranged).
 fn symplectic_inverse<A: Field>(s: &Array2<A>) -> Array2<A> {
     let n = s.nrows() / 2;
     Array2::from_shape_fn((2 * n, 2 * n), |(r, c)| {
-        let (ri, ci) = (r % n, c % n);
-        match (r < n, c < n) {
-            (true, true) => s[[n + ci, n + ri]],
-            (true, false) => -s[[ci, n + ri]],
-            (false, true) => -s[[n + ci, ri]],
-            (false, false) => s[[ci, ri]],
+        let (i, j, negate) = symplectic_inverse_entry(n, r, c);
+        if negate {
+            -s[[i, j]]
+        } else {
+            s[[i, j]]
         }
     })
 }
