@@ -216,6 +216,24 @@ fn main() {
         },
     );
     let (t_ser, t_par) = (t_ser * 1e6, t_par * 1e6);
+    // the serial sweep with the kernels' baseline copies against their AVX2 copies (the
+    // default where the processor has AVX2; bit-identical results), in back-to-back pairs
+    let avx2 = railvib::isa::vector_extensions();
+    let (t_base, t_avx, isa_speedup) = paired(
+        pairs,
+        || {
+            railvib::isa::baseline_only(|| {
+                secs(|| {
+                    black_box(sweep(&m, &grid, false).unwrap());
+                })
+            })
+        },
+        || {
+            secs(|| {
+                black_box(sweep(&m, &grid, false).unwrap());
+            })
+        },
+    );
     let (c_ser, c_par, c_speedup) = paired(
         if args.quick { 1 } else { 5 },
         || {
@@ -239,14 +257,16 @@ fn main() {
     );
     if args.json {
         println!(
-            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_one_load_case\": {t_one:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}, \"case_sweep_ms\": {{\"serial\": {:.1}, \"parallel\": {:.1}}}, \"parallel_speedup_cases\": {c_speedup:.3}, \"two_thread_ceiling\": {ceiling:.3}, \"time_domain\": {{\"newmark_step_us\": {t_step:.3}, \"steps_per_second\": {:.0}, \"monte_carlo_sample_ms\": {:.1}, \"record_60s_s\": {record_60s:.2}}}}}",
+            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_one_load_case\": {t_one:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}, \"case_sweep_ms\": {{\"serial\": {:.1}, \"parallel\": {:.1}}}, \"parallel_speedup_cases\": {c_speedup:.3}, \"two_thread_ceiling\": {ceiling:.3}, \"time_domain\": {{\"newmark_step_us\": {t_step:.3}, \"steps_per_second\": {:.0}, \"monte_carlo_sample_ms\": {:.1}, \"record_60s_s\": {record_60s:.2}}}, \"vector_extensions\": {{\"avx2\": {avx2}, \"sweep_serial_baseline_ms\": {:.3}, \"sweep_serial_ms\": {:.3}, \"speedup\": {isa_speedup:.3}}}}}",
             fems[0].1,
             t_ser / 1e3,
             t_par / 1e3,
             c_ser * 1e3,
             c_par * 1e3,
             1e6 / t_step,
-            t_sample * 1e3
+            t_sample * 1e3,
+            t_base * 1e3,
+            t_avx * 1e3
         );
         return;
     }
@@ -293,6 +313,12 @@ fn main() {
         "| serial | {:.1} |\n| parallel | {:.1} |\n| speed-up (median of pairs) | {speedup:.2} |",
         t_ser / 1e3,
         t_par / 1e3
+    );
+    println!(
+        "\n| the serial sweep's kernels compiled for | ms |\n|---|---|\n| the baseline (SSE2) | {:.1} |\n| AVX2{} | {:.1} |\n| speed-up (median of pairs; results bit-identical) | {isa_speedup:.2} |",
+        t_base * 1e3,
+        if avx2 { "" } else { " (not on this processor: the baseline again)" },
+        t_avx * 1e3
     );
     println!(
         "\n| eight cases over speed (whole scenario runs) | ms |\n|---|---|\n| serial | {:.0} |\n| parallel | {:.0} |\n| speed-up (median of pairs) | {c_speedup:.2} |",

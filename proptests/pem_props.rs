@@ -398,3 +398,50 @@ fn pseudo_response_equals_transfer_times_pseudo<A: Field>(
     Ok(())
 }
 for_both!(64, pseudo_response_equals_transfer_times_pseudo, (p in track_params(), v in vehicle_params(), ne in 1usize..5, off in 0.0..1.0f64, place in placement(), f in freq_hz(0.5, 2000.0), v_kmh in 20.0..400.0f64));
+
+/// The AVX2 copies of the per-frequency kernels (the two-dof rail kernel and the coupling,
+/// `railvib::isa`) give the baseline copies' every bit: the transfer matrix and the pseudo
+/// response, for random tracks (finite elements and the exact span), vehicles, wheel positions
+/// and frequencies. Exact equality, no tolerance: the copies run the same IEEE operations in the
+/// same order. (On a processor without AVX2 both sides are the baseline and this checks
+/// nothing more than determinism.)
+fn vector_extensions_change_no_bit<A: Field>(
+    p: railvib::track::TrackParams,
+    v: VehicleParams,
+    ne: usize,
+    exact: bool,
+    off: f64,
+    place: (f64, [f64; 4]),
+    f: f64,
+) -> Result<(), TestCaseError> {
+    let p = with_element(p, ne, exact);
+    let m = model::<A>(p, v, p.elements_per_span, off, place);
+    let w = 2.0 * PI * f;
+    let pseudo: [A; 4] = railvib::pem::pseudo_excitation_array(w, &m.lags(30.0), 1e-8);
+    let run = || (m.transfer(w), m.pseudo_response(w, &pseudo));
+    let (fast, base) = (run(), railvib::isa::baseline_only(run));
+    let bits = |z: &A| {
+        (
+            railvib::scalar::to_f64::<A>(z.re()).to_bits(),
+            railvib::scalar::to_f64::<A>(z.im()).to_bits(),
+        )
+    };
+    match (fast, base) {
+        ((Ok(t1), Ok(y1)), (Ok(t0), Ok(y0))) => {
+            prop_assert_eq!(t1.solver, t0.solver);
+            for (a, b) in t1.h.iter().zip(t0.h.iter()) {
+                prop_assert_eq!(bits(a), bits(b), "transfer at {} Hz", f);
+            }
+            for (a, b) in y1.y.iter().zip(y0.y.iter()) {
+                prop_assert_eq!(bits(a), bits(b), "pseudo response at {} Hz", f);
+            }
+        }
+        // a refusal (c32 near a resonance) must be the same refusal
+        ((t1, y1), (t0, y0)) => {
+            prop_assert_eq!(format!("{:?}", t1.err()), format!("{:?}", t0.err()));
+            prop_assert_eq!(format!("{:?}", y1.err()), format!("{:?}", y0.err()));
+        }
+    }
+    Ok(())
+}
+for_both!(64, vector_extensions_change_no_bit, (p in track_params(), v in vehicle_params(), ne in 1usize..5, exact in proptest::bool::weighted(0.25), off in 0.0..1.0f64, place in placement(), f in freq_hz(0.1, 3000.0)));

@@ -75,6 +75,7 @@ pub mod coupled;
 pub mod error;
 pub mod indices;
 pub mod irregularity;
+pub mod isa;
 mod linalg;
 #[cfg(feature = "study")]
 pub mod paper;

@@ -264,6 +264,7 @@ fn bench_report_json() {
             "parallel_speedup_cases",
             "two_thread_ceiling",
             "time_domain",
+            "vector_extensions",
         ],
     );
     let per = v["per_frequency_us"].as_object().unwrap();
@@ -300,6 +301,11 @@ fn bench_report_json() {
         "record_60s_s",
     ] {
         assert!(td[k].as_f64().unwrap() > 0.0, "time_domain.{k}");
+    }
+    let vx = &v["vector_extensions"];
+    assert!(vx["avx2"].is_boolean());
+    for k in ["sweep_serial_baseline_ms", "sweep_serial_ms", "speedup"] {
+        assert!(vx[k].as_f64().unwrap() > 0.0, "vector_extensions.{k}");
     }
     // steps per second is the step's reciprocal, to its printed digits
     let (step, rate) = (

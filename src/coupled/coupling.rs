@@ -76,7 +76,7 @@ impl<A: Field> Coupling<A> {
     /// wheelset touches only its bogie), so the wheels are eliminated first and a 6×6 Schur
     /// complement `S = A − B D⁻¹ Bᵀ` is solved for `u = −S⁻¹ B D⁻¹`; then
     /// `w = D⁻¹ − D⁻¹ Bᵀ u`. Only the couplings present in `K`, `C`, `M` are visited.
-    #[inline]
+    #[inline(always)]
     fn wheel_columns(&self, omega: f64) -> Result<[[A; WHEELS]; VEHICLE_DOFS]> {
         let sing = |what| Error::Singular { what, omega };
         let w2 = re::<A>(omega * omega);
@@ -141,7 +141,7 @@ impl<A: Field> Coupling<A> {
     }
 
     /// The contact matrix `G + H_ww + I/k_h` (eq. 22) in the leading `WHEELS` columns.
-    #[inline]
+    #[inline(always)]
     fn contact_matrix<const C: usize>(
         &self,
         hv: &[[A; WHEELS]; VEHICLE_DOFS],
@@ -170,6 +170,15 @@ impl<A: Field> Coupling<A> {
         omega: f64,
         g: &[[A; WHEELS]; WHEELS],
     ) -> Result<[[A; WHEELS]; OUTPUTS]> {
+        crate::isa::dispatch(
+            #[inline(always)]
+            || self.couple_body(omega, g),
+        )
+    }
+
+    /// [`couple`](Self::couple), compiled for the baseline and for AVX2 (see `crate::isa`).
+    #[inline(always)]
+    fn couple_body(&self, omega: f64, g: &[[A; WHEELS]; WHEELS]) -> Result<[[A; WHEELS]; OUTPUTS]> {
         let hv = self.wheel_columns(omega)?;
         // contact system (G + H_ww + I/k_h) H_f = I
         let mut a: [[A; 2 * WHEELS]; WHEELS] = self.contact_matrix(&hv, g);
@@ -219,6 +228,20 @@ impl<A: Field> Coupling<A> {
     /// As [`couple`](Self::couple).
     #[inline]
     pub(crate) fn respond(
+        &self,
+        omega: f64,
+        g: &[[A; WHEELS]; WHEELS],
+        pseudo: &[A; WHEELS],
+    ) -> Result<[A; OUTPUTS]> {
+        crate::isa::dispatch(
+            #[inline(always)]
+            || self.respond_body(omega, g, pseudo),
+        )
+    }
+
+    /// [`respond`](Self::respond), compiled for the baseline and for AVX2 (see `crate::isa`).
+    #[inline(always)]
+    fn respond_body(
         &self,
         omega: f64,
         g: &[[A; WHEELS]; WHEELS],

@@ -13,13 +13,13 @@ pub(crate) type M2<A> = [[A; 2]; 2];
 pub(crate) type M4<A> = [[A; 4]; 4];
 
 /// |re| + |im|: the pivot measure of LAPACK's complex routines (`cabs1`), without `hypot`.
-#[inline]
+#[inline(always)]
 pub(crate) fn cabs1<A: Field>(z: A) -> f64 {
     to_f64::<A>(z.re()).abs() + to_f64::<A>(z.im()).abs()
 }
 
 /// `|z|²` as `f64` (no square root).
-#[inline]
+#[inline(always)]
 pub(crate) fn norm2<A: Field>(z: A) -> f64 {
     let (x, y) = (to_f64::<A>(z.re()), to_f64::<A>(z.im()));
     x * x + y * y
@@ -28,7 +28,7 @@ pub(crate) fn norm2<A: Field>(z: A) -> f64 {
 /// The principal square root of `z` by the algebraic formula (one `hypot` and one real square
 /// root; `num_complex`'s goes through the polar form, with `atan2` and `sin_cos`):
 /// `t = √((|x| + |z|)/2)`, then `(t, y/2t)` for `x ≥ 0` and `(|y|/2t, ±t)` otherwise.
-#[inline]
+#[inline(always)]
 pub(crate) fn csqrt<A: Field>(z: A) -> A {
     let (x, y) = (to_f64::<A>(z.re()), to_f64::<A>(z.im()));
     if x == 0.0 && y == 0.0 {
@@ -43,7 +43,7 @@ pub(crate) fn csqrt<A: Field>(z: A) -> A {
     A::complex(crate::scalar::re::<A>(a), crate::scalar::re::<A>(b))
 }
 
-#[inline]
+#[inline(always)]
 pub(crate) fn mul2<A: Field>(a: &M2<A>, b: &M2<A>) -> M2<A> {
     [
         [
@@ -57,7 +57,7 @@ pub(crate) fn mul2<A: Field>(a: &M2<A>, b: &M2<A>) -> M2<A> {
     ]
 }
 
-#[inline]
+#[inline(always)]
 pub(crate) fn mv2<A: Field>(a: &M2<A>, v: [A; 2]) -> [A; 2] {
     [
         a[0][0] * v[0] + a[0][1] * v[1],
@@ -65,7 +65,7 @@ pub(crate) fn mv2<A: Field>(a: &M2<A>, v: [A; 2]) -> [A; 2] {
     ]
 }
 
-#[inline]
+#[inline(always)]
 pub(crate) fn inv2<A: Field>(a: &M2<A>) -> Option<M2<A>> {
     let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
     let scale = cabs1(a[0][0]) * cabs1(a[1][1]) + cabs1(a[0][1]) * cabs1(a[1][0]);
@@ -80,7 +80,7 @@ pub(crate) fn inv2<A: Field>(a: &M2<A>) -> Option<M2<A>> {
     ])
 }
 
-#[inline]
+#[inline(always)]
 pub(crate) fn add2<A: Field>(a: &M2<A>, b: &M2<A>) -> M2<A> {
     [
         [a[0][0] + b[0][0], a[0][1] + b[0][1]],
@@ -88,17 +88,17 @@ pub(crate) fn add2<A: Field>(a: &M2<A>, b: &M2<A>) -> M2<A> {
     ]
 }
 
-#[inline]
+#[inline(always)]
 pub(crate) fn neg2<A: Field>(a: &M2<A>) -> M2<A> {
     [[-a[0][0], -a[0][1]], [-a[1][0], -a[1][1]]]
 }
 
-#[inline]
+#[inline(always)]
 pub(crate) fn t2<A: Field>(a: &M2<A>) -> M2<A> {
     [[a[0][0], a[1][0]], [a[0][1], a[1][1]]]
 }
 
-#[inline]
+#[inline(always)]
 pub(crate) fn mul4<A: Field>(a: &M4<A>, b: &M4<A>) -> M4<A> {
     let mut c = [[A::zero(); 4]; 4];
     for i in 0..4 {
@@ -115,7 +115,7 @@ pub(crate) fn mul4<A: Field>(a: &M4<A>, b: &M4<A>) -> M4<A> {
 /// In-place LU with partial pivoting of the leading `R × R` block, then solves for the `C − R`
 /// right-hand sides stored as its columns `R..C`. Returns false on a (numerically) zero pivot.
 /// The sizes are constants, so the loops are the compiler's to unroll.
-#[inline]
+#[inline(always)]
 pub(crate) fn lu_solve<A: Field, const R: usize, const C: usize>(a: &mut [[A; C]; R]) -> bool {
     let (n, m) = (R, C - R);
     // reciprocal pivots, reused by the back substitution (a multiplication instead of a

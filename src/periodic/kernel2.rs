@@ -362,12 +362,16 @@ impl<A: Field> TwoDofKernel<A> {
         // scalar code, as fast in f64 as in f32, and its waves in f32 kept ~κ(S) ε₃₂ — near an
         // undamped clamped-span resonance the face blocks cancel in S and c32 answered 6 % off
         // without declining. G is rounded to `A` once.
-        let g = self.receptance_c64(omega)?;
+        // (compiled twice, for the baseline and for AVX2: bit-identical, see `crate::isa`)
+        let g = crate::isa::dispatch(
+            #[inline(always)]
+            || self.receptance_c64(omega),
+        )?;
         Ok(g.map(|r| r.map(to_a::<A>)))
     }
 
     /// [`receptance`](Self::receptance) in double precision.
-    #[inline]
+    #[inline(always)]
     fn receptance_c64(&self, omega: f64) -> Result<[[C64; POINTS]; POINTS]> {
         use ndarray_linalg::Scalar as _;
         use num_traits::{One as _, Zero as _};
@@ -401,7 +405,10 @@ impl<A: Field> TwoDofKernel<A> {
         };
         let unscale = re::<C64>(1.0 / kappa);
         let scaled = |k: &M2<C64>| -> M2<C64> {
-            std::array::from_fn(|i| std::array::from_fn(|j| k[i][j].mul_real(unscale)))
+            [
+                [k[0][0].mul_real(unscale), k[0][1].mul_real(unscale)],
+                [k[1][0].mul_real(unscale), k[1][1].mul_real(unscale)],
+            ]
         };
         let (kaa, kab, kba, kbb) = (scaled(&kaa), scaled(&kab), scaled(&kba), scaled(&kbb));
         let kab_inv = inv2(&kab).ok_or_else(|| sing("K_ab"))?;
@@ -444,15 +451,12 @@ impl<A: Field> TwoDofKernel<A> {
         // As m1 m2 = 1, |m1| ≥ |m2| exactly when |m1| ≥ 1 (either serves on the unit circle,
         // where the power flow below decides; |m1|² overflowing or underflowing still compares
         // right).
-        let bigs = lams.map(|lam| {
+        let mut bigs = [C64::zero(); 2];
+        for (big, lam) in bigs.iter_mut().zip(lams) {
             let sq = csqrt(lam * lam - four);
             let (m1, m2) = ((lam + sq).mul_real(half), (lam - sq).mul_real(half));
-            if norm2(m1) >= 1.0 {
-                m1
-            } else {
-                m2
-            }
-        });
+            *big = if norm2(m1) >= 1.0 { m1 } else { m2 };
+        }
         // the unit circle's width, as in `super::Waves`
         let mu_max = norm2(bigs[0]).max(norm2(bigs[1])).sqrt();
         let tau = super::waves::unit_circle_width(crate::scalar::eps::<C64>(), mu_max);
@@ -463,30 +467,8 @@ impl<A: Field> TwoDofKernel<A> {
                 small
             } else {
                 // on the unit circle: the one whose power flow (ω/2) Im(xᴴ p) is positive
-                let pick = |m: C64| -> f64 {
-                    let inv_m = C64::one() / m;
-                    let mm: M2<C64> = std::array::from_fn(|i| {
-                        std::array::from_fn(|j| p[i][j] * inv_m + q[i][j] + r[i][j] * m)
-                    });
-                    let x =
-                        if cabs1(mm[0][0]) + cabs1(mm[0][1]) >= cabs1(mm[1][0]) + cabs1(mm[1][1]) {
-                            [-mm[0][1], mm[0][0]]
-                        } else {
-                            [mm[1][1], -mm[1][0]]
-                        };
-                    let f = mv2(
-                        &add2(
-                            &kaa,
-                            &[
-                                [kab[0][0] * m, kab[0][1] * m],
-                                [kab[1][0] * m, kab[1][1] * m],
-                            ],
-                        ),
-                        x,
-                    );
-                    to_f64::<C64>((x[0].conj() * f[0] + x[1].conj() * f[1]).im())
-                };
-                if pick(small) >= pick(big) {
+                if power_flow(&[p, q, r, kaa, kab], small) >= power_flow(&[p, q, r, kaa, kab], big)
+                {
                     small
                 } else {
                     big
@@ -518,29 +500,6 @@ impl<A: Field> TwoDofKernel<A> {
                 }
             })
         });
-        let subspace = |w: &[[C64; 4]; 4]| -> Option<M2<C64>> {
-            let norm: [f64; 4] = std::array::from_fn(|j| {
-                (0..4)
-                    .map(|i| to_f64::<C64>(w[i][j].square()))
-                    .sum::<f64>()
-                    .sqrt()
-            });
-            let mut best = (0usize, 1usize, -1.0);
-            for j in 0..4 {
-                for k in (j + 1)..4 {
-                    let det = w[0][j] * w[1][k] - w[0][k] * w[1][j];
-                    let sc = norm[j] * norm[k];
-                    let v = if sc > 0.0 { cabs1(det) / sc } else { 0.0 };
-                    if v > best.2 {
-                        best = (j, k, v);
-                    }
-                }
-            }
-            let (j, k, _) = best;
-            let w1 = [[w[0][j], w[0][k]], [w[1][j], w[1][k]]];
-            let w2m = [[w[2][j], w[2][k]], [w[3][j], w[3][k]]];
-            Some(mul2(&w2m, &inv2(&w1)?))
-        };
         let pa = subspace(&w).ok_or_else(|| sing("wave basis X_a"))?;
         let pb = neg2(&subspace(&wb).ok_or_else(|| sing("wave basis X_b"))?);
         let zbb_inv = inv2(&add2(&kbb, &pa)).ok_or_else(|| sing("K_bb + P_a"))?;
@@ -552,14 +511,14 @@ impl<A: Field> TwoDofKernel<A> {
         // own equation for P_a; it is formed from its terms, as elimination gives it.)
         let sa = add2(&add2(&kaa, &pb), &mul2(&kab, &ta));
         let sa_inv = inv2(&sa).ok_or_else(|| sing("loaded-cell stiffness"))?;
-        let q: [([C64; 2], [C64; 2]); POINTS] = std::array::from_fn(|w| {
-            let l = &loads[w];
+        let mut q = [([C64::zero(); 2], [C64::zero(); 2]); POINTS];
+        for (qw, l) in q.iter_mut().zip(&loads) {
             let v = mv2(&zbb_inv, [l[2], l[3]]);
             let kv = mv2(&kab, v);
             let qa = mv2(&sa_inv, [l[0] - kv[0], l[1] - kv[1]]);
             let tq = mv2(&ta, qa);
-            (qa, [v[0] + tq[0], v[1] + tq[1]])
-        });
+            *qw = (qa, [v[0] + tq[0], v[1] + tq[1]]);
+        }
         let maxd = {
             let mut m = 0i64;
             for i in 0..POINTS {
@@ -575,17 +534,6 @@ impl<A: Field> TwoDofKernel<A> {
         for k in 1..bits.max(1) {
             pow_a[k] = mul2(&pow_a[k - 1], &pow_a[k - 1]);
         }
-        let apply = |mut v: [C64; 2], mut e: i64| -> [C64; 2] {
-            let mut k = 0;
-            while e > 0 {
-                if e & 1 == 1 {
-                    v = mv2(&pow_a[k], v);
-                }
-                e >>= 1;
-                k += 1;
-            }
-            v
-        };
         // reciprocity (the cell's dynamic stiffness is complex-symmetric, so G is): each pair
         // is computed once, from the load at its left point to the response at its right one
         // (T_a across the cells between), and mirrored
@@ -605,7 +553,7 @@ impl<A: Field> TwoDofKernel<A> {
                     (l[0] * qa[0] + l[1] * qa[1] + l[2] * qb[0] + l[3] * qb[1]).mul_real(unscale)
                         + gint[r][c]
                 } else {
-                    let ul = apply(qb, dd - 1);
+                    let ul = apply_power(&pow_a, qb, dd - 1);
                     let ur = mv2(&ta, ul);
                     (l[0] * ul[0] + l[1] * ul[1] + l[2] * ur[0] + l[3] * ur[1]).mul_real(unscale)
                 };
@@ -627,7 +575,7 @@ impl<A: Field> TwoDofKernel<A> {
     /// ```
     /// (`K_s`, `M_c`, `Q` as stored). The static terms carry the low-frequency digits the
     /// cancellation of `D_ff − D_fi D_ii⁻¹ D_if` would cost a modal sum; `c_k` vanishes as ω².
-    #[inline]
+    #[inline(always)]
     fn condense(&self, omega: f64) -> Result<FaceBlocks> {
         let ni = self.ni;
         let w2 = omega * omega;
@@ -752,4 +700,75 @@ impl<A: Field> TwoDofKernel<A> {
             gint,
         })
     }
+}
+
+/// The power flow `(ω/2) Im(xᴴ p)` of the wave `μ = m` (up to the factor ω/2), `x` its
+/// amplitude from the dispersion matrix `P/m + Q + R m` (`k = [P, Q, R, K_aa, K_ab]`), `p` the
+/// face force `(K_aa + K_ab m) x`.
+#[inline(always)]
+fn power_flow(k: &[M2<C64>; 5], m: C64) -> f64 {
+    let [p, q, r, kaa, kab] = k;
+    let inv_m = C64::new(1.0, 0.0) / m;
+    let mut mm = [[C64::new(0.0, 0.0); 2]; 2];
+    for i in 0..2 {
+        for j in 0..2 {
+            mm[i][j] = p[i][j] * inv_m + q[i][j] + r[i][j] * m;
+        }
+    }
+    let x = if cabs1(mm[0][0]) + cabs1(mm[0][1]) >= cabs1(mm[1][0]) + cabs1(mm[1][1]) {
+        [-mm[0][1], mm[0][0]]
+    } else {
+        [mm[1][1], -mm[1][0]]
+    };
+    let f = mv2(
+        &add2(
+            kaa,
+            &[
+                [kab[0][0] * m, kab[0][1] * m],
+                [kab[1][0] * m, kab[1][1] * m],
+            ],
+        ),
+        x,
+    );
+    (x[0].conj() * f[0] + x[1].conj() * f[1]).im
+}
+
+/// `W₂ W₁⁻¹` from the pair of columns of `w` whose top 2×2 block is the best conditioned
+/// (largest |det| against the columns' norms): the stiffness of the subspace `w` spans.
+#[inline(always)]
+fn subspace(w: &[[C64; 4]; 4]) -> Option<M2<C64>> {
+    let mut norm = [0.0f64; 4];
+    for (j, n) in norm.iter_mut().enumerate() {
+        *n = (w[0][j].norm_sqr() + w[1][j].norm_sqr() + w[2][j].norm_sqr() + w[3][j].norm_sqr())
+            .sqrt();
+    }
+    let mut best = (0usize, 1usize, -1.0);
+    for j in 0..4 {
+        for k in (j + 1)..4 {
+            let det = w[0][j] * w[1][k] - w[0][k] * w[1][j];
+            let sc = norm[j] * norm[k];
+            let v = if sc > 0.0 { cabs1(det) / sc } else { 0.0 };
+            if v > best.2 {
+                best = (j, k, v);
+            }
+        }
+    }
+    let (j, k, _) = best;
+    let w1 = [[w[0][j], w[0][k]], [w[1][j], w[1][k]]];
+    let w2m = [[w[2][j], w[2][k]], [w[3][j], w[3][k]]];
+    Some(mul2(&w2m, &inv2(&w1)?))
+}
+
+/// `T^e v` by the binary powers `pow[k] = T^(2^k)`.
+#[inline(always)]
+fn apply_power(pow: &[M2<C64>; MAX_POW], mut v: [C64; 2], mut e: i64) -> [C64; 2] {
+    let mut k = 0;
+    while e > 0 {
+        if e & 1 == 1 {
+            v = mv2(&pow[k], v);
+        }
+        e >>= 1;
+        k += 1;
+    }
+    v
 }
