@@ -77,7 +77,7 @@ impl<A: Field> Coupling<A> {
     /// complement `S = A − B D⁻¹ Bᵀ` is solved for `u = −S⁻¹ B D⁻¹`; then
     /// `w = D⁻¹ − D⁻¹ Bᵀ u`. Only the couplings present in `K`, `C`, `M` are visited.
     #[inline(always)]
-    fn wheel_columns(&self, omega: f64) -> Result<[[A; WHEELS]; VEHICLE_DOFS]> {
+    fn wheel_columns(&self, omega: f64, hv: &mut [[A; WHEELS]; VEHICLE_DOFS]) -> Result<()> {
         let sing = |what| Error::Singular { what, omega };
         let w2 = re::<A>(omega * omega);
         let om = re::<A>(omega);
@@ -121,7 +121,6 @@ impl<A: Field> Coupling<A> {
         if !lu_solve(&mut sch) {
             return Err(sing("vehicle dynamic stiffness"));
         }
-        let mut hv = [[A::zero(); WHEELS]; VEHICLE_DOFS];
         for r in 0..n6 {
             for k in 0..WHEELS {
                 hv[r][k] = sch[r][n6 + k];
@@ -137,7 +136,7 @@ impl<A: Field> Coupling<A> {
             }
             hv[n6 + i][i] += dinv[i];
         }
-        Ok(hv)
+        Ok(())
     }
 
     /// The contact matrix `G + H_ww + I/k_h` (eq. 22) in the leading `WHEELS` columns.
@@ -179,7 +178,8 @@ impl<A: Field> Coupling<A> {
     /// [`couple`](Self::couple), compiled for the baseline and for AVX2 (see `crate::isa`).
     #[inline(always)]
     fn couple_body(&self, omega: f64, g: &[[A; WHEELS]; WHEELS]) -> Result<[[A; WHEELS]; OUTPUTS]> {
-        let hv = self.wheel_columns(omega)?;
+        let mut hv = [[A::zero(); WHEELS]; VEHICLE_DOFS];
+        self.wheel_columns(omega, &mut hv)?;
         // contact system (G + H_ww + I/k_h) H_f = I
         let mut a: [[A; 2 * WHEELS]; WHEELS] = self.contact_matrix(&hv, g);
         for i in 0..WHEELS {
@@ -247,7 +247,8 @@ impl<A: Field> Coupling<A> {
         g: &[[A; WHEELS]; WHEELS],
         pseudo: &[A; WHEELS],
     ) -> Result<[A; OUTPUTS]> {
-        let hv = self.wheel_columns(omega)?;
+        let mut hv = [[A::zero(); WHEELS]; VEHICLE_DOFS];
+        self.wheel_columns(omega, &mut hv)?;
         let mut a: [[A; WHEELS + 1]; WHEELS] = self.contact_matrix(&hv, g);
         for i in 0..WHEELS {
             a[i][WHEELS] = pseudo[i];

@@ -125,7 +125,7 @@ impl<A: Field> RailReceptance<A> for SymplecticRail<A> {
             },
             None => (self.by_lapack(omega)?, Solver::Lapack, None),
         };
-        finite(g, omega)?;
+        finite(&g, omega)?;
         Ok(RailSolution {
             g,
             solver,
@@ -170,7 +170,7 @@ impl<A: Field> RailReceptance<A> for crate::track::fem::FemTrack<A> {
             });
         }
         let g = std::array::from_fn(|i| std::array::from_fn(|j| m[[i, j]]));
-        finite(g, omega)?;
+        finite(&g, omega)?;
         Ok(RailSolution {
             g,
             solver: Solver::BandedFem,
@@ -183,8 +183,15 @@ impl<A: Field> RailReceptance<A> for crate::track::fem::FemTrack<A> {
     }
 }
 
-fn finite<A: Field>(g: ContactReceptance<A>, omega: f64) -> Result<()> {
-    if g.iter().flatten().all(|&z| crate::scalar::finite(z)) {
+fn finite<A: Field>(g: &ContactReceptance<A>, omega: f64) -> Result<()> {
+    // x·0 is 0 for a finite x and NaN for ±∞ or NaN, so the sum is 0 exactly when every part
+    // is finite (no branch per entry)
+    let zero = crate::scalar::re::<A>(0.0);
+    let s = g
+        .iter()
+        .flatten()
+        .fold(zero, |s, z| s + z.re() * zero + z.im() * zero);
+    if num_traits::Zero::is_zero(&s) {
         Ok(())
     } else {
         Err(Error::NonFinite {
@@ -236,7 +243,7 @@ impl<A: Field> RailReceptance<A> for PatternRail<A> {
         let pts: Vec<_> = self.points.iter().map(|p| chain.prepare(p)).collect();
         let g =
             std::array::from_fn(|i| std::array::from_fn(|j| chain.receptance(&pts[i], &pts[j])));
-        finite(g, omega)?;
+        finite(&g, omega)?;
         Ok(RailSolution {
             g,
             solver,

@@ -124,8 +124,8 @@ pub(crate) fn lu_solve<A: Field, const R: usize, const C: usize>(a: &mut [[A; C]
     for k in 0..n {
         let mut p = k;
         let mut best = cabs1(a[k][k]);
-        for (i, row) in a.iter().enumerate().take(n).skip(k + 1) {
-            let v = cabs1(row[k]);
+        for i in (k + 1)..n {
+            let v = cabs1(a[i][k]);
             if v > best {
                 best = v;
                 p = i;
