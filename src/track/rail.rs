@@ -217,11 +217,13 @@ fn scaled_roots(s: &RailSection, l: f64, omega: f64, eta: c64) -> [c64; 2] {
 /// The coefficients `(b, c)` of the nondimensional dispersion relation `ŝ⁴ + b ŝ² + c = 0`
 /// (`b = γλ + ερ̂`, `c = ελ(ρ̂γ − 1)`), from the scaled parameters `(λ, ρ̂, γ, ε)`: also the
 /// Cayley–Hamilton relation `Â⁴ = −bÂ² − cI` of the span's state matrix.
+#[inline(always)]
 fn dispersion((lam, rho, gam, eps): (c64, c64, c64, c64)) -> (c64, c64) {
     (gam * lam + eps * rho, eps * lam * (rho * gam - 1.0))
 }
 
 /// [`scaled_roots`] from the scaled parameters `(λ, ρ̂, γ, ε)`.
+#[inline(always)]
 fn roots_of(sc: (c64, c64, c64, c64)) -> [c64; 2] {
     let (b, c) = dispersion(sc);
     let disc = (b * b - c * 4.0).sqrt();
@@ -238,6 +240,7 @@ fn roots_of(sc: (c64, c64, c64, c64)) -> [c64; 2] {
     }
 }
 
+#[inline(always)]
 fn scaled(s: &RailSection, l: f64, omega: f64, eta: c64) -> (c64, c64, c64, c64) {
     let ei = s.bending_stiffness;
     let w2 = omega * omega;
@@ -251,6 +254,7 @@ fn scaled(s: &RailSection, l: f64, omega: f64, eta: c64) -> (c64, c64, c64, c64)
 }
 
 /// Inverse of a 4×4 complex matrix by Gauss–Jordan with partial pivoting (`None` if singular).
+#[inline(always)]
 fn inv4(a: [[c64; 4]; 4]) -> Option<[[c64; 4]; 4]> {
     let mut m = a;
     let mut inv = [[c64::new(0.0, 0.0); 4]; 4];
@@ -285,6 +289,7 @@ fn inv4(a: [[c64; 4]; 4]) -> Option<[[c64; 4]; 4]> {
     Some(inv)
 }
 
+#[inline(always)]
 fn mul4(a: &[[c64; 4]; 4], b: &[[c64; 4]; 4]) -> [[c64; 4]; 4] {
     std::array::from_fn(|i| {
         std::array::from_fn(|j| {
@@ -337,6 +342,7 @@ pub fn clamped_span_receptance(
     finite(&[g]).then_some(g)
 }
 
+#[inline(always)]
 fn finite(z: &[c64]) -> bool {
     z.iter().all(|z| z.re.is_finite() && z.im.is_finite())
 }
@@ -360,6 +366,7 @@ struct Series {
 
 impl Series {
     /// From `Â⁴ = −b Â² − c I`, for `|ŝ| ≤ smax` (the terms fall as `smaxⁿ/n!`).
+    #[inline(always)]
     fn new(b: c64, c: c64, smax: f64) -> Self {
         let zero = c64::new(0.0, 0.0);
         let mut out = Self {
@@ -389,7 +396,7 @@ impl Series {
     }
 
     /// `α_k(x̂)`, k = 0..4 (Horner in `x̂²`).
-    #[inline]
+    #[inline(always)]
     fn alpha(&self, x: f64) -> [c64; 4] {
         let y = x * x;
         let (mut e, mut o) = (self.even[self.m - 1], self.odd[self.m - 1]);
@@ -484,7 +491,7 @@ impl SpanPoint {
 impl SpanAtFrequency {
     /// The span of length `l` (m) of section `s` at `omega` (rad/s, ≥ 0), stiffnesses times
     /// `eta`. `None` where the span clamped at both ends resonates or `D` is not finite.
-    #[inline]
+    #[inline(always)]
     pub fn new(s: &RailSection, l: f64, omega: f64, eta: c64) -> Option<Self> {
         let sc = scaled(s, l, omega, eta);
         let (lam, _, gam, eps) = sc;
@@ -616,7 +623,7 @@ impl SpanAtFrequency {
     }
 
     /// The point at `xi ∈ [0, l]` (m): its shape functions and what its clamped response needs.
-    #[inline]
+    #[inline(always)]
     pub fn point(&self, xi: f64) -> SpanPoint {
         let x = xi / self.l;
         let sq = [1.0, self.l, 1.0, self.l];
@@ -693,6 +700,7 @@ impl SpanAtFrequency {
 
     /// The deflection (m) at `obs` under a unit point force at `load`, both ends of the span
     /// clamped (m/N; as [`clamped_span_receptance`]).
+    #[inline(always)]
     pub fn clamped(&self, obs: &SpanPoint, load: &SpanPoint) -> c64 {
         match &self.form {
             Form::Series { q, gam, col3, .. } => {
@@ -721,6 +729,7 @@ impl SpanAtFrequency {
 /// Column 3 of `T = Σ_k a_k Â^k` (the state under a unit `V̂` at 0) from the `α_k` in `a`:
 /// column 3 of `I` and `Â` are `(0, 0, 0, 1)` and `(γ, 0, −1, 0)`, those of `Â²`, `Â³` in
 /// `col3`.
+#[inline(always)]
 fn series_col3(a: [c64; 4], gam: c64, col3: &[[c64; 4]; 2]) -> [c64; 4] {
     let mut c: [c64; 4] = std::array::from_fn(|r| a[2] * col3[0][r] + a[3] * col3[1][r]);
     c[0] += a[1] * gam;
@@ -730,6 +739,7 @@ fn series_col3(a: [c64; 4], gam: c64, col3: &[[c64; 4]; 2]) -> [c64; 4] {
 }
 
 /// The unit end displacements `q̂ = e_k` as `(u0, u1)`, `u = (w, θ̂)`.
+#[inline(always)]
 fn unit_ends(k: usize) -> ([c64; 2], [c64; 2]) {
     let (z, o) = (c64::new(0.0, 0.0), c64::new(1.0, 0.0));
     match k {
@@ -745,6 +755,7 @@ fn unit_ends(k: usize) -> ([c64; 2], [c64; 2]) {
 /// (`u = (w, θ̂)`, `p = (M̂, V̂)`), and `T_up⁻¹`. `None` where `T_up` is singular (a
 /// clamped-span resonance).
 #[allow(clippy::type_complexity)]
+#[inline(always)]
 fn initial_states(t: &[[c64; 4]; 4]) -> Option<([[c64; 4]; 4], [[c64; 2]; 2])> {
     let det = t[0][2] * t[1][3] - t[0][3] * t[1][2];
     let rd = c64::new(1.0, 0.0) / det;
@@ -769,6 +780,7 @@ fn initial_states(t: &[[c64; 4]; 4]) -> Option<([[c64; 4]; 4], [[c64; 2]; 2])> {
 }
 
 /// The nondimensional state matrix `Â` of the span.
+#[inline(always)]
 fn state_matrix((lam, rho, gam, eps): (c64, c64, c64, c64)) -> [[c64; 4]; 4] {
     let (z, o) = (c64::new(0.0, 0.0), c64::new(1.0, 0.0));
     [
@@ -780,6 +792,7 @@ fn state_matrix((lam, rho, gam, eps): (c64, c64, c64, c64)) -> [[c64; 4]; 4] {
 }
 
 /// `Â B` for the sparse `Â` of [`state_matrix`] (two entries per row at most).
+#[inline(always)]
 fn state_times((lam, rho, gam, eps): (c64, c64, c64, c64), b: &[[c64; 4]; 4]) -> [[c64; 4]; 4] {
     std::array::from_fn(|j| match j {
         0 => std::array::from_fn(|c| b[1][c] + gam * b[3][c]),
@@ -810,6 +823,26 @@ impl crate::periodic::ExactSpan for ExactRailSpan {
         clamped_span_receptance(&self.section, self.length, x, xi, omega, eta)
     }
     fn evaluate(
+        &self,
+        omega: f64,
+        eta: c64,
+        xs: &[f64],
+        pairs: &[(usize, usize)],
+        shapes: &mut [[c64; 4]],
+        clamped: &mut [c64],
+    ) -> Option<[[c64; 4]; 4]> {
+        // compiled for the baseline and for AVX2 (bit-identical, see `crate::isa`)
+        crate::isa::dispatch(
+            #[inline(always)]
+            || self.evaluate_body(omega, eta, xs, pairs, shapes, clamped),
+        )
+    }
+}
+
+impl ExactRailSpan {
+    /// [`crate::periodic::ExactSpan::evaluate`].
+    #[inline(always)]
+    fn evaluate_body(
         &self,
         omega: f64,
         eta: c64,
