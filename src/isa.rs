@@ -30,6 +30,13 @@ pub fn set_vector_extensions(allowed: bool) {
 
 /// Runs `f` with the baseline copies only on the calling thread (not on threads `f` starts):
 /// what the comparison of the two copies needs, whatever other threads do meanwhile.
+///
+/// ```
+/// use railvib::isa::{baseline_only, vector_extensions};
+/// let outside = vector_extensions(); // true on a processor with AVX2
+/// assert!(!baseline_only(vector_extensions));
+/// assert_eq!(vector_extensions(), outside); // restored on return
+/// ```
 pub fn baseline_only<R>(f: impl FnOnce() -> R) -> R {
     struct Restore(bool);
     impl Drop for Restore {
