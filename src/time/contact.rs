@@ -455,9 +455,8 @@ impl ContactSystem {
             xm[i] = c1 * st.u[i] + c2 * st.v[i] + st.a[i];
             xc[i] = 2.0 / h * st.u[i] + st.v[i];
         }
-        rhs.iter_mut().for_each(|v| *v = 0.0);
         self.mb
-            .apply_pair(&xm[..nt], &self.cb, &xc[..nt], &mut rhs[..nt]);
+            .set_pair(&xm[..nt], &self.cb, &xc[..nt], &mut rhs[..nt]);
         for rr in 0..VEHICLE_DOFS {
             rhs[nt + rr] = (0..VEHICLE_DOFS)
                 .map(|k| self.vm[rr][k] * xm[nt + k] + self.vc[rr][k] * xc[nt + k])

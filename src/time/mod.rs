@@ -98,8 +98,11 @@ pub fn newmark_step<S: NewmarkSystem + ?Sized>(sys: &S, state: &mut State, f_nex
     let (c1, c2) = (4.0 / (h * h), 4.0 / h);
     WORK.with(|w| {
         let mut w = w.borrow_mut();
-        w.clear();
-        w.resize(4 * n, 0.0);
+        // every entry is written before it is read (no zeroing per step)
+        if w.len() != 4 * n {
+            w.clear();
+            w.resize(4 * n, 0.0);
+        }
         let (xm, rest) = w.split_at_mut(n);
         let (xc, rest) = rest.split_at_mut(n);
         let (rhs, tmp) = rest.split_at_mut(n);
@@ -164,18 +167,66 @@ impl SymBand {
             self.a[i * (self.kl + 1) + (i - j)]
         }
     }
-    /// `y += A x + B z` for `B` of the same band structure (one pass over both).
-    fn apply_pair(&self, x: &[f64], b: &SymBand, z: &[f64], y: &mut [f64]) {
-        let w = self.kl + 1;
-        for i in 0..self.n {
-            let (ra, rb) = (&self.a[i * w..(i + 1) * w], &b.a[i * w..(i + 1) * w]);
-            let mut yi = ra[0] * x[i] + rb[0] * z[i];
-            for d in 1..w.min(i + 1) {
-                let (va, vb) = (ra[d], rb[d]);
-                yi += va * x[i - d] + vb * z[i - d];
-                y[i - d] += va * x[i] + vb * z[i];
+    /// `y = A x + B z` for `B` of the same band structure (one pass over both), row by row
+    /// gathering the lower band's terms and then the upper band's (no read-modify-write of `y`
+    /// per term). The usual band widths run with the width a constant (loops unrolled).
+    fn set_pair(&self, x: &[f64], b: &SymBand, z: &[f64], y: &mut [f64]) {
+        match self.kl + 1 {
+            6 => self.set_pair_w::<6>(x, b, z, y),
+            8 => self.set_pair_w::<8>(x, b, z, y),
+            10 => self.set_pair_w::<10>(x, b, z, y),
+            12 => self.set_pair_w::<12>(x, b, z, y),
+            _ => self.set_pair_rows(0, self.n, x, b, z, y),
+        }
+    }
+
+    /// [`set_pair`](Self::set_pair) for the band width `W = kl + 1`: rows whose band lies
+    /// inside the matrix with `W` a constant, the first and last `W − 1` by the general loop.
+    fn set_pair_w<const W: usize>(&self, x: &[f64], b: &SymBand, z: &[f64], y: &mut [f64]) {
+        let n = self.n;
+        if n < 2 * W {
+            return self.set_pair_rows(0, n, x, b, z, y);
+        }
+        self.set_pair_rows(0, W - 1, x, b, z, y);
+        for i in (W - 1)..(n + 1 - W) {
+            // the rows' stored bands from row i (the upper band reaches row i + W − 1)
+            let (ua, ub) = (&self.a[i * W..i * W + W * W], &b.a[i * W..i * W + W * W]);
+            let (xs, zs) = (&x[i + 1 - W..i + W], &z[i + 1 - W..i + W]);
+            let c = W - 1; // x[i] in xs
+            let mut yi = ua[0] * xs[c] + ub[0] * zs[c];
+            for d in 1..W {
+                yi += ua[d] * xs[c - d] + ub[d] * zs[c - d];
             }
-            y[i] += yi;
+            for d in 1..W {
+                yi += ua[d * (W + 1)] * xs[c + d] + ub[d * (W + 1)] * zs[c + d];
+            }
+            y[i] = yi;
+        }
+        self.set_pair_rows(n + 1 - W, n, x, b, z, y);
+    }
+
+    /// [`set_pair`](Self::set_pair) on the rows `r0..r1`, any band width.
+    fn set_pair_rows(
+        &self,
+        r0: usize,
+        r1: usize,
+        x: &[f64],
+        b: &SymBand,
+        z: &[f64],
+        y: &mut [f64],
+    ) {
+        let (w, n) = (self.kl + 1, self.n);
+        for i in r0..r1 {
+            let mut yi = self.a[i * w] * x[i] + b.a[i * w] * z[i];
+            for d in 1..w.min(i + 1) {
+                yi += self.a[i * w + d] * x[i - d] + b.a[i * w + d] * z[i - d];
+            }
+            // the upper band: entry (i, i + d) is stored at (i + d) w + d
+            for d in 1..w.min(n - i) {
+                let k = (i + d) * w + d;
+                yi += self.a[k] * x[i + d] + b.a[k] * z[i + d];
+            }
+            y[i] = yi;
         }
     }
     /// `y += A x`.
@@ -216,19 +267,91 @@ impl SymBand {
         self.inv_diag = (0..self.n).map(|i| 1.0 / self.a[i * w]).collect();
         Ok(self)
     }
-    /// Solves `L Lᵀ x = b` in place (after [`cholesky`](Self::cholesky)).
+    /// Solves `L Lᵀ x = b` in place (after [`cholesky`](Self::cholesky)). Each row's terms
+    /// are summed farthest first, so that the one on the row just solved comes last: the
+    /// substitutions' chain from row to row is one product and one difference, not the whole
+    /// band's sum (it bounded the time step). The usual band widths run with the width a
+    /// constant.
     fn solve(&self, b: &mut [f64]) {
-        let w = self.kl + 1;
-        for i in 0..self.n {
+        match self.kl + 1 {
+            6 => self.solve_w::<6>(b),
+            8 => self.solve_w::<8>(b),
+            10 => self.solve_w::<10>(b),
+            12 => self.solve_w::<12>(b),
+            _ => {
+                self.forward_rows(0, self.n, b);
+                self.backward_rows(0, self.n, b);
+            }
+        }
+    }
+
+    /// [`solve`](Self::solve) for the band width `W = kl + 1`.
+    fn solve_w<const W: usize>(&self, b: &mut [f64]) {
+        let n = self.n;
+        if n < 2 * W {
+            self.forward_rows(0, n, b);
+            return self.backward_rows(0, n, b);
+        }
+        self.forward_rows(0, W - 1, b);
+        // the last W − 1 values solved, newest first, kept in registers: reloading the one
+        // just stored (the compiler pairs it with its neighbour in one 16-byte load) defeats
+        // store-to-load forwarding and stalled every row
+        let mut win = [0.0; W];
+        for k in 0..W - 1 {
+            win[k] = b[W - 2 - k];
+        }
+        for i in (W - 1)..n {
+            let l = &self.a[i * W..(i + 1) * W];
             let mut s = b[i];
-            for d in 1..w.min(i + 1) {
+            for d in (1..W).rev() {
+                s -= l[d] * win[d - 1];
+            }
+            let v = s * self.inv_diag[i];
+            b[i] = v;
+            for k in (1..W - 1).rev() {
+                win[k] = win[k - 1];
+            }
+            win[0] = v;
+        }
+        self.backward_rows(n + 1 - W, n, b);
+        for k in 0..W - 1 {
+            win[k] = b[n + 1 - W + k];
+        }
+        for i in (0..n + 1 - W).rev() {
+            // entry (i + d, i) of L is stored at (i + d) W + d
+            let col = &self.a[i * W..i * W + W * W];
+            let mut s = b[i];
+            for d in (1..W).rev() {
+                s -= col[d * (W + 1)] * win[d - 1];
+            }
+            let v = s * self.inv_diag[i];
+            b[i] = v;
+            for k in (1..W - 1).rev() {
+                win[k] = win[k - 1];
+            }
+            win[0] = v;
+        }
+    }
+
+    /// Forward substitution `L y = b` on the rows `r0..r1` (rows before `r0` solved).
+    fn forward_rows(&self, r0: usize, r1: usize, b: &mut [f64]) {
+        let w = self.kl + 1;
+        for i in r0..r1 {
+            let mut s = b[i];
+            for d in (1..w.min(i + 1)).rev() {
                 s -= self.a[i * w + d] * b[i - d];
             }
             b[i] = s * self.inv_diag[i];
         }
-        for i in (0..self.n).rev() {
+    }
+
+    /// Back substitution `Lᵀ x = y` on the rows `r1 − 1` down to `r0` (rows from `r1` on
+    /// solved).
+    fn backward_rows(&self, r0: usize, r1: usize, b: &mut [f64]) {
+        let (w, n) = (self.kl + 1, self.n);
+        for i in (r0..r1).rev() {
             let mut s = b[i];
-            for d in 1..w.min(self.n - i) {
+            for d in (1..w.min(n - i)).rev() {
                 s -= self.a[(i + d) * w + d] * b[i + d];
             }
             b[i] = s * self.inv_diag[i];
@@ -565,9 +688,8 @@ impl NewmarkSystem for FixedContact {
     }
     fn apply_mass_damping(&self, xm: &[f64], xc: &[f64], y: &mut [f64], _tmp: &mut [f64]) {
         let nt = self.nt;
-        y.iter_mut().for_each(|v| *v = 0.0);
         self.mb
-            .apply_pair(&xm[..nt], &self.cb, &xc[..nt], &mut y[..nt]);
+            .set_pair(&xm[..nt], &self.cb, &xc[..nt], &mut y[..nt]);
         let (m, c) = (&self.vm, &self.vc);
         for r in 0..VEHICLE_DOFS {
             y[nt + r] = (0..VEHICLE_DOFS)
@@ -926,5 +1048,77 @@ impl MonteCarlo {
             psd_omega,
             psd_samples,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SymBand;
+
+    /// A symmetric band matrix of half-bandwidth `w − 1`, diagonally dominant (so positive
+    /// definite), with entries from a fixed linear congruential sequence.
+    fn band(n: usize, w: usize, seed: &mut u64) -> (SymBand, Vec<Vec<f64>>) {
+        let mut next = || {
+            *seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut b = SymBand::zeros(n, w - 1);
+        let mut dense = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            for j in i.saturating_sub(w - 1)..i {
+                let v = next();
+                b.add(i, j, v);
+                dense[i][j] = v;
+                dense[j][i] = v;
+            }
+        }
+        for i in 0..n {
+            let v = 2.0 * w as f64 + next();
+            b.add(i, i, v);
+            dense[i][i] = v;
+        }
+        (b, dense)
+    }
+
+    /// `set_pair` and `solve` (the constant-width paths for 6, 8, 10, 12 and the general
+    /// loops for other widths and for matrices shorter than two bands) against dense
+    /// arithmetic: products to 1e-13 of their terms' size, solves to a residual of 1e-13.
+    #[test]
+    fn band_products_and_solves_against_dense() {
+        let mut seed = 0x5EED_u64;
+        for w in [2, 3, 6, 7, 8, 10, 12, 13] {
+            for n in [1, 5, w, 2 * w - 1, 2 * w, 3 * w + 1, 61] {
+                let (a, da) = band(n, w, &mut seed);
+                let (b, db) = band(n, w, &mut seed);
+                let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+                let z: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3).cos()).collect();
+                let mut y = vec![f64::NAN; n];
+                a.set_pair(&x, &b, &z, &mut y);
+                for i in 0..n {
+                    let (mut want, mut size) = (0.0, 0.0);
+                    for j in 0..n {
+                        want += da[i][j] * x[j] + db[i][j] * z[j];
+                        size += (da[i][j] * x[j]).abs() + (db[i][j] * z[j]).abs();
+                    }
+                    assert!(
+                        (y[i] - want).abs() <= 1e-13 * size,
+                        "set_pair w {w} n {n} row {i}: {} vs {want}",
+                        y[i]
+                    );
+                }
+                let l = a.clone().cholesky().unwrap();
+                let mut u = x.clone();
+                l.solve(&mut u);
+                for i in 0..n {
+                    let r: f64 = (0..n).map(|j| da[i][j] * u[j]).sum::<f64>() - x[i];
+                    assert!(
+                        r.abs() <= 1e-13,
+                        "solve w {w} n {n} row {i}: residual {r:e}"
+                    );
+                }
+            }
+        }
     }
 }
