@@ -28,7 +28,7 @@
 //! initial positions. The vehicle runs towards −x (wheelset 1 leads), meeting the profile fixed
 //! in space: wheelset j meets `z(s − d_j)` after travelling `s`, as in the fixed mode.
 
-use super::{dense_inverse, Responses, SymBand, TrackBands};
+use super::{dense_inverse, BandPair, Responses, SymBand, TrackBands};
 use crate::coupled::{CoupledModel, WHEELS};
 use crate::error::{Error, Result};
 use crate::periodic::FiniteChain;
@@ -104,8 +104,8 @@ pub struct ContactSystem {
     x0: [f64; WHEELS],
     track: Track<c64>,
     chain: FiniteChain<c64>,
-    cb: SymBand,
-    mb: SymBand,
+    /// The track's `M` and `C` as full rows, for the right-hand side of every step.
+    md: BandPair,
     lu: SymBand,
     vm: [[f64; VEHICLE_DOFS]; VEHICLE_DOFS],
     vc: [[f64; VEHICLE_DOFS]; VEHICLE_DOFS],
@@ -260,8 +260,7 @@ impl ContactSystem {
             x0,
             track: t,
             chain,
-            cb,
-            mb,
+            md: BandPair::new(&mb, &cb),
             lu,
             vm: arr(veh.mass()),
             vc: arr(veh.damping()),
@@ -455,8 +454,7 @@ impl ContactSystem {
             xm[i] = c1 * st.u[i] + c2 * st.v[i] + st.a[i];
             xc[i] = 2.0 / h * st.u[i] + st.v[i];
         }
-        self.mb
-            .set_pair(&xm[..nt], &self.cb, &xc[..nt], &mut rhs[..nt]);
+        self.md.set(&xm[..nt], &xc[..nt], &mut rhs[..nt]);
         for rr in 0..VEHICLE_DOFS {
             rhs[nt + rr] = (0..VEHICLE_DOFS)
                 .map(|k| self.vm[rr][k] * xm[nt + k] + self.vc[rr][k] * xc[nt + k])

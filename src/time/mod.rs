@@ -135,7 +135,7 @@ pub fn newmark_step<S: NewmarkSystem + ?Sized>(sys: &S, state: &mut State, f_nex
 /// A real symmetric band matrix (lower band stored row by row: `a[i][i − j]` for
 /// `0 ≤ i − j ≤ kl`), with `y = A x` and, once factorised, a banded Cholesky solve.
 #[derive(Debug, Clone)]
-struct SymBand {
+pub(super) struct SymBand {
     n: usize,
     kl: usize,
     a: Vec<f64>,
@@ -165,68 +165,6 @@ impl SymBand {
             0.0
         } else {
             self.a[i * (self.kl + 1) + (i - j)]
-        }
-    }
-    /// `y = A x + B z` for `B` of the same band structure (one pass over both), row by row
-    /// gathering the lower band's terms and then the upper band's (no read-modify-write of `y`
-    /// per term). The usual band widths run with the width a constant (loops unrolled).
-    fn set_pair(&self, x: &[f64], b: &SymBand, z: &[f64], y: &mut [f64]) {
-        match self.kl + 1 {
-            6 => self.set_pair_w::<6>(x, b, z, y),
-            8 => self.set_pair_w::<8>(x, b, z, y),
-            10 => self.set_pair_w::<10>(x, b, z, y),
-            12 => self.set_pair_w::<12>(x, b, z, y),
-            _ => self.set_pair_rows(0, self.n, x, b, z, y),
-        }
-    }
-
-    /// [`set_pair`](Self::set_pair) for the band width `W = kl + 1`: rows whose band lies
-    /// inside the matrix with `W` a constant, the first and last `W − 1` by the general loop.
-    fn set_pair_w<const W: usize>(&self, x: &[f64], b: &SymBand, z: &[f64], y: &mut [f64]) {
-        let n = self.n;
-        if n < 2 * W {
-            return self.set_pair_rows(0, n, x, b, z, y);
-        }
-        self.set_pair_rows(0, W - 1, x, b, z, y);
-        for i in (W - 1)..(n + 1 - W) {
-            // the rows' stored bands from row i (the upper band reaches row i + W − 1)
-            let (ua, ub) = (&self.a[i * W..i * W + W * W], &b.a[i * W..i * W + W * W]);
-            let (xs, zs) = (&x[i + 1 - W..i + W], &z[i + 1 - W..i + W]);
-            let c = W - 1; // x[i] in xs
-            let mut yi = ua[0] * xs[c] + ub[0] * zs[c];
-            for d in 1..W {
-                yi += ua[d] * xs[c - d] + ub[d] * zs[c - d];
-            }
-            for d in 1..W {
-                yi += ua[d * (W + 1)] * xs[c + d] + ub[d * (W + 1)] * zs[c + d];
-            }
-            y[i] = yi;
-        }
-        self.set_pair_rows(n + 1 - W, n, x, b, z, y);
-    }
-
-    /// [`set_pair`](Self::set_pair) on the rows `r0..r1`, any band width.
-    fn set_pair_rows(
-        &self,
-        r0: usize,
-        r1: usize,
-        x: &[f64],
-        b: &SymBand,
-        z: &[f64],
-        y: &mut [f64],
-    ) {
-        let (w, n) = (self.kl + 1, self.n);
-        for i in r0..r1 {
-            let mut yi = self.a[i * w] * x[i] + b.a[i * w] * z[i];
-            for d in 1..w.min(i + 1) {
-                yi += self.a[i * w + d] * x[i - d] + b.a[i * w + d] * z[i - d];
-            }
-            // the upper band: entry (i, i + d) is stored at (i + d) w + d
-            for d in 1..w.min(n - i) {
-                let k = (i + d) * w + d;
-                yi += self.a[k] * x[i + d] + b.a[k] * z[i + d];
-            }
-            y[i] = yi;
         }
     }
     /// `y += A x`.
@@ -359,6 +297,85 @@ impl SymBand {
     }
 }
 
+/// Two symmetric band matrices `A`, `B` of one structure (half-bandwidth `W − 1`) as full
+/// rows, for `y = A x + B z` on every time step (the mass and damping products of the
+/// right-hand side): row `i` holds `A`'s entries on the columns `i − W + 1 ..= i + W − 1`
+/// (zero outside the matrix) and one zero, then `B`'s likewise, so that each row is two
+/// contiguous dot products of length `2W` with contiguous windows of `x` and `z`.
+#[derive(Debug, Clone)]
+pub(super) struct BandPair {
+    n: usize,
+    w: usize,
+    rows: Vec<f64>,
+}
+
+impl BandPair {
+    pub(super) fn new(a: &SymBand, b: &SymBand) -> Self {
+        let (n, w) = (a.n, a.kl + 1);
+        debug_assert!(b.n == n && b.kl == a.kl);
+        let r = 2 * w;
+        let mut rows = vec![0.0; n * 2 * r];
+        for i in 0..n {
+            for k in 0..(2 * w - 1) {
+                if let Some(j) = (i + k).checked_sub(w - 1).filter(|&j| j < n) {
+                    rows[i * 2 * r + k] = a.at(i, j);
+                    rows[i * 2 * r + r + k] = b.at(i, j);
+                }
+            }
+        }
+        Self { n, w, rows }
+    }
+
+    /// `y = A x + B z`. The usual band widths run with the width a constant and each row's
+    /// sum in four interleaved partial sums (a vector register's worth; their order is fixed,
+    /// so the result does not depend on the machine). (An AVX2 copy, as in `crate::isa`, was
+    /// measured no faster: the step is bound by the band solve's chain from row to row.)
+    pub(super) fn set(&self, x: &[f64], z: &[f64], y: &mut [f64]) {
+        match self.w {
+            6 => self.set_w::<6>(x, z, y),
+            8 => self.set_w::<8>(x, z, y),
+            10 => self.set_w::<10>(x, z, y),
+            12 => self.set_w::<12>(x, z, y),
+            _ => self.set_rows(0, self.n, x, z, y),
+        }
+    }
+
+    fn set_w<const W: usize>(&self, x: &[f64], z: &[f64], y: &mut [f64]) {
+        let n = self.n;
+        // the rows whose window i − W + 1 ..= i + W lies inside the matrix
+        if n < 2 * W + 1 {
+            return self.set_rows(0, n, x, z, y);
+        }
+        self.set_rows(0, W - 1, x, z, y);
+        for i in (W - 1)..(n - W) {
+            let r = &self.rows[i * 4 * W..(i + 1) * 4 * W];
+            let (ra, rb) = r.split_at(2 * W);
+            let (xs, zs) = (&x[i + 1 - W..i + 1 + W], &z[i + 1 - W..i + 1 + W]);
+            let mut acc = [0.0; 4];
+            for k in 0..2 * W {
+                acc[k % 4] += ra[k] * xs[k] + rb[k] * zs[k];
+            }
+            y[i] = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        }
+        self.set_rows(n - W, n, x, z, y);
+    }
+
+    /// [`set`](Self::set) on the rows `r0..r1`, any band width, the terms in column order.
+    fn set_rows(&self, r0: usize, r1: usize, x: &[f64], z: &[f64], y: &mut [f64]) {
+        let (n, w) = (self.n, self.w);
+        let r = 2 * w;
+        for i in r0..r1 {
+            let mut yi = 0.0;
+            for k in 0..(2 * w - 1) {
+                if let Some(j) = (i + k).checked_sub(w - 1).filter(|&j| j < n) {
+                    yi += self.rows[i * 2 * r + k] * x[j] + self.rows[i * 2 * r + r + k] * z[j];
+                }
+            }
+            y[i] = yi;
+        }
+    }
+}
+
 /// The finite clamped track's matrices as band matrices (viscous damping: `K cos ν`,
 /// `C = K sin ν / ω_ref`), and its effective stiffness `K + 2/h C + 4/h² M` without contacts.
 struct TrackBands {
@@ -428,6 +445,8 @@ pub struct FixedContact {
     /// The track's stiffness, damping and mass as band matrices.
     cb: SymBand,
     mb: SymBand,
+    /// `M` and `C` as full rows, for the right-hand side of every step.
+    md: BandPair,
     /// Banded Cholesky factor of the track's effective stiffness, with the contact springs.
     lu: SymBand,
     /// The contacts: (global unknown, shape value) pairs.
@@ -538,6 +557,7 @@ impl FixedContact {
         }
         Ok(Self {
             h,
+            md: BandPair::new(&mb, &cb),
             cb,
             mb,
             lu,
@@ -688,8 +708,7 @@ impl NewmarkSystem for FixedContact {
     }
     fn apply_mass_damping(&self, xm: &[f64], xc: &[f64], y: &mut [f64], _tmp: &mut [f64]) {
         let nt = self.nt;
-        self.mb
-            .set_pair(&xm[..nt], &self.cb, &xc[..nt], &mut y[..nt]);
+        self.md.set(&xm[..nt], &xc[..nt], &mut y[..nt]);
         let (m, c) = (&self.vm, &self.vc);
         for r in 0..VEHICLE_DOFS {
             y[nt + r] = (0..VEHICLE_DOFS)
@@ -1082,7 +1101,7 @@ mod tests {
         (b, dense)
     }
 
-    /// `set_pair` and `solve` (the constant-width paths for 6, 8, 10, 12 and the general
+    /// `BandPair::set` and `SymBand::solve` (the constant-width paths for 6, 8, 10, 12 and the general
     /// loops for other widths and for matrices shorter than two bands) against dense
     /// arithmetic: products to 1e-13 of their terms' size, solves to a residual of 1e-13.
     #[test]
@@ -1095,7 +1114,8 @@ mod tests {
                 let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
                 let z: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3).cos()).collect();
                 let mut y = vec![f64::NAN; n];
-                a.set_pair(&x, &b, &z, &mut y);
+                let pair = super::BandPair::new(&a, &b);
+                pair.set(&x, &z, &mut y);
                 for i in 0..n {
                     let (mut want, mut size) = (0.0, 0.0);
                     for j in 0..n {
@@ -1104,7 +1124,7 @@ mod tests {
                     }
                     assert!(
                         (y[i] - want).abs() <= 1e-13 * size,
-                        "set_pair w {w} n {n} row {i}: {} vs {want}",
+                        "BandPair::set w {w} n {n} row {i}: {} vs {want}",
                         y[i]
                     );
                 }
