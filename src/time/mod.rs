@@ -139,8 +139,12 @@ pub(super) struct SymBand {
     n: usize,
     kl: usize,
     a: Vec<f64>,
-    /// `1 / L_ii` once factorised.
-    inv_diag: Vec<f64>,
+    /// Once factorised, the substitutions' rows divided by their pivots: `fwd[i][0] = 1/L_ii`,
+    /// `fwd[i][d] = L_{i,i−d}/L_ii`, and `bwd[i][d] = L_{i+d,i}/L_ii` (contiguous by row;
+    /// zero outside the matrix), so that a row costs no division and its last term — on the
+    /// row just solved — is one product and one difference from the result.
+    fwd: Vec<f64>,
+    bwd: Vec<f64>,
 }
 
 impl SymBand {
@@ -149,7 +153,8 @@ impl SymBand {
             n,
             kl,
             a: vec![0.0; n * (kl + 1)],
-            inv_diag: Vec::new(),
+            fwd: Vec::new(),
+            bwd: Vec::new(),
         }
     }
     /// Adds `v` at `(i, j)` (and so at `(j, i)`): only `j ≤ i` is stored.
@@ -202,13 +207,29 @@ impl SymBand {
                 }
             }
         }
-        self.inv_diag = (0..self.n).map(|i| 1.0 / self.a[i * w]).collect();
+        let n = self.n;
+        let (mut fwd, mut bwd) = (vec![0.0; n * w], vec![0.0; n * w]);
+        for i in 0..n {
+            let inv = 1.0 / self.a[i * w];
+            fwd[i * w] = inv;
+            bwd[i * w] = inv;
+            for d in 1..w {
+                if d <= i {
+                    fwd[i * w + d] = self.a[i * w + d] * inv;
+                }
+                if i + d < n {
+                    bwd[i * w + d] = self.a[(i + d) * w + d] * inv;
+                }
+            }
+        }
+        self.fwd = fwd;
+        self.bwd = bwd;
         Ok(self)
     }
-    /// Solves `L Lᵀ x = b` in place (after [`cholesky`](Self::cholesky)). Each row's terms
-    /// are summed farthest first, so that the one on the row just solved comes last: the
-    /// substitutions' chain from row to row is one product and one difference, not the whole
-    /// band's sum (it bounded the time step). The usual band widths run with the width a
+    /// Solves `L Lᵀ x = b` in place (after [`cholesky`](Self::cholesky)), by the rows divided
+    /// by their pivots. Each row's terms are summed farthest first, so that the one on the row
+    /// just solved comes last: the substitutions' chain from row to row is one product and one
+    /// difference, not the whole band's sum and a division (it bounded the time step). The usual band widths run with the width a
     /// constant.
     fn solve(&self, b: &mut [f64]) {
         match self.kl + 1 {
@@ -239,12 +260,11 @@ impl SymBand {
             win[k] = b[W - 2 - k];
         }
         for i in (W - 1)..n {
-            let l = &self.a[i * W..(i + 1) * W];
-            let mut s = b[i];
+            let l = &self.fwd[i * W..(i + 1) * W];
+            let mut v = b[i] * l[0];
             for d in (1..W).rev() {
-                s -= l[d] * win[d - 1];
+                v -= l[d] * win[d - 1];
             }
-            let v = s * self.inv_diag[i];
             b[i] = v;
             for k in (1..W - 1).rev() {
                 win[k] = win[k - 1];
@@ -256,13 +276,11 @@ impl SymBand {
             win[k] = b[n + 1 - W + k];
         }
         for i in (0..n + 1 - W).rev() {
-            // entry (i + d, i) of L is stored at (i + d) W + d
-            let col = &self.a[i * W..i * W + W * W];
-            let mut s = b[i];
+            let u = &self.bwd[i * W..(i + 1) * W];
+            let mut v = b[i] * u[0];
             for d in (1..W).rev() {
-                s -= col[d * (W + 1)] * win[d - 1];
+                v -= u[d] * win[d - 1];
             }
-            let v = s * self.inv_diag[i];
             b[i] = v;
             for k in (1..W - 1).rev() {
                 win[k] = win[k - 1];
@@ -275,11 +293,11 @@ impl SymBand {
     fn forward_rows(&self, r0: usize, r1: usize, b: &mut [f64]) {
         let w = self.kl + 1;
         for i in r0..r1 {
-            let mut s = b[i];
+            let mut v = b[i] * self.fwd[i * w];
             for d in (1..w.min(i + 1)).rev() {
-                s -= self.a[i * w + d] * b[i - d];
+                v -= self.fwd[i * w + d] * b[i - d];
             }
-            b[i] = s * self.inv_diag[i];
+            b[i] = v;
         }
     }
 
@@ -288,11 +306,11 @@ impl SymBand {
     fn backward_rows(&self, r0: usize, r1: usize, b: &mut [f64]) {
         let (w, n) = (self.kl + 1, self.n);
         for i in (r0..r1).rev() {
-            let mut s = b[i];
+            let mut v = b[i] * self.bwd[i * w];
             for d in (1..w.min(n - i)).rev() {
-                s -= self.a[(i + d) * w + d] * b[i + d];
+                v -= self.bwd[i * w + d] * b[i + d];
             }
-            b[i] = s * self.inv_diag[i];
+            b[i] = v;
         }
     }
 }
