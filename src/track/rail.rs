@@ -834,42 +834,29 @@ impl crate::periodic::ExactSpan for ExactRailSpan {
         // compiled for the baseline and for AVX2 (bit-identical, see `crate::isa`)
         crate::isa::dispatch(
             #[inline(always)]
-            || self.evaluate_body(omega, eta, xs, pairs, shapes, clamped),
+            || {
+                // the points' shared data on the stack (beyond MAX points, recomputed per
+                // pair)
+                let span = SpanAtFrequency::new(&self.section, self.length, omega, eta)?;
+                // each point once; a point's own pairs (o = l, the usual case) at once, the
+                // pairs of two points (two wheels in one span) from the points computed again
+                for (k, (&x, n)) in xs.iter().zip(shapes.iter_mut()).enumerate() {
+                    let p = span.point(x);
+                    *n = p.shape;
+                    for (g, _) in clamped
+                        .iter_mut()
+                        .zip(pairs)
+                        .filter(|(_, &(o, l))| o == k && l == k)
+                    {
+                        *g = span.clamped(&p, &p);
+                    }
+                }
+                for (g, &(o, l)) in clamped.iter_mut().zip(pairs).filter(|(_, &(o, l))| o != l) {
+                    *g = span.clamped(&span.point(xs[o]), &span.point(xs[l]));
+                }
+                let ok = shapes.iter().all(|n| finite(n)) && finite(clamped);
+                ok.then_some(span.d)
+            },
         )
-    }
-}
-
-impl ExactRailSpan {
-    /// [`crate::periodic::ExactSpan::evaluate`].
-    #[inline(always)]
-    fn evaluate_body(
-        &self,
-        omega: f64,
-        eta: c64,
-        xs: &[f64],
-        pairs: &[(usize, usize)],
-        shapes: &mut [[c64; 4]],
-        clamped: &mut [c64],
-    ) -> Option<[[c64; 4]; 4]> {
-        // the points' shared data on the stack (beyond MAX points, recomputed per pair)
-        let span = SpanAtFrequency::new(&self.section, self.length, omega, eta)?;
-        // each point once; a point's own pairs (o = l, the usual case) at once, the pairs of
-        // two points (two wheels in one span) from the points computed again
-        for (k, (&x, n)) in xs.iter().zip(shapes.iter_mut()).enumerate() {
-            let p = span.point(x);
-            *n = p.shape;
-            for (g, _) in clamped
-                .iter_mut()
-                .zip(pairs)
-                .filter(|(_, &(o, l))| o == k && l == k)
-            {
-                *g = span.clamped(&p, &p);
-            }
-        }
-        for (g, &(o, l)) in clamped.iter_mut().zip(pairs).filter(|(_, &(o, l))| o != l) {
-            *g = span.clamped(&span.point(xs[o]), &span.point(xs[l]));
-        }
-        let ok = shapes.iter().all(|n| finite(n)) && finite(clamped);
-        ok.then_some(span.d)
     }
 }
