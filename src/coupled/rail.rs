@@ -255,3 +255,38 @@ impl<A: Field> RailReceptance<A> for PatternRail<A> {
         Solver::CyclicReduction
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::error::Error;
+    use crate::scalar::{c32, c64};
+
+    /// The branch-free finiteness check: one NaN or infinite part anywhere refuses (naming
+    /// the rail receptance); huge, tiny, signed-zero and ordinary entries pass.
+    #[test]
+    fn finite_refuses_any_nan_or_infinity_and_nothing_else() {
+        let mut g = [[c64::new(1e300, -1e-300); 4]; 4];
+        g[1][2] = c64::new(-0.0, 0.0);
+        assert!(super::finite(&g, 1.0).is_ok());
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for (i, j, im) in [(0, 0, false), (3, 1, true), (2, 3, false)] {
+                let mut b = g;
+                b[i][j] = if im {
+                    c64::new(1.0, bad)
+                } else {
+                    c64::new(bad, 1.0)
+                };
+                match super::finite(&b, 7.0) {
+                    Err(Error::NonFinite { what, omega }) => {
+                        assert_eq!((what, omega), ("rail receptance", 7.0));
+                    }
+                    other => panic!("{bad} at ({i}, {j}): {other:?}"),
+                }
+            }
+        }
+        let mut h = [[c32::new(3e38, 1e-38); 4]; 4];
+        assert!(super::finite(&h, 1.0).is_ok());
+        h[2][0] = c32::new(f32::INFINITY, 0.0);
+        assert!(super::finite(&h, 1.0).is_err());
+    }
+}
