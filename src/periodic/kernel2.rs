@@ -467,8 +467,8 @@ impl<A: Field> TwoDofKernel<A> {
                 small
             } else {
                 // on the unit circle: the one whose power flow (ω/2) Im(xᴴ p) is positive
-                if power_flow(&[p, q, r, kaa, kab], small) >= power_flow(&[p, q, r, kaa, kab], big)
-                {
+                let k = [p, q, r, kaa, kab];
+                if power_flow(&k, small) >= power_flow(&k, big) {
                     small
                 } else {
                     big

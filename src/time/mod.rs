@@ -229,8 +229,8 @@ impl SymBand {
     /// Solves `L Lᵀ x = b` in place (after [`cholesky`](Self::cholesky)), by the rows divided
     /// by their pivots. Each row's terms are summed farthest first, so that the one on the row
     /// just solved comes last: the substitutions' chain from row to row is one product and one
-    /// difference, not the whole band's sum and a division (it bounded the time step). The usual band widths run with the width a
-    /// constant.
+    /// difference, not the whole band's sum and a division (it bounded the time step). The
+    /// usual band widths run with the width a constant.
     fn solve(&self, b: &mut [f64]) {
         match self.kl + 1 {
             6 => self.solve_w::<6>(b),
@@ -252,41 +252,16 @@ impl SymBand {
             return self.backward_rows(0, n, b);
         }
         self.forward_rows(0, W - 1, b);
-        // the last W − 1 values solved, newest first, kept in registers: reloading the one
-        // just stored (the compiler pairs it with its neighbour in one 16-byte load) defeats
-        // store-to-load forwarding and stalled every row
         let mut win = [0.0; W];
         for k in 0..W - 1 {
             win[k] = b[W - 2 - k];
         }
-        for i in (W - 1)..n {
-            let l = &self.fwd[i * W..(i + 1) * W];
-            let mut v = b[i] * l[0];
-            for d in (1..W).rev() {
-                v -= l[d] * win[d - 1];
-            }
-            b[i] = v;
-            for k in (1..W - 1).rev() {
-                win[k] = win[k - 1];
-            }
-            win[0] = v;
-        }
+        substitute_w(&self.fwd, b, (W - 1)..n, win);
         self.backward_rows(n + 1 - W, n, b);
         for k in 0..W - 1 {
             win[k] = b[n + 1 - W + k];
         }
-        for i in (0..n + 1 - W).rev() {
-            let u = &self.bwd[i * W..(i + 1) * W];
-            let mut v = b[i] * u[0];
-            for d in (1..W).rev() {
-                v -= u[d] * win[d - 1];
-            }
-            b[i] = v;
-            for k in (1..W - 1).rev() {
-                win[k] = win[k - 1];
-            }
-            win[0] = v;
-        }
+        substitute_w(&self.bwd, b, (0..n + 1 - W).rev(), win);
     }
 
     /// Forward substitution `L y = b` on the rows `r0..r1` (rows before `r0` solved).
@@ -312,6 +287,33 @@ impl SymBand {
             }
             b[i] = v;
         }
+    }
+}
+
+/// One substitution of [`SymBand::solve`] with the band width `W` a constant, over `rows` in
+/// the order given: row `i`'s value is `b[i] coef[i][0] − Σ_d coef[i][d] (the value d rows
+/// back along the sweep)`, with `win` holding the `W − 1` values solved before the first row,
+/// newest first. They stay in registers: reloading the one just stored (the compiler pairs it
+/// with its neighbour in one 16-byte load) defeats store-to-load forwarding and stalled every
+/// row.
+#[inline(always)]
+fn substitute_w<const W: usize>(
+    coef: &[f64],
+    b: &mut [f64],
+    rows: impl Iterator<Item = usize>,
+    mut win: [f64; W],
+) {
+    for i in rows {
+        let c = &coef[i * W..(i + 1) * W];
+        let mut v = b[i] * c[0];
+        for d in (1..W).rev() {
+            v -= c[d] * win[d - 1];
+        }
+        b[i] = v;
+        for k in (1..W - 1).rev() {
+            win[k] = win[k - 1];
+        }
+        win[0] = v;
     }
 }
 
@@ -1119,9 +1121,11 @@ mod tests {
         (b, dense)
     }
 
-    /// `BandPair::set` and `SymBand::solve` (the constant-width paths for 6, 8, 10, 12 and the general
-    /// loops for other widths and for matrices shorter than two bands) against dense
-    /// arithmetic: products to 1e-13 of their terms' size, solves to a residual of 1e-13.
+    /// `BandPair::set` and `SymBand::solve` (the constant-width paths for 6, 8, 10, 12 and the
+    /// general loops for other widths and for matrices shorter than two bands) against dense
+    /// arithmetic: products to 1e-13 of their terms' size (a few ε times the 2w terms), solves
+    /// to a residual of 1e-13 (entries below 2w + 1 ≤ 27 on solutions below 1: backward
+    /// stable Cholesky leaves ~w ε of that).
     #[test]
     fn band_products_and_solves_against_dense() {
         let mut seed = 0x5EED_u64;
