@@ -40,7 +40,7 @@
 //! vehicle/   Table 1, 10-dof M_v, C_v, K_v (eq. 17), linearised Hertz k_h (Section 2)
 //! coupled/   the plan (which solver, and why), rail (G behind one trait: symplectic, FEM,
 //!            rigid), coupling (eq. 22, once), reference (the 26×26 system, eqs 25–28),
-//!            response (Transfer, Response, eq. 7), sweep (PEM over a grid, eqs 9, 29; rayon)
+//!            response (Transfer, Response, eq. 7), sweep (PEM over a grid, eqs 9, 29; in parallel)
 //! irregularity  one-sided S_r(Ω): the paper's eq. 30, FRA 1–6, German, tabulated
 //! pem        pseudo excitation for lagged coherent inputs, and the direct H* S Hᵀ (eqs 3–6)
 //! stats      PSD containers, grids, σ by integration; the analysis defaults
@@ -79,6 +79,7 @@ pub mod isa;
 mod linalg;
 #[cfg(feature = "study")]
 pub mod paper;
+mod parallel;
 pub mod pem;
 pub mod periodic;
 pub mod profile;

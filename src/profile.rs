@@ -23,7 +23,6 @@ use crate::error::{Error, Result};
 use crate::irregularity::IrregularitySpectrum;
 use num_complex::Complex64;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
-use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// The most points of one profile.
@@ -218,16 +217,12 @@ pub fn samples(
     count: u64,
     parallel: bool,
 ) -> Result<Vec<Profile>> {
-    if parallel {
-        (0..count)
-            .into_par_iter()
-            .map(|i| sample(spectrum, spec, seed, i))
-            .collect()
-    } else {
-        (0..count)
-            .map(|i| sample(spectrum, spec, seed, i))
-            .collect()
-    }
+    let count = usize::try_from(count).map_err(|_| Error::InvalidParameter {
+        name: "count",
+        value: count as f64,
+        allowed: "at most usize::MAX",
+    })?;
+    crate::parallel::try_map(count, parallel, |i| sample(spectrum, spec, seed, i as u64))
 }
 
 /// Welch's estimate of the one-sided PSD (per rad/m, or per rad/s for a time series with

@@ -77,3 +77,63 @@ fn the_quadrature_shared_by_threads_gives_the_same_bits() {
         }
     });
 }
+
+/// The parallel sweeps (the caller and its helpers claiming chunks of 128 frequencies) give the
+/// bits of the serial ones, in frequency order, outside any thread pool and nested in a user's
+/// rayon pool of three threads (where the helpers are that pool's jobs).
+#[test]
+fn parallel_sweeps_give_the_serial_bits_in_order_alone_and_nested() {
+    let m =
+        CoupledModel::<c64>::new(&VehicleParams::default(), &TrackParams::default(), 0.27).unwrap();
+    // 1000 frequencies: eight chunks, the last one short
+    let f: Vec<f64> = (1..=1000).map(|i| 0.9 * i as f64).collect();
+    let resp = [Response::CAR_BODY_ACCELERATION, Response::WheelForce(3)];
+    let sp = PaperComposite::new();
+    let bits = |t: &[Transfer<c64>]| -> Vec<(u64, u64, u64)> {
+        t.iter()
+            .flat_map(|t| {
+                t.h.iter()
+                    .map(|h| (t.omega.to_bits(), h.re.to_bits(), h.im.to_bits()))
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let psd_bits = |p: &railvib::coupled::PsdSweep| -> Vec<u64> {
+        p.psds
+            .iter()
+            .flat_map(|p| p.values.iter().map(|v| v.to_bits()))
+            .collect()
+    };
+    let sweep = railvib::coupled::sweep::psds;
+    let transfers = railvib::coupled::sweep::transfers;
+    let serial_t = transfers(&m, &f, false, &|_, _| {}).unwrap();
+    let serial_p = sweep(&m, &sp, 30.0, &f, &resp, false, &|_, _| {}).unwrap();
+    assert_eq!(serial_t.len(), 1000);
+    assert!(serial_t
+        .iter()
+        .zip(&f)
+        .all(|(t, &fk)| t.omega.to_bits() == (2.0 * std::f64::consts::PI * fk).to_bits()));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(3)
+        .build()
+        .unwrap();
+    for nested in [false, true] {
+        let run = || {
+            (
+                transfers(&m, &f, true, &|_, _| {}).unwrap(),
+                sweep(&m, &sp, 30.0, &f, &resp, true, &|_, _| {}).unwrap(),
+            )
+        };
+        let (t, p) = if nested { pool.install(run) } else { run() };
+        assert_eq!(bits(&t), bits(&serial_t), "transfers, nested {nested}");
+        assert_eq!(psd_bits(&p), psd_bits(&serial_p), "PSDs, nested {nested}");
+    }
+    // the case map keeps the cases' order
+    let items: Vec<usize> = (0..37).collect();
+    let want: Vec<usize> = items.iter().map(|i| i * 3).collect();
+    assert_eq!(railvib::coupled::sweep::map(&items, true, |i| i * 3), want);
+    assert_eq!(
+        pool.install(|| railvib::coupled::sweep::map(&items, true, |i| i * 3)),
+        want
+    );
+}

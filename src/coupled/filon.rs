@@ -32,7 +32,6 @@ use crate::error::{Error, Result};
 use crate::irregularity::IrregularitySpectrum;
 use crate::scalar::{to_f64, Field};
 use num_complex::Complex64;
-use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// The pairs `(j, k)`, `j < k`, of the four wheelsets.
@@ -343,14 +342,7 @@ pub fn variances<A: Field>(
         Ok((sums, fallbacks, solves))
     };
     let chunks = panels.len().div_ceil(CHUNK);
-    let parts: Vec<(Vec<f64>, Vec<Fallback>, usize)> = if parallel {
-        (0..chunks)
-            .into_par_iter()
-            .map(chunk_sums)
-            .collect::<Result<_>>()?
-    } else {
-        (0..chunks).map(chunk_sums).collect::<Result<_>>()?
-    };
+    let parts = crate::parallel::try_map(chunks, parallel, chunk_sums)?;
     let mut values = vec![0.0; bands.len()];
     let mut fallbacks: Vec<Fallback> = Vec::new();
     let mut solves = 0;

@@ -1,11 +1,13 @@
-//! Frequency sweeps: PEM (eqs 9, 29) over a grid, serial or in parallel (rayon).
+//! Frequency sweeps: PEM (eqs 9, 29) over a grid, serial or in parallel.
 //!
 //! The grid, the speed and the responses are validated once, when the sweep starts; the loop
 //! over frequencies carries no validation, and each result is checked for finiteness before it
 //! leaves. Every frequency is computed by the same code whether serial or parallel and results
-//! are collected in order, so serial and parallel results are bit-identical. OpenBLAS's own
-//! threads fight rayon's at these small sizes; call [`single_threaded_blas`] once before a
-//! parallel sweep.
+//! are collected in order, so serial and parallel results are bit-identical. In parallel, the
+//! calling thread and its helpers claim chunks of frequencies from one counter (as many threads
+//! as rayon's `current_num_threads`: `RAYON_NUM_THREADS`, or the pool the call runs in).
+//! OpenBLAS's own threads fight these at such small sizes; call [`single_threaded_blas`] once
+//! before a parallel sweep.
 
 use super::{CoupledModel, Plan, Response, Transfer, OUTPUTS, WHEELS};
 use crate::error::{Error, Result};
@@ -13,8 +15,8 @@ use crate::irregularity::IrregularitySpectrum;
 use crate::pem::{auto_psd_row, pseudo_excitation_array};
 use crate::scalar::{to_f64, Field};
 use crate::stats::Psd;
-use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, PoisonError};
 
 /// A frequency that the planned kernel declined, solved by LAPACK instead.
 #[derive(Debug, Clone, PartialEq)]
@@ -76,9 +78,9 @@ fn auto_row<A: Field>(
     }
 }
 
-/// Frequencies per task of a sweep (and per progress report): large enough that the shared
-/// counter and rayon's splitting cost nothing against 128 solves of ~2 µs, small enough that two
-/// cores share a 10 000-point sweep evenly.
+/// Frequencies per task of a sweep (and per progress report): large enough that claiming a
+/// task costs nothing against 128 solves of ~2 µs, small enough that two cores share a
+/// 10 000-point sweep evenly.
 const SWEEP_CHUNK: usize = 128;
 
 fn omega_of(f: f64) -> f64 {
@@ -163,24 +165,27 @@ pub fn transfers<A: Field>(
     check_grid(f_hz)?;
     let done = AtomicUsize::new(0);
     let n = f_hz.len();
-    let one = |f: &f64| {
-        let omega = omega_of(*f);
-        let t = model
-            .transfer_array_unchecked(omega)
-            .map(|(h, rail)| Transfer {
-                omega,
-                h: ndarray::Array2::from_shape_fn((OUTPUTS, WHEELS), |(r, c)| h[r][c]),
-                solver: rail.solver,
-                fallback: rail.fallback,
-            });
-        progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
-        t
+    let chunks: Vec<&[f64]> = f_hz.chunks(SWEEP_CHUNK).collect();
+    let chunk = |k: usize| -> Result<Vec<Transfer<A>>> {
+        chunks[k]
+            .iter()
+            .map(|&f| {
+                let omega = omega_of(f);
+                let t = model
+                    .transfer_array_unchecked(omega)
+                    .map(|(h, rail)| Transfer {
+                        omega,
+                        h: ndarray::Array2::from_shape_fn((OUTPUTS, WHEELS), |(r, c)| h[r][c]),
+                        solver: rail.solver,
+                        fallback: rail.fallback,
+                    });
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
+                t
+            })
+            .collect()
     };
-    if parallel {
-        f_hz.par_iter().map(one).collect()
-    } else {
-        f_hz.iter().map(one).collect()
-    }
+    let parts = crate::parallel::try_map(chunks.len(), parallel, chunk)?;
+    Ok(parts.into_iter().flatten().collect())
 }
 
 /// One-sided PSDs of `responses` on `f_hz` (Hz) for `model` at `speed` (m/s) under `spectrum`,
@@ -217,7 +222,12 @@ pub fn psds<A: Field>(
             slot.push(part);
         }
     }
-    let chunk = |(c, out): (&[f64], &mut Vec<&mut [f64]>)| -> Result<Vec<Fallback>> {
+    // each chunk's slot is locked once, by the thread that claimed the chunk (never contended)
+    let slots: Vec<Mutex<Vec<&mut [f64]>>> = slots.into_iter().map(Mutex::new).collect();
+    let chunks: Vec<&[f64]> = f_hz.chunks(SWEEP_CHUNK).collect();
+    let chunk = |k: usize| -> Result<Vec<Fallback>> {
+        let c = chunks[k];
+        let mut out = slots[k].lock().unwrap_or_else(PoisonError::into_inner);
         let mut fbs = Vec::new();
         for (i, &f) in c.iter().enumerate() {
             let omega = omega_of(f);
@@ -232,17 +242,7 @@ pub fn psds<A: Field>(
         progress(done.fetch_add(c.len(), Ordering::Relaxed) + c.len(), n);
         Ok(fbs)
     };
-    let fallbacks: Vec<Vec<Fallback>> = if parallel {
-        f_hz.par_chunks(SWEEP_CHUNK)
-            .zip(slots.par_iter_mut())
-            .map(chunk)
-            .collect::<Result<_>>()?
-    } else {
-        f_hz.chunks(SWEEP_CHUNK)
-            .zip(slots.iter_mut())
-            .map(chunk)
-            .collect::<Result<_>>()?
-    };
+    let fallbacks = crate::parallel::try_map(chunks.len(), parallel, chunk)?;
     drop(slots);
     let fallbacks = fallbacks.into_iter().flatten().collect();
     let omega: Vec<f64> = f_hz.iter().map(|&f| omega_of(f)).collect();
@@ -269,10 +269,12 @@ pub fn map<T: Sync, R: Send>(
     parallel: bool,
     f: impl Fn(&T) -> R + Sync + Send,
 ) -> Vec<R> {
-    if parallel {
-        items.par_iter().map(f).collect()
-    } else {
-        items.iter().map(f).collect()
+    let all = crate::parallel::try_map(items.len(), parallel, |k| {
+        Ok::<R, std::convert::Infallible>(f(&items[k]))
+    });
+    match all {
+        Ok(v) => v,
+        Err(never) => match never {},
     }
 }
 
@@ -282,7 +284,7 @@ extern "C" {
 }
 
 /// Makes OpenBLAS single-threaded (with the `openblas-system` feature; a no-op otherwise), so
-/// that rayon's threads are the only ones.
+/// that the sweep's threads are the only ones.
 pub fn single_threaded_blas() {
     #[cfg(feature = "openblas-system")]
     // SAFETY: a plain setter of OpenBLAS's thread count, safe to call at any time.

@@ -1039,15 +1039,12 @@ impl MonteCarlo {
                 welch,
             })
         };
-        let per: Vec<SampleStats> = if parallel {
-            use rayon::prelude::*;
-            (0..self.samples)
-                .into_par_iter()
-                .map(one)
-                .collect::<Result<_>>()?
-        } else {
-            (0..self.samples).map(one).collect::<Result<_>>()?
-        };
+        let samples = usize::try_from(self.samples).map_err(|_| Error::InvalidParameter {
+            name: "samples",
+            value: self.samples as f64,
+            allowed: "at most usize::MAX",
+        })?;
+        let per: Vec<SampleStats> = crate::parallel::try_map(samples, parallel, |i| one(i as u64))?;
         let m = self.samples as f64;
         let mut std = [0.0; 7];
         let mut se = [0.0; 7];
