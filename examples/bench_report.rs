@@ -8,10 +8,12 @@
 //!   "direct_hsht": …, "pem": …, "timoshenko_exact": …, "pattern_10_spans": …},
 //!   "sweep_10000_ms": …, "parallel_speedup": …, …}`.
 //!
-//! `"case_sweep_ms"`, `"parallel_speedup_cases"` and `"two_thread_ceiling"` follow: a sweep of
-//! eight cases over speed (each a whole scenario run) serial and parallel, and the speed-up
-//! that two threads sharing nothing but the model reach on this machine (what bounds the
-//! sweeps').
+//! `"case_sweep_ms"`, `"parallel_speedup_cases"`, `"two_thread_ceiling"` and
+//! `"parallel_speedup_of_ceiling"` follow: a sweep of eight cases over speed (each a whole
+//! scenario run) serial and parallel, the speed-up that two threads sharing nothing but the
+//! model reach on this machine (what bounds the sweeps'), measured in the same rounds as the
+//! sweep's serial/parallel pairs, and the median over rounds of the sweep's speed-up divided by
+//! that round's ceiling.
 //!
 //! (Timings here use `std::time::Instant`: each number is the median of repeated runs in this
 //! process; speed-ups are medians of serial/parallel pairs run back to back, so that the
@@ -202,19 +204,26 @@ fn main() {
     let record_60s = t_sample / (mc.duration_s + mc.warm_up_s) * 62.0;
     let grid = railvib::stats::log_grid(0.5, 1000.0, 10_000);
     let pairs = if args.quick { 1 } else { 15 };
-    let (t_ser, t_par, speedup) = paired(
-        pairs,
-        || {
-            secs(|| {
-                black_box(sweep(&m, &grid, false).unwrap());
-            })
-        },
-        || {
-            secs(|| {
-                black_box(sweep(&m, &grid, true).unwrap());
-            })
-        },
-    );
+    // the sweep's serial/parallel pairs and the two-thread ceiling, interleaved round by round
+    // so that each round's ratio and ceiling are measured at the same moment of this machine
+    let (mut ser, mut par, mut ratio, mut ceil, mut of_ceiling) =
+        (vec![], vec![], vec![], vec![], vec![]);
+    for _ in 0..pairs {
+        let a = secs(|| {
+            black_box(sweep(&m, &grid, false).unwrap());
+        });
+        let b = secs(|| {
+            black_box(sweep(&m, &grid, true).unwrap());
+        });
+        let (one, two) = two_threads(&m, if args.quick { 200 } else { 10_000 });
+        ser.push(a);
+        par.push(b);
+        ratio.push(a / b);
+        ceil.push(one / two);
+        of_ceiling.push((a / b) / (one / two));
+    }
+    let (t_ser, t_par, speedup) = (median(ser), median(par), median(ratio));
+    let (ceiling, of_ceiling) = (median(ceil), median(of_ceiling));
     let (t_ser, t_par) = (t_ser * 1e6, t_par * 1e6);
     // the serial sweep with the kernels' baseline copies against their AVX2 copies (the
     // default where the processor has AVX2; bit-identical results), in back-to-back pairs
@@ -247,17 +256,9 @@ fn main() {
             })
         },
     );
-    let ceiling = median(
-        (0..pairs)
-            .map(|_| {
-                let (one, two) = two_threads(&m, if args.quick { 200 } else { 10_000 });
-                one / two
-            })
-            .collect(),
-    );
     if args.json {
         println!(
-            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_one_load_case\": {t_one:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}, \"case_sweep_ms\": {{\"serial\": {:.1}, \"parallel\": {:.1}}}, \"parallel_speedup_cases\": {c_speedup:.3}, \"two_thread_ceiling\": {ceiling:.3}, \"time_domain\": {{\"newmark_step_us\": {t_step:.3}, \"steps_per_second\": {:.0}, \"monte_carlo_sample_ms\": {:.1}, \"record_60s_s\": {record_60s:.2}}}, \"vector_extensions\": {{\"avx2\": {avx2}, \"sweep_serial_baseline_ms\": {:.3}, \"sweep_serial_ms\": {:.3}, \"speedup\": {isa_speedup:.3}}}}}",
+            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_one_load_case\": {t_one:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}, \"case_sweep_ms\": {{\"serial\": {:.1}, \"parallel\": {:.1}}}, \"parallel_speedup_cases\": {c_speedup:.3}, \"two_thread_ceiling\": {ceiling:.3}, \"parallel_speedup_of_ceiling\": {of_ceiling:.3}, \"time_domain\": {{\"newmark_step_us\": {t_step:.3}, \"steps_per_second\": {:.0}, \"monte_carlo_sample_ms\": {:.1}, \"record_60s_s\": {record_60s:.2}}}, \"vector_extensions\": {{\"avx2\": {avx2}, \"sweep_serial_baseline_ms\": {:.3}, \"sweep_serial_ms\": {:.3}, \"speedup\": {isa_speedup:.3}}}}}",
             fems[0].1,
             t_ser / 1e3,
             t_par / 1e3,
@@ -325,7 +326,7 @@ fn main() {
         c_ser * 1e3,
         c_par * 1e3
     );
-    println!("\n| two threads sharing only the model, against one (this machine's ceiling) | {ceiling:.2} |\n|---|---|");
+    println!("\n| two threads sharing only the model, against one (this machine's ceiling, measured beside each sweep pair) | {ceiling:.2} |\n|---|---|\n| the sweep's speed-up over that round's ceiling (median) | {of_ceiling:.2} |");
     println!(
         "\n| the time domain (fixed contact, 20 m margins, h = 1/16000 s) | |\n|---|---|\n| one Newmark step | {t_step:.2} µs |\n| steps per second | {:.0} |\n| a Monte Carlo sample of {} s after {} s | {:.0} ms |\n| a 60 s record after 2 s (extrapolated per simulated second) | {record_60s:.1} s |",
         1e6 / t_step,

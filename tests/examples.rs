@@ -263,6 +263,7 @@ fn bench_report_json() {
             "case_sweep_ms",
             "parallel_speedup_cases",
             "two_thread_ceiling",
+            "parallel_speedup_of_ceiling",
             "time_domain",
             "vector_extensions",
         ],
@@ -285,6 +286,7 @@ fn bench_report_json() {
         "parallel_speedup",
         "parallel_speedup_cases",
         "two_thread_ceiling",
+        "parallel_speedup_of_ceiling",
     ] {
         assert!(v[k].as_f64().unwrap() > 0.0, "{k}");
     }
