@@ -13,7 +13,8 @@
 //! scenario run) serial and parallel, the speed-up that two threads sharing nothing but the
 //! model reach on this machine (what bounds the sweeps'), measured in the same rounds as the
 //! sweep's serial/parallel pairs, and the median over rounds of the sweep's speed-up divided by
-//! that round's ceiling.
+//! that round's ceiling; `"arithmetic_two_thread_ceiling"` is the same for a loop of pure
+//! arithmetic (no memory, no model) of about the serial sweep's duration, in the same rounds.
 //!
 //! (Timings here use `std::time::Instant`: each number is the median of repeated runs in this
 //! process; speed-ups are medians of serial/parallel pairs run back to back, so that the
@@ -65,6 +66,16 @@ fn paired(
         r.push(a / b);
     }
     (median(s), median(p), median(r))
+}
+
+/// `n` dependent multiply-adds: arithmetic that touches no memory, for the machine's own
+/// two-thread scaling.
+fn spin(n: u64) -> f64 {
+    let mut x = 1.0f64;
+    for i in 0..n {
+        x = black_box(x * 1.000_000_1 + (i & 7) as f64 * 1e-9);
+    }
+    x
 }
 
 /// Seconds of one call of `f`.
@@ -206,8 +217,8 @@ fn main() {
     let pairs = if args.quick { 1 } else { 15 };
     // the sweep's serial/parallel pairs and the two-thread ceiling, interleaved round by round
     // so that each round's ratio and ceiling are measured at the same moment of this machine
-    let (mut ser, mut par, mut ratio, mut ceil, mut of_ceiling) =
-        (vec![], vec![], vec![], vec![], vec![]);
+    let (mut ser, mut par, mut ratio, mut ceil, mut of_ceiling, mut arith) =
+        (vec![], vec![], vec![], vec![], vec![], vec![]);
     for _ in 0..pairs {
         let a = secs(|| {
             black_box(sweep(&m, &grid, false).unwrap());
@@ -216,6 +227,21 @@ fn main() {
             black_box(sweep(&m, &grid, true).unwrap());
         });
         let (one, two) = two_threads(&m, if args.quick { 200 } else { 10_000 });
+        // a loop of pure arithmetic (no memory) of about the serial sweep's duration
+        let spins = if args.quick { 60_000 } else { 3_000_000 };
+        let (s1, s2) = (
+            secs(|| {
+                black_box(spin(spins));
+            }),
+            secs(|| {
+                std::thread::scope(|sc| {
+                    let h = sc.spawn(|| spin(spins / 2));
+                    black_box(spin(spins / 2));
+                    black_box(h.join().ok());
+                })
+            }),
+        );
+        arith.push(s1 / s2);
         ser.push(a);
         par.push(b);
         ratio.push(a / b);
@@ -223,7 +249,7 @@ fn main() {
         of_ceiling.push((a / b) / (one / two));
     }
     let (t_ser, t_par, speedup) = (median(ser), median(par), median(ratio));
-    let (ceiling, of_ceiling) = (median(ceil), median(of_ceiling));
+    let (ceiling, of_ceiling, arith) = (median(ceil), median(of_ceiling), median(arith));
     let (t_ser, t_par) = (t_ser * 1e6, t_par * 1e6);
     // the serial sweep with the kernels' baseline copies against their AVX2 copies (the
     // default where the processor has AVX2; bit-identical results), in back-to-back pairs
@@ -258,7 +284,7 @@ fn main() {
     );
     if args.json {
         println!(
-            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_one_load_case\": {t_one:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}, \"case_sweep_ms\": {{\"serial\": {:.1}, \"parallel\": {:.1}}}, \"parallel_speedup_cases\": {c_speedup:.3}, \"two_thread_ceiling\": {ceiling:.3}, \"parallel_speedup_of_ceiling\": {of_ceiling:.3}, \"time_domain\": {{\"newmark_step_us\": {t_step:.3}, \"steps_per_second\": {:.0}, \"monte_carlo_sample_ms\": {:.1}, \"record_60s_s\": {record_60s:.2}}}, \"vector_extensions\": {{\"avx2\": {avx2}, \"sweep_serial_baseline_ms\": {:.3}, \"sweep_serial_ms\": {:.3}, \"speedup\": {isa_speedup:.3}}}}}",
+            "{{\"per_frequency_us\": {{\"symplectic_receptance\": {t_fast:.3}, \"symplectic_one_load_case\": {t_one:.3}, \"symplectic_receptance_general\": {t_gen:.3}, \"symplectic_26x26\": {t_26:.3}, \"fem_banded_20m\": {:.3}, \"direct_hsht\": {t_dir:.3}, \"pem\": {t_pem:.3}, \"timoshenko_exact\": {t_exact:.3}, \"pattern_10_spans\": {t_pattern:.3}}}, \"sweep_10000_ms\": {{\"serial\": {:.3}, \"parallel\": {:.3}}}, \"parallel_speedup\": {speedup:.3}, \"case_sweep_ms\": {{\"serial\": {:.1}, \"parallel\": {:.1}}}, \"parallel_speedup_cases\": {c_speedup:.3}, \"two_thread_ceiling\": {ceiling:.3}, \"parallel_speedup_of_ceiling\": {of_ceiling:.3}, \"arithmetic_two_thread_ceiling\": {arith:.3}, \"time_domain\": {{\"newmark_step_us\": {t_step:.3}, \"steps_per_second\": {:.0}, \"monte_carlo_sample_ms\": {:.1}, \"record_60s_s\": {record_60s:.2}}}, \"vector_extensions\": {{\"avx2\": {avx2}, \"sweep_serial_baseline_ms\": {:.3}, \"sweep_serial_ms\": {:.3}, \"speedup\": {isa_speedup:.3}}}}}",
             fems[0].1,
             t_ser / 1e3,
             t_par / 1e3,
@@ -326,7 +352,7 @@ fn main() {
         c_ser * 1e3,
         c_par * 1e3
     );
-    println!("\n| two threads sharing only the model, against one (this machine's ceiling, measured beside each sweep pair) | {ceiling:.2} |\n|---|---|\n| the sweep's speed-up over that round's ceiling (median) | {of_ceiling:.2} |");
+    println!("\n| two threads sharing only the model, against one (this machine's ceiling, measured beside each sweep pair) | {ceiling:.2} |\n|---|---|\n| the sweep's speed-up over that round's ceiling (median) | {of_ceiling:.2} |\n| a loop of pure arithmetic of the serial sweep's duration on two threads against one, in the same rounds | {arith:.2} |");
     println!(
         "\n| the time domain (fixed contact, 20 m margins, h = 1/16000 s) | |\n|---|---|\n| one Newmark step | {t_step:.2} µs |\n| steps per second | {:.0} |\n| a Monte Carlo sample of {} s after {} s | {:.0} ms |\n| a 60 s record after 2 s (extrapolated per simulated second) | {record_60s:.1} s |",
         1e6 / t_step,

@@ -264,6 +264,7 @@ fn bench_report_json() {
             "parallel_speedup_cases",
             "two_thread_ceiling",
             "parallel_speedup_of_ceiling",
+            "arithmetic_two_thread_ceiling",
             "time_domain",
             "vector_extensions",
         ],
@@ -287,6 +288,7 @@ fn bench_report_json() {
         "parallel_speedup_cases",
         "two_thread_ceiling",
         "parallel_speedup_of_ceiling",
+        "arithmetic_two_thread_ceiling",
     ] {
         assert!(v[k].as_f64().unwrap() > 0.0, "{k}");
     }
