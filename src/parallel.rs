@@ -17,6 +17,9 @@
 //! rayon worker (a parallel loop nested in the user's own) they are rayon jobs of that pool, so
 //! nesting does not oversubscribe the cores.
 //!
+//! Code that calls a parallel loop from many threads of its own (not rayon's) that already
+//! keep every core busy should ask for the serial loop: each call would add its helpers.
+//!
 //! Results are returned in item order and each item is computed by the same code on whichever
 //! thread claims it, so a parallel loop is bit-identical to the serial one.
 

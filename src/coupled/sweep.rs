@@ -6,6 +6,9 @@
 //! are collected in order, so serial and parallel results are bit-identical. In parallel, the
 //! calling thread and its helpers claim chunks of frequencies from one counter (as many threads
 //! as rayon's `current_num_threads`: `RAYON_NUM_THREADS`, or the pool the call runs in).
+//! Called from inside a rayon pool, the helpers are that pool's jobs; called from many threads of
+//! your own that already keep every core busy, ask for the serial sweep (each parallel call
+//! adds its helpers).
 //! OpenBLAS's own threads fight these at such small sizes; call [`single_threaded_blas`] once
 //! before a parallel sweep.
 
