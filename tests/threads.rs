@@ -137,3 +137,58 @@ fn parallel_sweeps_give_the_serial_bits_in_order_alone_and_nested() {
         want
     );
 }
+
+/// Progress counts every frequency once: serially each call counts up, in parallel the counts
+/// are distinct, and both end at (total, total) — by frequency for transfers, by chunk of 128
+/// for PSD sweeps (each count the chunk's size more than one before it).
+#[test]
+fn progress_counts_every_frequency_once() {
+    use std::sync::Mutex;
+    let m =
+        CoupledModel::<c64>::new(&VehicleParams::default(), &TrackParams::default(), 0.27).unwrap();
+    let f: Vec<f64> = (1..=300).map(|i| 1.7 * i as f64).collect();
+    let sp = PaperComposite::new();
+    for parallel in [false, true] {
+        let calls = Mutex::new(Vec::new());
+        let record = |d: usize, n: usize| calls.lock().unwrap().push((d, n));
+        railvib::coupled::sweep::transfers(&m, &f, parallel, &record).unwrap();
+        let mut t = calls.lock().unwrap().split_off(0);
+        if !parallel {
+            assert!(t.windows(2).all(|w| w[0].0 < w[1].0), "{t:?}");
+        }
+        t.sort_unstable();
+        let want: Vec<(usize, usize)> = (1..=300).map(|d| (d, 300)).collect();
+        assert_eq!(t, want, "transfers, parallel {parallel}");
+        railvib::coupled::sweep::psds(
+            &m,
+            &sp,
+            30.0,
+            &f,
+            &[Response::CAR_BODY_ACCELERATION],
+            parallel,
+            &record,
+        )
+        .unwrap();
+        let mut p = calls.lock().unwrap().split_off(0);
+        if !parallel {
+            assert!(p.windows(2).all(|w| w[0].0 < w[1].0), "{p:?}");
+        }
+        p.sort_unstable();
+        assert!(p.iter().all(|&(_, n)| n == 300), "{p:?}");
+        // the counts after each chunk: its size added to what was done, in whichever order the
+        // chunks (128, 128 and 44 frequencies) finished
+        let mut sizes: Vec<usize> = p
+            .iter()
+            .scan(0, |before, &(d, _)| {
+                let s = d - *before;
+                *before = d;
+                Some(s)
+            })
+            .collect();
+        sizes.sort_unstable();
+        assert_eq!(sizes, [44, 128, 128], "PSDs, parallel {parallel}: {p:?}");
+        if !parallel {
+            assert_eq!(p, [(128, 300), (256, 300), (300, 300)]);
+        }
+    }
+}
