@@ -148,13 +148,13 @@ mod tests {
     /// Counts the calls per item and the threads that made them, each item long enough that
     /// the helpers are scheduled before the caller is done.
     fn claims(threads: usize, nested: bool) -> (Vec<usize>, usize) {
-        let calls: Vec<AtomicUsize> = (0..200).map(|_| AtomicUsize::new(0)).collect();
+        let calls: Vec<AtomicUsize> = (0..300).map(|_| AtomicUsize::new(0)).collect();
         let ids = Mutex::new(std::collections::HashSet::new());
         let run = || {
-            share(threads, 200, |k| -> Result<(), ()> {
+            share(threads, 300, |k| -> Result<(), ()> {
                 calls[k].fetch_add(1, Ordering::Relaxed);
                 ids.lock().unwrap().insert(std::thread::current().id());
-                std::thread::sleep(std::time::Duration::from_micros(300));
+                std::thread::sleep(std::time::Duration::from_micros(500));
                 Ok(())
             })
         };
@@ -163,7 +163,7 @@ mod tests {
         } else {
             run()
         };
-        assert_eq!(r.map(|v| v.len()), Ok(200));
+        assert_eq!(r.map(|v| v.len()), Ok(300));
         let calls = calls.iter().map(|c| c.load(Ordering::Relaxed)).collect();
         (calls, ids.into_inner().unwrap().len())
     }
