@@ -2,8 +2,8 @@
 //!
 //! The crate is built for the baseline of its target (on x86-64: SSE2). The hot kernels of
 //! every sweep — the two-dof rail kernel, the exact span's per-frequency evaluation and the
-//! receptance coupling of the vehicle — are also compiled with AVX2, and the AVX2 copy is run when the processor has it (detected at run
-//! time, once). AVX2 only widens the registers the compiler packs the arithmetic into: each
+//! receptance coupling of the vehicle — are also compiled with AVX2, and the AVX2 copy is run
+//! when the processor has it (detected at run time, once). AVX2 only widens the registers the compiler packs the arithmetic into: each
 //! operation is the same IEEE-754 operation on the same operands in the same order (Rust does
 //! not fuse a product and a sum into an FMA unless asked), so the results are bit-identical
 //! whichever copy runs. A property test checks that bit for bit (transfer matrices and pseudo

@@ -73,21 +73,18 @@ fn share<R: Send, E: Send>(
     };
     let mut parts = if rayon::current_thread_index().is_some() {
         let found = Mutex::new(Vec::new());
-        rayon::in_place_scope(|s| {
-            for _ in 1..threads {
-                s.spawn(|_| {
-                    let part = work();
-                    found
-                        .lock()
-                        .unwrap_or_else(std::sync::PoisonError::into_inner)
-                        .extend(part);
-                });
-            }
+        let claim = || {
             let part = work();
             found
                 .lock()
                 .unwrap_or_else(std::sync::PoisonError::into_inner)
                 .extend(part);
+        };
+        rayon::in_place_scope(|s| {
+            for _ in 1..threads {
+                s.spawn(|_| claim());
+            }
+            claim();
         });
         found
             .into_inner()
