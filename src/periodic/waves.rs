@@ -129,7 +129,7 @@ impl<A: Field> Waves<A> {
             .any(|z| to_f64::<A>(z.abs()) > 1.0 + 10.0 * eps.sqrt())
         {
             return Err(Error::Singular {
-                what: "wave split (transfer matrix S too ill-conditioned: a right-going |mu| > 1)",
+                what: "wave split (transfer matrix S too ill-conditioned: a right-going |mu| > 1; use PeriodicCell::solve_by_reduction)",
                 omega,
             });
         }
