@@ -116,8 +116,9 @@ fn dir_bytes(d: &std::path::Path) -> u64 {
 }
 
 /// The speeds of the table: the work does not grow as the speed falls (the same
-/// number of solves at 10, 1, 0.1 and 0.001 km/h, within the budget), and the outputs stay
-/// under 10 MB with every picture line at most 2000 vertices.
+/// initial panels at 10, 1, 0.1 and 0.001 km/h, and no more refinement than at 10 km/h, within
+/// what the budget counts), the σ converged, and the outputs stay under 10 MB with every
+/// picture line at most 2000 vertices.
 #[test]
 fn slow_speeds_stay_within_the_budget() {
     let mut solves = Vec::new();
@@ -126,7 +127,19 @@ fn slow_speeds_stay_within_the_budget() {
         let w = sc.work().unwrap();
         assert!(w.seconds() <= railvib::study::WORK_BUDGET_S, "{kmh}: {w:?}");
         let r = sc.run::<c64>(true, &|_, _| {}).unwrap();
-        assert_eq!(r.integrals.solves, w.quadrature_solves, "{kmh}");
+        assert!(r.integrals.converged, "{kmh}");
+        assert!(r.integrals.solves >= w.quadrature_solves, "{kmh}");
+        assert!(
+            r.integrals.solves <= w.quadrature_solves + w.refinement_solves,
+            "{kmh}: {} solves",
+            r.integrals.solves
+        );
+        if let Some(first) = solves.first() {
+            assert!(
+                r.integrals.solves + r.psds[0].omega.len() <= *first,
+                "{kmh}"
+            );
+        }
         assert!(r.integrals.std.iter().all(|s| s.is_finite() && *s > 0.0));
         solves.push(r.integrals.solves + r.psds[0].omega.len());
         let d = std::env::temp_dir().join(format!("railvib-bounded-{kmh}-{}", std::process::id()));
@@ -145,7 +158,6 @@ fn slow_speeds_stay_within_the_budget() {
         }
         std::fs::remove_dir_all(&d).ok();
     }
-    assert!(solves.iter().all(|&n| n == solves[0]), "{solves:?}");
 }
 
 /// The largest output grid still writes under 10 MB.

@@ -19,6 +19,7 @@ mod oracle_whole_system;
 mod pem;
 mod periodic;
 mod profile;
+mod quadrature;
 mod rail;
 mod reduction;
 mod regression;

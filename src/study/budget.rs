@@ -2,8 +2,10 @@
 //! accepted scenario stays within.
 //!
 //! A run solves the coupled system at the output grid's `points` frequencies and at the nodes of
-//! the σ quadrature ([`crate::coupled::filon`]), whose number depends on the band and
-//! `grid_density` but not on the speed. The cost of one solve depends on the track model: the
+//! the σ quadrature ([`crate::coupled::filon`]): its initial panels, whose number depends on the
+//! band, the vehicle's lightly damped poles and `grid_density` but not on the speed, and the
+//! refinement that `sigma_tolerance` asks for, which may use what the estimate leaves of the
+//! budget and no more ([`Scenario::quadrature_accuracy`]). The cost of one solve depends on the track model: the
 //! estimates below are conservative fits (release build, one core of a 2-core machine of 2026)
 //! of the measurements in `benches/` and the README's table:
 //!
@@ -32,8 +34,14 @@ pub const WORK_BUDGET_S: f64 = 8.0;
 pub struct Work {
     /// Frequencies of the output grid.
     pub output_solves: usize,
-    /// Nodes of the σ quadrature.
+    /// Nodes of the σ quadrature's initial panels.
     pub quadrature_solves: usize,
+    /// The solves counted for the quadrature's refinement: 1.5× the initial panels' (the
+    /// paper's case at 1–100 km/h refines 0.7–1.2× its initial nodes to reach
+    /// the default tolerance, driven by the car body's 1/3-octave bands near 1 kHz, whose
+    /// variances are small beside the terms they are summed from). Refinement may use this
+    /// and whatever the estimate leaves of [`WORK_BUDGET_S`], no more.
+    pub refinement_solves: usize,
     /// Estimated cost of one solve, µs.
     pub us_per_solve: f64,
     /// What the cost per solve is, in words (for messages).
@@ -45,7 +53,9 @@ pub struct Work {
 impl Work {
     /// Estimated one-core seconds.
     pub fn seconds(&self) -> f64 {
-        (self.output_solves + self.quadrature_solves) as f64 * self.us_per_solve * 1e-6
+        (self.output_solves + self.quadrature_solves + self.refinement_solves) as f64
+            * self.us_per_solve
+            * 1e-6
     }
 }
 
@@ -61,9 +71,13 @@ impl Scenario {
             .flatten()
             .map(|b| (b.f_lo_hz, b.f_hi_hz))
             .collect();
-        let breaks = crate::stats::breakpoints_hz(self.spectrum.as_dyn().as_ref(), self.speed);
+        let mut breaks = crate::stats::breakpoints_hz(self.spectrum.as_dyn().as_ref(), self.speed);
+        breaks.extend(crate::coupled::filon::pole_breaks_hz(
+            &crate::vehicle::Vehicle::new(&self.vehicle)?,
+        )?);
         let panels = crate::coupled::filon::panels(&requests, &breaks, self.analysis.grid_density)?;
-        let quadrature_solves = 2 * panels.len() + panels.len().div_ceil(64);
+        // five nodes a panel, the first shared with the panel before it in its chunk of 64
+        let quadrature_solves = 4 * panels.len() + panels.len().div_ceil(64);
         let e = self.track.elements_per_span as f64;
         if let Some(p) = &self.pattern {
             // the pattern's cell: 2 (N e + 1) rail dofs and 2 N support dofs, condensed densely
@@ -72,6 +86,7 @@ impl Scenario {
             return Ok(Work {
                 output_solves: self.analysis.points,
                 quadrature_solves,
+                refinement_solves: quadrature_solves * 3 / 2,
                 us_per_solve: 20.0 + 4e-4 * dofs.powi(3),
                 per_solve: format!(
                     "a pattern of {} spans by cyclic reduction ({dofs} dofs per cell)",
@@ -114,9 +129,26 @@ impl Scenario {
         Ok(Work {
             output_solves: self.analysis.points,
             quadrature_solves,
+            refinement_solves: quadrature_solves * 3 / 2,
             us_per_solve,
             per_solve,
             cost_key,
+        })
+    }
+
+    /// The accuracy of the run's σ quadrature: the scenario's `grid_density` and
+    /// `sigma_tolerance`, and as many solves as [`Scenario::work`] counts for the quadrature
+    /// (initial panels and refinement) plus what its estimate leaves of [`WORK_BUDGET_S`].
+    ///
+    /// # Errors
+    /// As [`Scenario::work`].
+    pub fn quadrature_accuracy(&self) -> Result<crate::coupled::filon::Accuracy> {
+        let w = self.work()?;
+        let spare = (WORK_BUDGET_S - w.seconds()).max(0.0) / (w.us_per_solve * 1e-6);
+        Ok(crate::coupled::filon::Accuracy {
+            density: self.analysis.grid_density,
+            tolerance: self.analysis.sigma_tolerance,
+            max_solves: w.quadrature_solves + w.refinement_solves + spare.min(1e9) as usize,
         })
     }
 
@@ -134,7 +166,7 @@ impl Scenario {
         // name what drives the estimate: an expensive solve, else the larger count of solves
         let key = if w.us_per_solve > 10.0 {
             w.cost_key
-        } else if w.quadrature_solves >= w.output_solves {
+        } else if w.quadrature_solves + w.refinement_solves >= w.output_solves {
             "analysis.grid_density"
         } else {
             "analysis.points"
@@ -143,7 +175,7 @@ impl Scenario {
             file: self.source.clone(),
             key: key.to_string(),
             reason: format!(
-                "the run would take about {s:.0} s on one core ({} output points + {} quadrature nodes, each a solve of {} at about {:.0} us), more than the budget of {WORK_BUDGET_S} s; lower analysis.points, analysis.grid_density or the band's ratio f_max_hz/f_min_hz, or the cost per solve ({})",
+                "the run would take about {s:.0} s on one core ({} output points + {} quadrature nodes and 1.5 times as many for their refinement, each a solve of {} at about {:.0} us), more than the budget of {WORK_BUDGET_S} s; lower analysis.points, analysis.grid_density or the band's ratio f_max_hz/f_min_hz, or the cost per solve ({})",
                 w.output_solves, w.quadrature_solves, w.per_solve, w.us_per_solve, w.cost_key
             ),
             line: None,

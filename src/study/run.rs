@@ -62,6 +62,14 @@ pub struct Integrals {
     pub third_octave: Vec<crate::indices::Band>,
     /// ISO 2631-1 Wk-weighted RMS of the car-body acceleration over the analysis band, m/s².
     pub iso2631_wk_rms: f64,
+    /// The estimated absolute error of each σ of [`std`](Self::std), in its unit (the
+    /// quadrature's estimate of the variance's error over `2σ`).
+    pub std_error: Vec<f64>,
+    /// The largest estimated relative error of any σ, band σ or index of the run.
+    pub max_relative_error: f64,
+    /// Whether every estimate is within the scenario's `sigma_tolerance` (false: the
+    /// quadrature ran out of its budget first; the run's warnings say so).
+    pub converged: bool,
     /// The number of frequencies at which the quadrature solved the coupled system.
     pub solves: usize,
 }
@@ -116,13 +124,20 @@ impl Scenario {
         let (integrals, more) = self.integrals(&model, parallel)?;
         let mut fallbacks = sweep.fallbacks;
         fallbacks.extend(more);
+        let mut warnings = self.warnings();
+        if !integrals.converged {
+            warnings.push(format!(
+                "the sigma quadrature did not reach analysis.sigma_tolerance = {:e} within the work budget: the largest estimated relative error is {:.2e} (after {} solves); raise grid_density or sigma_tolerance, or narrow the band",
+                self.analysis.sigma_tolerance, integrals.max_relative_error, integrals.solves
+            ));
+        }
         Ok(RunResult {
             scenario: self.clone(),
             psds: sweep.psds,
             integrals,
             plan: sweep.plan,
             fallbacks,
-            warnings: self.warnings(),
+            warnings,
         })
     }
 
@@ -161,19 +176,36 @@ impl Scenario {
         let req = self.integral_requests();
         let asked: Vec<BandVariance> = req.iter().flatten().copied().collect();
         let spec = self.spectrum.as_dyn();
-        let v = crate::coupled::filon::variances(
+        let v = crate::coupled::filon::variances_to(
             model,
             spec.as_ref(),
             self.speed,
             &asked,
-            self.analysis.grid_density,
+            &self.quadrature_accuracy()?,
             parallel,
         )?;
+        let relative = v.sigma_relative_errors();
+        let max_relative_error = relative.iter().copied().fold(0.0, f64::max);
+        let n = run_responses().len();
+        // the first n requests are the σ of every response, over the whole band (never clipped)
+        let std_error: Vec<f64> = v
+            .values
+            .iter()
+            .zip(&v.errors)
+            .take(n)
+            .map(|(&x, &e)| {
+                if e == 0.0 {
+                    0.0
+                } else {
+                    e / (2.0 * x.max(0.0).sqrt())
+                }
+            })
+            .collect();
+        let (converged, solves) = (v.converged, v.solves);
         let mut values = v.values.into_iter();
         let mut all = req
             .iter()
             .map(|r| r.map_or(0.0, |_| values.next().unwrap_or(0.0)));
-        let n = run_responses().len();
         let std: Vec<f64> = all.by_ref().take(n).map(|x| x.max(0.0).sqrt()).collect();
         let bands = self
             .analysis
@@ -198,7 +230,10 @@ impl Scenario {
                 bands,
                 third_octave,
                 iso2631_wk_rms,
-                solves: v.solves,
+                std_error,
+                max_relative_error,
+                converged,
+                solves,
             },
             v.fallbacks,
         ))
@@ -266,6 +301,11 @@ impl RunResult {
             .into_iter()
             .map(|(n, s)| (sigma_key(n), serde_json::json!(s)))
             .collect();
+        let std_error: serde_json::Map<String, serde_json::Value> = run_responses()
+            .iter()
+            .zip(&self.integrals.std_error)
+            .map(|(r, &e)| (sigma_key(r.1), serde_json::json!(e)))
+            .collect();
         let p0 = self.scenario.vehicle.static_wheel_load();
         let forces: Vec<serde_json::Value> = (0..4)
             .map(|i| {
@@ -306,6 +346,14 @@ impl RunResult {
             .collect();
         serde_json::json!({
             "std": std,
+            "std_error": std_error,
+            "sigma_quadrature": {
+                "tolerance": self.scenario.analysis.sigma_tolerance,
+                "converged": self.integrals.converged,
+                "max_relative_error": self.integrals.max_relative_error,
+                "solves": self.integrals.solves,
+                "error_estimate": "per sigma, the sum over the final panels of |whole-panel rule - two half-panel rules| of its variance, over 2 sigma; panels refined until it is within the tolerance",
+            },
             "ride": {
                 "sperling_wz_vertical": self.sperling_wz(),
                 "iso2631_wk_weighted_rms_m_s2": self.iso2631_wk_rms(),

@@ -52,7 +52,8 @@
 //! f_max_hz = 1000.0
 //! points = 2000              # of psd.csv and the pictures, at most 10000
 //! spacing = "log"            # or "linear"
-//! grid_density = 0.5         # panels of the sigma quadrature, in [0.01, 100]
+//! grid_density = 0.5         # initial panels of the sigma quadrature, in [0.01, 100]
+//! sigma_tolerance = 1e-6     # relative error allowed on every sigma, in [1e-10, 1e-2]
 //! model = "symplectic"       # "fem" | "rigid"
 //! fem_margin = 20.0          # m, for model = "fem"
 //! bands = [[0.5, 20.0], [20.0, 1000.0]]   # Hz, extra sigma bands in summary.json
@@ -105,6 +106,7 @@ struct FileAnalysis {
     model: Option<String>,
     fem_margin: Option<f64>,
     grid_density: Option<f64>,
+    sigma_tolerance: Option<f64>,
     bands: Option<Vec<Vec<f64>>>,
     receptance_at: Option<Vec<f64>>,
 }
@@ -196,6 +198,11 @@ pub struct Analysis {
     /// Density factor of the σ quadrature ([`crate::coupled::filon`]) and of
     /// [`Scenario::converged_grid`] (default 0.5).
     pub grid_density: f64,
+    /// Relative tolerance on every σ, band σ and index of a run (default
+    /// [`crate::coupled::filon::DEFAULT_TOLERANCE`] = 1e-6, in `[1e-10, 1e-2]`): the quadrature
+    /// refines until its error estimate is within it, or says in `summary.json` that it could not
+    /// within the budget ([`crate::coupled::filon::Accuracy`]).
+    pub sigma_tolerance: f64,
     /// Extra σ bands, Hz.
     pub bands: Vec<(f64, f64)>,
     /// Track coordinates (m) where `railvib track` writes the rail's point receptance
@@ -566,6 +573,16 @@ impl Scenario {
                 format!("{grid_density} is not allowed: must be in [0.01, 100]"),
             ));
         }
+        let sigma_tolerance = a
+            .sigma_tolerance
+            .unwrap_or(crate::coupled::filon::DEFAULT_TOLERANCE);
+        if !(sigma_tolerance.is_finite() && (1e-10..=1e-2).contains(&sigma_tolerance)) {
+            return Err(bad(
+                "analysis",
+                "sigma_tolerance",
+                format!("{sigma_tolerance:e} is not allowed: must be in [1e-10, 1e-2]"),
+            ));
+        }
         let mut bands = Vec::new();
         for b in a.bands.clone().unwrap_or_default() {
             if b.len() != 2 || !(b[0].is_finite() && b[1].is_finite() && b[0] >= 0.0 && b[1] > b[0])
@@ -619,6 +636,7 @@ impl Scenario {
                 spacing,
                 model,
                 grid_density,
+                sigma_tolerance,
                 bands,
                 receptance_at,
             },
@@ -789,6 +807,7 @@ impl Scenario {
         };
         analysis.insert("model".into(), Value::String(model.into()));
         analysis.insert("grid_density".into(), Value::Float(a.grid_density));
+        analysis.insert("sigma_tolerance".into(), Value::Float(a.sigma_tolerance));
         let bands = a
             .bands
             .iter()
@@ -944,6 +963,7 @@ impl Scenario {
                 "model": match a.model { TrackModel::Symplectic => "symplectic", TrackModel::Fem { .. } => "fem", TrackModel::Rigid => "rigid" },
                 "fem_margin": match a.model { TrackModel::Fem { margin } => Some(margin), _ => None },
                 "grid_density": a.grid_density,
+                "sigma_tolerance": a.sigma_tolerance,
                 "bands": a.bands.iter().map(|(l, h)| vec![*l, *h]).collect::<Vec<_>>(),
                 "receptance_at": a.receptance_at,
             },

@@ -310,12 +310,16 @@ impl Scenario {
             .iter()
             .map(|&r| BandVariance::new(r, a.f_min_hz, a.f_max_hz))
             .collect();
-        let v = crate::coupled::filon::variances(
+        let v = crate::coupled::filon::variances_to(
             &model,
             spectrum.as_ref(),
             self.speed,
             &bands,
-            a.grid_density,
+            &crate::coupled::filon::Accuracy {
+                density: a.grid_density,
+                tolerance: a.sigma_tolerance,
+                ..Default::default()
+            },
             parallel,
         )?;
         Ok(SimulationResult {
