@@ -264,31 +264,35 @@ fn rigid_track_at_160_kmh() {
     );
 }
 
-/// A primary damper at 1 % of Table 1's: the wheelset's mode over rigid rails at ζ ≈ 3e-5,
-/// a peak 0.01 Hz wide.
+/// Primary dampers at 1 % and 0.01 % of Table 1's: the wheelset's mode over rigid rails at
+/// ζ ≈ 3e-5 and 3e-7, peaks 0.01 Hz and 1e-4 Hz wide. At 0.01 % the a posteriori rule alone
+/// (no breaks at the poles) does not converge within a million solves; with them it takes
+/// about 7500 (checked by hand: the same run without `pole_breaks_hz`).
 #[test]
 fn tiny_primary_damping_on_the_rigid_track() {
-    let v = VehicleParams {
-        primary_damping: 120.0,
-        ..VehicleParams::default()
-    };
-    let model = paper_model(&v, &TrackParams::default())
-        .with_track_model(TrackModel::Rigid)
-        .unwrap();
-    let speed = 100.0 / 3.6;
-    let fine = Fineness {
-        peaks: rigid_track_peaks(&v),
-        per_peak: 400.0,
-        ..Fineness::smooth(2e-4, ripple_step(speed))
-    };
-    check(
-        "tiny primary damping",
-        &model,
-        &PaperComposite::new(),
-        speed,
-        (0.5, 1000.0),
-        &fine,
-    );
+    for cp in [120.0, 1.2] {
+        let v = VehicleParams {
+            primary_damping: cp,
+            ..VehicleParams::default()
+        };
+        let model = paper_model(&v, &TrackParams::default())
+            .with_track_model(TrackModel::Rigid)
+            .unwrap();
+        let speed = 100.0 / 3.6;
+        let fine = Fineness {
+            peaks: rigid_track_peaks(&v),
+            per_peak: 400.0,
+            ..Fineness::smooth(2e-4, ripple_step(speed))
+        };
+        check(
+            &format!("primary damping {cp}"),
+            &model,
+            &PaperComposite::new(),
+            speed,
+            (0.5, 1000.0),
+            &fine,
+        );
+    }
 }
 
 /// A railpad ten times stiffer than Table 2's.
