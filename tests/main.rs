@@ -16,6 +16,7 @@ mod figures;
 mod indices;
 mod irregularity;
 mod oracle_whole_system;
+mod pattern_track;
 mod pem;
 mod periodic;
 mod profile;

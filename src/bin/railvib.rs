@@ -173,11 +173,7 @@ fn run(cli: Cli) -> railvib::Result<String> {
         }
         Cmd::Track { scenario, out } => {
             let sc = Scenario::from_file(&scenario)?;
-            let t = railvib::paper::figures::track_tables::<c64>(
-                &sc.track,
-                &sc.grid(),
-                &sc.analysis.receptance_at,
-            )?;
+            let t = sc.track_tables::<c64>()?;
             t.write(&out)?;
             Ok(format!(
                 "wrote {} and {}",

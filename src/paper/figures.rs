@@ -814,3 +814,96 @@ pub fn track_tables<A: Field>(
         receptance_header,
     })
 }
+
+/// The tables of `railvib track` on a periodic pattern of spans ([`crate::track::pattern`]):
+/// rows `f_hz, mu1_re, mu1_im, mu2_re, mu2_im` — the pattern's propagation constants over one
+/// pattern (the eigenvalues of its interface propagator `T_a`, |μ| ascending) — and the rail
+/// point receptances (m/N) at the pattern coordinates `positions` (m, in `[0, L]` with `L` the
+/// pattern's length; `x = 0` is the sleeper at the right end of span `N`; columns
+/// `x1_re, x1_im, …`), or, with none, `span{k}_mid_re, span{k}_mid_im, sleeper{k}_re,
+/// sleeper{k}_im` for every span `k` (mid-span, and over its sleeper at its right end).
+///
+/// Each frequency is solved by cyclic reduction, and through the transfer matrix where the
+/// reduction declines (as the coupled model on a pattern does).
+///
+/// # Errors
+/// As [`crate::track::pattern::Pattern::cell`] and the two solves; [`crate::Error::InvalidParameter`]
+/// naming `receptance_at` for a position outside `[0, L]`.
+pub fn pattern_track_tables<A: Field>(
+    pattern: &crate::track::pattern::Pattern,
+    f_hz: &[f64],
+    positions: &[f64],
+) -> Result<TrackTables> {
+    use ndarray_linalg::EigVals;
+    let len = pattern.length();
+    if let Some(&x) = positions
+        .iter()
+        .find(|x| !(x.is_finite() && (0.0..=len).contains(*x)))
+    {
+        return Err(crate::Error::InvalidParameter {
+            name: "receptance_at",
+            value: x,
+            allowed: "in [0, L] m, L the pattern's length (pattern coordinates)",
+        });
+    }
+    let cell = pattern.cell::<A>()?;
+    let (xs, header): (Vec<f64>, Vec<String>) = if positions.is_empty() {
+        let mut xs = Vec::new();
+        let mut names = Vec::new();
+        let mut x0 = 0.0;
+        for (k, s) in pattern.spans().iter().enumerate() {
+            xs.push(x0 + 0.5 * s.sleeper_spacing);
+            x0 += s.sleeper_spacing;
+            xs.push(x0.min(len));
+            names.push(format!("span{}_mid", k + 1));
+            names.push(format!("sleeper{}", k + 1));
+        }
+        (xs, names)
+    } else {
+        let names = (1..=positions.len()).map(|k| format!("x{k}")).collect();
+        (positions.to_vec(), names)
+    };
+    let points: Vec<_> = xs.iter().map(|&x| pattern.rail_point(&cell, x)).collect();
+    let mut prop = Vec::with_capacity(f_hz.len());
+    let mut rec = Vec::with_capacity(f_hz.len());
+    for &f in f_hz {
+        let w = crate::scalar::re::<A>(2.0 * PI * f);
+        let chain = match cell.solve_by_reduction(w) {
+            Ok(c) => c,
+            Err(_) => cell.solve(w)?,
+        };
+        let mut mu: Vec<A> = chain
+            .ta()
+            .eigvals()
+            .map_err(|_| crate::Error::Singular {
+                what: "eigenvalues of the pattern's interface propagator",
+                omega: 2.0 * PI * f,
+            })?
+            .to_vec();
+        mu.sort_by(|a, b| to_f64::<A>(a.abs()).total_cmp(&to_f64::<A>(b.abs())));
+        let mut row = vec![f];
+        for m in mu.iter().take(2) {
+            row.push(to_f64::<A>(m.re()));
+            row.push(to_f64::<A>(m.im()));
+        }
+        prop.push(row);
+        let mut row = vec![f];
+        for p in &points {
+            let p = chain.prepare(p);
+            let g = chain.receptance(&p, &p);
+            row.push(to_f64::<A>(g.re()));
+            row.push(to_f64::<A>(g.im()));
+        }
+        rec.push(row);
+    }
+    let mut receptance_header = vec!["f_hz".to_string()];
+    for name in header {
+        receptance_header.push(format!("{name}_re"));
+        receptance_header.push(format!("{name}_im"));
+    }
+    Ok(TrackTables {
+        propagation: prop,
+        receptance: rec,
+        receptance_header,
+    })
+}

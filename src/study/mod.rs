@@ -12,6 +12,7 @@ pub mod run;
 pub mod scenario;
 pub mod simulate;
 pub mod sweep;
+pub mod track;
 
 pub use budget::{Work, WORK_BUDGET_S};
 pub use run::{run_responses, Integrals, RunResult};

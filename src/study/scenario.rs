@@ -57,6 +57,7 @@
 //! fem_margin = 20.0          # m, for model = "fem"
 //! bands = [[0.5, 20.0], [20.0, 1000.0]]   # Hz, extra sigma bands in summary.json
 //! receptance_at = [0.0, 0.27]  # m: railvib track writes these point receptances
+//!                            # (with a pattern: pattern coordinates, in [0, its length])
 //!
 //! [simulation]               # railvib simulate (needs [track] damping = "viscous")
 //! mode = "fixed-contact"     # the vehicle stands, the irregularity passes with the lags;
@@ -200,7 +201,9 @@ pub struct Analysis {
     pub bands: Vec<(f64, f64)>,
     /// Track coordinates (m) where `railvib track` writes the rail's point receptance
     /// (`receptance.csv`: `f_hz, x1_re, x1_im, …`); empty (the default) for the mid-span and
-    /// over-sleeper columns. At most [`MAX_RECEPTANCE_POINTS`].
+    /// over-sleeper columns. At most [`MAX_RECEPTANCE_POINTS`]. With a `[track.pattern]`,
+    /// pattern coordinates in `[0, L]` (`L` its length, `x = 0` the sleeper at the right end of
+    /// its last span), and without positions every span's mid-span and sleeper columns.
     pub receptance_at: Vec<f64>,
 }
 
@@ -599,6 +602,19 @@ impl Scenario {
                 "receptance_at",
                 format!("{x} is not allowed: positions must be finite and within 1e6 sleeper spacings of x = 0 (m)"),
             ));
+        }
+        // on a pattern, positions are pattern coordinates (as `first_wheel_offset`): [0, L]
+        if let Some((_, len)) = &pattern {
+            if let Some(x) = receptance_at
+                .iter()
+                .find(|x| !(x.is_finite() && (0.0..=*len).contains(*x)))
+            {
+                return Err(bad(
+                    "analysis",
+                    "receptance_at",
+                    format!("{x} is not allowed with a [track.pattern]: positions are pattern coordinates, in [0, {len}] m (the pattern's length; x = 0 is the sleeper at the right end of its last span)"),
+                ));
+            }
         }
         let simulation: super::simulate::Simulation =
             read_section(&file.simulation, &[]).map_err(|e| section_err("simulation", e))?;
