@@ -54,7 +54,7 @@ fn bad_file_one_line_nonzero_nothing_written() {
     );
     assert!(!out.exists());
     // a sweep with one bad case writes nothing either
-    std::fs::write(d.join("ok.toml"), "[analysis]\npoints = 50\n").unwrap();
+    std::fs::write(d.join("ok.toml"), "[analysis]\nf_max_hz = 50\n").unwrap();
     let o = bin()
         .args(["sweep"])
         .arg(d.join("ok.toml"))
@@ -87,6 +87,7 @@ fn run_track_and_sweep_write_their_files() {
             .unwrap();
     assert!(j["std"]["car_body_acceleration_m_s2"].as_f64().unwrap() > 0.0);
     assert!(d.join("run/psd.csv").exists());
+    // the track alone has no speed: the file's speed_kmh is refused by name, nothing written
     let o = bin()
         .arg("track")
         .arg(d.join("s.toml"))
@@ -94,7 +95,18 @@ fn run_track_and_sweep_write_their_files() {
         .arg(d.join("track"))
         .output()
         .unwrap();
-    assert!(o.status.success());
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`excitation.speed_kmh`"));
+    assert!(!d.join("track").exists());
+    std::fs::write(d.join("t.toml"), "[analysis]\nf_min_hz = 1\nf_max_hz = 100\npoints = 60\nspacing = \"log\"\n").unwrap();
+    let o = bin()
+        .arg("track")
+        .arg(d.join("t.toml"))
+        .arg("--out")
+        .arg(d.join("track"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let p = std::fs::read_to_string(d.join("track/propagation.csv")).unwrap();
     assert_eq!(
         p.lines().next().unwrap(),
@@ -125,9 +137,11 @@ fn run_track_and_sweep_write_their_files() {
         r.lines().next().unwrap(),
         "f_hz,mid_span_re,mid_span_im,over_sleeper_re,over_sleeper_im"
     );
+    // a sweep's rows do not depend on the output grid: the base file without points, spacing
+    std::fs::write(d.join("w.toml"), "[analysis]\nf_min_hz = 1\nf_max_hz = 100\n").unwrap();
     let o = bin()
         .arg("sweep")
-        .arg(d.join("s.toml"))
+        .arg(d.join("w.toml"))
         .args([
             "--set",
             "excitation.speed_kmh=80:120:20",
@@ -203,7 +217,7 @@ fn sweep_shards_concatenate_to_the_whole() {
     let d = tmp("shard");
     std::fs::write(
         d.join("s.toml"),
-        "[analysis]\npoints = 20\nf_max_hz = 100\n",
+        "[analysis]\nf_max_hz = 100\n",
     )
     .unwrap();
     let o = sweep_cmd(&d, &[]).output().unwrap();
@@ -231,7 +245,7 @@ fn sweep_resumes_after_a_kill() {
     let d = tmp("resume");
     std::fs::write(
         d.join("s.toml"),
-        "[analysis]\npoints = 20\nf_max_hz = 100\n",
+        "[analysis]\nf_max_hz = 100\n",
     )
     .unwrap();
     let o = sweep_cmd(&d, &["--serial"]).output().unwrap();

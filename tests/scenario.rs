@@ -303,7 +303,7 @@ fn run_outputs() {
 fn sweep_cases_and_table() {
     use railvib::study::sweep::{Sweep, MAX_CASES, SWEEP_SIGMAS};
     let base = Scenario::from_toml_str(
-        "[analysis]\npoints = 40\nf_max_hz = 100.0\n",
+        "[analysis]\nf_max_hz = 100.0\n",
         "test.toml",
         std::path::Path::new("."),
     )

@@ -4,6 +4,7 @@
 //! `plot` feature (plotters); the core modules depend on none of them.
 
 pub mod budget;
+pub mod keys;
 pub(crate) mod output;
 #[cfg(feature = "plot")]
 pub(crate) mod plot;
@@ -15,6 +16,7 @@ pub mod sweep;
 pub mod track;
 
 pub use budget::{Work, WORK_BUDGET_S};
+pub use keys::Command;
 pub use run::{run_responses, Integrals, RunResult};
 pub use scenario::Scenario;
 pub use sweep::{Sweep, SweepFile, SweepResult};

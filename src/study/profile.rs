@@ -18,6 +18,7 @@ impl Scenario {
     /// [`Error::InvalidParameter`] as [`ProfileSpec::validate`], or naming `length` when the
     /// profile would have more than [`MAX_PROFILE_POINTS`] points.
     pub fn profile_spec(&self, length: f64, spacing: Option<f64>) -> Result<ProfileSpec> {
+        self.refuse_unused(super::Command::Profile)?;
         crate::error::positive("length", length)?;
         let a = &self.analysis;
         let lmin = self.speed / a.f_max_hz;

@@ -92,13 +92,15 @@ impl Scenario {
     /// frequencies.
     ///
     /// # Errors
-    /// [`Error::Scenario`] when the run's estimated work exceeds the budget
+    /// [`Error::Scenario`] naming a key the file wrote that a run does not read
+    /// ([`Scenario::refuse_unused`]), or when the run's estimated work exceeds the budget
     /// ([`Scenario::work`]); any numerical failure, naming the frequency.
     pub fn run<A: Field>(
         &self,
         parallel: bool,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<RunResult> {
+        self.refuse_unused(super::Command::Run)?;
         self.check_budget()?;
         let model = self.model::<A>()?;
         let grid = self.grid();
@@ -121,6 +123,26 @@ impl Scenario {
             psds: sweep.psds,
             integrals,
             plan: sweep.plan,
+            fallbacks,
+            warnings: self.warnings(),
+        })
+    }
+
+    /// A run's σ and indices alone (the quadrature of [`Scenario::run`], serially; no PSDs on
+    /// the output grid: `psds` is empty): a row of a sweep, which the keys were checked for
+    /// when the sweep was built.
+    ///
+    /// # Errors
+    /// As [`Scenario::run`].
+    pub(crate) fn run_sigmas<A: Field>(&self) -> Result<RunResult> {
+        self.check_budget()?;
+        let model = self.model::<A>()?;
+        let (integrals, fallbacks) = self.integrals(&model, false)?;
+        Ok(RunResult {
+            scenario: self.clone(),
+            psds: Vec::new(),
+            integrals,
+            plan: model.plan(),
             fallbacks,
             warnings: self.warnings(),
         })

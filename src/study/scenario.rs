@@ -236,6 +236,9 @@ pub struct Scenario {
     /// alike). With a pattern, `first_wheel_offset` is wheelset 1's pattern coordinate, in
     /// `[0, pattern length]`.
     pub pattern: Option<crate::track::pattern::PatternSpec>,
+    /// The keys the file wrote or a sweep set (no part of the scenario's value:
+    /// [`Scenario::given_keys`], [`Scenario::refuse_unused`]).
+    pub given: super::keys::Given,
 }
 
 fn scenario_err(file: &str, key: &str, reason: impl Into<String>, line: Option<usize>) -> Error {
@@ -367,6 +370,7 @@ impl Scenario {
     }
 
     fn from_table(raw: toml::Table, source: &str, base_dir: &Path, text: &str) -> Result<Self> {
+        let given = super::keys::Given::of_table(&raw);
         let file: ScenarioFile =
             toml::Value::Table(raw.clone())
                 .try_into()
@@ -640,6 +644,7 @@ impl Scenario {
             },
             simulation,
             pattern: pattern.map(|(spec, _)| spec),
+            given,
         };
         if scenario.pattern.is_some() && scenario.analysis.model != TrackModel::Symplectic {
             return Err(bad(
@@ -755,7 +760,16 @@ impl Scenario {
             table.insert(name.to_string(), v);
         }
         // table paths are stored resolved: no base folder to add
-        Self::from_table(raw, &self.source, Path::new(""), "")
+        let mut s = Self::from_table(raw, &self.source, Path::new(""), "")?;
+        // the keys written are the base's and the edits' (not every key of `to_table`)
+        let mut given = self.given.0.clone();
+        for &(key, _) in edits {
+            if !given.iter().any(|g| g == key) {
+                given.push(key.to_string());
+            }
+        }
+        s.given = super::keys::Given(given);
+        Ok(s)
     }
 
     /// The scenario as a scenario file's table, every key explicit (what [`with`](Self::with)

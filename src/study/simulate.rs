@@ -205,6 +205,7 @@ impl Scenario {
         parallel: bool,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<SimulationResult> {
+        self.refuse_unused(super::Command::Simulate)?;
         if self.pattern.is_some() {
             return Err(Error::Scenario {
                 file: self.source.clone(),

@@ -1,6 +1,8 @@
 //! Sweeps over scenario keys: every combination of the values given for each key
-//! (`section.name = a:b:step` or `v1,v2,…`), each case a full run, one row per case
-//! (what `railvib sweep` writes to `sweep.csv`).
+//! (`section.name = a:b:step` or `v1,v2,…`), each case a run's σ and indices (its quadrature;
+//! no PSDs on the output grid), one row per case (what `railvib sweep` writes to `sweep.csv`).
+//! A key the rows do not depend on — `[simulation]`, `analysis.points`, `spacing`, `bands`,
+//! `receptance_at` ([`super::keys`]) — is refused, in the file as in `--set`.
 //!
 //! Rows stream out in case order ([`Sweep::stream`]); a sweep splits into disjoint contiguous
 //! parts ([`Sweep::shard`]) whose tables, concatenated in order, are the whole sweep's; and
@@ -93,15 +95,34 @@ impl Sweep {
     /// Every combination of `sets` (`KEY=SPEC` each) applied to `base`, each case validated.
     ///
     /// # Errors
-    /// [`Error::Scenario`] for a malformed `KEY=SPEC`, a key or value a case rejects, or more
-    /// than [`MAX_CASES`] cases.
+    /// [`Error::Scenario`] for a malformed `KEY=SPEC`, a key given twice, both speed keys
+    /// (`excitation.speed_kmh` and `excitation.speed_m_s`: one `--set` speed replaces the
+    /// file's), a key or value a case rejects, a key of the file or of `--set` that the rows do
+    /// not depend on ([`Scenario::refuse_unused`]: `[simulation]`, `analysis.points`, …), or
+    /// more than [`MAX_CASES`] cases.
     pub fn new(base: &Scenario, sets: &[String]) -> Result<Self> {
         let mut axes: Vec<(String, Vec<f64>)> = Vec::new();
         for s in sets {
             let (k, v) = s.split_once('=').ok_or_else(|| {
                 set_err(s, "expected KEY=SPEC, e.g. excitation.speed_kmh=80:250:10")
             })?;
-            axes.push((k.trim().to_string(), parse_values(k.trim(), v)?));
+            let key = k.trim();
+            if axes.iter().any(|(a, _)| a == key) {
+                return Err(set_err(
+                    key,
+                    "given twice: give one --set per key (its values as a:b:step or v1,v2,…)",
+                ));
+            }
+            const SPEEDS: [&str; 2] = ["excitation.speed_kmh", "excitation.speed_m_s"];
+            if SPEEDS.contains(&key) {
+                if let Some((other, _)) = axes.iter().find(|(a, _)| SPEEDS.contains(&a.as_str())) {
+                    return Err(set_err(
+                        key,
+                        &format!("{other} is set too: the two keys say the same speed; sweep one of them (one --set replaces the scenario file's speed)"),
+                    ));
+                }
+            }
+            axes.push((key.to_string(), parse_values(key, v)?));
         }
         let total = axes
             .iter()
@@ -119,7 +140,20 @@ impl Sweep {
             len: total,
         };
         for i in 0..total {
-            sweep.case(i)?;
+            let (_, case) = sweep.case(i)?;
+            // a key of the file or of --set that a sweep's rows do not depend on
+            case.refuse_unused(super::Command::Sweep)
+                .map_err(|e| match e {
+                    Error::Scenario {
+                        key, reason, line, ..
+                    } if sweep.axes.iter().any(|(a, _)| *a == key) => Error::Scenario {
+                        file: "--set".into(),
+                        key,
+                        reason,
+                        line,
+                    },
+                    other => other,
+                })?;
         }
         Ok(sweep)
     }
@@ -197,7 +231,7 @@ impl Sweep {
     /// As [`Sweep::case`] and [`Scenario::run`].
     pub fn row<A: Field>(&self, index: usize) -> Result<Vec<f64>> {
         let (mut row, sc) = self.case(index)?;
-        let r: RunResult = sc.run::<A>(false, &|_, _| {})?;
+        let r: RunResult = sc.run_sigmas::<A>()?;
         for resp in SWEEP_SIGMAS {
             row.push(r.sigma(resp).unwrap_or(f64::NAN));
         }

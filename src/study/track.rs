@@ -17,6 +17,7 @@ impl Scenario {
     /// As [`track_tables`] and [`pattern_track_tables`]; a pattern the track refuses is an
     /// [`Error::Scenario`] naming its `track.pattern` key.
     pub fn track_tables<A: Field>(&self) -> Result<TrackTables> {
+        self.refuse_unused(super::Command::Track)?;
         let at = &self.analysis.receptance_at;
         match &self.pattern {
             None => track_tables::<A>(&self.track, &self.grid(), at),
