@@ -333,7 +333,7 @@ fn extrapolated_spectra_warn() {
 }
 
 fn small_sweep() -> Sweep {
-    let base = parse("[analysis]\npoints = 20\nf_max_hz = 200\n").unwrap();
+    let base = parse("[analysis]\nf_max_hz = 200\n").unwrap();
     Sweep::new(
         &base,
         &[

@@ -15,6 +15,7 @@ mod examples;
 mod figures;
 mod indices;
 mod irregularity;
+mod keys;
 mod oracle_whole_system;
 mod pattern_track;
 mod pem;

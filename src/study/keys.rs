@@ -6,13 +6,13 @@
 //! | `run` | `[vehicle]`, `[track]`, `[excitation]`, `[analysis]` but `receptance_at` |
 //! | `track` | `[track]` but `first_wheel_offset`; `[analysis]` `f_min_hz`, `f_max_hz`, `points`, `spacing`, `receptance_at` |
 //! | `sweep` | as `run`, but not `[analysis]` `points`, `spacing`, `bands` (its rows are the σ and indices over the band, which do not depend on them) |
-//! | `simulate` | `[vehicle]`, `[track]`, `[excitation]`, `[simulation]`; `[analysis]` `f_min_hz`, `f_max_hz`, `grid_density`, and `model = "fem"` with `fem_margin` (the finite track's margin) |
+//! | `simulate` | `[vehicle]`, `[track]`, `[excitation]`, `[simulation]`; `[analysis]` `f_min_hz`, `f_max_hz`, `grid_density`, `fem_margin` (the finite track's margin; not `model`) |
 //! | `profile` | `[excitation]`; `[analysis]` `f_min_hz`, `f_max_hz` |
 //!
 //! and in every command some keys only under another: `track.rail_shear_stiffness` with
 //! `rail_model = "timoshenko"`, `track.rail_rotary_inertia` with `"rayleigh"` or
 //! `"timoshenko"`, `track.damping_reference_hz` with `damping = "viscous"`,
-//! `analysis.fem_margin` with `model = "fem"`, `simulation.track_length_m` with
+//! `analysis.fem_margin` with `model = "fem"` (but in `simulate`), `simulation.track_length_m` with
 //! `mode = "moving"`, and `track.sleeper_spacing` not beside `[track.pattern] span_lengths`
 //! (which gives every span's length).
 
@@ -121,10 +121,8 @@ impl Scenario {
             (Simulate, "analysis") if matches!(name, "points" | "spacing" | "bands") => {
                 return not("simulation.json has the sigma over the band only")
             }
-            (Simulate, "analysis")
-                if name == "model" && !matches!(self.analysis.model, TrackModel::Fem { .. }) =>
-            {
-                return not("the simulation runs on the finite track, PEM beside it on the symplectic one; only model = \"fem\" (its fem_margin) is read")
+            (Simulate, "analysis") if name == "model" => {
+                return not("the simulation runs on the finite track (its fem_margin), PEM beside it on the symplectic one")
             }
             _ => {}
         }
@@ -139,7 +137,9 @@ impl Scenario {
             "track.damping_reference_hz" if t.damping != Damping::Viscous => {
                 not("damping_reference_hz is read with damping = \"viscous\" only")
             }
-            "analysis.fem_margin" if !matches!(self.analysis.model, TrackModel::Fem { .. }) => {
+            "analysis.fem_margin"
+                if command != Simulate && !matches!(self.analysis.model, TrackModel::Fem { .. }) =>
+            {
                 not("fem_margin is read with model = \"fem\" only")
             }
             "simulation.track_length_m"

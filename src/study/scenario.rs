@@ -54,7 +54,7 @@
 //! spacing = "log"            # or "linear"
 //! grid_density = 0.5         # panels of the sigma quadrature, in [0.01, 100]
 //! model = "symplectic"       # "fem" | "rigid"
-//! fem_margin = 20.0          # m, for model = "fem"
+//! fem_margin = 20.0          # m, for model = "fem" (and the finite track of railvib simulate)
 //! bands = [[0.5, 20.0], [20.0, 1000.0]]   # Hz, extra sigma bands in summary.json
 //! receptance_at = [0.0, 0.27]  # m: railvib track writes these point receptances
 //!                            # (with a pattern: pattern coordinates, in [0, its length])
@@ -194,6 +194,10 @@ pub struct Analysis {
     pub spacing: Spacing,
     /// The track model.
     pub model: TrackModel,
+    /// `fem_margin`, m: the FEM track's distance from each clamped end to the nearest wheel
+    /// (in `model` when it is [`TrackModel::Fem`]) and the time domain's finite track's
+    /// (`railvib simulate`, whatever `model`); default [`crate::track::fem::DEFAULT_MARGIN`].
+    pub fem_margin: f64,
     /// Density factor of the σ quadrature ([`crate::coupled::filon`]) and of
     /// [`Scenario::converged_grid`] (default 0.5).
     pub grid_density: f64,
@@ -638,6 +642,7 @@ impl Scenario {
                 points,
                 spacing,
                 model,
+                fem_margin: margin,
                 grid_density,
                 bands,
                 receptance_at,
@@ -811,13 +816,15 @@ impl Scenario {
         analysis.insert("spacing".into(), Value::String(spacing.into()));
         let model = match a.model {
             TrackModel::Symplectic => "symplectic",
-            TrackModel::Fem { margin } => {
-                analysis.insert("fem_margin".into(), Value::Float(margin));
-                "fem"
-            }
+            TrackModel::Fem { .. } => "fem",
             TrackModel::Rigid => "rigid",
         };
         analysis.insert("model".into(), Value::String(model.into()));
+        let margin = match a.model {
+            TrackModel::Fem { margin } => margin,
+            _ => a.fem_margin,
+        };
+        analysis.insert("fem_margin".into(), Value::Float(margin));
         analysis.insert("grid_density".into(), Value::Float(a.grid_density));
         let bands = a
             .bands
@@ -972,7 +979,7 @@ impl Scenario {
                 "f_min_hz": a.f_min_hz, "f_max_hz": a.f_max_hz, "points": a.points,
                 "spacing": match a.spacing { Spacing::Log => "log", Spacing::Linear => "linear" },
                 "model": match a.model { TrackModel::Symplectic => "symplectic", TrackModel::Fem { .. } => "fem", TrackModel::Rigid => "rigid" },
-                "fem_margin": match a.model { TrackModel::Fem { margin } => Some(margin), _ => None },
+                "fem_margin": match a.model { TrackModel::Fem { margin } => margin, _ => a.fem_margin },
                 "grid_density": a.grid_density,
                 "bands": a.bands.iter().map(|(l, h)| vec![*l, *h]).collect::<Vec<_>>(),
                 "receptance_at": a.receptance_at,

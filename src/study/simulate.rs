@@ -226,10 +226,9 @@ impl Scenario {
         }
         let a = &self.analysis;
         let sim = &self.simulation;
-        let margin = match a.model {
-            crate::coupled::TrackModel::Fem { margin } => margin,
-            _ => crate::track::fem::DEFAULT_MARGIN,
-        };
+        // the finite track's margin (`analysis.model` is not read: the simulation runs on the
+        // finite track, PEM beside it on the symplectic one)
+        let margin = a.fem_margin;
         // the track's unknowns, from its length, before anything is allocated
         let l = self.track.sleeper_spacing;
         let wheelbase = self.vehicle.wheel_distances()[3];
