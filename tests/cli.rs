@@ -98,7 +98,11 @@ fn run_track_and_sweep_write_their_files() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("`excitation.speed_kmh`"));
     assert!(!d.join("track").exists());
-    std::fs::write(d.join("t.toml"), "[analysis]\nf_min_hz = 1\nf_max_hz = 100\npoints = 60\nspacing = \"log\"\n").unwrap();
+    std::fs::write(
+        d.join("t.toml"),
+        "[analysis]\nf_min_hz = 1\nf_max_hz = 100\npoints = 60\nspacing = \"log\"\n",
+    )
+    .unwrap();
     let o = bin()
         .arg("track")
         .arg(d.join("t.toml"))
@@ -138,7 +142,11 @@ fn run_track_and_sweep_write_their_files() {
         "f_hz,mid_span_re,mid_span_im,over_sleeper_re,over_sleeper_im"
     );
     // a sweep's rows do not depend on the output grid: the base file without points, spacing
-    std::fs::write(d.join("w.toml"), "[analysis]\nf_min_hz = 1\nf_max_hz = 100\n").unwrap();
+    std::fs::write(
+        d.join("w.toml"),
+        "[analysis]\nf_min_hz = 1\nf_max_hz = 100\n",
+    )
+    .unwrap();
     let o = bin()
         .arg("sweep")
         .arg(d.join("w.toml"))
@@ -215,11 +223,7 @@ fn sweep_cmd(d: &std::path::Path, extra: &[&str]) -> Command {
 #[test]
 fn sweep_shards_concatenate_to_the_whole() {
     let d = tmp("shard");
-    std::fs::write(
-        d.join("s.toml"),
-        "[analysis]\nf_max_hz = 100\n",
-    )
-    .unwrap();
+    std::fs::write(d.join("s.toml"), "[analysis]\nf_max_hz = 100\n").unwrap();
     let o = sweep_cmd(&d, &[]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let full = std::fs::read(d.join("out/sweep.csv")).unwrap();
@@ -243,11 +247,7 @@ fn sweep_shards_concatenate_to_the_whole() {
 #[test]
 fn sweep_resumes_after_a_kill() {
     let d = tmp("resume");
-    std::fs::write(
-        d.join("s.toml"),
-        "[analysis]\nf_max_hz = 100\n",
-    )
-    .unwrap();
+    std::fs::write(d.join("s.toml"), "[analysis]\nf_max_hz = 100\n").unwrap();
     let o = sweep_cmd(&d, &["--serial"]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let full = std::fs::read(d.join("out/sweep.csv")).unwrap();

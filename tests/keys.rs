@@ -44,62 +44,158 @@ const PLAIN_PATTERN: &str = "[track.pattern]\nspans = 2\n[[track.pattern.sleeper
 fn cases() -> Vec<Case> {
     use Command::*;
     let mut c = vec![
-        case("vehicle.car_body_mass", "", "[vehicle]\ncar_body_mass = 30000.0"),
-        case("vehicle.car_body_pitch_inertia", "", "[vehicle]\ncar_body_pitch_inertia = 2.0e6"),
+        case(
+            "vehicle.car_body_mass",
+            "",
+            "[vehicle]\ncar_body_mass = 30000.0",
+        ),
+        case(
+            "vehicle.car_body_pitch_inertia",
+            "",
+            "[vehicle]\ncar_body_pitch_inertia = 2.0e6",
+        ),
         case("vehicle.bogie_mass", "", "[vehicle]\nbogie_mass = 3300.0"),
-        case("vehicle.bogie_pitch_inertia", "", "[vehicle]\nbogie_pitch_inertia = 3000.0"),
-        case("vehicle.wheelset_mass", "", "[vehicle]\nwheelset_mass = 1500.0"),
-        case("vehicle.secondary_stiffness", "", "[vehicle]\nsecondary_stiffness = 9.0e5"),
-        case("vehicle.secondary_damping", "", "[vehicle]\nsecondary_damping = 1.2e5"),
-        case("vehicle.primary_stiffness", "", "[vehicle]\nprimary_stiffness = 1.3e6"),
-        case("vehicle.primary_damping", "", "[vehicle]\nprimary_damping = 1.5e4"),
-        case("vehicle.half_bogie_spacing", "", "[vehicle]\nhalf_bogie_spacing = 8.0"),
-        case("vehicle.half_wheelbase", "", "[vehicle]\nhalf_wheelbase = 1.3"),
-        case("vehicle.contact_constant", "", "[vehicle]\ncontact_constant = 4.5e-8"),
+        case(
+            "vehicle.bogie_pitch_inertia",
+            "",
+            "[vehicle]\nbogie_pitch_inertia = 3000.0",
+        ),
+        case(
+            "vehicle.wheelset_mass",
+            "",
+            "[vehicle]\nwheelset_mass = 1500.0",
+        ),
+        case(
+            "vehicle.secondary_stiffness",
+            "",
+            "[vehicle]\nsecondary_stiffness = 9.0e5",
+        ),
+        case(
+            "vehicle.secondary_damping",
+            "",
+            "[vehicle]\nsecondary_damping = 1.2e5",
+        ),
+        case(
+            "vehicle.primary_stiffness",
+            "",
+            "[vehicle]\nprimary_stiffness = 1.3e6",
+        ),
+        case(
+            "vehicle.primary_damping",
+            "",
+            "[vehicle]\nprimary_damping = 1.5e4",
+        ),
+        case(
+            "vehicle.half_bogie_spacing",
+            "",
+            "[vehicle]\nhalf_bogie_spacing = 8.0",
+        ),
+        case(
+            "vehicle.half_wheelbase",
+            "",
+            "[vehicle]\nhalf_wheelbase = 1.3",
+        ),
+        case(
+            "vehicle.contact_constant",
+            "",
+            "[vehicle]\ncontact_constant = 4.5e-8",
+        ),
         case("vehicle.gravity", "", "[vehicle]\ngravity = 9.7"),
-        case("track.rail_mass_per_length", "", "[track]\nrail_mass_per_length = 130.0"),
-        case("track.rail_bending_stiffness", "", "[track]\nrail_bending_stiffness = 1.4e7"),
+        case(
+            "track.rail_mass_per_length",
+            "",
+            "[track]\nrail_mass_per_length = 130.0",
+        ),
+        case(
+            "track.rail_bending_stiffness",
+            "",
+            "[track]\nrail_bending_stiffness = 1.4e7",
+        ),
         case("track.sleeper_mass", "", "[track]\nsleeper_mass = 260.0"),
         case("track.ballast_mass", "", "[track]\nballast_mass = 1200.0"),
-        case("track.railpad_stiffness", "", "[track]\nrailpad_stiffness = 1.2e8"),
-        case("track.ballast_stiffness", "", "[track]\nballast_stiffness = 4.0e8"),
-        case("track.subgrade_stiffness", "", "[track]\nsubgrade_stiffness = 1.1e8"),
-        case("track.sleeper_spacing", "", "[track]\nsleeper_spacing = 0.6"),
+        case(
+            "track.railpad_stiffness",
+            "",
+            "[track]\nrailpad_stiffness = 1.2e8",
+        ),
+        case(
+            "track.ballast_stiffness",
+            "",
+            "[track]\nballast_stiffness = 4.0e8",
+        ),
+        case(
+            "track.subgrade_stiffness",
+            "",
+            "[track]\nsubgrade_stiffness = 1.1e8",
+        ),
+        case(
+            "track.sleeper_spacing",
+            "",
+            "[track]\nsleeper_spacing = 0.6",
+        ),
         case(
             "track.sleeper_spacing",
             "[track.pattern]\nspans = 2\nspan_lengths = [0.5, 0.6]\n",
             "[track]\nsleeper_spacing = 0.6",
         ),
         case("track.loss_angle", "", "[track]\nloss_angle = 0.25"),
-        case("track.elements_per_span", "", "[track]\nelements_per_span = 2"),
+        case(
+            "track.elements_per_span",
+            "",
+            "[track]\nelements_per_span = 2",
+        ),
         case("track.rail_model", "", "[track]\nrail_model = \"rayleigh\""),
-        case("track.rail_shear_stiffness", "", "[track]\nrail_shear_stiffness = 3.0e8"),
+        case(
+            "track.rail_shear_stiffness",
+            "",
+            "[track]\nrail_shear_stiffness = 3.0e8",
+        ),
         case(
             "track.rail_shear_stiffness",
             "[track]\nrail_model = \"timoshenko\"\n",
             "[track]\nrail_shear_stiffness = 3.0e8",
         ),
-        case("track.rail_rotary_inertia", "", "[track]\nrail_rotary_inertia = 0.6"),
+        case(
+            "track.rail_rotary_inertia",
+            "",
+            "[track]\nrail_rotary_inertia = 0.6",
+        ),
         case(
             "track.rail_rotary_inertia",
             "[track]\nrail_model = \"rayleigh\"\n",
             "[track]\nrail_rotary_inertia = 0.6",
         ),
-        case("track.rail_element", "", "[track]\nrail_element = \"exact\""),
-        case("track.damping_reference_hz", "", "[track]\ndamping_reference_hz = 30.0"),
+        case(
+            "track.rail_element",
+            "",
+            "[track]\nrail_element = \"exact\"",
+        ),
+        case(
+            "track.damping_reference_hz",
+            "",
+            "[track]\ndamping_reference_hz = 30.0",
+        ),
         case(
             "track.damping_reference_hz",
             "[track]\ndamping = \"viscous\"\n",
             "[track]\ndamping_reference_hz = 30.0",
         ),
-        case("track.first_wheel_offset", "", "[track]\nfirst_wheel_offset = 0.1"),
+        case(
+            "track.first_wheel_offset",
+            "",
+            "[track]\nfirst_wheel_offset = 0.1",
+        ),
         case("track.pattern.spans", PATTERN, "[track.pattern]\nspans = 3"),
         case(
             "track.pattern.span_lengths",
             PATTERN,
             "[track.pattern]\nspan_lengths = [0.5, 0.6]",
         ),
-        case("track.pattern.sleepers.span", PATTERN, "[[track.pattern.sleepers]]\nspan = 1"),
+        case(
+            "track.pattern.sleepers.span",
+            PATTERN,
+            "[[track.pattern.sleepers]]\nspan = 1",
+        ),
         case(
             "track.pattern.sleepers.railpad_stiffness",
             PLAIN_PATTERN,
@@ -125,14 +221,26 @@ fn cases() -> Vec<Case> {
             PLAIN_PATTERN,
             "[[track.pattern.sleepers]]\nballast_mass = 500.0",
         ),
-        case("excitation.speed_kmh", "", "[excitation]\nspeed_kmh = 150.0"),
+        case(
+            "excitation.speed_kmh",
+            "",
+            "[excitation]\nspeed_kmh = 150.0",
+        ),
         case("excitation.speed_m_s", "", "[excitation]\nspeed_m_s = 30.0"),
-        case("excitation.spectrum", "", "[excitation]\nspectrum = \"fra-5\""),
+        case(
+            "excitation.spectrum",
+            "",
+            "[excitation]\nspectrum = \"fra-5\"",
+        ),
         case("analysis.f_min_hz", "", "[analysis]\nf_min_hz = 3.0"),
         case("analysis.f_max_hz", "", "[analysis]\nf_max_hz = 35.0"),
         case("analysis.points", "", "[analysis]\npoints = 5"),
         case("analysis.spacing", "", "[analysis]\nspacing = \"linear\""),
-        case("analysis.grid_density", "", "[analysis]\ngrid_density = 0.1"),
+        case(
+            "analysis.grid_density",
+            "",
+            "[analysis]\ngrid_density = 0.1",
+        ),
         case("analysis.model", "", "[analysis]\nmodel = \"fem\""),
         case("analysis.model", "", "[analysis]\nmodel = \"rigid\""),
         case("analysis.fem_margin", "", "[analysis]\nfem_margin = 30.0"),
@@ -142,17 +250,37 @@ fn cases() -> Vec<Case> {
             "[analysis]\nfem_margin = 30.0",
         ),
         case("analysis.bands", "", "[analysis]\nbands = [[2.0, 10.0]]"),
-        case("analysis.receptance_at", "", "[analysis]\nreceptance_at = [0.1]"),
+        case(
+            "analysis.receptance_at",
+            "",
+            "[analysis]\nreceptance_at = [0.1]",
+        ),
         case("simulation.mode", "", "[simulation]\nmode = \"moving\""),
-        case("simulation.contact", "", "[simulation]\ncontact = \"hertz\""),
-        case("simulation.track_length_m", "", "[simulation]\ntrack_length_m = 120.0"),
+        case(
+            "simulation.contact",
+            "",
+            "[simulation]\ncontact = \"hertz\"",
+        ),
+        case(
+            "simulation.track_length_m",
+            "",
+            "[simulation]\ntrack_length_m = 120.0",
+        ),
         case(
             "simulation.track_length_m",
             "[simulation]\nmode = \"moving\"\n",
             "[simulation]\ntrack_length_m = 120.0",
         ),
-        case("simulation.duration_s", "", "[simulation]\nduration_s = 0.25"),
-        case("simulation.time_step_s", "", "[simulation]\ntime_step_s = 0.002"),
+        case(
+            "simulation.duration_s",
+            "",
+            "[simulation]\nduration_s = 0.25",
+        ),
+        case(
+            "simulation.time_step_s",
+            "",
+            "[simulation]\ntime_step_s = 0.002",
+        ),
         case("simulation.warm_up_s", "", "[simulation]\nwarm_up_s = 0.15"),
         case("simulation.samples", "", "[simulation]\nsamples = 3"),
         case("simulation.seed", "", "[simulation]\nseed = 2"),
@@ -270,7 +398,10 @@ fn every_key_changes_the_output_or_is_refused_by_name() {
     for cmd in COMMANDS {
         let plain = output(cmd, base(cmd))
             .unwrap_or_else(|e| panic!("{}: the base scenario fails: {e}", cmd.name()));
-        for c in cases.iter().filter(|c| c.only.is_empty() || c.only.contains(&cmd)) {
+        for c in cases
+            .iter()
+            .filter(|c| c.only.is_empty() || c.only.contains(&cmd))
+        {
             let a = text(&[base(cmd), c.context]);
             let b = text(&[base(cmd), c.context, c.value]);
             let (ra, rb): (Result<String, Error>, _) = match output(cmd, &a) {
@@ -379,15 +510,24 @@ fn the_list_has_every_key_of_the_scenario_format() {
     leaves("", &sc.resolved_json(), &mut resolved);
     let docs = documented();
     assert!(docs.len() > 50, "{docs:?}");
-    for (what, keys) in [("resolved_json", &resolved), ("the documented format", &docs)] {
+    for (what, keys) in [
+        ("resolved_json", &resolved),
+        ("the documented format", &docs),
+    ] {
         let missing: Vec<_> = keys.difference(&listed).collect();
-        assert!(missing.is_empty(), "{what} has keys the test lacks: {missing:?}");
+        assert!(
+            missing.is_empty(),
+            "{what} has keys the test lacks: {missing:?}"
+        );
     }
     let unknown: Vec<_> = listed
         .iter()
         .filter(|k| !resolved.contains(*k) && !docs.contains(*k))
         .collect();
-    assert!(unknown.is_empty(), "listed but no scenario key: {unknown:?}");
+    assert!(
+        unknown.is_empty(),
+        "listed but no scenario key: {unknown:?}"
+    );
 }
 
 /// `railvib sweep`'s own refusals: both speed keys (they say the same thing), a key given
@@ -416,10 +556,18 @@ fn sweep_refuses_two_speeds_a_repeated_key_and_simulation_keys() {
         "excitation.speed_kmh",
     );
     refused(
-        &["track.loss_angle=0.1", "vehicle.bogie_mass=3000", "track.loss_angle=0.2"],
+        &[
+            "track.loss_angle=0.1",
+            "vehicle.bogie_mass=3000",
+            "track.loss_angle=0.2",
+        ],
         "track.loss_angle",
     );
-    for key in ["simulation.duration_s", "simulation.samples", "analysis.points"] {
+    for key in [
+        "simulation.duration_s",
+        "simulation.samples",
+        "analysis.points",
+    ] {
         let r = refused(&[&format!("{key}=3")], key);
         assert!(r.contains("railvib sweep"), "{r}");
     }

@@ -108,7 +108,7 @@ pub fn sweep(model: &CoupledModel<c64>, f_hz: &[f64], parallel: bool) -> Result<
     Ok(p.psds[0].std())
 }
 
-/// A sweep of eight cases (the paper's scenario at 60–200 km/h, each a whole `Scenario::run`)
+/// A sweep of eight cases (the paper's scenario at 60–200 km/h, each a run's σ quadrature)
 /// through `railvib::study::Sweep::run`, in parallel over cases when `parallel`; returns the
 /// number of rows.
 ///

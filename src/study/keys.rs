@@ -131,14 +131,15 @@ impl Scenario {
             "track.rail_shear_stiffness" if t.rail_model != RailModel::Timoshenko => {
                 not("rail_shear_stiffness is read with rail_model = \"timoshenko\" only")
             }
-            "track.rail_rotary_inertia" if t.rail_model == RailModel::EulerBernoulli => {
-                not("rail_rotary_inertia is read with rail_model = \"rayleigh\" or \"timoshenko\" only")
-            }
+            "track.rail_rotary_inertia" if t.rail_model == RailModel::EulerBernoulli => not(
+                "rail_rotary_inertia is read with rail_model = \"rayleigh\" or \"timoshenko\" only",
+            ),
             "track.damping_reference_hz" if t.damping != Damping::Viscous => {
                 not("damping_reference_hz is read with damping = \"viscous\" only")
             }
             "analysis.fem_margin"
-                if command != Simulate && !matches!(self.analysis.model, TrackModel::Fem { .. }) =>
+                if command != Simulate
+                    && !matches!(self.analysis.model, TrackModel::Fem { .. }) =>
             {
                 not("fem_margin is read with model = \"fem\" only")
             }
