@@ -299,6 +299,21 @@ fn cases() -> Vec<Case> {
         value: "[track]\ndamping = \"hysteretic\"",
         only: &[Simulate],
     });
+    // on the rigid track (analysis.model = "rigid") the rail does not move: every [track] key
+    // again, there
+    let rigid: Vec<Case> = c
+        .iter()
+        .filter(|k| k.key.starts_with("track.") && !k.key.starts_with("track.pattern"))
+        .map(|k| Case {
+            key: k.key,
+            context: Box::leak(
+                format!("{}\n[analysis]\nmodel = \"rigid\"\n", k.context).into_boxed_str(),
+            ),
+            value: k.value,
+            only: k.only,
+        })
+        .collect();
+    c.extend(rigid);
     c
 }
 

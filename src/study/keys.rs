@@ -9,7 +9,8 @@
 //! | `simulate` | `[vehicle]`, `[track]`, `[excitation]`, `[simulation]`; `[analysis]` `f_min_hz`, `f_max_hz`, `grid_density`, `fem_margin` (the finite track's margin; not `model`) |
 //! | `profile` | `[excitation]`; `[analysis]` `f_min_hz`, `f_max_hz` |
 //!
-//! and in every command some keys only under another: `track.rail_shear_stiffness` with
+//! and in every command some keys only under another: no `[track]` key in `run` and `sweep`
+//! with `analysis.model = "rigid"` (the rail does not move), `track.rail_shear_stiffness` with
 //! `rail_model = "timoshenko"`, `track.rail_rotary_inertia` with `"rayleigh"` or
 //! `"timoshenko"`, `track.damping_reference_hz` with `damping = "viscous"`,
 //! `analysis.fem_margin` with `model = "fem"` (but in `simulate`), `simulation.track_length_m` with
@@ -111,6 +112,9 @@ impl Scenario {
             }
             (Run | Sweep, "simulation") => {
                 return not("[simulation] is read by railvib simulate")
+            }
+            (Run | Sweep, "track") if self.analysis.model == TrackModel::Rigid => {
+                return not("with model = \"rigid\" the rail does not move: no [track] key is read")
             }
             (Run | Sweep | Simulate, "analysis") if name == "receptance_at" => {
                 return not("receptance_at is read by railvib track")

@@ -74,9 +74,10 @@
 //!
 //! Unknown keys and bad values are rejected with the file name, the key, the reason and, where it
 //! can be found, the line. A key a command does not read (`[vehicle]` in `railvib track`,
-//! `[simulation]` in `railvib run`, …) is refused by that command, by name ([`super::keys`]). A tabulated spectrum file has two columns, wavenumber Ω in rad/m and
-//! `S_r(Ω)` in m²/(rad/m), comma- or space-separated; lines starting with `#` and a header line
-//! are skipped; its path is relative to the scenario file.
+//! `[simulation]` in `railvib run`, …) is refused by that command, by name ([`super::keys`]).
+//! A tabulated spectrum file has two columns, wavenumber Ω in rad/m and `S_r(Ω)` in
+//! m²/(rad/m), comma- or space-separated; lines starting with `#` and a header line are
+//! skipped; its path is relative to the scenario file.
 
 use crate::coupled::{CoupledModel, TrackModel};
 use crate::error::{Error, Result};
