@@ -26,11 +26,11 @@ const ORACLE: Tol = Tol {
     c32: 2e-4,
 };
 /// The uniform one-span pattern against the uniform track's waves: the same cell's propagation
-/// constants by two routes (eigenvalues of `T_a` from cyclic reduction, and of `S`); and two
-/// spans (μ²): a few ulps of each.
+/// constants and receptances by two routes (eigenvalues of `T_a` from cyclic reduction, and of
+/// `S`); and two spans (μ²): rounding of each route, measured 1.3e-14 (c64) and 2.2e-5 (c32).
 const SAME_WAVES: Tol = Tol {
-    c64: 1e-10,
-    c32: 1e-3,
+    c64: 1e-12,
+    c32: 2e-4,
 };
 
 // The track of the oracle, written out here (the scenario below says the same).
@@ -381,6 +381,7 @@ fn uniform_pattern_gives_the_uniform_tracks_waves<A: Field>() {
         .track_tables::<A>()
         .unwrap();
     let tol = SAME_WAVES.of::<A>();
+    let mut worst = 0.0f64;
     for i in 0..5 {
         let (u, o, t) = (
             &uniform.propagation[i],
@@ -391,10 +392,12 @@ fn uniform_pattern_gives_the_uniform_tracks_waves<A: Field>() {
             let mu = c64::new(u[1 + 2 * m], u[2 + 2 * m]);
             let got = c64::new(o[1 + 2 * m], o[2 + 2 * m]);
             let sq = c64::new(t[1 + 2 * m], t[2 + 2 * m]);
+            worst = worst.max(crel(got, mu)).max(crel(sq, mu * mu));
             assert!(crel(got, mu) <= tol, "{} Hz: {got} vs {mu}", u[0]);
             assert!(crel(sq, mu * mu) <= tol, "{} Hz: {sq} vs {}", u[0], mu * mu);
         }
         for k in 1..5 {
+            worst = worst.max(common::rel(uniform.receptance[i][k], one.receptance[i][k]));
             assert!(
                 common::rel(uniform.receptance[i][k], one.receptance[i][k]) <= tol,
                 "{} Hz col {k}",
@@ -402,6 +405,7 @@ fn uniform_pattern_gives_the_uniform_tracks_waves<A: Field>() {
             );
         }
     }
+    eprintln!("worst relative difference {worst:.2e}");
     // the default columns of a pattern: every span's mid-span and sleeper
     assert_eq!(
         two.receptance_header,
