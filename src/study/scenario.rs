@@ -55,9 +55,10 @@
 //! grid_density = 0.5         # initial panels of the sigma quadrature, in [0.01, 100]
 //! sigma_tolerance = 1e-6     # relative error allowed on every sigma, in [1e-10, 1e-2]
 //! model = "symplectic"       # "fem" | "rigid"
-//! fem_margin = 20.0          # m, for model = "fem"
+//! fem_margin = 20.0          # m, for model = "fem" (and the finite track of railvib simulate)
 //! bands = [[0.5, 20.0], [20.0, 1000.0]]   # Hz, extra sigma bands in summary.json
 //! receptance_at = [0.0, 0.27]  # m: railvib track writes these point receptances
+//!                            # (with a pattern: pattern coordinates, in [0, its length])
 //!
 //! [simulation]               # railvib simulate (needs [track] damping = "viscous")
 //! mode = "fixed-contact"     # the vehicle stands, the irregularity passes with the lags;
@@ -73,9 +74,11 @@
 //! ```
 //!
 //! Unknown keys and bad values are rejected with the file name, the key, the reason and, where it
-//! can be found, the line. A tabulated spectrum file has two columns, wavenumber Ω in rad/m and
-//! `S_r(Ω)` in m²/(rad/m), comma- or space-separated; lines starting with `#` and a header line
-//! are skipped; its path is relative to the scenario file.
+//! can be found, the line. A key a command does not read (`[vehicle]` in `railvib track`,
+//! `[simulation]` in `railvib run`, …) is refused by that command, by name ([`super::keys`]).
+//! A tabulated spectrum file has two columns, wavenumber Ω in rad/m and `S_r(Ω)` in
+//! m²/(rad/m), comma- or space-separated; lines starting with `#` and a header line are
+//! skipped; its path is relative to the scenario file.
 
 use crate::coupled::{CoupledModel, TrackModel};
 use crate::error::{Error, Result};
@@ -195,6 +198,10 @@ pub struct Analysis {
     pub spacing: Spacing,
     /// The track model.
     pub model: TrackModel,
+    /// `fem_margin`, m: the FEM track's distance from each clamped end to the nearest wheel
+    /// (in `model` when it is [`TrackModel::Fem`]) and the time domain's finite track's
+    /// (`railvib simulate`, whatever `model`); default [`crate::track::fem::DEFAULT_MARGIN`].
+    pub fem_margin: f64,
     /// Density factor of the σ quadrature ([`crate::coupled::filon`]) and of
     /// [`Scenario::converged_grid`] (default 0.5).
     pub grid_density: f64,
@@ -207,7 +214,9 @@ pub struct Analysis {
     pub bands: Vec<(f64, f64)>,
     /// Track coordinates (m) where `railvib track` writes the rail's point receptance
     /// (`receptance.csv`: `f_hz, x1_re, x1_im, …`); empty (the default) for the mid-span and
-    /// over-sleeper columns. At most [`MAX_RECEPTANCE_POINTS`].
+    /// over-sleeper columns. At most [`MAX_RECEPTANCE_POINTS`]. With a `[track.pattern]`,
+    /// pattern coordinates in `[0, L]` (`L` its length, `x = 0` the sleeper at the right end of
+    /// its last span), and without positions every span's mid-span and sleeper columns.
     pub receptance_at: Vec<f64>,
 }
 
@@ -240,6 +249,9 @@ pub struct Scenario {
     /// alike). With a pattern, `first_wheel_offset` is wheelset 1's pattern coordinate, in
     /// `[0, pattern length]`.
     pub pattern: Option<crate::track::pattern::PatternSpec>,
+    /// The keys the file wrote or a sweep set (no part of the scenario's value:
+    /// [`Scenario::given_keys`], [`Scenario::refuse_unused`]).
+    pub given: super::keys::Given,
 }
 
 fn scenario_err(file: &str, key: &str, reason: impl Into<String>, line: Option<usize>) -> Error {
@@ -371,6 +383,7 @@ impl Scenario {
     }
 
     fn from_table(raw: toml::Table, source: &str, base_dir: &Path, text: &str) -> Result<Self> {
+        let given = super::keys::Given::of_table(&raw);
         let file: ScenarioFile =
             toml::Value::Table(raw.clone())
                 .try_into()
@@ -617,6 +630,19 @@ impl Scenario {
                 format!("{x} is not allowed: positions must be finite and within 1e6 sleeper spacings of x = 0 (m)"),
             ));
         }
+        // on a pattern, positions are pattern coordinates (as `first_wheel_offset`): [0, L]
+        if let Some((_, len)) = &pattern {
+            if let Some(x) = receptance_at
+                .iter()
+                .find(|x| !(x.is_finite() && (0.0..=*len).contains(*x)))
+            {
+                return Err(bad(
+                    "analysis",
+                    "receptance_at",
+                    format!("{x} is not allowed with a [track.pattern]: positions are pattern coordinates, in [0, {len}] m (the pattern's length; x = 0 is the sleeper at the right end of its last span)"),
+                ));
+            }
+        }
         let simulation: super::simulate::Simulation =
             read_section(&file.simulation, &[]).map_err(|e| section_err("simulation", e))?;
         simulation
@@ -635,6 +661,7 @@ impl Scenario {
                 points,
                 spacing,
                 model,
+                fem_margin: margin,
                 grid_density,
                 sigma_tolerance,
                 bands,
@@ -642,6 +669,7 @@ impl Scenario {
             },
             simulation,
             pattern: pattern.map(|(spec, _)| spec),
+            given,
         };
         if scenario.pattern.is_some() && scenario.analysis.model != TrackModel::Symplectic {
             return Err(bad(
@@ -757,7 +785,16 @@ impl Scenario {
             table.insert(name.to_string(), v);
         }
         // table paths are stored resolved: no base folder to add
-        Self::from_table(raw, &self.source, Path::new(""), "")
+        let mut s = Self::from_table(raw, &self.source, Path::new(""), "")?;
+        // the keys written are the base's and the edits' (not every key of `to_table`)
+        let mut given = self.given.0.clone();
+        for &(key, _) in edits {
+            if !given.iter().any(|g| g == key) {
+                given.push(key.to_string());
+            }
+        }
+        s.given = super::keys::Given(given);
+        Ok(s)
     }
 
     /// The scenario as a scenario file's table, every key explicit (what [`with`](Self::with)
@@ -799,13 +836,15 @@ impl Scenario {
         analysis.insert("spacing".into(), Value::String(spacing.into()));
         let model = match a.model {
             TrackModel::Symplectic => "symplectic",
-            TrackModel::Fem { margin } => {
-                analysis.insert("fem_margin".into(), Value::Float(margin));
-                "fem"
-            }
+            TrackModel::Fem { .. } => "fem",
             TrackModel::Rigid => "rigid",
         };
         analysis.insert("model".into(), Value::String(model.into()));
+        let margin = match a.model {
+            TrackModel::Fem { margin } => margin,
+            _ => a.fem_margin,
+        };
+        analysis.insert("fem_margin".into(), Value::Float(margin));
         analysis.insert("grid_density".into(), Value::Float(a.grid_density));
         analysis.insert("sigma_tolerance".into(), Value::Float(a.sigma_tolerance));
         let bands = a
@@ -961,7 +1000,7 @@ impl Scenario {
                 "f_min_hz": a.f_min_hz, "f_max_hz": a.f_max_hz, "points": a.points,
                 "spacing": match a.spacing { Spacing::Log => "log", Spacing::Linear => "linear" },
                 "model": match a.model { TrackModel::Symplectic => "symplectic", TrackModel::Fem { .. } => "fem", TrackModel::Rigid => "rigid" },
-                "fem_margin": match a.model { TrackModel::Fem { margin } => Some(margin), _ => None },
+                "fem_margin": match a.model { TrackModel::Fem { margin } => margin, _ => a.fem_margin },
                 "grid_density": a.grid_density,
                 "sigma_tolerance": a.sigma_tolerance,
                 "bands": a.bands.iter().map(|(l, h)| vec![*l, *h]).collect::<Vec<_>>(),
