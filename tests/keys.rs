@@ -241,6 +241,11 @@ fn cases() -> Vec<Case> {
             "",
             "[analysis]\ngrid_density = 0.1",
         ),
+        case(
+            "analysis.sigma_tolerance",
+            "",
+            "[analysis]\nsigma_tolerance = 1e-3",
+        ),
         case("analysis.model", "", "[analysis]\nmodel = \"fem\""),
         case("analysis.model", "", "[analysis]\nmodel = \"rigid\""),
         case("analysis.fem_margin", "", "[analysis]\nfem_margin = 30.0"),

@@ -6,7 +6,7 @@
 //! | `run` | `[vehicle]`, `[track]`, `[excitation]`, `[analysis]` but `receptance_at` |
 //! | `track` | `[track]` but `first_wheel_offset`; `[analysis]` `f_min_hz`, `f_max_hz`, `points`, `spacing`, `receptance_at` |
 //! | `sweep` | as `run`, but not `[analysis]` `points`, `spacing`, `bands` (its rows are the σ and indices over the band, which do not depend on them) |
-//! | `simulate` | `[vehicle]`, `[track]`, `[excitation]`, `[simulation]`; `[analysis]` `f_min_hz`, `f_max_hz`, `grid_density`, `fem_margin` (the finite track's margin; not `model`) |
+//! | `simulate` | `[vehicle]`, `[track]`, `[excitation]`, `[simulation]`; `[analysis]` `f_min_hz`, `f_max_hz`, `grid_density`, `sigma_tolerance` (PEM's σ beside the simulation), `fem_margin` (the finite track's margin; not `model`) |
 //! | `profile` | `[excitation]`; `[analysis]` `f_min_hz`, `f_max_hz` |
 //!
 //! and in every command some keys only under another: no `[track]` key in `run` and `sweep`
