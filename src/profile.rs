@@ -105,7 +105,7 @@ impl ProfileSpec {
     /// The lines `(k, w_k)` of the band: `Ω_k = k ΔΩ` stands for `[Ω_k − ΔΩ/2, Ω_k + ΔΩ/2]`, and
     /// `w_k` is the fraction of that interval inside the band (1 inside, less at its edges), so
     /// that `Σ_k w_k S(Ω_k) ΔΩ` is the midpoint rule of `∫_band S dΩ`, second order in ΔΩ.
-    fn band(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+    pub(crate) fn band(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
         let dom = self.wavenumber_step();
         let (lo, hi) = (
             2.0 * PI / self.wavelength_max,

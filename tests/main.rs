@@ -11,6 +11,7 @@ mod cli;
 mod contact;
 mod coupled;
 mod damping;
+mod discretisation;
 mod examples;
 mod figures;
 mod indices;

@@ -34,6 +34,8 @@ use crate::vehicle::{Vehicle, VehicleParams, VEHICLE_DOFS, WHEEL_DOF0};
 use ndarray::Array2;
 
 mod contact;
+mod expectation;
+pub use expectation::{expected_mean_squares, newmark_frequency, Expectation};
 pub use contact::{ContactLaw, ContactOptions, ContactRun, ContactStep, ContactSystem, Motion};
 
 /// The state of a Newmark integration: displacements, velocities, accelerations.
@@ -941,6 +943,27 @@ impl MonteCarloResult {
 }
 
 impl MonteCarlo {
+    /// The steps simulated per sample and the first recorded one, at time step `h` (s).
+    pub fn steps(&self, h: f64) -> (usize, usize) {
+        let steps = ((self.warm_up_s + self.duration_s) / h).ceil() as usize;
+        let warm = (self.warm_up_s / h).round() as usize;
+        (steps, warm)
+    }
+
+    /// The profile of every sample at time step `h` (s) and speed `speed` (m/s): under
+    /// wheelset 1 at `x = V t`, one point per step, periodic over the simulated length (so its
+    /// lines are `1 / (steps h)` apart in frequency), with the wavelengths `V/f_hi … V/f_lo`;
+    /// wheelset `j` meets it `d_j` later.
+    pub fn profile_spec(&self, h: f64, speed: f64) -> crate::profile::ProfileSpec {
+        let (steps, _) = self.steps(h);
+        crate::profile::ProfileSpec {
+            length: steps as f64 * speed * h,
+            spacing: speed * h,
+            wavelength_min: speed / self.band_hz.1,
+            wavelength_max: (speed / self.band_hz.0).min(steps as f64 * speed * h),
+        }
+    }
+
     /// Runs the samples of the system `sys` (fixed or moving contact) under `spectrum` (in parallel when
     /// `parallel`; bit-identical to serial); `progress(done, total)` after each sample.
     ///
@@ -972,16 +995,8 @@ impl MonteCarlo {
             });
         }
         let (h, speed) = (sys.time_step(), sys.speed());
-        let steps = ((self.warm_up_s + self.duration_s) / h).ceil() as usize;
-        let warm = (self.warm_up_s / h).round() as usize;
-        // the profile under wheelset 1 at x = V t, one point per step (periodic, of the
-        // simulated length); wheelset j meets it d_j later
-        let spec = crate::profile::ProfileSpec {
-            length: steps as f64 * speed * h,
-            spacing: speed * h,
-            wavelength_min: speed / self.band_hz.1,
-            wavelength_max: (speed / self.band_hz.0).min(steps as f64 * speed * h),
-        };
+        let (steps, warm) = self.steps(h);
+        let spec = self.profile_spec(h, speed);
         let shifts: Vec<f64> = sys.lags().iter().map(|t| t * speed).collect();
         let done = std::sync::atomic::AtomicUsize::new(0);
         let one = |index: u64| -> Result<SampleStats> {
