@@ -1,9 +1,11 @@
-//! The track model: the beam element against closed forms, and the paper's words on Figs 4–5.
+//! The track model: the production rail element (every rail model) against closed forms, and the paper's words on Figs 4–5.
 use crate::common;
 use common::{c64_of, crel, rel, Tol};
 use railvib::paper::figures::{fig4_propagation, fig5_receptance, uniform_hz};
+use railvib::track::rail::{element_matrices, element_shape};
 use railvib::track::{
-    beam_mass, beam_stiffness, cell_matrices, shape_functions, Track, TrackParams,
+    beam_mass, beam_stiffness, cell_matrices, shape_functions, RailModel, RailSection, Track,
+    TrackParams,
 };
 use railvib::{c64, Error, Field};
 
@@ -23,50 +25,232 @@ const EQUAL_MODULI: Tol = Tol {
     c32: 1e-3,
 };
 
-#[test]
-fn cantilever_tip_load_is_exact_with_one_element() {
-    // Clamped at node 1, tip load P at node 2: w = PL³/3EI, θ = PL²/2EI (Hermite elements are
-    // exact for a cubic deflection).
-    let (ei, l, p) = (13.25e6, 0.54, 1.0e4);
-    let k = beam_stiffness(ei, l);
-    let (a, b, c, d) = (k[2][2], k[2][3], k[3][2], k[3][3]);
-    let det = a * d - b * c;
-    let w = d * p / det;
-    let th = -c * p / det;
-    assert!(rel(w, p * l.powi(3) / (3.0 * ei)) < 1e-12);
-    assert!(rel(th, p * l * l / (2.0 * ei)) < 1e-12);
+/// The three rail models' sections (the default track's numbers).
+fn sections() -> [(RailModel, RailSection); 3] {
+    [
+        RailModel::EulerBernoulli,
+        RailModel::Rayleigh,
+        RailModel::Timoshenko,
+    ]
+    .map(|model| {
+        (
+            model,
+            TrackParams {
+                rail_model: model,
+                ..TrackParams::default()
+            }
+            .rail_section(),
+        )
+    })
 }
 
+/// `a x = b` for a 2×2 `a`.
+fn solve2(a: [[f64; 2]; 2], b: [f64; 2]) -> [f64; 2] {
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    [
+        (a[1][1] * b[0] - a[0][1] * b[1]) / det,
+        (a[0][0] * b[1] - a[1][0] * b[0]) / det,
+    ]
+}
+
+/// The production element ([`element_matrices`], what every track's cell assembles) is
+/// statically exact for each rail model: one element clamped at node 1 under a tip force `P`
+/// deflects `PL³/3EI + PL/κGA` and rotates `PL²/2EI`, under a tip moment `M` deflects `ML²/2EI`
+/// and rotates `ML/EI`; two elements clamped at both ends under a central force deflect
+/// `PL³/192EI + PL/4κGA` there (the shear terms for Timoshenko only). To 1e-12 relative: a 2×2
+/// solve of well-scaled numbers in f64 (its interpolation solves the static equations, so
+/// nothing but rounding separates it from the closed forms).
 #[test]
-fn consistent_mass_and_shape_functions() {
-    let (m, l) = (121.28, 0.54);
-    let me = beam_mass(m, l);
-    // rigid translation w = 1: kinetic mass = m l
-    let total: f64 = [0, 2].iter().flat_map(|&i| [0, 2].map(|j| me[i][j])).sum();
-    assert!(rel(total, m * l) < 1e-14);
-    // rigid rotation about the left end, w = x, θ = 1: ∫ m x² dx = m l³/3
-    let v = [0.0, 1.0, l, 1.0];
-    let j: f64 = (0..4)
-        .flat_map(|i| (0..4).map(move |k| (i, k)))
-        .map(|(i, k)| v[i] * me[i][k] * v[k])
-        .sum();
-    assert!(rel(j, m * l.powi(3) / 3.0) < 1e-13);
-    // partition of unity and end values
-    for s in [0.0, 0.13, 0.5, 0.77, 1.0] {
-        let n = shape_functions(s * l, l);
-        assert!((n[0] + n[2] - 1.0).abs() < 1e-14);
-        // interpolates w = x exactly: N2 + l N3 + N4 = x
-        assert!((n[1] + l * n[2] + n[3] - s * l).abs() < 1e-14);
+fn the_production_element_is_statically_exact_for_every_rail_model() {
+    let (l, p, m) = (0.54, 1.0e4, 2.0e3);
+    for (model, s) in sections() {
+        let ei = s.bending_stiffness;
+        let shear = s.shear_stiffness.map_or(0.0, |kga| 1.0 / kga);
+        let (k, _) = element_matrices(&s, l);
+        let a = [[k[2][2], k[2][3]], [k[3][2], k[3][3]]];
+        let [w, th] = solve2(a, [p, 0.0]);
+        assert!(
+            rel(w, p * l.powi(3) / (3.0 * ei) + p * l * shear) < 1e-12,
+            "{model:?}: tip deflection {w}"
+        );
+        assert!(rel(th, p * l * l / (2.0 * ei)) < 1e-12, "{model:?}: {th}");
+        let [w, th] = solve2(a, [0.0, m]);
+        assert!(rel(w, m * l * l / (2.0 * ei)) < 1e-12, "{model:?}: {w}");
+        assert!(rel(th, m * l / ei) < 1e-12, "{model:?}: {th}");
+        // two elements of l/2, both ends clamped: the middle node's (w, θ)
+        let (k, _) = element_matrices(&s, l / 2.0);
+        let a = [
+            [k[2][2] + k[0][0], k[2][3] + k[0][1]],
+            [k[3][2] + k[1][0], k[3][3] + k[1][1]],
+        ];
+        let [w, th] = solve2(a, [p, 0.0]);
+        assert!(
+            rel(w, p * l.powi(3) / (192.0 * ei) + p * l * shear / 4.0) < 1e-12,
+            "{model:?}: central deflection {w}"
+        );
+        assert!(th.abs() < 1e-12 * w.abs() / l, "{model:?}: {th}");
     }
-    let n0 = shape_functions(0.0, l);
-    assert_eq!(n0, [1.0, 0.0, 0.0, 0.0]);
-    // stiffness has the two rigid-body modes
-    let k = beam_stiffness(13.25e6, l);
-    for v in [[1.0, 0.0, 1.0, 0.0], [0.0, 1.0, l, 1.0]] {
-        for row in &k {
-            let r: f64 = row.iter().zip(&v).map(|(a, b)| a * b).sum();
-            assert!(r.abs() < 1e-6 * 13.25e6);
+}
+
+/// The production element's mass and stiffness have the rigid-body properties for each rail
+/// model and two lengths: the translation `q = (1, 0, 1, 0)` has the mass `ρA l`, the rotation
+/// about the middle `q = (−l/2, 1, l/2, 1)` the inertia `ρA l³/12 + ρI l` (translational and
+/// rotary), the two are orthogonal through `M`, and `K` annihilates both; `M` and `K` are
+/// symmetric. Relative 1e-13 (sums of a few products in f64, with the element's polynomial
+/// coefficients in φ), `K q` relative to `EI/l³`·`l` of its entries 1e-12.
+#[test]
+fn the_production_element_has_the_rigid_body_mass() {
+    let quad = |a: &[[f64; 4]; 4], x: [f64; 4], y: [f64; 4]| -> f64 {
+        (0..4)
+            .flat_map(|i| (0..4).map(move |j| (i, j)))
+            .map(|(i, j)| x[i] * a[i][j] * y[j])
+            .sum()
+    };
+    for (model, s) in sections() {
+        for l in [0.54, 0.54 / 16.0] {
+            let (k, m) = element_matrices(&s, l);
+            let t = [1.0, 0.0, 1.0, 0.0];
+            let r = [-0.5 * l, 1.0, 0.5 * l, 1.0];
+            let (ra, ri) = (s.mass_per_length, s.rotary_inertia);
+            assert!(rel(quad(&m, t, t), ra * l) < 1e-13, "{model:?} {l}");
+            let j = ra * l.powi(3) / 12.0 + ri * l;
+            assert!(rel(quad(&m, r, r), j) < 1e-13, "{model:?} {l}");
+            assert!(quad(&m, t, r).abs() < 1e-13 * ra * l * l, "{model:?} {l}");
+            for i in 0..4 {
+                for c in 0..4 {
+                    assert_eq!(m[i][c], m[c][i], "{model:?}");
+                    assert_eq!(k[i][c], k[c][i], "{model:?}");
+                }
+                for q in [t, r] {
+                    let f: f64 = (0..4).map(|c| k[i][c] * q[c]).sum();
+                    assert!(f.abs() < 1e-12 * k[0][0] * l, "{model:?} {l}: K q = {f}");
+                }
+            }
         }
+    }
+}
+
+/// The production element against the textbook matrices written out here: Euler–Bernoulli is
+/// the Hermite element (`EI/l³ [12 6l …]`, `ρA l/420 [156 22l …]`, to 1e-14 relative: the
+/// same products in another order); Rayleigh adds the rotary matrix `ρI/(30 l) [36 3l −36 3l;
+/// 3l 4l² −3l −l²; …]` to the same mass (1e-14); Timoshenko tends to Rayleigh as `κGA → ∞`
+/// (κGA = 1e16 N: φ ≈ 5e-8, so the matrices differ by O(φ); asserted 1e-6 relative to the
+/// largest entry, and at the default κGA they differ by more than 1e-2: the limit is not
+/// trivially met). The public helpers `beam_stiffness` and `beam_mass` equal the
+/// Euler–Bernoulli element to 1e-14. And the production shape functions
+/// ([`element_shape`], what the moving-contact time domain loads the rail with) integrate to
+/// the element's translational mass, `ρA ∫ N Nᵀ`, by 4-point Gauss (exact for the degree-6
+/// products) to 1e-13 relative to the largest entry, for every model; at φ = 0 they are Hermite's.
+#[test]
+fn the_production_element_is_the_textbook_one_and_tends_to_its_limits() {
+    let l = 0.54;
+    let sec = sections();
+    let (eb, ray, tim) = (sec[0].1, sec[1].1, sec[2].1);
+    let (ei, ra, ri) = (eb.bending_stiffness, eb.mass_per_length, ray.rotary_inertia);
+    let hk = [
+        [12.0, 6.0 * l, -12.0, 6.0 * l],
+        [6.0 * l, 4.0 * l * l, -6.0 * l, 2.0 * l * l],
+        [-12.0, -6.0 * l, 12.0, -6.0 * l],
+        [6.0 * l, 2.0 * l * l, -6.0 * l, 4.0 * l * l],
+    ]
+    .map(|r| r.map(|v| v * ei / l.powi(3)));
+    let hm = [
+        [156.0, 22.0 * l, 54.0, -13.0 * l],
+        [22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l],
+        [54.0, 13.0 * l, 156.0, -22.0 * l],
+        [-13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l],
+    ]
+    .map(|r| r.map(|v| v * ra * l / 420.0));
+    let rot = [
+        [36.0, 3.0 * l, -36.0, 3.0 * l],
+        [3.0 * l, 4.0 * l * l, -3.0 * l, -l * l],
+        [-36.0, -3.0 * l, 36.0, -3.0 * l],
+        [3.0 * l, -l * l, -3.0 * l, 4.0 * l * l],
+    ]
+    .map(|r| r.map(|v| v * ri / (30.0 * l)));
+    let close = |a: &[[f64; 4]; 4], b: &[[f64; 4]; 4], tol: f64, what: &str| {
+        let big = a.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..4 {
+            for j in 0..4 {
+                assert!(
+                    (a[i][j] - b[i][j]).abs() <= tol * big,
+                    "{what} ({i},{j}): {} vs {}",
+                    a[i][j],
+                    b[i][j]
+                );
+            }
+        }
+    };
+    let (k, m) = element_matrices(&eb, l);
+    close(&k, &hk, 1e-14, "Euler–Bernoulli K");
+    close(&m, &hm, 1e-14, "Euler–Bernoulli M");
+    close(&beam_stiffness(ei, l), &k, 1e-14, "beam_stiffness");
+    close(&beam_mass(ra, l), &m, 1e-14, "beam_mass");
+    let (k, m) = element_matrices(&ray, l);
+    let hmr: [[f64; 4]; 4] = std::array::from_fn(|i| std::array::from_fn(|j| hm[i][j] + rot[i][j]));
+    close(&k, &hk, 1e-14, "Rayleigh K");
+    close(&m, &hmr, 1e-14, "Rayleigh M");
+    let stiff = RailSection {
+        shear_stiffness: Some(1e16),
+        ..tim
+    };
+    let (ks, ms) = element_matrices(&stiff, l);
+    close(&ks, &k, 1e-6, "Timoshenko K, κGA → ∞");
+    close(&ms, &m, 1e-6, "Timoshenko M, κGA → ∞");
+    let (kt, _) = element_matrices(&tim, l);
+    let moved = (0..4)
+        .flat_map(|i| (0..4).map(move |j| (i, j)))
+        .map(|(i, j)| (kt[i][j] - k[i][j]).abs() / k[0][0])
+        .fold(0.0, f64::max);
+    assert!(moved > 1e-2, "the default shear stiffness matters: {moved}");
+    // ρA ∫ N Nᵀ by 4-point Gauss
+    let g = [
+        (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+        (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+        (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+        (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+    ];
+    for (model, s) in sec {
+        let (_, m) = element_matrices(&s, l);
+        let mut mt = [[0.0; 4]; 4];
+        for &(x, wq) in &g {
+            let n = element_shape(&s, 0.5 * l * (1.0 + x), l);
+            for i in 0..4 {
+                for j in 0..4 {
+                    mt[i][j] += s.mass_per_length * 0.5 * l * wq * n[i] * n[j];
+                }
+            }
+        }
+        let rotary: [[f64; 4]; 4] = match model {
+            RailModel::EulerBernoulli => [[0.0; 4]; 4],
+            // the rotary part, to be compared with the translational one removed
+            _ => std::array::from_fn(|i| std::array::from_fn(|j| m[i][j] - mt[i][j])),
+        };
+        let translational: [[f64; 4]; 4] =
+            std::array::from_fn(|i| std::array::from_fn(|j| m[i][j] - rotary[i][j]));
+        close(&translational, &mt, 1e-13, &format!("{model:?}: ρA ∫ N Nᵀ"));
+        if model == RailModel::Rayleigh {
+            close(
+                &rotary,
+                &rot,
+                1e-12,
+                "Rayleigh: M − ρA ∫ N Nᵀ is the rotary matrix",
+            );
+        }
+    }
+    for xi in [0.0, 0.1, 0.27, 0.5, 0.9, 0.54] {
+        let a = element_shape(&eb, xi, l);
+        let b = shape_functions(xi, l);
+        for k in 0..4 {
+            assert!((a[k] - b[k]).abs() < 1e-15, "{xi}: {a:?} vs {b:?}");
+        }
+        // the Timoshenko shape functions interpolate the rigid motions exactly
+        let n = element_shape(&tim, xi, l);
+        assert!((n[0] + n[2] - 1.0).abs() < 1e-14, "{n:?}");
+        let w: f64 = (0..4)
+            .map(|k| n[k] * [-0.5 * l, 1.0, 0.5 * l, 1.0][k])
+            .sum();
+        assert!((w - (xi - 0.5 * l)).abs() < 1e-14, "{xi}: {w}");
     }
 }
 
