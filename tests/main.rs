@@ -15,6 +15,7 @@ mod examples;
 mod figures;
 mod indices;
 mod irregularity;
+mod oracle_moving;
 mod oracle_rail;
 mod oracle_whole_system;
 mod pem;

@@ -1,0 +1,332 @@
+//! An independent oracle of the moving-contact time domain ([`ContactSystem`] with
+//! `Motion::Moving`): the steady state of the infinite periodic track under loads moving at V,
+//! exact in time, from this file's own assembly of the track (Hermite rail elements, railpad,
+//! sleeper, ballast, subgrade, viscous damping) and a Fourier integral over its Bloch waves —
+//! no time stepping, and nothing of `railvib`'s track, chain or time modules on the oracle's
+//! side.
+//!
+//! # The oracle
+//! The rail nodes sit at `x = n l`, each over a sleeper. A load `P` at `x0 − V t` puts on node
+//! `n` the nodal force `P g(x0 − V t − n l)`, where `g(ξ)` is the Hermite shape functions' pair
+//! of the node (`(N1, N2)(ξ)` in the element to its right, `(N3, N4)(ξ + l)` in the one to its
+//! left). So node `n` is loaded as node 0 is `n T` later (`T = l/V`): in the frequency domain
+//! its load is `e^{iωnT}` times node 0's, and so is its response — a Bloch wave of phase
+//! `μ = e^{iωT}` per span, one node's four unknowns `(w, θ, u_s, u_b)` solved at each ω from
+//! `[K_aa + K_bb + μ K_ab + μ⁻¹ K_ba + supports](ω) U = Ĝ(ω)`. The rail deflection at the
+//! moving point is the shape functions there on the two nodes' `e^{iωmT} U`, integrated over ω
+//! (trapezoids; the integrand of `−ω` is the conjugate). The trapezoids' step `dω` makes the
+//! result periodic in time with period `2π/dω`, chosen longer than twice the vehicle's length
+//! plus 30 m of decay over V; the integral is cut at 60 harmonics of `V/l` (the integrand falls
+//! as `ω⁻⁵`: the load's spectrum as `ω⁻³`, the track's receptance as `ω⁻²`).
+//!
+//! # What is compared
+//! A vehicle whose contact constant makes `k_h` tiny (`G = 100 m/N^{2/3}`, `k_h ≈ 1.1 N/m`)
+//! leaves the track carrying its four static loads `2 P_0` exactly, and its contact forces
+//! then measure the rail under the wheels: `λ_i = k_h (w_i − w_i(0) − u_wi)` with the wheel's
+//! own motion `u_wi` of order `λ/(m_w ω²)` (below 1e-7 of the rail's at 25 Hz and more). So `λ_i / k_h` is the rail's
+//! deflection under wheel `i` from its static value at the start, which the oracle gives as
+//! its moving-load steady state minus its quasi-static value (the same integral at 1 cm/s).
+
+// parallel arrays indexed by wheel and dof, as numerical tests do
+#![allow(clippy::needless_range_loop)]
+
+use railvib::c64;
+use railvib::time::{ContactLaw, ContactOptions, ContactSystem, Motion};
+use railvib::track::{Damping, TrackParams};
+use railvib::vehicle::VehicleParams;
+use std::f64::consts::PI;
+
+/// The track of the comparison: the paper's, with viscous damping (the time domain's).
+fn track() -> TrackParams {
+    TrackParams {
+        damping: Damping::Viscous,
+        ..TrackParams::default()
+    }
+}
+
+/// The oracle's track, its numbers read once from the parameters.
+struct Lattice {
+    l: f64,
+    ei: f64,
+    mr: f64,
+    kp: f64,
+    kb: f64,
+    kf: f64,
+    ms: f64,
+    mb: f64,
+    nu: f64,
+    w_ref: f64,
+}
+
+impl Lattice {
+    fn new(p: &TrackParams) -> Self {
+        Self {
+            l: p.sleeper_spacing,
+            ei: p.rail_bending_stiffness,
+            mr: p.rail_mass_per_length,
+            kp: p.railpad_stiffness,
+            kb: p.ballast_stiffness,
+            kf: p.subgrade_stiffness,
+            ms: p.sleeper_mass,
+            mb: p.ballast_mass,
+            nu: p.loss_angle,
+            w_ref: 2.0 * PI * p.damping_reference_hz,
+        }
+    }
+
+    /// Hermite shape functions at `xi ∈ [0, l]`.
+    fn hermite(&self, xi: f64) -> [f64; 4] {
+        let l = self.l;
+        let s = xi / l;
+        [
+            1.0 - 3.0 * s * s + 2.0 * s * s * s,
+            l * s * (1.0 - s) * (1.0 - s),
+            s * s * (3.0 - 2.0 * s),
+            l * s * s * (s - 1.0),
+        ]
+    }
+
+    /// The node's load pair for a unit load at `xi ∈ (−l, l)` from it.
+    fn g(&self, xi: f64) -> [f64; 2] {
+        if xi >= 0.0 {
+            let n = self.hermite(xi);
+            [n[0], n[1]]
+        } else {
+            let n = self.hermite(xi + self.l);
+            [n[2], n[3]]
+        }
+    }
+
+    /// `∫ g(ξ) e^{iaξ} dξ` over `(−l, l)`, by composite 6-point Gauss with a panel per two
+    /// radians of `a ξ` (the rule then integrates each panel to rounding).
+    fn g_transform(&self, a: f64) -> [c64; 2] {
+        const X: [f64; 3] = [
+            0.238_619_186_083_196_9,
+            0.661_209_386_466_264_5,
+            0.932_469_514_203_152,
+        ];
+        const W: [f64; 3] = [
+            0.467_913_934_572_691,
+            0.360_761_573_048_138_6,
+            0.171_324_492_379_170_3,
+        ];
+        let l = self.l;
+        let panels = (a.abs() * l / 2.0).ceil() as usize + 1;
+        let hp = l / panels as f64;
+        let mut out = [c64::new(0.0, 0.0); 2];
+        for side in [-1.0, 1.0] {
+            for k in 0..panels {
+                let mid = side * (k as f64 + 0.5) * hp;
+                for q in 0..3 {
+                    for sgn in [-1.0, 1.0] {
+                        let xi = mid + sgn * X[q] * 0.5 * hp;
+                        let g = self.g(xi);
+                        let e = c64::from_polar(W[q] * 0.5 * hp, a * xi);
+                        out[0] += e * g[0];
+                        out[1] += e * g[1];
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The node's 4×4 Bloch dynamic stiffness at `omega` with phase `mu` per span.
+    fn bloch(&self, omega: f64, mu: c64) -> [[c64; 4]; 4] {
+        let l = self.l;
+        let f = c64::new(self.nu.cos(), omega / self.w_ref * self.nu.sin());
+        let k = [
+            [12.0, 6.0 * l, -12.0, 6.0 * l],
+            [6.0 * l, 4.0 * l * l, -6.0 * l, 2.0 * l * l],
+            [-12.0, -6.0 * l, 12.0, -6.0 * l],
+            [6.0 * l, 2.0 * l * l, -6.0 * l, 4.0 * l * l],
+        ]
+        .map(|r| r.map(|v| v * self.ei / l.powi(3)));
+        let m = [
+            [156.0, 22.0 * l, 54.0, -13.0 * l],
+            [22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l],
+            [54.0, 13.0 * l, 156.0, -22.0 * l],
+            [-13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l],
+        ]
+        .map(|r| r.map(|v| v * self.mr * l / 420.0));
+        let e = |r: usize, c: usize| f * k[r][c] - omega * omega * m[r][c];
+        let z = c64::new(0.0, 0.0);
+        let mut a = [[z; 4]; 4];
+        for r in 0..2 {
+            for c in 0..2 {
+                a[r][c] = e(r, c) + e(2 + r, 2 + c) + mu * e(r, 2 + c) + e(2 + r, c) / mu;
+            }
+        }
+        let (kp, kb, kf) = (f * self.kp, f * self.kb, f * self.kf);
+        a[0][0] += kp;
+        a[0][2] -= kp;
+        a[2][0] -= kp;
+        a[2][2] += kp + kb - omega * omega * self.ms;
+        a[2][3] -= kb;
+        a[3][2] -= kb;
+        a[3][3] += kb + kf - omega * omega * self.mb;
+        a
+    }
+
+    /// The rail deflection (m) under each load `i` at the times `t` (s), loads `p[i]` (N,
+    /// positive down) at `x0[i] − V t`, in the steady state at speed `v`.
+    fn moving(&self, v: f64, x0: &[f64], p: &[f64], t: &[f64]) -> Vec<Vec<f64>> {
+        let spread = x0.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+            - x0.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+        let period = self.l / v;
+        let dw = 2.0 * PI / (2.0 * (spread + 30.0) / v);
+        let wmax = 2.0 * PI * 60.0 / period;
+        let nw = (wmax / dw).ceil() as usize;
+        // per ω: the node's response U(ω) (rail w, θ) to all loads
+        let mut us = Vec::with_capacity(nw + 1);
+        for k in 0..=nw {
+            let w = k as f64 * dw;
+            let mu = c64::from_polar(1.0, w * period);
+            let gt = self.g_transform(w / v);
+            // Ĝ = −Σ_j p_j e^{−iω x0_j/V} ∫ g(ξ) e^{iωξ/V} dξ / V
+            let s: c64 = x0
+                .iter()
+                .zip(p)
+                .map(|(&x, &pj)| c64::from_polar(-pj / v, -w * x / v))
+                .sum();
+            let b = [s * gt[0], s * gt[1], c64::new(0.0, 0.0), c64::new(0.0, 0.0)];
+            let u = solve4(self.bloch(w, mu), b);
+            let weight = if k == 0 { 0.5 } else { 1.0 } * dw / PI;
+            us.push((w, [u[0] * weight, u[1] * weight]));
+        }
+        x0.iter()
+            .map(|&x| {
+                t.iter()
+                    .map(|&tt| {
+                        let xl = x - v * tt;
+                        let m = (xl / self.l).floor();
+                        let n = self.hermite(xl - m * self.l);
+                        let mut sum = 0.0;
+                        for &(w, u) in &us {
+                            let e0 = c64::from_polar(1.0, w * (tt + m * period));
+                            let e1 = c64::from_polar(1.0, w * (tt + (m + 1.0) * period));
+                            sum += (e0 * (u[0] * n[0] + u[1] * n[1])
+                                + e1 * (u[0] * n[2] + u[1] * n[3]))
+                                .re;
+                        }
+                        sum
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// `a x = b`, 4×4 complex, Gaussian elimination with partial pivoting.
+fn solve4(mut a: [[c64; 4]; 4], mut b: [c64; 4]) -> [c64; 4] {
+    for k in 0..4 {
+        let p = (k..4)
+            .max_by(|&i, &j| a[i][k].norm().total_cmp(&a[j][k].norm()))
+            .unwrap();
+        a.swap(k, p);
+        b.swap(k, p);
+        for r in k + 1..4 {
+            let f = a[r][k] / a[k][k];
+            for c in k..4 {
+                let v = a[k][c];
+                a[r][c] -= f * v;
+            }
+            let v = b[k];
+            b[r] -= f * v;
+        }
+    }
+    let mut x = [c64::new(0.0, 0.0); 4];
+    for k in (0..4).rev() {
+        let s: c64 = (k + 1..4).map(|c| a[k][c] * x[c]).sum();
+        x[k] = (b[k] - s) / a[k][k];
+    }
+    x
+}
+
+/// The time domain's rail deflection under four moving static loads is the oracle's steady
+/// state, at 50, 150 and 300 km/h (sleeper passing at 25.7, 77 and 154 Hz): over the last
+/// sleeper-passing period of a 0.5 s run (128 steps a period), `λ_i / k_h` of every wheelset
+/// against the oracle's deflection at the same times and positions, relative to the oracle's
+/// range over the period (4.4, 4.2 and 3.5 µm; the mean deflection is 0.58 mm).
+///
+/// Observed: within 6e-5–1.3e-4 of the range at every speed and wheel (after 0.25 s it is
+/// still 1e-2 at 300 km/h: the start from rest has to decay, the track's viscous damping being
+/// light at low frequency; the time step hardly matters — 256 steps a period give the same at
+/// 0.25 s — so what is left is the start's transient and the oracle's quadrature). Asserted
+/// 2e-3: 15× the worst observed. The contact points evaluated at the start of each step
+/// instead of its end (issue 26's mutant: the load and the measured point one step `V h`
+/// behind) shift the whole signal by one step, `2π/128` of a period: measured 3.0e-2 of the
+/// range at every speed and wheel, 15× the tolerance. f64 only (the time domain is f64).
+#[test]
+fn moving_static_loads_deflect_the_rail_as_the_oracles_steady_state() {
+    let t = track();
+    let lat = Lattice::new(&t);
+    let v = VehicleParams {
+        contact_constant: 100.0,
+        ..VehicleParams::default()
+    };
+    let kh = 3.0 * v.static_wheel_load().cbrt() / v.contact_constant;
+    // negligible beside the primary suspension: the wheels do not load the rail dynamically
+    assert!(kh < 1e-5 * v.primary_stiffness, "{kh}");
+    for kmh in [50.0, 150.0, 300.0] {
+        let speed = kmh / 3.6;
+        let per = t.sleeper_spacing / speed;
+        let steps_per = 128usize;
+        let h = per / steps_per as f64;
+        let periods = (0.5 / per).ceil() as usize;
+        let sys = ContactSystem::new(
+            &v,
+            &t,
+            &ContactOptions {
+                first_wheel_offset: 0.13,
+                margin: 20.0,
+                speed,
+                time_step: h,
+                law: ContactLaw::Linear,
+                motion: Motion::Moving {
+                    travel_m: periods as f64 * t.sleeper_spacing,
+                    track_length_m: 0.0,
+                },
+            },
+        )
+        .unwrap();
+        let x0: Vec<f64> = (0..4).map(|i| sys.wheel_position(i, 0.0)).collect();
+        let loads = vec![2.0 * sys.static_wheel_load(); 4];
+        let mut run = sys.start();
+        let lam: Vec<[f64; 4]> = (0..periods * steps_per)
+            .map(|_| {
+                sys.step(&mut run, &[0.0; 4])
+                    .unwrap()
+                    .responses
+                    .wheelset_force
+            })
+            .collect();
+        // step n ends at (n + 1) h
+        let n0 = (periods - 1) * steps_per;
+        let times: Vec<f64> = (n0..n0 + steps_per).map(|n| (n + 1) as f64 * h).collect();
+        let w = lat.moving(speed, &x0, &loads, &times);
+        // the static deflection at the start: the same integral at 1 cm/s, at t = 0
+        let w0 = lat.moving(0.01, &x0, &loads, &[0.0]);
+        for i in 0..4 {
+            let oracle: Vec<f64> = w[i].iter().map(|x| x - w0[i][0]).collect();
+            let (lo, hi) = oracle
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            let range = hi - lo;
+            // the sleeper passing moves the rail by micrometres (not a vanishing signal)
+            assert!(range > 1e-6, "{kmh} km/h wheel {i}: range {range:e}");
+            let diff = (0..steps_per)
+                .map(|k| (lam[n0 + k][i] / kh - oracle[k]).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                diff <= 2e-3 * range,
+                "{kmh} km/h wheelset {}: the rail under it is {diff:e} m from the oracle's \
+                 steady state ({:.2e} of its range {range:e} m)",
+                i + 1,
+                diff / range
+            );
+        }
+    }
+}
