@@ -291,7 +291,8 @@ fn crawl(t: &TrackParams) {
 /// is periodic; one element per span, so a wheel changes cell and element together: measured
 /// 3e-6 of the force range, asserted 1e-4) and is continuous as wheels cross cells (largest
 /// change per step 2.0 % of the range at 256 steps per period, where a sine changes by at most
-/// 2.5 %; asserted 10 %: a wrong shape or stale column at a boundary would jump).
+/// 2.5 %; asserted 10 %: a wrong shape or stale column at a boundary would jump). The force
+/// itself, and its range, are held to an independent steady state in `oracle_moving.rs`.
 #[test]
 fn moving_vehicle_is_excited_at_sleeper_passing() {
     let (v, t) = (VehicleParams::default(), track());

@@ -26,10 +26,17 @@
 //! own motion `u_wi` of order `λ/(m_w ω²)` (below 1e-7 of the rail's at 25 Hz and more). So `λ_i / k_h` is the rail's
 //! deflection under wheel `i` from its static value at the start, which the oracle gives as
 //! its moving-load steady state minus its quasi-static value (the same integral at 1 cm/s).
+//!
+//! With the real contact spring the vehicle and the track are coupled through a receptance
+//! that varies along the span, so the steady state is found by harmonic balance
+//! (`coupled_forces`): the oracle's rail responses to moving loads `e^{inΩt}` (`Ω = 2πV/l`)
+//! give the coupling between the forces' harmonics, and the vehicle — its own 10-dof assembly
+//! from `common::independent` — adds its receptance per harmonic.
 
 // parallel arrays indexed by wheel and dof, as numerical tests do
 #![allow(clippy::needless_range_loop)]
 
+use crate::common::independent::Veh;
 use railvib::c64;
 use railvib::time::{ContactLaw, ContactOptions, ContactSystem, Motion};
 use railvib::track::{Damping, TrackParams};
@@ -215,6 +222,111 @@ impl Lattice {
             })
             .collect()
     }
+
+    /// The harmonic coefficients `B[i][q][j][n]` (m/N) of the rail deflection under moving
+    /// point `i` at the harmonic `q` of `Ω = 2πV/l` (`|q| ≤ nh`), in the steady state under a
+    /// unit downward load `e^{inΩt}` at moving point `j` (`|n| ≤ nh`), points at `x0 − V t`:
+    /// the same Bloch integral as [`Lattice::moving`] with the load's spectrum shifted by `nΩ`,
+    /// over all ω (the response to a complex load has no conjugate symmetry), sampled at `ms`
+    /// times of a period and transformed.
+    #[allow(clippy::type_complexity)]
+    fn harmonic(&self, v: f64, x0: &[f64], nh: i64, ms: usize) -> Vec<Vec<Vec<Vec<c64>>>> {
+        let np = x0.len();
+        let spread = x0.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+            - x0.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+        let period = self.l / v;
+        let big = 2.0 * PI / period;
+        // dω divides Ω, and the period 2π/dω of the trapezoids exceeds 2 (spread + 30 m)/V
+        let ratio = (2.0 * (spread + 30.0) / v / period).ceil() as i64;
+        let dw = big / ratio as f64;
+        let half = 30 * ratio;
+        // the grid ω_k = k dω, k in [−(nh·ratio + half), nh·ratio + half]
+        let kmax = nh * ratio + half;
+        let recep: Vec<[[c64; 2]; 2]> = (-kmax..=kmax)
+            .map(|k| {
+                let w = k as f64 * dw;
+                let a = self.bloch(w, c64::from_polar(1.0, w * period));
+                let z = c64::new(0.0, 0.0);
+                let o = c64::new(1.0, 0.0);
+                let u0 = solve4(a, [o, z, z, z]);
+                let u1 = solve4(a, [z, o, z, z]);
+                [[u0[0], u1[0]], [u0[1], u1[1]]]
+            })
+            .collect();
+        // the load's transform at ω' = k dω, |k| ≤ half
+        let gt: Vec<[c64; 2]> = (-half..=half)
+            .map(|k| self.g_transform(k as f64 * dw / v))
+            .collect();
+        let times: Vec<f64> = (0..ms).map(|k| k as f64 * period / ms as f64).collect();
+        let mut out = vec![
+            vec![
+                vec![vec![c64::new(0.0, 0.0); (2 * nh + 1) as usize]; np];
+                (2 * nh + 1) as usize
+            ];
+            np
+        ];
+        for j in 0..np {
+            for n in -nh..=nh {
+                // the node's response U(ω) to the load harmonic n of point j, per grid point
+                let us: Vec<(f64, [c64; 2])> = (-half..=half)
+                    .map(|kp| {
+                        let k = kp + n * ratio;
+                        let w = k as f64 * dw;
+                        let wp = kp as f64 * dw;
+                        let g = gt[(kp + half) as usize];
+                        let c = c64::from_polar(-dw / (2.0 * PI * v), -wp * x0[j] / v);
+                        let r = recep[(k + kmax) as usize];
+                        let b = [c * g[0], c * g[1]];
+                        (
+                            w,
+                            [
+                                r[0][0] * b[0] + r[0][1] * b[1],
+                                r[1][0] * b[0] + r[1][1] * b[1],
+                            ],
+                        )
+                    })
+                    .collect();
+                for i in 0..np {
+                    let samples: Vec<c64> = times
+                        .iter()
+                        .map(|&tt| {
+                            let xl = x0[i] - v * tt;
+                            let m = (xl / self.l).floor();
+                            let sh = self.hermite(xl - m * self.l);
+                            let (t0, t1) = (tt + m * period, tt + (m + 1.0) * period);
+                            // e^{iω t} by recurrence along the grid
+                            let (w_first, _) = us[0];
+                            let (mut e0, mut e1) = (
+                                c64::from_polar(1.0, w_first * t0),
+                                c64::from_polar(1.0, w_first * t1),
+                            );
+                            let (s0, s1) =
+                                (c64::from_polar(1.0, dw * t0), c64::from_polar(1.0, dw * t1));
+                            let mut sum = c64::new(0.0, 0.0);
+                            for (_, u) in &us {
+                                sum += e0 * (u[0] * sh[0] + u[1] * sh[1])
+                                    + e1 * (u[0] * sh[2] + u[1] * sh[3]);
+                                e0 *= s0;
+                                e1 *= s1;
+                            }
+                            sum
+                        })
+                        .collect();
+                    for q in -nh..=nh {
+                        let c: c64 = times
+                            .iter()
+                            .zip(&samples)
+                            .map(|(&tt, &x)| {
+                                x * c64::from_polar(1.0 / ms as f64, -(q as f64) * big * tt)
+                            })
+                            .sum();
+                        out[i][(q + nh) as usize][j][(n + nh) as usize] = c;
+                    }
+                }
+            }
+        }
+        out
+    }
 }
 
 /// `a x = b`, 4×4 complex, Gaussian elimination with partial pivoting.
@@ -329,4 +441,197 @@ fn moving_static_loads_deflect_the_rail_as_the_oracles_steady_state() {
             );
         }
     }
+}
+
+/// `a x = b`, dense complex, Gaussian elimination with partial pivoting.
+fn solve_dense(mut a: Vec<Vec<c64>>, mut b: Vec<c64>) -> Vec<c64> {
+    let n = b.len();
+    for k in 0..n {
+        let p = (k..n)
+            .max_by(|&i, &j| a[i][k].norm().total_cmp(&a[j][k].norm()))
+            .unwrap();
+        a.swap(k, p);
+        b.swap(k, p);
+        for r in k + 1..n {
+            let f = a[r][k] / a[k][k];
+            if f == c64::new(0.0, 0.0) {
+                continue;
+            }
+            for c in k..n {
+                let v = a[k][c];
+                a[r][c] -= f * v;
+            }
+            let v = b[k];
+            b[r] -= f * v;
+        }
+    }
+    let mut x = vec![c64::new(0.0, 0.0); n];
+    for k in (0..n).rev() {
+        let s: c64 = (k + 1..n).map(|c| a[k][c] * x[c]).sum();
+        x[k] = (b[k] - s) / a[k][k];
+    }
+    x
+}
+
+/// The steady state of the vehicle (this crate's independent 10-dof assembly,
+/// `common::independent::Veh`) on the oracle's track at speed `v`, linear contact about the
+/// static state at the wheels' start `x0`: the harmonics `Λ[i][n]` (`|n| ≤ nh`) of the four
+/// wheelset forces, by harmonic balance — per harmonic the vehicle's `(K + inΩC − n²Ω²M) u_n
+/// = E Λ_n`, and the contact `Λ_n = k_h (w_n − w_ref δ_n0 − E ᵀu_n)` with the rail's
+/// harmonics `w_n = Σ B (2P_0 δ_{n'0} + Λ_{n'})` coupling them (the receptance under a moving
+/// point varies along the span).
+fn coupled_forces(lat: &Lattice, veh: &Veh, v: f64, x0: &[f64], nh: i64) -> Vec<Vec<c64>> {
+    let b = lat.harmonic(v, x0, nh, 64);
+    let p0 = 2.0 * (veh.mc + 2.0 * veh.mt + 4.0 * veh.mw) * veh.gravity / 8.0;
+    let w_ref = lat.moving(0.01, x0, &[p0; 4], &[0.0]);
+    let kh = veh.kh();
+    let big = 2.0 * PI * v / lat.l;
+    let (k, c, m) = (
+        veh.suspension(veh.kc, veh.kt),
+        veh.suspension(veh.cc, veh.ct),
+        veh.mass(),
+    );
+    let nn = (2 * nh + 1) as usize;
+    let dim = 14 * nn;
+    let z = c64::new(0.0, 0.0);
+    let mut a = vec![vec![z; dim]; dim];
+    let mut rhs = vec![z; dim];
+    for (ni, n) in (-nh..=nh).enumerate() {
+        let w = n as f64 * big;
+        let base = 14 * ni;
+        for r in 0..10 {
+            for q in 0..10 {
+                a[base + r][base + q] = c64::new(k[r][q], w * c[r][q]);
+            }
+            a[base + r][base + r] -= c64::new(w * w * m[r], 0.0);
+        }
+        for i in 0..4 {
+            a[base + 6 + i][base + 10 + i] -= c64::new(1.0, 0.0);
+            let row = base + 10 + i;
+            a[row][base + 10 + i] += c64::new(1.0, 0.0);
+            a[row][base + 6 + i] += c64::new(kh, 0.0);
+            for j in 0..4 {
+                for (nj, _) in (-nh..=nh).enumerate() {
+                    a[row][14 * nj + 10 + j] -= b[i][ni][j][nj] * kh;
+                }
+                rhs[row] += b[i][ni][j][nh as usize] * (kh * p0);
+            }
+            if n == 0 {
+                rhs[row] -= c64::new(kh * w_ref[i][0], 0.0);
+            }
+        }
+    }
+    let x = solve_dense(a, rhs);
+    (0..4)
+        .map(|i| (0..nn).map(|ni| x[14 * ni + 10 + i]).collect())
+        .collect()
+}
+
+/// The README's moving-contact figure: a vehicle at 100 km/h on a smooth rail (linear
+/// contact, 256 steps a sleeper-passing period, 60 periods from rest, wheelset 1 0.13 m into
+/// its span) — every wheelset force over the last period against the harmonic-balance steady
+/// state of `coupled_forces` (24 harmonics of V/l), and wheelset 1's force range against the
+/// oracle's and the README's.
+///
+/// Observed: the oracle's truncation dominates — the largest difference over the period is
+/// 6.1, 2.4 and 0.93 N with 10, 16 and 24 harmonics (the force has a kink where a wheel passes
+/// a node of the one-element-per-span rail, so its harmonics fall slowly); the ranges are
+/// 783.44 N (time domain) and 783.16 N (oracle, 24 harmonics; 784.5 with 16). Asserted: 4 N
+/// pointwise (4× the observed 0.93 N; 5e-3 of the 783 N range) and the ranges within 4 N. The
+/// contact points evaluated at the start of the step (issue 26's mutant) put the forces
+/// 15.4–15.7 N from the oracle (a shift by one step, `2π/256` of a period), 4× the tolerance.
+/// The README's "783 N range" is read from it and must be the oracle's range to 4 N.
+#[test]
+fn moving_vehicle_forces_are_the_harmonic_balance_steady_state() {
+    let t = track();
+    let lat = Lattice::new(&t);
+    let vp = VehicleParams::default();
+    let veh = Veh::from(&vp);
+    let speed = 100.0 / 3.6;
+    let per = t.sleeper_spacing / speed;
+    let steps_per = 256usize;
+    let h = per / steps_per as f64;
+    let periods = 60;
+    let sys = ContactSystem::new(
+        &vp,
+        &t,
+        &ContactOptions {
+            first_wheel_offset: 0.13,
+            margin: 20.0,
+            speed,
+            time_step: h,
+            law: ContactLaw::Linear,
+            motion: Motion::Moving {
+                travel_m: periods as f64 * t.sleeper_spacing,
+                track_length_m: 0.0,
+            },
+        },
+    )
+    .unwrap();
+    let x0: Vec<f64> = (0..4).map(|i| sys.wheel_position(i, 0.0)).collect();
+    let mut run = sys.start();
+    let lam: Vec<[f64; 4]> = (0..periods * steps_per)
+        .map(|_| {
+            sys.step(&mut run, &[0.0; 4])
+                .unwrap()
+                .responses
+                .wheelset_force
+        })
+        .collect();
+    let nh = 24;
+    let f = coupled_forces(&lat, &veh, speed, &x0, nh);
+    let big = 2.0 * PI / per;
+    let n0 = (periods - 1) * steps_per;
+    let range = |x: &[f64]| {
+        x.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+            - x.iter().fold(f64::INFINITY, |a, &b| a.min(b))
+    };
+    let mut ranges = [(0.0, 0.0); 4];
+    for i in 0..4 {
+        // step n ends at (n + 1) h
+        let oracle: Vec<f64> = (0..steps_per)
+            .map(|k| {
+                let tt = (n0 + k + 1) as f64 * h;
+                (-nh..=nh)
+                    .zip(&f[i])
+                    .map(|(n, c)| (c * c64::from_polar(1.0, n as f64 * big * tt)).re)
+                    .sum()
+            })
+            .collect();
+        let td: Vec<f64> = (0..steps_per).map(|k| lam[n0 + k][i]).collect();
+        let diff = (0..steps_per)
+            .map(|k| (td[k] - oracle[k]).abs())
+            .fold(0.0, f64::max);
+        ranges[i] = (range(&td), range(&oracle));
+        assert!(
+            diff <= 4.0,
+            "wheelset {}: the force is {diff} N from the oracle's steady state (ranges {} and {} N)",
+            i + 1,
+            ranges[i].0,
+            ranges[i].1
+        );
+        assert!(
+            (ranges[i].0 - ranges[i].1).abs() <= 4.0,
+            "wheelset {}: ranges {:?}",
+            i + 1,
+            ranges[i]
+        );
+    }
+    // the README's figure for wheelset 1
+    let readme = include_str!("../README.md");
+    let at = readme
+        .find("at 100 km/h the wheel force repeats every l/V")
+        .expect("the README states the moving-contact figure");
+    let tail = &readme[at..];
+    let quoted: f64 = tail[tail.find("with a ").unwrap() + 7..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (quoted - ranges[0].1).abs() <= 4.0,
+        "the README quotes {quoted} N, the oracle gives {} N",
+        ranges[0].1
+    );
 }
