@@ -15,17 +15,19 @@
 //! `[K_aa + K_bb + μ K_ab + μ⁻¹ K_ba + supports](ω) U = Ĝ(ω)`. The rail deflection at the
 //! moving point is the shape functions there on the two nodes' `e^{iωmT} U`, integrated over ω
 //! (trapezoids; the integrand of `−ω` is the conjugate). The trapezoids' step `dω` makes the
-//! result periodic in time with period `2π/dω`, chosen longer than twice the vehicle's length
-//! plus 30 m of decay over V; the integral is cut at 60 harmonics of `V/l` (the integrand falls
-//! as `ω⁻⁵`: the load's spectrum as `ω⁻³`, the track's receptance as `ω⁻²`).
+//! result periodic in time with period `2π/dω`, chosen as `2 (s + 30 m)/V` for loads spread
+//! over `s` (a point's response has decayed 30 m from the loads); the integral is cut at 60
+//! harmonics of `V/l` (the integrand falls as `ω⁻⁵`: the load's spectrum as `ω⁻³`, the
+//! track's receptance as `ω⁻²`).
 //!
 //! # What is compared
 //! A vehicle whose contact constant makes `k_h` tiny (`G = 100 m/N^{2/3}`, `k_h ≈ 1.1 N/m`)
 //! leaves the track carrying its four static loads `2 P_0` exactly, and its contact forces
 //! then measure the rail under the wheels: `λ_i = k_h (w_i − w_i(0) − u_wi)` with the wheel's
-//! own motion `u_wi` of order `λ/(m_w ω²)` (below 1e-7 of the rail's at 25 Hz and more). So `λ_i / k_h` is the rail's
-//! deflection under wheel `i` from its static value at the start, which the oracle gives as
-//! its moving-load steady state minus its quasi-static value (the same integral at 1 cm/s).
+//! own motion `u_wi` of order `λ/(m_w ω²)` (below 1e-7 of the rail's at 25 Hz and more). So
+//! `λ_i / k_h` is the rail's deflection under wheel `i` from its static value at the start,
+//! which the oracle gives as its moving-load steady state minus its quasi-static value (the
+//! same integral at 1 cm/s).
 //!
 //! With the real contact spring the vehicle and the track are coupled through a receptance
 //! that varies along the span, so the steady state is found by harmonic balance
@@ -534,13 +536,13 @@ fn coupled_forces(lat: &Lattice, veh: &Veh, v: f64, x0: &[f64], nh: i64) -> Vec<
 /// oracle's and the README's.
 ///
 /// Observed: the oracle's truncation dominates — the largest difference over the period is
-/// 6.1, 2.4 and 0.93 N with 10, 16 and 24 harmonics (the force has a kink where a wheel passes
-/// a node of the one-element-per-span rail, so its harmonics fall slowly); the ranges are
-/// 783.44 N (time domain) and 783.16 N (oracle, 24 harmonics; 784.5 with 16). Asserted: 4 N
-/// pointwise (4× the observed 0.93 N; 5e-3 of the 783 N range) and the ranges within 4 N. The
-/// contact points evaluated at the start of the step (issue 26's mutant) put the forces
-/// 15.4–15.7 N from the oracle (a shift by one step, `2π/256` of a period), 4× the tolerance.
-/// The README's "783 N range" is read from it and must be the oracle's range to 4 N.
+/// 6.1, 2.4 and 0.93 N with 10, 16 and 24 harmonics (the force's harmonics fall slowly); the
+/// ranges are 783.44 N (time domain) and 783.16 N (oracle, 24 harmonics; 784.5 with 16).
+/// Asserted: 4 N pointwise (4× the observed 0.93 N; 5e-3 of the 783 N range) and the ranges
+/// within 4 N. The contact points evaluated at the start of the step (issue 26's mutant) put
+/// the forces 15.4–15.7 N from the oracle (a shift by one step, `2π/256` of a period), 4× the
+/// tolerance. The README's "783 N range" is read from it and must be the oracle's range to
+/// 4 N. f64 only (the time domain is f64).
 #[test]
 fn moving_vehicle_forces_are_the_harmonic_balance_steady_state() {
     let t = track();

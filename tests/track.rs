@@ -1,4 +1,5 @@
-//! The track model: the production rail element (every rail model) against closed forms, and the paper's words on Figs 4–5.
+//! The track model: the production rail element (every rail model) against closed forms, and
+//! the paper's words on Figs 4–5.
 use crate::common;
 use common::{c64_of, crel, rel, Tol};
 use railvib::paper::figures::{fig4_propagation, fig5_receptance, uniform_hz};
