@@ -571,6 +571,15 @@ fn moving_vehicle_forces_are_the_harmonic_balance_steady_state() {
     )
     .unwrap();
     let x0: Vec<f64> = (0..4).map(|i| sys.wheel_position(i, 0.0)).collect();
+    // the wheels where the independent vehicle puts them: wheelset 1 first, 0.13 m into its
+    // span, the others d_j behind it
+    assert!(
+        (x0[0].rem_euclid(t.sleeper_spacing) - 0.13).abs() < 1e-12,
+        "{x0:?}"
+    );
+    for (x, d) in x0.iter().zip(veh.distances()) {
+        assert!((x - x0[0] - d).abs() < 1e-12, "{x0:?}");
+    }
     let mut run = sys.start();
     let lam: Vec<[f64; 4]> = (0..periods * steps_per)
         .map(|_| {
