@@ -529,31 +529,19 @@ fn coupled_forces(lat: &Lattice, veh: &Veh, v: f64, x0: &[f64], nh: i64) -> Vec<
         .collect()
 }
 
-/// The README's moving-contact figure: a vehicle at 100 km/h on a smooth rail (linear
-/// contact, 256 steps a sleeper-passing period, 60 periods from rest, wheelset 1 0.13 m into
-/// its span) — every wheelset force over the last period against the harmonic-balance steady
-/// state of `coupled_forces` (24 harmonics of V/l), and wheelset 1's force range against the
-/// oracle's and the README's.
-///
-/// Observed: the oracle's truncation dominates — the largest difference over the period is
-/// 6.1, 2.4 and 0.93 N with 10, 16 and 24 harmonics (the force's harmonics fall slowly); the
-/// ranges are 783.44 N (time domain) and 783.16 N (oracle, 24 harmonics; 784.5 with 16).
-/// Asserted: 4 N pointwise (4× the observed 0.93 N; 5e-3 of the 783 N range) and the ranges
-/// within 4 N. The contact points evaluated at the start of the step (issue 26's mutant) put
-/// the forces 15.4–15.7 N from the oracle (a shift by one step, `2π/256` of a period), 4× the
-/// tolerance. The README's "783 N range" is read from it and must be the oracle's range to
-/// 4 N. f64 only (the time domain is f64).
-#[test]
-fn moving_vehicle_forces_are_the_harmonic_balance_steady_state() {
+/// A vehicle at `kmh` on a smooth rail (linear contact, `steps_per` steps a sleeper-passing
+/// period, `periods` periods from rest, wheelset 1 0.13 m into its span): every wheelset force
+/// over the last period against the harmonic-balance steady state of `coupled_forces` (24
+/// harmonics of V/l), pointwise and in range, to 5e-3 of the oracle's range; returns the
+/// oracle's ranges (N).
+fn vehicle_on_the_oracles_track(kmh: f64, steps_per: usize, periods: usize) -> [f64; 4] {
     let t = track();
     let lat = Lattice::new(&t);
     let vp = VehicleParams::default();
     let veh = Veh::from(&vp);
-    let speed = 100.0 / 3.6;
+    let speed = kmh / 3.6;
     let per = t.sleeper_spacing / speed;
-    let steps_per = 256usize;
     let h = per / steps_per as f64;
-    let periods = 60;
     let sys = ContactSystem::new(
         &vp,
         &t,
@@ -614,20 +602,39 @@ fn moving_vehicle_forces_are_the_harmonic_balance_steady_state() {
             .map(|k| (td[k] - oracle[k]).abs())
             .fold(0.0, f64::max);
         ranges[i] = (range(&td), range(&oracle));
+        let tol = 5e-3 * ranges[i].1;
         assert!(
-            diff <= 4.0,
-            "wheelset {}: the force is {diff} N from the oracle's steady state (ranges {} and {} N)",
+            diff <= tol,
+            "{kmh} km/h wheelset {}: the force is {diff} N from the oracle's steady state \
+             (ranges {} and {} N; tolerance {tol} N)",
             i + 1,
             ranges[i].0,
             ranges[i].1
         );
         assert!(
-            (ranges[i].0 - ranges[i].1).abs() <= 4.0,
-            "wheelset {}: ranges {:?}",
+            (ranges[i].0 - ranges[i].1).abs() <= tol,
+            "{kmh} km/h wheelset {}: ranges {:?}",
             i + 1,
             ranges[i]
         );
     }
+    ranges.map(|r| r.1)
+}
+
+/// The README's moving-contact figure at 100 km/h (256 steps a period, 60 periods, as
+/// `contact::moving_vehicle_is_excited_at_sleeper_passing`).
+///
+/// Observed: the oracle's truncation dominates — the largest difference over the period is
+/// 6.1, 2.4 and 0.93 N with 10, 16 and 24 harmonics (the force's harmonics fall slowly); the
+/// ranges are 783.44 N (time domain) and 783.16 N (oracle, 24 harmonics; 784.5 with 16).
+/// Asserted: 5e-3 of the range, 3.9 N, pointwise and between the ranges (4× the observed
+/// 0.93 N). The contact points evaluated at the start of the step (issue 26's mutant) put the
+/// forces 15.4–15.7 N from the oracle (a shift by one step, `2π/256` of a period), 4× the
+/// tolerance. The README's "783 N range" is read from it and must be the oracle's range to
+/// the same 5e-3. f64 only (the time domain is f64).
+#[test]
+fn moving_vehicle_forces_are_the_harmonic_balance_steady_state() {
+    let ranges = vehicle_on_the_oracles_track(100.0, 256, 60);
     // the README's figure for wheelset 1
     let readme = include_str!("../README.md");
     let at = readme
@@ -641,8 +648,17 @@ fn moving_vehicle_forces_are_the_harmonic_balance_steady_state() {
         .parse()
         .unwrap();
     assert!(
-        (quoted - ranges[0].1).abs() <= 4.0,
+        (quoted - ranges[0]).abs() <= 5e-3 * ranges[0],
         "the README quotes {quoted} N, the oracle gives {} N",
-        ranges[0].1
+        ranges[0]
     );
+}
+
+/// The same at 300 km/h (sleeper passing at 154 Hz; 128 steps a period, 180 periods: 1.2 s from
+/// rest, as at 100 km/h). Observed: 2.0–2.5 N over a 1263–1267 N range (2e-3), asserted 5e-3
+/// (6.3 N); the contact points at the start of the step (`2π/128` of a period) put the forces
+/// 62.5 N from the oracle (wheelset 1), 10× the tolerance.
+#[test]
+fn moving_vehicle_forces_at_300_kmh_are_the_harmonic_balance_steady_state() {
+    vehicle_on_the_oracles_track(300.0, 128, 180);
 }
