@@ -17,6 +17,8 @@ mod figures;
 mod indices;
 mod irregularity;
 mod keys;
+mod oracle_moving;
+mod oracle_rail;
 mod oracle_whole_system;
 mod pattern_track;
 mod pem;
