@@ -87,11 +87,140 @@ fn the_recurrence_responds_at_the_warped_frequency() {
             let got = amplitude(&series, w);
             let e = warped[k] * c64::new(0.0, -1.0);
             let rel = (got - e).norm() / e.norm();
-            assert!(rel < 1e-6, "{f} Hz, wheel {j}, output {k}: {got} vs {e} ({rel:e})");
+            assert!(
+                rel < 1e-6,
+                "{f} Hz, wheel {j}, output {k}: {got} vs {e} ({rel:e})"
+            );
             let p = plain[k] * c64::new(0.0, -1.0);
             worst_plain = worst_plain.max((got - p).norm() / p.norm());
         }
         // the dispersion is visible against the unwarped transfer
         assert!(worst_plain > 1e-3, "{f} Hz: {worst_plain:e}");
     }
+}
+/// A Monte Carlo run's exact expectation, checked and used: the paper's vehicle and track
+/// (viscous damping) at 100 km/h, linear fixed contact, 2–200 Hz, 24 samples of 8 s after 1.5 s.
+/// - `expected_mean_squares`' sum on the profile's lines with `ω` (its `lines`) equals the same
+///   sum written here from `CoupledModel::psd` on the lines' frequencies (1e-12: the same
+///   transfers summed in another order);
+/// - the run's σ is within 3 standard errors of the discretised expectation, for every
+///   response;
+/// - and the comparison has power: against the expectation of a deliberately wrong model (a
+///   railpad 5 % stiffer, which moves the wheel forces' σ by about 1 %), some wheel force is more
+///   than 3 standard errors away.
+///
+/// Measured: every response within 0.55 standard errors of the expectation (standard errors
+/// 0.2–0.8 %); the wrong model 5.1 standard errors away (at 12 samples it was 3.3: too close to
+/// the line to show power, hence 24).
+#[test]
+#[allow(clippy::needless_range_loop)] // seven parallel arrays indexed by response
+fn monte_carlo_estimates_its_exact_expectation_and_rejects_a_wrong_model() {
+    use railvib::time::{expected_mean_squares, MonteCarlo, SIMULATED, SIMULATED_RESPONSES};
+    let track = TrackParams {
+        damping: Damping::Viscous,
+        ..TrackParams::default()
+    };
+    let v = VehicleParams::default();
+    let speed = 100.0 / 3.6;
+    let spectrum = railvib::irregularity::PaperComposite::new();
+    let band = (2.0, 200.0);
+    let mc = MonteCarlo {
+        band_hz: band,
+        duration_s: 8.0,
+        warm_up_s: 1.5,
+        samples: 24,
+        seed: 12,
+    };
+    let h = 1.0 / (16.0 * band.1);
+    let sys = FixedContact::new(&v, &track, 0.27, 30.0, speed, h).unwrap();
+    let r = mc.run(&sys, &spectrum, true, &|_, _| {}).unwrap();
+    let model = CoupledModel::<c64>::new(&v, &track, 0.27).unwrap();
+    let e = expected_mean_squares(&model, &spectrum, &mc, h, speed, true).unwrap();
+    // the line sum written out: lines k / T, weights by the band's overlap with [k ± 1/2] / T
+    let (steps, _) = mc.steps(h);
+    let df = 1.0 / (steps as f64 * h);
+    let (mut fl, mut wl) = (Vec::new(), Vec::new());
+    let mut k = 1.0;
+    while (k - 0.5) * df < band.1 {
+        let (lo, hi) = (((k - 0.5) * df).max(band.0), ((k + 0.5) * df).min(band.1));
+        if hi > lo {
+            fl.push(k * df);
+            wl.push((hi - lo) / df);
+        }
+        k += 1.0;
+    }
+    let d = model
+        .psd(&spectrum, speed, &fl, &SIMULATED_RESPONSES)
+        .unwrap();
+    let wrong_track = TrackParams {
+        railpad_stiffness: 1.05 * track.railpad_stiffness,
+        ..track
+    };
+    let wrong = CoupledModel::<c64>::new(&v, &wrong_track, 0.27).unwrap();
+    let ew = expected_mean_squares(&wrong, &spectrum, &mc, h, speed, true).unwrap();
+    let mut worst_wrong: f64 = 0.0;
+    for k in 0..7 {
+        let lines: f64 = d.psds[k]
+            .values
+            .iter()
+            .zip(&wl)
+            .map(|(p, w)| p * w * 2.0 * PI * df)
+            .sum();
+        assert!(
+            (e.lines[k] / lines - 1.0).abs() < 1e-12,
+            "{}: {} vs {lines}",
+            SIMULATED[k],
+            e.lines[k]
+        );
+        let (got, se) = (r.std[k], r.std_standard_error[k]);
+        let want = e.discretised[k].sqrt();
+        let z = (got - want) / se;
+        assert!(
+            z.abs() <= 3.0,
+            "{}: {got} ± {se} vs {want} ({z:.2} SE)",
+            SIMULATED[k]
+        );
+        if k >= 3 {
+            worst_wrong = worst_wrong.max(((got - ew.discretised[k].sqrt()) / se).abs());
+        }
+    }
+    assert!(
+        worst_wrong > 3.0,
+        "a 5 % stiffer railpad passes: {worst_wrong:.2} SE"
+    );
+}
+
+/// `simulation.json` states the run's discretisation: the expectation it estimates and the
+/// two biases that split its distance from PEM (which add up); null with a warning for the
+/// moving mode, whose bias is not known.
+#[test]
+fn simulation_json_states_the_discretisation() {
+    let base = "[track]\ndamping = \"viscous\"\n[analysis]\nf_min_hz = 2.0\nf_max_hz = 20.0\n[simulation]\nduration_s = 0.5\nwarm_up_s = 0.2\nsamples = 2\n";
+    let run = |extra: &str| {
+        let sc = railvib::study::Scenario::from_toml_str(
+            &format!("{base}{extra}"),
+            "t.toml",
+            std::path::Path::new("."),
+        )
+        .unwrap();
+        sc.simulate(false, &|_, _| {}).unwrap()
+    };
+    let r = run("");
+    let j = r.json();
+    let d = &j["discretisation"];
+    for name in railvib::time::SIMULATED {
+        let e = d["expected_std"][name].as_f64().unwrap();
+        let p = j["pem_std"][name].as_f64().unwrap();
+        let (ts, pr) = (
+            d["time_step_bias"][name].as_f64().unwrap(),
+            d["profile_bias"][name].as_f64().unwrap(),
+        );
+        assert!(e > 0.0 && ts != 0.0 && pr != 0.0, "{name}");
+        assert!((e - p - ts - pr).abs() <= 1e-12 * e, "{name}");
+    }
+    assert!(j["warnings"].is_array());
+    let moving = run("mode = \"moving\"\n");
+    let j = moving.json();
+    assert!(j["discretisation"].is_null());
+    assert!(j["warnings"][0].as_str().unwrap().contains("not estimated"));
 }

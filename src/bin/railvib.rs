@@ -227,6 +227,9 @@ fn run(cli: Cli) -> railvib::Result<String> {
             let r = sc.simulate(!serial, &|d, _| b.set_position(d as u64))?;
             b.finish_and_clear();
             r.write(&out)?;
+            for w in r.warnings() {
+                eprintln!("railvib: warning: {w}");
+            }
             let mc = &r.monte_carlo;
             Ok(format!(
                 "{} samples: car-body acceleration sigma {:.4} +- {:.4} m/s^2 (PEM {:.4}), wheel-1 force {:.0} +- {:.0} N (PEM {:.0}); wrote {}",

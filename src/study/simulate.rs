@@ -188,6 +188,10 @@ pub struct SimulationResult {
     pub monte_carlo: MonteCarloResult,
     /// PEM's σ of the same responses, model, band and damping.
     pub pem_std: [f64; 7],
+    /// What the run estimates exactly ([`crate::time::expected_mean_squares`]): the
+    /// discretised system on the profile's lines, and the continuous one on the same lines;
+    /// `None` for the moving mode and for Hertz contact, which are not linear time-invariant.
+    pub expectation: Option<crate::time::Expectation>,
 }
 
 impl Scenario {
@@ -322,15 +326,76 @@ impl Scenario {
             },
             parallel,
         )?;
+        let expectation = match (sim.mode, sim.contact) {
+            (Mode::FixedContact, Contact::Linear) => Some(crate::time::expected_mean_squares(
+                &model,
+                spectrum.as_ref(),
+                &mc,
+                h,
+                self.speed,
+                parallel,
+            )?),
+            _ => None,
+        };
         Ok(SimulationResult {
             scenario: self.clone(),
             monte_carlo,
             pem_std: std::array::from_fn(|k| v.values[k].max(0.0).sqrt()),
+            expectation,
         })
     }
 }
 
+/// The biases of a Monte Carlo run's σ against PEM's, per response of [`SIMULATED`] (in the
+/// response's unit): what the estimator converges to as the samples grow, less PEM's σ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Discretisation {
+    /// σ of the discretised system on the profile's lines: what the run estimates.
+    pub expected_std: [f64; 7],
+    /// Of the time step: the discretised system against the continuous one, both on the
+    /// profile's lines.
+    pub time_step_bias: [f64; 7],
+    /// Of the profile's resolution: the continuous system on the profile's lines against PEM's
+    /// integral.
+    pub profile_bias: [f64; 7],
+}
+
 impl SimulationResult {
+    /// The run's discretisation biases, where they are known exactly (linear fixed contact).
+    pub fn discretisation(&self) -> Option<Discretisation> {
+        let e = self.expectation?;
+        let d = e.discretised.map(|x| x.max(0.0).sqrt());
+        let l = e.lines.map(|x| x.max(0.0).sqrt());
+        Some(Discretisation {
+            expected_std: d,
+            time_step_bias: std::array::from_fn(|k| d[k] - l[k]),
+            profile_bias: std::array::from_fn(|k| l[k] - self.pem_std[k]),
+        })
+    }
+
+    /// Warnings about the comparison with PEM: a response whose discretisation bias exceeds
+    /// its sampling error (the defaults do not keep it below; what to change), and the modes
+    /// whose bias is not known.
+    pub fn warnings(&self) -> Vec<String> {
+        let mc = &self.monte_carlo;
+        match self.discretisation() {
+            None => vec![
+                "the discretisation bias of the moving mode and of Hertz contact is not estimated (they are not linear time-invariant): compare with PEM within the sampling error only with that in mind".to_string(),
+            ],
+            Some(d) => (0..7)
+                .filter_map(|k| {
+                    let bias = d.expected_std[k] - self.pem_std[k];
+                    (bias.abs() > mc.std_standard_error[k]).then(|| {
+                        format!(
+                            "{}: the discretisation bias {:+.3e} (time step {:+.3e}, profile {:+.3e}) exceeds the sampling error {:.3e}; compare with expected_std, or lower simulation.time_step_s (time step) or raise simulation.duration_s (profile)",
+                            SIMULATED[k], bias, d.time_step_bias[k], d.profile_bias[k], mc.std_standard_error[k]
+                        )
+                    })
+                })
+                .collect(),
+        }
+    }
+
     /// The Gaussian estimate of each wheel's loss-of-contact fraction from PEM's σ,
     /// `Φ(−P_0/σ)` (as `summary.json`'s `unloading_probability`), beside the simulated
     /// [`MonteCarloResult::loss_of_contact_fraction`].
@@ -359,6 +424,13 @@ impl SimulationResult {
             "std": obj(&self.monte_carlo.std),
             "std_standard_error": obj(&self.monte_carlo.std_standard_error),
             "pem_std": obj(&self.pem_std),
+            "discretisation": self.discretisation().map(|d| serde_json::json!({
+                "expected_std": obj(&d.expected_std),
+                "time_step_bias": obj(&d.time_step_bias),
+                "profile_bias": obj(&d.profile_bias),
+                "about": "expected_std is what the run estimates: PEM on the Newmark recurrence (its transfer at (2/h) tan(omega h/2)) summed on the profile's lines; time_step_bias and profile_bias split expected_std - pem_std; left out: the transient after warm_up_s and the finite track's ends",
+            })),
+            "warnings": self.warnings(),
             "loss_of_contact_fraction": self.monte_carlo.loss_of_contact_fraction,
             "pem_unloading_probability": self.pem_unloading_probability(),
             "time_step_s": s.step(self.scenario.analysis.f_max_hz),

@@ -68,7 +68,8 @@ pub fn expected_mean_squares<A: Field>(
 ) -> Result<Expectation> {
     crate::error::positive("time_step", h)?;
     crate::error::positive("speed", speed)?;
-    if !(2.0 * std::f64::consts::PI * mc.band_hz.1 * h < std::f64::consts::PI) {
+    // 2π f_hi h < π, written so that a NaN band fails it too
+    if (2.0 * mc.band_hz.1 * h).partial_cmp(&1.0) != Some(std::cmp::Ordering::Less) {
         return Err(Error::InvalidParameter {
             name: "time_step",
             value: h,
@@ -78,10 +79,7 @@ pub fn expected_mean_squares<A: Field>(
     let spec = mc.profile_spec(h, speed);
     spec.validate()?;
     let dom = spec.wavenumber_step();
-    let lines: Vec<(f64, f64)> = spec
-        .band()
-        .map(|(k, w)| (k as f64 * dom, w))
-        .collect();
+    let lines: Vec<(f64, f64)> = spec.band().map(|(k, w)| (k as f64 * dom, w)).collect();
     let lags = model.lags(speed);
     let pem = |omega: f64, at: f64, resp: &Response, h: &[[A; 4]]| -> f64 {
         let row = &h[resp.row()];
