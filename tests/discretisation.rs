@@ -224,3 +224,49 @@ fn simulation_json_states_the_discretisation() {
     assert!(j["discretisation"].is_null());
     assert!(j["warnings"][0].as_str().unwrap().contains("not estimated"));
 }
+/// The issue's case — the paper's vehicle and track with viscous damping, 0.5–1000 Hz at
+/// 100 km/h, 8 × 60 s after 1.5 s, the default step 1/(16 f_max) — where Monte Carlo gave the
+/// wheel-1 force σ 17 301 ± 4 N against PEM's 17 273 N: its expectation is 17 295 N (so the run
+/// was 1.6 standard errors from what it estimates, not 7 from PEM), the time step's bias is
+/// about 0.12 % and second order (a quarter at half the step), and the profile's lines move it
+/// by under 1e-4. Asserted: the bias at the default step between 0.08 % and 0.16 %, its ratio to
+/// the half step's in [3.5, 4.5], the profile's share below 1e-4 of PEM.
+#[test]
+fn the_issues_bias_is_the_time_step() {
+    use railvib::coupled::filon::{variances, BandVariance};
+    use railvib::coupled::Response;
+    use railvib::time::{expected_mean_squares, MonteCarlo};
+    let track = TrackParams {
+        damping: Damping::Viscous,
+        ..TrackParams::default()
+    };
+    let v = VehicleParams::default();
+    let speed = 100.0 / 3.6;
+    let spectrum = railvib::irregularity::PaperComposite::new();
+    let mc = MonteCarlo {
+        band_hz: (0.5, 1000.0),
+        duration_s: 60.0,
+        warm_up_s: 1.5,
+        samples: 8,
+        seed: 1,
+    };
+    let model = CoupledModel::<c64>::new(&v, &track, 0.27).unwrap();
+    let pem = variances(
+        &model,
+        &spectrum,
+        speed,
+        &[BandVariance::new(Response::WheelForce(0), 0.5, 1000.0)],
+        0.5,
+        true,
+    )
+    .unwrap()
+    .values[0]
+        .sqrt();
+    let e1 = expected_mean_squares(&model, &spectrum, &mc, 1.0 / 16000.0, speed, true).unwrap();
+    let e2 = expected_mean_squares(&model, &spectrum, &mc, 1.0 / 32000.0, speed, true).unwrap();
+    let bias = |e: &railvib::time::Expectation| e.discretised[3].sqrt() / e.lines[3].sqrt() - 1.0;
+    let (b1, b2) = (bias(&e1), bias(&e2));
+    assert!((8e-4..1.6e-3).contains(&b1), "{b1:e}");
+    assert!((3.5..4.5).contains(&(b1 / b2)), "{b1:e} / {b2:e}");
+    assert!((e1.lines[3].sqrt() / pem - 1.0).abs() < 1e-4);
+}
