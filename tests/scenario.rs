@@ -316,8 +316,14 @@ fn sweep_cases_and_table() {
     assert_eq!(sweep.len(), 6);
     assert_eq!(sweep.case(5).unwrap().0, vec![120.0, 0.3]);
     let t = sweep.run::<c64>(false, &|_, _| {}).unwrap();
-    assert_eq!(t.header.len(), 2 + SWEEP_SIGMAS.len() + 2);
+    assert_eq!(t.header.len(), 2 + SWEEP_SIGMAS.len() + 3);
     assert_eq!(t.header[2], "car_body_acceleration_m_s2");
+    // the last column: each case's largest estimated relative error, within its tolerance
+    assert_eq!(t.header.last().unwrap(), "sigma_max_relative_error");
+    for row in &t.rows {
+        let e = *row.last().unwrap();
+        assert!(e > 0.0 && e <= base.analysis.sigma_tolerance, "{e}");
+    }
     assert_eq!(t.rows.len(), 6);
     // each row is that case's own run
     let one = sweep

@@ -126,13 +126,7 @@ impl Scenario {
         let (integrals, more) = self.integrals(&model, parallel)?;
         let mut fallbacks = sweep.fallbacks;
         fallbacks.extend(more);
-        let mut warnings = self.warnings();
-        if !integrals.converged {
-            warnings.push(format!(
-                "the sigma quadrature did not reach analysis.sigma_tolerance = {:e} within the work budget: the largest estimated relative error is {:.2e} (after {} solves); raise grid_density or sigma_tolerance, or narrow the band",
-                self.analysis.sigma_tolerance, integrals.max_relative_error, integrals.solves
-            ));
-        }
+        let warnings = self.run_warnings(&integrals);
         Ok(RunResult {
             scenario: self.clone(),
             psds: sweep.psds,
@@ -153,14 +147,27 @@ impl Scenario {
         self.check_budget()?;
         let model = self.model::<A>()?;
         let (integrals, fallbacks) = self.integrals(&model, false)?;
+        let warnings = self.run_warnings(&integrals);
         Ok(RunResult {
             scenario: self.clone(),
             psds: Vec::new(),
             integrals,
             plan: model.plan(),
             fallbacks,
-            warnings: self.warnings(),
+            warnings,
         })
+    }
+
+    /// The scenario's warnings, and one when the quadrature did not reach its tolerance.
+    fn run_warnings(&self, integrals: &Integrals) -> Vec<String> {
+        let mut warnings = self.warnings();
+        if !integrals.converged {
+            warnings.push(format!(
+                "the sigma quadrature did not reach analysis.sigma_tolerance = {:e} within the work budget: the largest estimated relative error is {:.2e} (after {} solves); raise grid_density or sigma_tolerance, or narrow the band",
+                self.analysis.sigma_tolerance, integrals.max_relative_error, integrals.solves
+            ));
+        }
+        warnings
     }
 
     /// The requests of a run's quadrature, in the order [`Integrals`] is filled: σ of every

@@ -222,10 +222,14 @@ impl Sweep {
         }));
         header.push("sperling_wz".into());
         header.push("iso2631_wk_rms_m_s2".into());
+        header.push("sigma_max_relative_error".into());
         header
     }
 
-    /// The row of case `index`: axis values, σ of [`SWEEP_SIGMAS`], W_z, ISO 2631-1 RMS.
+    /// The row of case `index`: axis values, σ of [`SWEEP_SIGMAS`], W_z, ISO 2631-1 RMS, and
+    /// the largest estimated relative error of the case's σ, bands and indices (at most its
+    /// `sigma_tolerance` unless the quadrature ran out of its budget; see
+    /// [`super::run::Integrals::converged`]).
     ///
     /// # Errors
     /// As [`Sweep::case`] and [`Scenario::run`].
@@ -237,6 +241,7 @@ impl Sweep {
         }
         row.push(r.sperling_wz());
         row.push(r.iso2631_wk_rms());
+        row.push(r.integrals.max_relative_error);
         Ok(row)
     }
 
