@@ -462,3 +462,25 @@ fn with_keeps_integer_keys_whole() {
         0.25
     );
 }
+
+/// An extra σ band reaching outside the analysis band is refused by name (it was reported under
+/// its own label while integrated over the part inside).
+#[test]
+fn bands_outside_the_analysis_band_are_refused() {
+    for bands in ["[[0.0, 2000.0]]", "[[0.4, 10.0]]", "[[10.0, 1000.5]]"] {
+        let e = Scenario::from_toml_str(
+            &format!("[analysis]\nbands = {bands}\n"),
+            "t.toml",
+            std::path::Path::new("."),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("analysis.bands") && e.contains("outside"), "{e}");
+    }
+    Scenario::from_toml_str(
+        "[analysis]\nbands = [[0.5, 1000.0]]\n",
+        "t.toml",
+        std::path::Path::new("."),
+    )
+    .unwrap();
+}

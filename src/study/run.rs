@@ -54,7 +54,7 @@ pub fn sigma_key(name: &str) -> String {
 pub struct Integrals {
     /// σ of every response of [`run_responses`] over the analysis band, in that order.
     pub std: Vec<f64>,
-    /// Per extra band of the analysis (`bands`, clipped to the analysis band): σ of the car-body
+    /// Per extra band of the analysis (`bands`, inside the analysis band): σ of the car-body
     /// acceleration, the bogie-1 acceleration and the wheel-1 force.
     pub bands: Vec<[f64; 3]>,
     /// The car body's 1/3-octave bands with centres from `min(f_min, 0.5)` to

@@ -606,6 +606,16 @@ impl Scenario {
                     format!("{b:?} is not a band [lo, hi] with 0 <= lo < hi (Hz)"),
                 ));
             }
+            if b[0] < f_min || b[1] > f_max {
+                return Err(bad(
+                    "analysis",
+                    "bands",
+                    format!(
+                        "[{}, {}] Hz reaches outside the analysis band [{f_min}, {f_max}] Hz (f_min_hz, f_max_hz): its sigma would be labelled with a band it was not integrated over",
+                        b[0], b[1]
+                    ),
+                ));
+            }
             bands.push((b[0], b[1]));
         }
         let receptance_at = a.receptance_at.clone().unwrap_or_default();
