@@ -1,12 +1,10 @@
 //! `railvib track` on a `[track.pattern]` ([`railvib::study::Scenario::track_tables`], what the
 //! command writes): the pattern's point receptances against a long finite clamped track
-//! assembled here, span by span, from the parameters written in this file (its own beam
-//! elements, pads, sleepers, ballast and subgrade; no railvib cell, pattern or chain), and its
-//! propagation constants against the uniform track's.
-// index loops mirror the matrices' formulas
-#![allow(clippy::needless_range_loop)]
+//! assembled span by span from the parameters written in this file (by
+//! `tests/common/clamped.rs`: its own beam elements, pads, sleepers, ballast and subgrade; no
+//! railvib cell, pattern or chain), and its propagation constants against the uniform track's.
 use crate::common;
-use common::independent::hermite;
+use common::clamped::{self, Span};
 use common::{c64_of, crel, Tol};
 use railvib::study::Scenario;
 use railvib::{c64, Field};
@@ -43,17 +41,6 @@ const SLEEPER: f64 = 237.0; // kg
 const BALLAST_MASS: f64 = 1365.2; // kg
 const NU: f64 = 0.2; // rad, hysteretic
 const ELEMENTS: usize = 2; // per span
-
-/// One span of the pattern: its length and the parameters of the sleeper at its right end.
-#[derive(Clone, Copy)]
-struct Span {
-    length: f64,
-    pad: f64,
-    ballast: f64,
-    subgrade: f64,
-    sleeper: f64,
-    ballast_mass: f64,
-}
 
 /// The pattern of the test: four spans of different lengths, every sleeper key overridden on
 /// some sleeper (span 2: a soft pad and a light sleeper; span 4: voided ballast, softer
@@ -122,194 +109,23 @@ points = 4
 receptance_at = [0.0, 0.13, 0.54, 0.81, 1.14, 1.5, 2.19]
 ";
 
-/// A banded complex matrix (half-bandwidth `b`), eliminated without pivoting: the damped
-/// dynamic stiffness of the track is complex symmetric with a non-vanishing imaginary part
-/// (ν = 0.2), and the residual of every solve is checked.
-struct Band {
-    n: usize,
-    b: usize,
-    a: Vec<c64>, // row i, column j at i * (2b + 1) + (j + b - i)
-}
-
-impl Band {
-    fn new(n: usize, b: usize) -> Self {
-        Self {
-            n,
-            b,
-            a: vec![c64::new(0.0, 0.0); n * (2 * b + 1)],
-        }
-    }
-    fn at(&mut self, i: usize, j: usize) -> &mut c64 {
-        assert!(i.abs_diff(j) <= self.b, "outside the band");
-        &mut self.a[i * (2 * self.b + 1) + (j + self.b - i)]
-    }
-    fn get(&self, i: usize, j: usize) -> c64 {
-        if i.abs_diff(j) > self.b {
-            return c64::new(0.0, 0.0);
-        }
-        self.a[i * (2 * self.b + 1) + (j + self.b - i)]
-    }
-    fn mul(&self, x: &[c64]) -> Vec<c64> {
-        (0..self.n)
-            .map(|i| {
-                let lo = i.saturating_sub(self.b);
-                let hi = (i + self.b).min(self.n - 1);
-                (lo..=hi).map(|j| self.get(i, j) * x[j]).sum()
-            })
-            .collect()
-    }
-    /// `x` with `A x = f` (Gaussian elimination in the band, then back substitution).
-    fn solve(&self, f: &[c64]) -> Vec<c64> {
-        let mut a = Band {
-            n: self.n,
-            b: self.b,
-            a: self.a.clone(),
-        };
-        let mut x = f.to_vec();
-        let (n, b) = (self.n, self.b);
-        for k in 0..n {
-            let p = a.get(k, k);
-            for i in k + 1..(k + b + 1).min(n) {
-                let l = a.get(i, k) / p;
-                if l == c64::new(0.0, 0.0) {
-                    continue;
-                }
-                for j in k..(k + b + 1).min(n) {
-                    let v = a.get(k, j);
-                    *a.at(i, j) -= l * v;
-                }
-                x[i] = x[i] - l * x[k];
-            }
-        }
-        for k in (0..n).rev() {
-            let mut s = x[k];
-            for j in k + 1..(k + b + 1).min(n) {
-                s -= a.get(k, j) * x[j];
-            }
-            x[k] = s / a.get(k, k);
-        }
-        x
-    }
-}
-
-/// The finite track: `patterns` patterns of [`spans`] end to end, the rail clamped (w = θ = 0)
-/// at both ends; rail node dofs (w, θ), then, at a node over a sleeper, the sleeper's and the
-/// ballast mass's displacements. Pattern coordinate 0 of pattern `p` is the sleeper at the
-/// right end of span 4 of pattern `p − 1` (the left clamped end, for `p = 0`).
-struct Finite {
-    d: Band,
-    /// Per element: its length and the global indices of (w_i, θ_i, w_{i+1}, θ_{i+1})
-    /// (`None`: clamped).
-    elements: Vec<(f64, [Option<usize>; 4])>,
-    /// Start of each element along the track, m.
-    starts: Vec<f64>,
-}
-
-impl Finite {
-    fn new(patterns: usize, omega: f64) -> Self {
-        let sp = spans();
-        let eta = c64::from_polar(1.0, NU);
-        let w2 = omega * omega;
-        // number the dofs
-        let mut next = 0usize;
-        let mut take = || {
-            next += 1;
-            Some(next - 1)
-        };
-        let total_elements = patterns * sp.len() * ELEMENTS;
-        let mut rail: Vec<[Option<usize>; 2]> = vec![[None, None]]; // node 0 clamped
-        let mut supports = Vec::new(); // (rail w, sleeper, ballast, span)
-        let mut elements = Vec::new();
-        let mut starts = Vec::new();
-        let mut x = 0.0;
-        for e in 0..total_elements {
-            let span = sp[(e / ELEMENTS) % sp.len()];
-            let le = span.length / ELEMENTS as f64;
-            let last = e + 1 == total_elements;
-            let right = if last { [None, None] } else { [take(), take()] };
-            let left = *rail.last().unwrap();
-            elements.push((le, [left[0], left[1], right[0], right[1]]));
-            starts.push(x);
-            x += le;
-            rail.push(right);
-            if (e + 1) % ELEMENTS == 0 && !last {
-                let (s, b) = (take().unwrap(), take().unwrap());
-                supports.push((right[0].unwrap(), s, b, span));
-            }
-        }
-        let n = next;
-        let mut d = Band::new(n, 6);
-        let mut add = |i: Option<usize>, j: Option<usize>, v: c64| {
-            if let (Some(i), Some(j)) = (i, j) {
-                *d.at(i, j) += v;
-            }
-        };
-        for &(l, dofs) in &elements {
-            let k = RAIL_EI / (l * l * l);
-            let ke = [
-                [12.0, 6.0 * l, -12.0, 6.0 * l],
-                [6.0 * l, 4.0 * l * l, -6.0 * l, 2.0 * l * l],
-                [-12.0, -6.0 * l, 12.0, -6.0 * l],
-                [6.0 * l, 2.0 * l * l, -6.0 * l, 4.0 * l * l],
-            ];
-            let m = RAIL_MASS * l / 420.0;
-            let me = [
-                [156.0, 22.0 * l, 54.0, -13.0 * l],
-                [22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l],
-                [54.0, 13.0 * l, 156.0, -22.0 * l],
-                [-13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l],
-            ];
-            for r in 0..4 {
-                for c in 0..4 {
-                    add(dofs[r], dofs[c], eta * (k * ke[r][c]) - w2 * m * me[r][c]);
-                }
-            }
-        }
-        for &(w, s, b, span) in &supports {
-            let (w, s, b) = (Some(w), Some(s), Some(b));
-            add(w, w, eta * span.pad);
-            add(w, s, -eta * span.pad);
-            add(s, w, -eta * span.pad);
-            add(s, s, eta * (span.pad + span.ballast) - w2 * span.sleeper);
-            add(s, b, -eta * span.ballast);
-            add(b, s, -eta * span.ballast);
-            add(
-                b,
-                b,
-                eta * (span.ballast + span.subgrade) - w2 * span.ballast_mass,
-            );
-        }
-        Self {
-            d,
-            elements,
-            starts,
-        }
-    }
-
-    /// The point receptance at `x` m from the left clamped end (the residual of the solve
-    /// checked).
-    fn receptance(&self, x: f64) -> c64 {
-        let e = self.starts.partition_point(|&s| s <= x + 1e-12) - 1;
-        let (le, dofs) = self.elements[e];
-        let h = hermite(x - self.starts[e], le);
-        let mut f = vec![c64::new(0.0, 0.0); self.d.n];
-        for q in 0..4 {
-            if let Some(i) = dofs[q] {
-                f[i] += h[q];
-            }
-        }
-        let u = self.d.solve(&f);
-        let r = self.d.mul(&u);
-        let res: f64 = r
-            .iter()
-            .zip(&f)
-            .map(|(a, b)| (a - b).norm())
-            .fold(0.0, f64::max);
-        let unorm = u.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        let dnorm = self.d.a.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        assert!(res <= 1e-10 * dnorm * unorm, "residual {res}");
-        (0..4).filter_map(|q| dofs[q].map(|i| u[i] * h[q])).sum()
-    }
+/// The finite track of the oracle ([`clamped::Finite`], shared with the property tests):
+/// `patterns` patterns of [`spans`] end to end, the rail clamped at both ends, hysteretic
+/// damping ν = [`NU`]. Pattern coordinate 0 of pattern `p` is the sleeper at the right end of
+/// span 4 of pattern `p − 1` (the left clamped end, for `p = 0`).
+fn finite(patterns: usize, omega: f64) -> clamped::Finite {
+    let rail = clamped::Rail {
+        mass: RAIL_MASS,
+        ei: RAIL_EI,
+    };
+    clamped::Finite::new(
+        rail,
+        &spans(),
+        ELEMENTS,
+        patterns,
+        clamped::Damp::Hysteretic(NU),
+        omega,
+    )
 }
 
 fn scenario(text: &str) -> Scenario {
@@ -328,7 +144,7 @@ fn pattern_receptance_against_finite_clamped_track<A: Field>() {
     let mut worst = 0.0f64;
     for row in &t.receptance {
         let f = row[0];
-        let finite = Finite::new(patterns, 2.0 * PI * f);
+        let finite = finite(patterns, 2.0 * PI * f);
         for (k, &x) in sc.analysis.receptance_at.iter().enumerate() {
             let got = c64::new(row[1 + 2 * k], row[2 + 2 * k]);
             let want = finite.receptance(60.0 * len + x);
@@ -355,10 +171,7 @@ both!(pattern_receptance_against_finite_clamped_track);
 #[test]
 fn finite_clamped_track_is_long_enough() {
     let len: f64 = spans().iter().map(|s| s.length).sum();
-    let (a, b) = (
-        Finite::new(121, 2.0 * PI * 600.0),
-        Finite::new(81, 2.0 * PI * 600.0),
-    );
+    let (a, b) = (finite(121, 2.0 * PI * 600.0), finite(81, 2.0 * PI * 600.0));
     for x in [0.0, 0.81, 2.19] {
         let (ga, gb) = (a.receptance(60.0 * len + x), b.receptance(40.0 * len + x));
         assert!(crel(ga, gb) <= 1e-11, "{x}: {ga} vs {gb}");

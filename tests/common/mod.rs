@@ -2,6 +2,7 @@
 //! runs a generic test for both c64 and c32.
 #![allow(dead_code)]
 
+pub mod clamped;
 pub mod independent;
 
 use railvib::scalar::eps;
