@@ -6,6 +6,9 @@
 // index loops mirror the matrices' formulas
 #![allow(clippy::needless_range_loop)]
 
+#[path = "../tests/common/clamped.rs"]
+mod clamped;
+mod drawn_props;
 mod extremes_props;
 mod fast_props;
 #[path = "../tests/common/independent.rs"]

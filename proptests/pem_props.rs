@@ -445,3 +445,77 @@ fn vector_extensions_change_no_bit<A: Field>(
     Ok(())
 }
 for_both!(64, vector_extensions_change_no_bit, (p in track_params(), v in vehicle_params(), ne in 1usize..5, exact in proptest::bool::weighted(0.25), off in 0.0..1.0f64, place in placement(), f in freq_hz(0.1, 3000.0)));
+
+/// PEM against the direct `H* S_in Hᵀ` with `H` from the general LAPACK path
+/// (`with_solver(SolverChoice::Lapack)`, not the planned kernel), for random vehicles (±50 %),
+/// tracks (±50 %, every rail model, finite elements and the exact span), wheel positions,
+/// speeds and frequencies. The direct side is written here from eq. 3–4 without the `pem`
+/// module: `S_rr = S Σ_jk conj(h_rj) e^{iω(t_j − t_k)} h_rk`. The PEM side is both the `pem`
+/// module's whole-matrix eq. 6 on that `H` and the LAPACK model's own `psd`. Tolerance
+/// [`PEM_DIRECT`] plus the phases' rounding ([`phase_rounding`]), relative to the summed terms
+/// `(Σ_j |h_rj|)² S`.
+#[allow(clippy::too_many_arguments)]
+fn lapack_pem_equals_direct<A: Field>(
+    p: railvib::track::TrackParams,
+    v: VehicleParams,
+    ne: usize,
+    exact: bool,
+    off: f64,
+    place: (f64, [f64; 4]),
+    f: f64,
+    v_kmh: f64,
+) -> Result<(), TestCaseError> {
+    use railvib::coupled::{Response, Solver, SolverChoice};
+    let p = with_element(p, ne, exact);
+    let m = model::<A>(p, v, p.elements_per_span, off, place)
+        .with_solver(SolverChoice::Lapack)
+        .unwrap();
+    let w = 2.0 * PI * f;
+    let t = match m.transfer(w) {
+        Ok(t) => t,
+        // c32 near a clamped-span resonance: the refusal by name is the answer
+        Err(railvib::Error::Singular { .. }) if railvib::scalar::eps::<A>() > 1e-10 => {
+            return Ok(())
+        }
+        Err(e) => return Err(TestCaseError::fail(format!("{f} Hz: {e}"))),
+    };
+    prop_assert_eq!(t.solver, Solver::Lapack);
+    let speed = v_kmh / 3.6;
+    let lags = m.lags(speed);
+    let sp = railvib::irregularity::PaperComposite::new();
+    let s = railvib::irregularity::IrregularitySpectrum::temporal_psd(&sp, w, speed);
+    let direct = |r: usize| -> f64 {
+        let mut acc = railvib::c64::new(0.0, 0.0);
+        for j in 0..4 {
+            for k in 0..4 {
+                let ph = railvib::c64::from_polar(s, w * (lags[j] - lags[k]));
+                acc += c64_of(t.h[[r, j]]).conj() * ph * c64_of(t.h[[r, k]]);
+            }
+        }
+        acc.re
+    };
+    let pem = pem_psd_matrix(&t.h, &pseudo_excitation::<A>(w, &lags, &[1.0; 4], s));
+    let responses: Vec<Response> = (0..10)
+        .map(Response::Displacement)
+        .chain((0..4).map(Response::WheelsetForce))
+        .chain((0..4).map(Response::RailDisplacement))
+        .collect();
+    let got = m.psd(&sp, speed, &[f], &responses).unwrap();
+    prop_assert!(got.fallbacks.is_empty());
+    let tl = PEM_DIRECT.of::<A>() + phase_rounding::<A>(w, &lags);
+    for r in 0..OUTPUTS {
+        let terms: f64 = (0..4).map(|c| c64_of(t.h[[r, c]]).norm()).sum();
+        let scale = (terms * terms * s).max(1e-300);
+        let d = direct(r);
+        let e1 = (c64_of(pem[[r, r]]) - d).norm() / scale;
+        let e2 = (got.psds[r].values[0] - d).abs() / scale;
+        crate::drawn_props::note(
+            &format!("lapack_pem_{}", railvib::scalar::eps::<A>()),
+            e1.max(e2) / tl,
+        );
+        prop_assert!(e1 < tl, "eq. 6 row {r} at {f} Hz: {e1:e}");
+        prop_assert!(e2 < tl, "psd row {r} at {f} Hz: {e2:e}");
+    }
+    Ok(())
+}
+for_both!(64, lapack_pem_equals_direct, (p in track_params(), v in vehicle_params(), ne in 1usize..5, exact in proptest::bool::weighted(0.25), off in 0.0..1.0f64, place in placement(), f in freq_hz(0.5, 2000.0), v_kmh in 20.0..400.0f64));

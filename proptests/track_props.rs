@@ -78,7 +78,7 @@ fn c32_refusal_justified<A: Field>(p: &TrackParams, f: f64) -> bool {
 
 /// A result of the LAPACK path at `f` Hz, or a rejection of the case where c32 refuses justly
 /// ([`c32_refusal_justified`]); any other error fails the property.
-fn or_justified_refusal<A: Field, T>(
+pub(crate) fn or_justified_refusal<A: Field, T>(
     r: railvib::Result<T>,
     p: &TrackParams,
     f: f64,
