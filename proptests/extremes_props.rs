@@ -332,19 +332,147 @@ fn finite(z: c64) -> bool {
     z.re.is_finite() && z.im.is_finite()
 }
 
-proptest! {
-    #![proptest_config(config(160))]
+/// A value of "finite and > 0" across decades but representable with every other field so
+/// drawn: the default moved by up to 30 decades either way, or the default itself.
+fn decades(default: f64) -> impl Strategy<Value = f64> {
+    prop_oneof![
+        2 => Just(default),
+        3 => (-30.0..30.0f64).prop_map(move |e| default * 10f64.powf(e)),
+    ]
+}
 
-    /// Valid but extreme parameters are accepted, and every result is finite or a documented
-    /// numerical error — never a panic, never a NaN inside an `Ok`.
-    #[test]
-    fn valid_extremes_are_accepted_and_finite(
-        t in valid_extreme_track(),
-        v in valid_extreme_vehicle(),
-        off in 0.0..=1.0f64,
-        f in freq_hz(1e-3, 1e4),
-        kmh in prop_oneof![Just(1e-6f64), Just(3600.0), (1e-3..3600.0f64)],
-    ) {
+/// Extremes that are representable together (every rule of `rules::first_invalid_track`
+/// holds): masses, stiffnesses, κGA, ρI and the damping reference across ±30 decades, the
+/// sleeper spacing across ×[0.1, 1000], ν at its edges (0 and π/2 − 1e-12) or inside, 1, 64
+/// or 1–7 elements per span, either damping and any rail model. The largest product the
+/// rules form (`12 EI / l_e³`, the Timoshenko `70 φ²`) stays below 1e250.
+fn representable_extreme_track() -> impl Strategy<Value = TrackParams> {
+    let d = TrackParams::default();
+    (
+        (
+            decades(d.rail_mass_per_length),
+            decades(d.rail_bending_stiffness),
+            decades(d.sleeper_mass),
+            decades(d.ballast_mass),
+        ),
+        (
+            decades(d.railpad_stiffness),
+            decades(d.ballast_stiffness),
+            decades(d.subgrade_stiffness),
+            (-1.0..3.0f64).prop_map(move |e| d.sleeper_spacing * 10f64.powf(e)),
+        ),
+        valid_loss_angle(),
+        prop_oneof![4 => Just(1usize), 1 => Just(MAX_ELEMENTS_PER_SPAN), 2 => 1usize..8],
+        (decades(d.damping_reference_hz), any::<bool>()),
+        (
+            railvib::strategies::rail_model(),
+            decades(d.rail_shear_stiffness),
+            decades(d.rail_rotary_inertia),
+        ),
+    )
+        .prop_map(
+            |((a, b, c, e), (f, g, h, l), nu, ne, (fref, viscous), (model, kga, rho_i))| {
+                TrackParams {
+                    rail_mass_per_length: a,
+                    rail_bending_stiffness: b,
+                    sleeper_mass: c,
+                    ballast_mass: e,
+                    railpad_stiffness: f,
+                    ballast_stiffness: g,
+                    subgrade_stiffness: h,
+                    sleeper_spacing: l,
+                    loss_angle: nu,
+                    elements_per_span: ne,
+                    damping: if viscous {
+                        railvib::track::Damping::Viscous
+                    } else {
+                        railvib::track::Damping::Hysteretic
+                    },
+                    damping_reference_hz: fref,
+                    rail_model: model,
+                    rail_shear_stiffness: kga,
+                    rail_rotary_inertia: rho_i,
+                    rail_element: railvib::track::RailElement::Finite,
+                }
+            },
+        )
+}
+
+/// A vehicle of extremes that are representable on [`representable_extreme_track`]: masses,
+/// inertias, stiffnesses, the contact constant and gravity across ±30 decades, dampings 0 or
+/// across ±30 decades, `l_t` across ×[1e-3, 10] and `l_c = l_t (1 + δ)` with δ in
+/// [1e-6, 100] — so the vehicle is at most 1e5 spans long and its wheels at least 1e-9 m apart
+/// (`rules::first_invalid_model`).
+fn representable_extreme_vehicle() -> impl Strategy<Value = VehicleParams> {
+    let d = VehicleParams::default();
+    (
+        (
+            decades(d.car_body_mass),
+            decades(d.car_body_pitch_inertia),
+            decades(d.bogie_mass),
+            decades(d.bogie_pitch_inertia),
+            decades(d.wheelset_mass),
+        ),
+        (
+            decades(d.secondary_stiffness),
+            prop_oneof![Just(0.0), decades(d.secondary_damping)],
+            decades(d.primary_stiffness),
+            prop_oneof![Just(0.0), decades(d.primary_damping)],
+        ),
+        (
+            (-3.0..1.0f64).prop_map(move |e| d.half_wheelbase * 10f64.powf(e)),
+            (-6.0..2.0f64).prop_map(|e| 10f64.powf(e)),
+            decades(d.contact_constant),
+            decades(d.gravity),
+        ),
+    )
+        .prop_map(
+            |((mc, jc, mt, jt, mw), (kc, cc, kt, ct), (lt, delta, g, grav))| VehicleParams {
+                car_body_mass: mc,
+                car_body_pitch_inertia: jc,
+                bogie_mass: mt,
+                bogie_pitch_inertia: jt,
+                wheelset_mass: mw,
+                secondary_stiffness: kc,
+                secondary_damping: cc,
+                primary_stiffness: kt,
+                primary_damping: ct,
+                half_bogie_spacing: lt * (1.0 + delta),
+                half_wheelbase: lt,
+                contact_constant: g,
+                gravity: grav,
+            },
+        )
+}
+
+/// Two thirds of the cases are extremes representable together, one third the edges of every
+/// field's range (the smallest positive and the largest finite double, subnormals), mostly
+/// refused by the representability rules.
+fn extreme_case() -> impl Strategy<Value = (TrackParams, VehicleParams)> {
+    prop_oneof![
+        2 => (representable_extreme_track(), representable_extreme_vehicle()),
+        1 => (valid_extreme_track(), valid_extreme_vehicle()),
+    ]
+}
+
+/// Valid but extreme parameters are accepted, and every result is finite or a documented
+/// numerical error — never a panic, never a NaN inside an `Ok`; and the drawing reaches the
+/// computations: a coupled model is built in at least half of the 160 cases (without the
+/// representable extremes of [`extreme_case`], 18 of 164 were).
+#[test]
+fn valid_extremes_are_accepted_and_finite() {
+    use proptest::test_runner::TestRunner;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let (built, cases) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let strategy = (
+        extreme_case(),
+        0.0..=1.0f64,
+        freq_hz(1e-3, 1e4),
+        prop_oneof![Just(1e-6f64), Just(3600.0), (1e-3..3600.0f64)],
+    );
+    let mut runner = TestRunner::new(config(160));
+    let result = runner.run(&strategy, |((t, v), off, f, kmh)| {
+        cases.fetch_add(1, Ordering::Relaxed);
         // OpenBLAS 0.3.21's threaded zgetrf crashed (SIGSEGV) on a 126-dof cell with a subnormal
         // rail mass; railvib's matrices are far too small for BLAS threads, and sweeps run it
         // single-threaded anyway.
@@ -357,7 +485,13 @@ proptest! {
                 prop_assert_eq!(*name, n);
                 return Ok(());
             }
-            (other, expected) => prop_assert!(false, "{:?}: expected {:?}, got {:?}", t, expected, other.as_ref().err()),
+            (other, expected) => prop_assert!(
+                false,
+                "{:?}: expected {:?}, got {:?}",
+                t,
+                expected,
+                other.as_ref().err()
+            ),
         }
         let track = track.unwrap();
         let w = 2.0 * PI * f;
@@ -377,16 +511,46 @@ proptest! {
                 prop_assert_eq!(*name, n);
                 return Ok(());
             }
-            (other, expected) => prop_assert!(false, "{:?} {:?}: expected {:?}, got {:?}", v, t, expected, other.as_ref().err()),
+            (other, expected) => prop_assert!(
+                false,
+                "{:?} {:?}: expected {:?}, got {:?}",
+                v,
+                t,
+                expected,
+                other.as_ref().err()
+            ),
         }
         let model = model.unwrap();
+        built.fetch_add(1, Ordering::Relaxed);
         match model.transfer(w) {
             Ok(tr) => prop_assert!(tr.h.iter().all(|z| finite(*z))),
             Err(e) => prop_assert!(numerical(&e), "{e:?}"),
         }
-        match model.psd(&PaperComposite::new(), kmh / 3.6, &[0.5 * f, f], &[Response::CAR_BODY_ACCELERATION, Response::WheelForce(0), Response::RailDisplacement(3)]) {
-            Ok(p) => prop_assert!(p.psds.iter().all(|x| x.values.iter().all(|v| v.is_finite() && *v >= 0.0))),
+        match model.psd(
+            &PaperComposite::new(),
+            kmh / 3.6,
+            &[0.5 * f, f],
+            &[
+                Response::CAR_BODY_ACCELERATION,
+                Response::WheelForce(0),
+                Response::RailDisplacement(3),
+            ],
+        ) {
+            Ok(p) => prop_assert!(p
+                .psds
+                .iter()
+                .all(|x| x.values.iter().all(|v| v.is_finite() && *v >= 0.0))),
             Err(e) => prop_assert!(numerical(&e), "{e:?}"),
         }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
     }
+    let (built, cases) = (built.into_inner(), cases.into_inner());
+    eprintln!("a coupled model in {built} of {cases} cases");
+    assert!(
+        2 * built >= cases,
+        "a coupled model in only {built} of {cases} cases"
+    );
 }
