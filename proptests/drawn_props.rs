@@ -416,8 +416,8 @@ fn small_pattern() -> impl Strategy<Value = (TrackParams, PatternSpec)> {
 
 /// Patterns with overrides ([`small_pattern`]): the receptance between two random points of
 /// the pattern, by cyclic reduction (`Pattern::cell`, `solve_by_reduction`), against the clamped
-/// finite chain of the same pattern assembled in `tests/common/clamped.rs` from the spans'
-/// numbers, ν in [0.05, 0.5], 1–1000 Hz. The chain is lengthened until two lengths (N and
+/// finite chain of the same pattern assembled in `tests/common/clamped.rs` from the spec's
+/// numbers (the overrides applied here, not by `PatternSpec::build`), ν in [0.05, 0.5], 1–1000 Hz. The chain is lengthened until two lengths (N and
 /// 3N/2 patterns) agree to a hundredth of [`PATTERN`], so that its ends are out of the
 /// comparison. Tolerance [`PATTERN`] relative to the point receptance.
 fn pattern_against_clamped_chain<A: Field>(
@@ -441,8 +441,24 @@ fn pattern_against_clamped_chain<A: Field>(
     );
     let g = c64_of(ch.receptance(&a, &b));
     let scale = c64_of(ch.receptance(&a, &a)).norm();
-    let spans: Vec<Span> = pat.spans().iter().map(|s| oracle_of(s).1).collect();
-    let (rail, _) = oracle_of(&base);
+    // the oracle's spans from the spec itself, not from the pattern built of it
+    let (rail, plain) = oracle_of(&base);
+    let spans: Vec<Span> = (0..spec.spans)
+        .map(|k| {
+            let mut s = Span {
+                length: spec.span_lengths.get(k).copied().unwrap_or(plain.length),
+                ..plain
+            };
+            for o in spec.sleepers.iter().filter(|o| o.span == k + 1) {
+                s.pad = o.railpad_stiffness.unwrap_or(s.pad);
+                s.ballast = o.ballast_stiffness.unwrap_or(s.ballast);
+                s.subgrade = o.subgrade_stiffness.unwrap_or(s.subgrade);
+                s.sleeper = o.sleeper_mass.unwrap_or(s.sleeper);
+                s.ballast_mass = o.ballast_mass.unwrap_or(s.ballast_mass);
+            }
+            s
+        })
+        .collect();
     let ne = base.elements_per_span;
     let oracle = |half: usize| {
         let fin = Finite::new(rail, &spans, ne, 2 * half, Damp::Hysteretic(nu), omega);
