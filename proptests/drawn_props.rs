@@ -349,7 +349,7 @@ mod every_rail_model_against_fem {
     proptest! {
         #![proptest_config(ProptestConfig {
             cases: 64,
-            rng_seed: proptest::test_runner::RngSeed::Fixed(0x5A11_71B),
+            rng_seed: proptest::test_runner::RngSeed::Fixed(0x05A1_171B),
             ..ProptestConfig::default()
         })]
         #[test]
@@ -564,7 +564,7 @@ fn shifted_sample_is_the_sample_at_x_minus_d(
 proptest! {
     #![proptest_config(ProptestConfig {
         cases: 48,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5A11_71B),
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x05A1_171B),
         ..ProptestConfig::default()
     })]
 
@@ -638,7 +638,7 @@ fn sigma_by_quadrature_is_the_converged_trapezoid(
 proptest! {
     #![proptest_config(ProptestConfig {
         cases: 12,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5A11_71B),
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x05A1_171B),
         ..ProptestConfig::default()
     })]
 
@@ -755,7 +755,7 @@ fn steady_state_is_the_transfer(
 proptest! {
     #![proptest_config(ProptestConfig {
         cases: 4,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5A11_71B),
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x05A1_171B),
         ..ProptestConfig::default()
     })]
 

@@ -68,7 +68,9 @@ pub fn expected_mean_squares<A: Field>(
 ) -> Result<Expectation> {
     crate::error::positive("time_step", h)?;
     crate::error::positive("speed", speed)?;
-    if !(2.0 * std::f64::consts::PI * mc.band_hz.1 * h < std::f64::consts::PI) {
+    // a NaN band top is refused too
+    let phase = 2.0 * std::f64::consts::PI * mc.band_hz.1 * h;
+    if phase.is_nan() || phase >= std::f64::consts::PI {
         return Err(Error::InvalidParameter {
             name: "time_step",
             value: h,
