@@ -484,3 +484,36 @@ fn bands_outside_the_analysis_band_are_refused() {
     )
     .unwrap();
 }
+
+/// `[simulation] seed` takes the whole u64 range, as `railvib profile --seed` does: a TOML
+/// integer up to 2⁶³ − 1, a string of digits beyond; negative or non-numeric seeds are refused
+/// by name. The resolved scenario keeps it.
+#[test]
+fn simulation_seed_takes_the_whole_u64_range() {
+    let parse = |seed: &str| {
+        Scenario::from_toml_str(
+            &format!("[track]\ndamping = \"viscous\"\n[simulation]\nseed = {seed}\n"),
+            "t.toml",
+            std::path::Path::new("."),
+        )
+    };
+    for (text, want) in [
+        ("9223372036854775807", i64::MAX as u64),
+        ("\"18446744073709551615\"", u64::MAX),
+        ("\"7\"", 7),
+        ("0", 0),
+    ] {
+        let sc = parse(text).unwrap();
+        assert_eq!(sc.simulation.seed, want, "{text}");
+        assert_eq!(
+            sc.resolved_json()["simulation"]["seed"]
+                .to_string()
+                .trim_matches('"'),
+            want.to_string()
+        );
+    }
+    for bad in ["-1", "\"18446744073709551616\"", "\"x\"", "1.5"] {
+        let e = parse(bad).unwrap_err().to_string();
+        assert!(e.contains("simulation.seed"), "{bad}: {e}");
+    }
+}

@@ -51,12 +51,48 @@ pub struct Simulation {
     pub warm_up_s: f64,
     /// Number of samples (default 8).
     pub samples: u64,
-    /// Seed of the profiles' random phases (default 1).
+    /// Seed of the profiles' random phases (default 1), any of `[0, 2⁶⁴ − 1]`: a TOML integer up
+    /// to 2⁶³ − 1, or a string of decimal digits for the whole range (`seed = "18446744073709551615"`),
+    /// as `railvib profile --seed` takes.
+    #[serde(with = "seed_serde")]
     pub seed: u64,
     /// Length of the finite track in the moving mode, m; 0 (the default) for just enough: the
     /// travel (speed × (warm-up + duration)), the wheelbase and `analysis.fem_margin` (or 20 m)
     /// at each end. A longer track is centred on the travel; a shorter one is refused.
     pub track_length_m: f64,
+}
+
+/// A seed as a TOML integer where it fits in one (≤ 2⁶³ − 1), else as a string of digits.
+mod seed_serde {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &u64, s: S) -> Result<S::Ok, S::Error> {
+        match i64::try_from(*v) {
+            Ok(i) => s.serialize_i64(i),
+            Err(_) => s.serialize_str(&v.to_string()),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Seed {
+            Int(i64),
+            Text(String),
+        }
+        let bad = |what: String| {
+            serde::de::Error::custom(format!(
+                "{what}: a seed is an integer in [0, 18446744073709551615] (above 2^63 - 1 as a string of digits)"
+            ))
+        };
+        match Seed::deserialize(d)? {
+            Seed::Int(i) => u64::try_from(i).map_err(|_| bad(format!("{i} is negative"))),
+            Seed::Text(t) => t
+                .trim()
+                .parse::<u64>()
+                .map_err(|_| bad(format!("\"{t}\" is not a decimal integer in range"))),
+        }
+    }
 }
 
 impl Default for Simulation {
