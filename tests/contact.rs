@@ -47,8 +47,9 @@ fn rough(n: usize, h: f64, amp: f64) -> [f64; 4] {
 
 /// Fixed contact points, linear law: the same equations as [`FixedContact`] solved another way
 /// (contact forces as unknowns instead of the contact springs in the banded matrix), so the
-/// seven responses agree to rounding over 4000 steps (measured 6e-14 of the largest value;
-/// asserted 1e-9: the total formulation carries the static deflection, ~100 × the dynamic).
+/// vehicle's accelerations and the four wheelset forces agree to rounding over 4000 steps
+/// (measured 9.2e-14 and 3.9e-14 of the largest value; asserted 2e-13, about twice the larger:
+/// rounding, though the total formulation carries the static deflection, ~100 × the dynamic).
 #[test]
 fn fixed_linear_equals_the_fixed_contact_path() {
     let (v, t) = (VehicleParams::default(), track());
@@ -81,7 +82,7 @@ fn fixed_linear_equals_the_fixed_contact_path() {
     for k in 0..2 {
         assert!(scale[k] > 0.0);
         assert!(
-            worst[k] <= 1e-9 * scale[k],
+            worst[k] <= 2e-13 * scale[k],
             "{k}: {} of {}",
             worst[k],
             scale[k]
@@ -188,8 +189,9 @@ fn hertz_contact_is_lost_and_regained() {
 /// on the same finite track), the vehicle's stiffness matrix, the linear contact — solved as one
 /// 14 × 14 system; with one and with three rail elements per span. Over 1.2 spans of travel (wheels cross cell and element boundaries); the
 /// dynamic part is of order (f/f_body)² and the damping lag 2ζ f/f_n at the passing frequency
-/// 0.037 Hz (measured 1.0e-4 of the largest displacement; asserted 1e-3). The wheel loads stay
-/// put (the vehicle is statically determinate): measured 0.5 N, asserted below 1e-4 P_0.
+/// 0.037 Hz (measured 1.0e-4 of the largest displacement with one element per span, 1.5e-4 with
+/// three; asserted 3e-4, twice the larger). The wheel loads stay put (the vehicle is statically
+/// determinate): measured 8.8e-6 and 9.5e-6 P_0 (0.5 N), asserted below 2e-5 P_0.
 #[test]
 fn crawling_vehicle_is_in_static_equilibrium() {
     for elements_per_span in [1, 3] {
@@ -281,9 +283,9 @@ fn crawl(t: &TrackParams) {
     }
     // the wheelsets ride up and down by the rail's deflection between the sleepers
     assert!(scale > 1e-6, "{scale}");
-    assert!(worst <= 1e-3 * scale, "{worst} of {scale}");
-    // and the wheel loads hardly change (statically determinate vehicle): below 1e-4 P_0
-    assert!(force < 1e-4 * p0, "{force}");
+    assert!(worst <= 3e-4 * scale, "{worst} of {scale}");
+    // and the wheel loads hardly change (statically determinate vehicle): below 2e-5 P_0
+    assert!(force < 2e-5 * p0, "{force}");
 }
 
 /// A vehicle at 100 km/h on a smooth rail: its static load passing the sleepers excites the

@@ -120,8 +120,9 @@ fn kernel_equals_lapack_under_viscous_damping() {
 }
 
 /// The symplectic (infinite) track against the finite clamped FEM track, both under viscous
-/// damping, at the contacts: the rail receptance agrees to 1e-6 with 40 m margins (the waves
-/// the clamps reflect decay by e^{-40 m · Im k}; measured ≤ 5e-15).
+/// damping, at the contacts: the rail receptance agrees with 40 m margins to rounding (the waves
+/// the clamps reflect decay by e^{-40 m · Im k}; measured 1.3e-15–8.6e-15 at the five
+/// frequencies; asserted 2e-14, about twice the largest).
 #[test]
 fn symplectic_equals_fem_under_viscous_damping() {
     let v = VehicleParams::default();
@@ -136,7 +137,7 @@ fn symplectic_equals_fem_under_viscous_damping() {
             sym.rail_receptance(w).unwrap(),
             fem.rail_receptance(w).unwrap(),
         );
-        assert!(max_rel(&a, &b) < 1e-6, "{f} Hz: {}", max_rel(&a, &b));
+        assert!(max_rel(&a, &b) < 2e-14, "{f} Hz: {}", max_rel(&a, &b));
     }
 }
 

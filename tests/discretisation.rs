@@ -87,7 +87,10 @@ fn the_recurrence_responds_at_the_warped_frequency() {
             let got = amplitude(&series, w);
             let e = warped[k] * c64::new(0.0, -1.0);
             let rel = (got - e).norm() / e.norm();
-            assert!(rel < 1e-6, "{f} Hz, wheel {j}, output {k}: {got} vs {e} ({rel:e})");
+            assert!(
+                rel < 1e-6,
+                "{f} Hz, wheel {j}, output {k}: {got} vs {e} ({rel:e})"
+            );
             let p = plain[k] * c64::new(0.0, -1.0);
             worst_plain = worst_plain.max((got - p).norm() / p.norm());
         }

@@ -62,18 +62,26 @@ fn mean_square_converges_to_the_integral_at_second_order() {
 }
 
 /// Welch's estimate over an ensemble lies within its confidence band of the target in every
-/// octave band inside the sample band: 40 samples of 4096 m, 4096-point Hann segments. The
-/// standard error comes from the spread of the per-sample estimates (each band average is a
-/// mean of some 10⁴ nearly independent periodogram values); asserted within 4 standard
-/// errors, and the standard error itself below 1 % so that the check has teeth. (The
-/// window's bias, of order (bin / Ω)² × 10, is below 2e-4 in these bands.)
+/// octave band inside the sample band (wavelengths 1.5–100 m, 0.063–4.19 rad/m: the five
+/// octaves 0.125–4 rad/m): 40 samples of 4096 m, 4096-point Hann segments. The standard error
+/// comes from the spread of the per-sample estimates; asserted within 4 standard errors
+/// (measured ≤ 0.69), and the standard error itself below 1 % so that the check has teeth
+/// (measured 0.86 % in 0.125–0.25 rad/m down to 0.25 % in 2–4 rad/m; the seed is fixed and the
+/// phases are ChaCha8, so these are the same on every platform). (The window's bias does not
+/// show: every band's deviation is within 0.69 of its standard error.)
 #[test]
 fn ensemble_welch_psd_is_within_its_confidence_band() {
     let sp = spec(4096.0, 0.25, 1.5, 100.0);
     let fra = Fra::new(5).unwrap();
     let m = 40;
     let profiles = samples(&fra, &sp, 7, m, true).unwrap();
-    for (lo, hi) in [(0.5, 1.0), (1.0, 2.0), (2.0, 4.0)] {
+    for (lo, hi) in [
+        (0.125, 0.25),
+        (0.25, 0.5),
+        (0.5, 1.0),
+        (1.0, 2.0),
+        (2.0, 4.0),
+    ] {
         let per_sample: Vec<f64> = profiles
             .iter()
             .map(|p| {

@@ -128,12 +128,14 @@ fn a_pattern_of_identical_spans_is_the_one_span_track() {
         // Through S the ten-span pattern is exact at 100 Hz (|μ|¹⁰ ≈ 3e-4; 1e-12, measured
         // 1.3e-13) and refused at 3 kHz (backward error 0.8; 69 % wrong before the check). At
         // 1 kHz, κ(S) ~ |μ_min|⁻²⁰ ~ 1e30, the check's tolerance (1e-6) sits at the chain's
-        // backward error (8e-7 here): accepted within 1e-5 (measured 5.4e-7; P_b from the
+        // backward error (8e-7 here): accepted within 1e-6 (measured 0.8e-7–3.2e-7 at the four
+        // point pairs now, 5.4e-7 when first measured; asserted about twice that; P_b from the
         // left-going subspace of S⁻¹ = −J Sᵀ J — from S's smallest eigenvalues it was 28 % off)
-        // or refused by name, depending on the last digits.
+        // or refused by name, depending on the last digits (which of the two is platform-
+        // dependent, so both are accepted).
         let (tol, must) = match f {
             100.0 => (1e-12, Some(true)),
-            1000.0 => (1e-5, None),
+            1000.0 => (1e-6, None),
             _ => (0.0, Some(false)),
         };
         match cell.solve(w) {
@@ -291,8 +293,9 @@ fn reduction_never_answers_on_the_unit_circle() {
 /// relative, 5 Hz–2 kHz, planned as cyclic reduction), whatever the wheels' place in the
 /// pattern; with a voided sleeper every tenth the wheel force's σ (Filon, 0.5–1000 Hz, 100
 /// km/h) depends on where the vehicle stands: with wheelset 1 in a span next to the void it
-/// falls to 14.5 kN against the regular track's 19.36 kN (the soft support lowers the
-/// wheel–rail force of this stationary, irregularity-driven model; asserted below 0.8 × regular),
+/// falls to 14.46 kN against the regular track's 19.36 kN (measured 0.747 × regular; the soft
+/// support lowers the wheel–rail force of this stationary, irregularity-driven model; asserted
+/// below 0.8 × regular, a bound, not the figure),
 /// nearly the same on both sides of the void (0.2 %; asserted 1 %), and mid-pattern it is the
 /// regular track's (0.02 %; asserted 0.5 %).
 #[test]

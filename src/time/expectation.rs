@@ -78,10 +78,7 @@ pub fn expected_mean_squares<A: Field>(
     let spec = mc.profile_spec(h, speed);
     spec.validate()?;
     let dom = spec.wavenumber_step();
-    let lines: Vec<(f64, f64)> = spec
-        .band()
-        .map(|(k, w)| (k as f64 * dom, w))
-        .collect();
+    let lines: Vec<(f64, f64)> = spec.band().map(|(k, w)| (k as f64 * dom, w)).collect();
     let lags = model.lags(speed);
     let pem = |omega: f64, at: f64, resp: &Response, h: &[[A; 4]]| -> f64 {
         let row = &h[resp.row()];

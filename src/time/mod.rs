@@ -35,8 +35,8 @@ use ndarray::Array2;
 
 mod contact;
 mod expectation;
-pub use expectation::{expected_mean_squares, newmark_frequency, Expectation};
 pub use contact::{ContactLaw, ContactOptions, ContactRun, ContactStep, ContactSystem, Motion};
+pub use expectation::{expected_mean_squares, newmark_frequency, Expectation};
 
 /// The state of a Newmark integration: displacements, velocities, accelerations.
 #[derive(Debug, Clone, PartialEq)]
