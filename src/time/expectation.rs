@@ -68,7 +68,10 @@ pub fn expected_mean_squares<A: Field>(
 ) -> Result<Expectation> {
     crate::error::positive("time_step", h)?;
     crate::error::positive("speed", speed)?;
-    if !(2.0 * std::f64::consts::PI * mc.band_hz.1 * h < std::f64::consts::PI) {
+    // NaN is refused too (no ordering)
+    let nyquist =
+        (2.0 * std::f64::consts::PI * mc.band_hz.1 * h).partial_cmp(&std::f64::consts::PI);
+    if nyquist != Some(std::cmp::Ordering::Less) {
         return Err(Error::InvalidParameter {
             name: "time_step",
             value: h,
