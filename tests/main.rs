@@ -17,6 +17,7 @@ mod figures;
 mod indices;
 mod irregularity;
 mod keys;
+mod oracle_hertz;
 mod oracle_moving;
 mod oracle_rail;
 mod oracle_whole_system;
