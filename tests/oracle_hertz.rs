@@ -406,7 +406,7 @@ fn contact_omega() -> f64 {
 /// for 6.4 ms and lands with a peak force of 2.7 MN (the oracle's). railvib (Newmark, h = 1e-4 …
 /// 6.25e-6 s, four halvings) against the oracle:
 /// - the instant of loss and the flight time: Newmark's error is `(ωh)²` per radian of the
-///   contact motion (ω the wheelset on its Hertz spring, 1340 rad/s), and the instant is read
+///   contact motion (ω the wheelset on its Hertz spring, 1260 rad/s), and the instant is read
 ///   off by extrapolation over the step, also second order, with a coefficient that depends on
 ///   where in a step the event falls — so the error is not a smooth h² (successive ratios
 ///   1.7–9) but stays below `(ωh)²/ω` at every step (asserted; measured ≤ 0.68 of it for the
