@@ -79,8 +79,10 @@ fn quadrature_sigma_equals_the_converged_grid_oracle() {
 }
 
 /// At a crawl the lags decorrelate the wheels: σ² tends to the sum over wheels of
-/// `∫ S̃ |H_j|²`, a smooth integrand whose trapezoidal rule on a fine log grid is an independent
-/// oracle (the cross terms left are of order 1/(ω τ) ~ 1e-7 at 0.001 km/h).
+/// `∫ S̃ |H_j|²`, a smooth integrand whose trapezoidal rule on a fine log grid is the oracle
+/// (the cross terms left are of order 1/(ω τ) ~ 1e-7 at 0.001 km/h). It is an oracle of the
+/// quadrature (Filon's panels, the lags' limit V → 0), not of the transfers: it sums the
+/// library's own `sweep::transfers`.
 #[test]
 fn crawling_vehicle_has_incoherent_wheels() {
     let sc = parse("[excitation]\nspeed_kmh = 0.001\n[analysis]\npoints = 50\n").unwrap();

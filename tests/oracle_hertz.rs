@@ -364,9 +364,11 @@ fn dip(depth: f64) -> Dip {
 }
 
 /// The oracle's events of wheelset 1: the first loss, the first landing and the landing force's
-/// peak (total, N), the other wheelsets staying on the rail.
+/// peak (total, N), the other wheelsets staying on the rail. Steps of at most 5e-7 s, so the
+/// largest sample is the peak to `(ω' h)²/8` ≈ 2e-7 relative (ω' ≈ 2400 rad/s, the Hertz
+/// spring's frequency at the peak load, stiffer as `F^{1/3}`): 1 % of railvib's finest error.
 fn oracle_events(o: &Oracle) -> (f64, f64, f64) {
-    let fl = o.run(T_END, 2e-6, 1e-3);
+    let fl = o.run(T_END, 5e-7, 1e-3);
     assert!(
         fl.events.iter().all(|e| e.1 == 0),
         "only wheelset 1 leaves the rail: {:?}",
@@ -394,7 +396,7 @@ fn oracle_events(o: &Oracle) -> (f64, f64, f64) {
 }
 
 /// The angular frequency of a wheelset on its linearised Hertz spring on a rigid rail,
-/// `ω = √(k_h/m_w)` (the suspension's stiffness is 1e-3 of `k_h`): the time scale of the
+/// `ω = √(k_h/m_w)` (the primary suspension is 5e-4 of `k_h`): the time scale of the
 /// contact, and so of Newmark's error, `(ωh)²` per radian of motion.
 fn contact_omega() -> f64 {
     let v = Veh::from(&VehicleParams::default());
@@ -409,8 +411,8 @@ fn contact_omega() -> f64 {
 ///   contact motion (ω the wheelset on its Hertz spring, 1260 rad/s), and the instant is read
 ///   off by extrapolation over the step, also second order, with a coefficient that depends on
 ///   where in a step the event falls — so the error is not a smooth h² (successive ratios
-///   1.7–9) but stays below `(ωh)²/ω` at every step (asserted; measured ≤ 0.68 of it for the
-///   loss, ≤ 0.58 for the flight), and falls by at least 100 over the four halvings (asserted;
+///   1.7–9) but stays below `(ωh)²/ω` at every step (asserted; measured ≤ 0.72 of it for the
+///   loss, ≤ 0.61 for the flight), and falls by at least 100 over the four halvings (asserted;
 ///   h² gives 256, h 16; measured 441 and 934);
 /// - the landing force's peak, relative: second order, smoothly — each halving divides the
 ///   error by 4 ± 20 % (asserted; measured 3.79–4.41), 1.3e-5 at the finest step.
@@ -468,7 +470,7 @@ fn hertz_flight_against_an_adaptive_runge_kutta_oracle() {
 /// Hertz tends to the linearised law beyond its slope: for small dips (no loss of contact) the
 /// difference between the Hertz and the linear wheelset force is the law's curvature,
 /// `(δ_s + δ)^{3/2}`'s second-order term, so it is second order in the amplitude: as the dip's
-/// depth halves (4, 2, 1 µm against δ_s = 67 µm) it falls by 4 (asserted 4 ± 2.5 %: the next
+/// depth halves (4, 2, 1 µm against δ_s = 75 µm) it falls by 4 (asserted 4 ± 2.5 %: the next
 /// term is relative `x/6`, `x = δ/δ_s` ≤ 0.06, 1 %; measured 3.998–3.999 for both). And railvib's
 /// difference is the oracle's, time step by time step: within Newmark's phase error over the
 /// record, `(ωh)² ω t / 12` of its largest value (asserted; measured 0.78–0.79 of it at h = 5e-5,
