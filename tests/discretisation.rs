@@ -270,3 +270,29 @@ fn the_issues_bias_is_the_time_step() {
     assert!((3.5..4.5).contains(&(b1 / b2)), "{b1:e} / {b2:e}");
     assert!((e1.lines[3].sqrt() / pem - 1.0).abs() < 1e-4);
 }
+
+/// The expectation is refused, by name, for a step at or beyond the band's Nyquist limit
+/// (`tan(ωh/2)` has its pole at `ωh = π`), and computed just inside it.
+#[test]
+fn the_expectation_refuses_a_step_beyond_nyquist() {
+    use railvib::time::{expected_mean_squares, MonteCarlo};
+    let track = TrackParams {
+        damping: Damping::Viscous,
+        ..TrackParams::default()
+    };
+    let model = CoupledModel::<c64>::new(&VehicleParams::default(), &track, 0.27).unwrap();
+    let mc = MonteCarlo {
+        band_hz: (2.0, 50.0),
+        duration_s: 1.0,
+        warm_up_s: 0.1,
+        samples: 1,
+        seed: 1,
+    };
+    let sp = railvib::irregularity::PaperComposite::new();
+    for h in [1.0 / 100.0, 1.0 / 60.0, f64::NAN] {
+        let e = expected_mean_squares(&model, &sp, &mc, h, 27.0, false).unwrap_err();
+        assert!(e.to_string().contains("time_step"), "{h}: {e}");
+    }
+    let ok = expected_mean_squares(&model, &sp, &mc, 1.0 / 101.0, 27.0, false).unwrap();
+    assert!(ok.discretised.iter().all(|x| x.is_finite() && *x > 0.0));
+}
