@@ -654,17 +654,6 @@ proptest! {
     }
 }
 
-/// Least-squares complex amplitude `Ŷ` of `y(t) ≈ Re(Ŷ e^{iωt})` over whole periods.
-fn amplitude(y: &[(f64, f64)], w: f64) -> railvib::c64 {
-    let (mut a, mut b) = (0.0, 0.0);
-    for &(t, v) in y {
-        a += v * (w * t).cos();
-        b += v * (w * t).sin();
-    }
-    let n = y.len() as f64;
-    railvib::c64::new(2.0 * a / n, -2.0 * b / n)
-}
-
 /// The time domain's harmonic steady state is the frequency-domain transfer: for random
 /// vehicles (±50 %), tracks (±50 %, Euler–Bernoulli, viscous damping with ν in [0.1, 0.5] and
 /// a random reference frequency), wheel offsets, driven wheelsets and frequencies 3–80 Hz, the
@@ -686,7 +675,7 @@ fn steady_state_is_the_transfer(
     f: f64,
 ) -> Result<(), TestCaseError> {
     use railvib::coupled::{CoupledModel, TrackModel};
-    use railvib::time::{newmark_frequency, newmark_step, FixedContact, NewmarkSystem, State};
+    use railvib::time::{newmark_frequency, FixedContact};
     let track = TrackParams {
         rail_model: RailModel::EulerBernoulli,
         loss_angle: nu,
@@ -702,32 +691,10 @@ fn steady_state_is_the_transfer(
     let w = 2.0 * PI * f;
     let h = 1.0 / (f * 16.0);
     let sys = FixedContact::new(&v, &track, off, 30.0, 100.0 / 3.6, h).unwrap();
-    let mut st = State::rest(sys.len());
     // whole periods of settling (30 periods and 20 s) and of the fit (20 s, at least 20 periods)
     let settle = ((30.0 + 20.0 * f).ceil() as usize) * 16;
     let steps = settle + ((20.0 * f.max(1.0)).ceil() as usize) * 16;
-    let mut hist: Vec<(f64, [f64; 6])> = Vec::new();
-    for n in 1..=steps {
-        let t = n as f64 * h;
-        let mut r = [0.0; 4];
-        r[j] = (w * t).sin();
-        newmark_step(&sys, &mut st, &sys.load(&r));
-        if n > settle {
-            let o = sys.responses(&st, &r);
-            let fw = o.wheelset_force;
-            hist.push((
-                t,
-                [
-                    o.vehicle_acceleration[0],
-                    o.vehicle_acceleration[2],
-                    fw[0],
-                    fw[1],
-                    fw[2],
-                    fw[3],
-                ],
-            ));
-        }
-    }
+    let hist = crate::harmonic::drive(&sys, w, j, steps, settle);
     let wt = newmark_frequency(w, h);
     let hf = model.transfer(wt).unwrap().h;
     let want = [
@@ -740,7 +707,7 @@ fn steady_state_is_the_transfer(
     ];
     for (k, wk) in want.iter().enumerate() {
         let series: Vec<(f64, f64)> = hist.iter().map(|(t, y)| (*t, y[k])).collect();
-        let got = amplitude(&series, w);
+        let got = crate::harmonic::amplitude(&series, w);
         let e = wk * railvib::c64::new(0.0, -1.0);
         let rel = (got - e).norm() / e.norm();
         note("time", rel / 1e-6);

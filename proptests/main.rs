@@ -11,6 +11,8 @@ mod clamped;
 mod drawn_props;
 mod extremes_props;
 mod fast_props;
+#[path = "../tests/common/harmonic.rs"]
+mod harmonic;
 #[path = "../tests/common/independent.rs"]
 mod independent;
 mod pem_props;

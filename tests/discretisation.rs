@@ -2,23 +2,13 @@
 //! recurrence's own transfer function, checked against the time domain step by step, and the
 //! run's expectation on the profile's lines, checked against an independent line sum.
 
+use crate::common::harmonic::{amplitude, drive};
 use railvib::c64;
 use railvib::coupled::{CoupledModel, TrackModel};
-use railvib::time::{newmark_frequency, newmark_step, FixedContact, NewmarkSystem, State};
+use railvib::time::{newmark_frequency, FixedContact};
 use railvib::track::{Damping, TrackParams};
 use railvib::vehicle::VehicleParams;
 use std::f64::consts::PI;
-
-/// Least-squares complex amplitude `Ŷ` of `y(t) ≈ Re(Ŷ e^{iωt})` over whole periods.
-fn amplitude(y: &[(f64, f64)], w: f64) -> c64 {
-    let (mut a, mut b) = (0.0, 0.0);
-    for &(t, v) in y {
-        a += v * (w * t).cos();
-        b += v * (w * t).sin();
-    }
-    let n = y.len() as f64;
-    c64::new(2.0 * a / n, -2.0 * b / n)
-}
 
 /// The fixed-contact recurrence driven by `r_j(t_n) = sin ω t_n` at 16 steps a period (the
 /// default step at the band's top) settles to the frequency-domain transfer of the same finite
@@ -43,31 +33,9 @@ fn the_recurrence_responds_at_the_warped_frequency() {
         let w = 2.0 * PI * f;
         let h = 1.0 / (f * 16.0);
         let sys = FixedContact::new(&v, &track, 0.27, 30.0, 100.0 / 3.6, h).unwrap();
-        let mut st = State::rest(sys.len());
-        let settle = (30.0 * f).ceil() / f + 20.0;
-        let steps = ((settle + 20.0 / f.min(10.0)) * f).round() as usize * 16;
-        let mut hist: Vec<(f64, [f64; 6])> = Vec::new();
-        for n in 1..=steps {
-            let t = n as f64 * h;
-            let mut r = [0.0; 4];
-            r[j] = (w * t).sin();
-            newmark_step(&sys, &mut st, &sys.load(&r));
-            if t > settle {
-                let o = sys.responses(&st, &r);
-                let fw = o.wheelset_force;
-                hist.push((
-                    t,
-                    [
-                        o.vehicle_acceleration[0],
-                        o.vehicle_acceleration[2],
-                        fw[0],
-                        fw[1],
-                        fw[2],
-                        fw[3],
-                    ],
-                ));
-            }
-        }
+        let settle = (((30.0 * f).ceil() / f + 20.0) / h).round() as usize;
+        let steps = ((settle as f64 * h + 20.0 / f.min(10.0)) * f).round() as usize * 16;
+        let hist = drive(&sys, w, j, steps, settle);
         let wt = newmark_frequency(w, h);
         let expect_at = |om: f64| {
             let hf = model.transfer(om).unwrap().h;

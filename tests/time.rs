@@ -117,17 +117,6 @@ fn forced_response_matches_the_closed_form() {
     assert!((amp / want - 1.0).abs() < 5e-4, "{amp} vs {want}");
 }
 
-/// Least-squares complex amplitude `Ŷ` of `y(t) ≈ Re(Ŷ e^{iωt})` over whole periods.
-fn amplitude(y: &[(f64, f64)], w: f64) -> c64 {
-    let (mut a, mut b) = (0.0, 0.0);
-    for &(t, v) in y {
-        a += v * (w * t).cos();
-        b += v * (w * t).sin();
-    }
-    let n = y.len() as f64;
-    c64::new(2.0 * a / n, -2.0 * b / n)
-}
-
 /// The fixed-contact system driven by `r_j(t) = sin ωt` under one wheelset settles to the
 /// frequency-domain transfer of the same model (viscous damping, symplectic infinite track):
 /// `Ŷ = −i H_rj`. Compared for the car-body and bogie-1 accelerations and the four wheelset
@@ -146,32 +135,10 @@ fn fixed_contact_steady_state_is_the_transfer() {
         let w = 2.0 * PI * f;
         let h = 1.0 / (f * 200.0);
         let sys = FixedContact::new(&v, &track, 0.27, 30.0, 100.0 / 3.6, h).unwrap();
-        let mut st = State::rest(sys.len());
         let settle = (3.0 * f).ceil() / f + 2.0; // whole periods after 2 s of transient
         let total = settle + 10.0 / f.min(10.0);
         let steps = (total / h).round() as usize;
-        let mut hist: Vec<(f64, [f64; 6])> = Vec::new();
-        for n in 1..=steps {
-            let t = n as f64 * h;
-            let mut r = [0.0; 4];
-            r[j] = (w * t).sin();
-            newmark_step(&sys, &mut st, &sys.load(&r));
-            if t > settle {
-                let o = sys.responses(&st, &r);
-                let fw = o.wheelset_force;
-                hist.push((
-                    t,
-                    [
-                        o.vehicle_acceleration[0],
-                        o.vehicle_acceleration[2],
-                        fw[0],
-                        fw[1],
-                        fw[2],
-                        fw[3],
-                    ],
-                ));
-            }
-        }
+        let hist = crate::common::harmonic::drive(&sys, w, j, steps, (settle / h).round() as usize);
         let h_fd = model.transfer(w).unwrap().h;
         let want = [
             -w * w * h_fd[[0, j]],
@@ -183,7 +150,7 @@ fn fixed_contact_steady_state_is_the_transfer() {
         ];
         for (k, wk) in want.iter().enumerate() {
             let series: Vec<(f64, f64)> = hist.iter().map(|(t, y)| (*t, y[k])).collect();
-            let got = amplitude(&series, w);
+            let got = crate::common::harmonic::amplitude(&series, w);
             let expect = wk * c64::new(0.0, -1.0);
             let rel = (got - expect).norm() / expect.norm();
             assert!(

@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod clamped;
+pub mod harmonic;
 pub mod independent;
 
 use railvib::scalar::eps;
