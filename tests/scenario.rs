@@ -517,3 +517,189 @@ fn simulation_seed_takes_the_whole_u64_range() {
         assert!(e.contains("simulation.seed"), "{bad}: {e}");
     }
 }
+
+/// A fresh directory under the temp dir, unique to this process, test and call.
+fn io_dir(test: &str) -> std::path::PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let dir = std::env::temp_dir().join(format!(
+        "railvib-io-{test}-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A scenario whose spectrum is the table `table` (a path, relative to `dir` or absolute).
+fn with_table(dir: &Path, table: &str) -> railvib::Result<Scenario> {
+    Scenario::from_toml_str(
+        &format!("[excitation]\nspectrum = {{ table = \"{table}\" }}\n"),
+        "sc.toml",
+        dir,
+    )
+}
+
+/// Runs `f` on a thread and asserts that it returns within 5 s (a FIFO or `/dev/zero` read
+/// blocked forever, or until memory ran out).
+fn within_5_s<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || tx.send(f()).ok());
+    rx.recv_timeout(std::time::Duration::from_secs(5))
+        .expect("the read did not return within 5 s")
+}
+
+/// A spectrum table's header is only a non-numeric first line (after `#` comments): a first
+/// data row with a typo (`0.001,1e-2O`) was taken as a header and dropped; it, and any later
+/// row that does not parse, is refused naming `excitation.spectrum`, the table and its 1-based
+/// line. A genuine header (with comments and blank lines before it) is still accepted.
+#[test]
+fn table_rows_that_do_not_parse_are_refused_with_their_line() {
+    let dir = io_dir("rows");
+    let csv = dir.join("s.csv");
+    for (text, line) in [
+        ("# measured\n\n0.001,1e-2O\n0.1,1e-4\n1.0,1e-7\n", 3),
+        ("0.001,1e-2O\n0.1,1e-4\n1.0,1e-7\n", 1),
+        ("k,psd\n0.1,1e-4\n1.0,1e-7\n1x,1e-9\n", 4),
+        ("k,psd\n0.1,1e-4\nk,psd\n1.0,1e-7\n", 3),
+    ] {
+        std::fs::write(&csv, text).unwrap();
+        match with_table(&dir, "s.csv") {
+            Err(Error::Scenario {
+                file,
+                key,
+                reason,
+                line: l,
+            }) => {
+                assert_eq!(key, "excitation.spectrum", "{text:?}");
+                assert_eq!(l, Some(line), "{text:?}: {reason}");
+                assert!(file.ends_with("s.csv"), "{file}");
+                assert!(reason.contains("not two numbers"), "{reason}");
+            }
+            other => panic!("{text:?}: {other:?}"),
+        }
+    }
+    // the message names the file and line
+    std::fs::write(&csv, "0.001,1e-2O\n0.1,1e-4\n1.0,1e-7\n").unwrap();
+    let e = with_table(&dir, "s.csv").unwrap_err().to_string();
+    assert!(e.contains("s.csv:1") && e.contains("1e-2O"), "{e}");
+    // a genuine header, after comments and blank lines
+    std::fs::write(
+        &csv,
+        "# measured\n\n# k in rad/m\nwavenumber, psd\n0.1,1e-4\n1.0 1e-7\n\n10.0,1e-11\n",
+    )
+    .unwrap();
+    let s = with_table(&dir, "s.csv").unwrap();
+    assert!(common::rel(s.spectrum.as_dyn().psd(1.0), 1e-7) < 1e-12);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A FIFO as the scenario or the table blocked forever; it is refused from its metadata, naming
+/// the path, without opening it. Skipped only where `mkfifo` is absent.
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_refused_without_blocking() {
+    let dir = io_dir("fifo");
+    let fifo = dir.join("f");
+    match std::process::Command::new("mkfifo").arg(&fifo).status() {
+        Ok(s) => assert!(s.success(), "mkfifo failed: {s}"),
+        Err(e) => {
+            eprintln!("mkfifo absent ({e}): skipping");
+            std::fs::remove_dir_all(&dir).ok();
+            return;
+        }
+    }
+    let f = fifo.clone();
+    let e = within_5_s(move || Scenario::from_file(&f).map(|_| ()));
+    match e {
+        Err(Error::Scenario {
+            file, key, reason, ..
+        }) => {
+            assert_eq!(key, "-");
+            assert!(
+                file.ends_with('f') && reason.contains("not a regular file"),
+                "{reason}"
+            );
+            assert!(reason.contains(&fifo.display().to_string()), "{reason}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let d = dir.clone();
+    let e = within_5_s(move || with_table(&d, "f").map(|_| ()))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("excitation.spectrum") && e.contains("not a regular file"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `/dev/zero` as the scenario or as the table was read until memory ran out; it is refused
+/// quickly, naming the path.
+#[cfg(unix)]
+#[test]
+fn dev_zero_is_refused_quickly() {
+    let zero = Path::new("/dev/zero");
+    if !zero.exists() {
+        eprintln!("no /dev/zero: skipping");
+        return;
+    }
+    let e = within_5_s(|| Scenario::from_file(Path::new("/dev/zero")).map(|_| ()))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("/dev/zero") && e.contains("not a regular file"),
+        "{e}"
+    );
+    let e = within_5_s(|| with_table(Path::new("."), "/dev/zero").map(|_| ()))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("excitation.spectrum")
+            && e.contains("/dev/zero")
+            && e.contains("not a regular file"),
+        "{e}"
+    );
+}
+
+/// A scenario of `MAX_SCENARIO_BYTES` + 1 bytes, and a table of `MAX_TABLE_BYTES` + 1 bytes (a
+/// sparse file), are refused naming the path and the limit; a scenario of exactly the limit
+/// (comments) is read.
+#[test]
+fn files_over_the_limit_are_refused() {
+    use railvib::study::scenario::{MAX_SCENARIO_BYTES, MAX_TABLE_BYTES};
+    let dir = io_dir("limit");
+    let sc = dir.join("sc.toml");
+    let at_limit = |n: u64| {
+        let mut s = String::from("# padding\n");
+        s.push_str(&"#".repeat(n as usize - s.len()));
+        s
+    };
+    std::fs::write(&sc, at_limit(MAX_SCENARIO_BYTES)).unwrap();
+    Scenario::from_file(&sc).unwrap();
+    std::fs::write(&sc, at_limit(MAX_SCENARIO_BYTES + 1)).unwrap();
+    let e = Scenario::from_file(&sc).unwrap_err().to_string();
+    assert!(
+        e.contains(&sc.display().to_string()) && e.contains(&MAX_SCENARIO_BYTES.to_string()),
+        "{e}"
+    );
+    let csv = dir.join("big.csv");
+    std::fs::File::create(&csv)
+        .unwrap()
+        .set_len(MAX_TABLE_BYTES + 1)
+        .unwrap();
+    let e = within_5_s({
+        let d = dir.clone();
+        move || with_table(&d, "big.csv").map(|_| ())
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("excitation.spectrum")
+            && e.contains("big.csv")
+            && e.contains(&MAX_TABLE_BYTES.to_string()),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -226,6 +226,59 @@ pub const MAX_RECEPTANCE_POINTS: usize = 100;
 /// The most points of the output grid: `psd.csv` then stays under 5 MB.
 pub const MAX_POINTS: usize = 10_000;
 
+/// The largest scenario file read (bytes, 1 MiB): a longer one, or one that is not a regular
+/// file (a FIFO, `/dev/zero`), is refused before it is read to the end.
+pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
+
+/// The largest `{ table = "file.csv" }` spectrum read (bytes, 64 MiB): a longer one, or one that
+/// is not a regular file, is refused naming `excitation.spectrum`.
+pub const MAX_TABLE_BYTES: u64 = 64 << 20;
+
+/// The text of the regular file `path`, at most `limit` bytes. Anything else (a directory, a
+/// FIFO, a device such as `/dev/zero`) is refused from its metadata before it is opened, so
+/// nothing blocks; the read goes through `take(limit + 1)`, so a file that grows after the check
+/// is still bounded. The error names the path and, for size, the limit.
+fn read_bounded(path: &Path, limit: u64) -> std::result::Result<String, String> {
+    use std::io::Read;
+    let not_regular = |m: &std::fs::Metadata| {
+        let kind = if m.is_dir() {
+            "a directory"
+        } else {
+            "not a regular file (a FIFO, socket or device?)"
+        };
+        format!("{} is {kind}; only regular files are read", path.display())
+    };
+    let too_long = || {
+        format!(
+            "{} is longer than the limit of {limit} bytes",
+            path.display()
+        )
+    };
+    let meta =
+        std::fs::metadata(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    if !meta.is_file() {
+        return Err(not_regular(&meta));
+    }
+    if meta.len() > limit {
+        return Err(too_long());
+    }
+    let file =
+        std::fs::File::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    // replaced between the check and the open (by something that opens without blocking)
+    match file.metadata() {
+        Ok(m) if !m.is_file() => return Err(not_regular(&m)),
+        _ => {}
+    }
+    let mut bytes = Vec::new();
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    if bytes.len() as u64 > limit {
+        return Err(too_long());
+    }
+    String::from_utf8(bytes).map_err(|e| format!("{} is not UTF-8 text: {e}", path.display()))
+}
+
 /// A resolved, validated scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
@@ -308,15 +361,17 @@ impl Scenario {
         Self::from_toml_str("", "<defaults>", Path::new(".")).expect("defaults are valid")
     }
 
-    /// Reads a scenario file.
+    /// Reads a scenario file: a regular file of at most [`MAX_SCENARIO_BYTES`].
     ///
     /// # Errors
     /// [`Error::Scenario`] naming the file, the key, the reason and the line where known; an
-    /// unreadable file is an [`Error::Scenario`] with key `-`.
+    /// unreadable file, one that is not a regular file (a FIFO, a device) or one longer than
+    /// [`MAX_SCENARIO_BYTES`] is an [`Error::Scenario`] with key `-` naming the path (and the
+    /// limit).
     pub fn from_file(path: &Path) -> Result<Self> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| scenario_err(&name, "-", format!("cannot read: {e}"), None))?;
+        let text = read_bounded(path, MAX_SCENARIO_BYTES)
+            .map_err(|e| scenario_err(&name, "-", e, None))?;
         let dir = path
             .parent()
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
@@ -510,7 +565,11 @@ impl Scenario {
                     }
                 };
                 let path = base_dir.join(table);
-                let data = read_table(&path).map_err(|r| bad("excitation", "spectrum", format!("table {}: {r} (expected two columns: wavenumber in rad/m, PSD in m^2/(rad/m))", path.display())))?;
+                let data = read_table(&path).map_err(|(line, r)| match line {
+                    // a row of the table: its file and line
+                    Some(l) => scenario_err(&path.display().to_string(), "excitation.spectrum", format!("{r} (the table of {source}; expected two columns: wavenumber in rad/m, PSD in m^2/(rad/m))"), Some(l)),
+                    None => bad("excitation", "spectrum", format!("table {}: {r} (expected two columns: wavenumber in rad/m, PSD in m^2/(rad/m))", path.display())),
+                })?;
                 Spectrum::Table { path, data }
             }
             Some(other) => {
@@ -1050,26 +1109,48 @@ where
     T::deserialize(own).map_err(|e| ("-".to_string(), e.message().trim().to_string()))
 }
 
-fn read_table(path: &Path) -> std::result::Result<Tabulated, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
+/// A tabulated spectrum: `#` comment lines and blank lines skipped, then one optional header
+/// (a non-numeric first line), then rows of two numbers. Any other row that does not parse is
+/// refused with its 1-based line (the first element of the error). A regular file of at most
+/// [`MAX_TABLE_BYTES`].
+fn read_table(path: &Path) -> std::result::Result<Tabulated, (Option<usize>, String)> {
+    let text = read_bounded(path, MAX_TABLE_BYTES).map_err(|e| (None, e))?;
     let mut pts = Vec::new();
+    let mut first = true;
     for (i, line) in text.lines().enumerate() {
         let t = line.trim();
         if t.is_empty() || t.starts_with('#') {
             continue;
         }
+        let is_first = std::mem::replace(&mut first, false);
         let cols: Vec<&str> = t
             .split(|c: char| c == ',' || c.is_whitespace())
             .filter(|s| !s.is_empty())
             .collect();
         let nums: std::result::Result<Vec<f64>, _> =
             cols.iter().map(|c| c.parse::<f64>()).collect();
+        // a header has no numeric field: `0.001,1e-2O` is a data row with a typo
+        let header = is_first && cols.iter().all(|c| c.parse::<f64>().is_err());
         match nums {
             Ok(v) if v.len() == 2 => pts.push((v[0], v[1])),
-            Ok(v) => return Err(format!("line {}: {} columns, expected 2", i + 1, v.len())),
-            Err(_) if pts.is_empty() => continue, // header
-            Err(_) => return Err(format!("line {}: not two numbers: {t}", i + 1)),
+            Ok(v) => return Err((Some(i + 1), format!("{} columns, expected 2", v.len()))),
+            Err(_) if header => continue,
+            Err(_) => {
+                let bad: Vec<&str> = cols
+                    .iter()
+                    .copied()
+                    .filter(|c| c.parse::<f64>().is_err())
+                    .collect();
+                let shown: String = t.chars().take(80).collect();
+                return Err((
+                    Some(i + 1),
+                    format!(
+                        "`{shown}` is not two numbers (not a number: {}); only a non-numeric first line is a header",
+                        bad.iter().map(|b| format!("`{}`", b.chars().take(40).collect::<String>())).collect::<Vec<_>>().join(", ")
+                    ),
+                ));
+            }
         }
     }
-    Tabulated::new(&pts).map_err(|e| e.to_string())
+    Tabulated::new(&pts).map_err(|e| (None, e.to_string()))
 }
