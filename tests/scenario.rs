@@ -620,7 +620,7 @@ fn a_fifo_is_refused_without_blocking() {
                 file.ends_with('f') && reason.contains("not a regular file"),
                 "{reason}"
             );
-            assert!(reason.contains(&fifo.display().to_string()), "{reason}");
+            assert_eq!(file, fifo.display().to_string());
         }
         other => panic!("{other:?}"),
     }

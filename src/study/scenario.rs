@@ -237,7 +237,7 @@ pub const MAX_TABLE_BYTES: u64 = 64 << 20;
 /// The text of the regular file `path`, at most `limit` bytes. Anything else (a directory, a
 /// FIFO, a device such as `/dev/zero`) is refused from its metadata before it is opened, so
 /// nothing blocks; the read goes through `take(limit + 1)`, so a file that grows after the check
-/// is still bounded. The error names the path and, for size, the limit.
+/// is still bounded. The error (the reason; the caller names the path) gives the limit.
 fn read_bounded(path: &Path, limit: u64) -> std::result::Result<String, String> {
     use std::io::Read;
     let not_regular = |m: &std::fs::Metadata| {
@@ -246,24 +246,17 @@ fn read_bounded(path: &Path, limit: u64) -> std::result::Result<String, String> 
         } else {
             "not a regular file (a FIFO, socket or device?)"
         };
-        format!("{} is {kind}; only regular files are read", path.display())
+        format!("is {kind}; only regular files are read")
     };
-    let too_long = || {
-        format!(
-            "{} is longer than the limit of {limit} bytes",
-            path.display()
-        )
-    };
-    let meta =
-        std::fs::metadata(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let too_long = || format!("is longer than the limit of {limit} bytes");
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read: {e}"))?;
     if !meta.is_file() {
         return Err(not_regular(&meta));
     }
     if meta.len() > limit {
         return Err(too_long());
     }
-    let file =
-        std::fs::File::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read: {e}"))?;
     // replaced between the check and the open (by something that opens without blocking)
     match file.metadata() {
         Ok(m) if !m.is_file() => return Err(not_regular(&m)),
@@ -272,11 +265,11 @@ fn read_bounded(path: &Path, limit: u64) -> std::result::Result<String, String> 
     let mut bytes = Vec::new();
     file.take(limit.saturating_add(1))
         .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        .map_err(|e| format!("cannot read: {e}"))?;
     if bytes.len() as u64 > limit {
         return Err(too_long());
     }
-    String::from_utf8(bytes).map_err(|e| format!("{} is not UTF-8 text: {e}", path.display()))
+    String::from_utf8(bytes).map_err(|e| format!("is not UTF-8 text: {e}"))
 }
 
 /// A resolved, validated scenario.
