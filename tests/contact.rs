@@ -421,3 +421,37 @@ fn slow_moving_vehicle_agrees_with_fixed_contact() {
         );
     }
 }
+
+/// A moving run reaches the end of its travel: 46 080 steps of 1/16 000 s at 100 km/h over the
+/// travel `ceil(T/h) h V` that `railvib simulate` builds the track for. The distance used to be
+/// summed step by step, and its rounding drift (about N ε) refused the last steps as beyond
+/// the travel.
+#[test]
+fn a_long_moving_run_reaches_the_end_of_its_travel() {
+    let (speed, h) = (100.0 / 3.6, 1.0 / 16_000.0);
+    let steps = (2.88_f64 / h).ceil();
+    let sys = ContactSystem::new(
+        &VehicleParams::default(),
+        &TrackParams {
+            damping: Damping::Viscous,
+            ..TrackParams::default()
+        },
+        &options(
+            speed,
+            h,
+            ContactLaw::Linear,
+            Motion::Moving {
+                travel_m: steps * h * speed,
+                track_length_m: 0.0,
+            },
+        ),
+    )
+    .unwrap();
+    let mut run = sys.start();
+    for n in 0..steps as usize {
+        if let Err(e) = sys.step(&mut run, &[0.0; 4]) {
+            panic!("step {} of {steps}: {e}", n + 1);
+        }
+    }
+    assert!((run.travelled / sys.travel() - 1.0).abs() < 1e-14);
+}

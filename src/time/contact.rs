@@ -128,8 +128,11 @@ pub struct ContactRun {
     /// The Newmark state (track unknowns, then the vehicle's ten), total displacements of the
     /// track (with its static deflection), the vehicle's about its static equilibrium.
     pub state: super::State,
-    /// How far the vehicle has travelled, m.
+    /// How far the vehicle has travelled, m: `n V h` after `n` steps (set by
+    /// [`ContactSystem::step`] from its count of steps, not summed, so that no rounding drifts).
     pub travelled: f64,
+    /// Steps taken.
+    steps: u64,
     cache: [Option<ElementColumns>; WHEELS],
     delta: [f64; WHEELS],
     rhs: Vec<f64>,
@@ -351,6 +354,7 @@ impl ContactSystem {
         ContactRun {
             state,
             travelled: 0.0,
+            steps: 0,
             cache: std::array::from_fn(|_| None),
             delta: [0.0; WHEELS],
             rhs: vec![0.0; self.len()],
@@ -411,7 +415,7 @@ impl ContactSystem {
         out
     }
 
-    /// One step: the vehicle travels on to `run.travelled + V h` and the irregularities under
+    /// One step: the vehicle travels on to `(n + 1) V h` after `n` steps and the irregularities under
     /// the wheels at the end of the step are `r` (m).
     ///
     /// # Errors
@@ -424,13 +428,20 @@ impl ContactSystem {
         let ContactRun {
             state: st,
             travelled,
+            steps,
             cache,
             delta,
             rhs,
             xm,
             xc,
         } = run;
-        let s_next = *travelled + if self.moving { self.speed * h } else { 0.0 };
+        // from the count of steps: a sum of N steps drifts by about N ε (46 080 steps of a
+        // 60 s-class run refused their last step as beyond the travel)
+        let s_next = if self.moving {
+            (*steps + 1) as f64 * h * self.speed
+        } else {
+            0.0
+        };
         if s_next > self.travel * (1.0 + 1e-12) + 1e-12 {
             return Err(Error::InvalidParameter {
                 name: "travel_m",
@@ -528,6 +539,7 @@ impl ContactSystem {
             st.a[i] = an;
         }
         *travelled = s_next;
+        *steps += 1;
         if !lambda.iter().all(|l| l.is_finite()) {
             return Err(Error::NonFinite {
                 what: "time-domain contact force",
