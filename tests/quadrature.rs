@@ -436,3 +436,55 @@ fn sigma_tolerance_is_a_scenario_key() {
         assert!(e.to_string().contains("sigma_tolerance"), "{e}");
     }
 }
+
+/// The pole breaks are the rigid-track peaks `f_n (1 + k ζ)`, `k = −2 … 2`, of the vehicle's own
+/// state matrix written in this file (`rigid_track_peaks`, 1e-9 relative), and the wheelset's
+/// hop on its contact spring is among them near `√(k_h / m_w) / 2π` ≈ 201 Hz.
+#[test]
+fn pole_breaks_are_the_lightly_damped_peaks() {
+    let p = VehicleParams::default();
+    let v = railvib::vehicle::Vehicle::new(&p).unwrap();
+    let got = filon::pole_breaks_hz(&v).unwrap();
+    let mut want: Vec<f64> = rigid_track_peaks(&p)
+        .iter()
+        .flat_map(|&(f, g)| (-2..=2).map(move |k| f + k as f64 * g))
+        .collect();
+    want.sort_by(f64::total_cmp);
+    assert_eq!(got.len(), want.len());
+    for (a, b) in got.iter().zip(&want) {
+        assert!((a / b - 1.0).abs() < 1e-9, "{a} vs {b}");
+    }
+    let hop = (v.contact_stiffness() / p.wheelset_mass).sqrt() / (2.0 * PI);
+    assert!(
+        got.iter().any(|f| (f / hop - 1.0).abs() < 0.05),
+        "{got:?} vs {hop}"
+    );
+}
+
+/// `variances`' density is honoured: half the density, about half the initial solves.
+#[test]
+fn the_initial_density_is_honoured() {
+    let model = paper_model(&VehicleParams::default(), &TrackParams::default());
+    let bands = [BandVariance::new(Response::WheelForce(0), 0.5, 1000.0)];
+    let sp = PaperComposite::new();
+    let lean = Accuracy {
+        tolerance: 1e-2,
+        ..Accuracy::with_density(0.25)
+    };
+    let rich = Accuracy {
+        tolerance: 1e-2,
+        ..Accuracy::with_density(0.5)
+    };
+    let a = filon::variances_to(&model, &sp, 27.0, &bands, &lean, false).unwrap();
+    let b = filon::variances_to(&model, &sp, 27.0, &bands, &rich, false).unwrap();
+    let ratio = b.solves as f64 / a.solves as f64;
+    assert!(
+        (1.7..2.3).contains(&ratio),
+        "{} vs {} solves",
+        b.solves,
+        a.solves
+    );
+    let c = filon::variances(&model, &sp, 27.0, &bands, 0.25, false).unwrap();
+    let d = filon::variances(&model, &sp, 27.0, &bands, 0.5, false).unwrap();
+    assert!(c.solves < d.solves, "{} vs {}", c.solves, d.solves);
+}
