@@ -104,22 +104,16 @@ fn monte_carlo_estimates_its_exact_expectation_and_rejects_a_wrong_model() {
     let r = mc.run(&sys, &spectrum, true, &|_, _| {}).unwrap();
     let model = CoupledModel::<c64>::new(&v, &track, 0.27).unwrap();
     let e = expected_mean_squares(&model, &spectrum, &mc, h, speed, true).unwrap();
-    // the line sum written out: lines k / T, weights by the band's overlap with [k ± 1/2] / T
+    // the line sum written out from PEM's PSDs on the profile's lines
     let (steps, _) = mc.steps(h);
-    let df = 1.0 / (steps as f64 * h);
-    let (mut fl, mut wl) = (Vec::new(), Vec::new());
-    let mut k = 1.0;
-    while (k - 0.5) * df < band.1 {
-        let (lo, hi) = (((k - 0.5) * df).max(band.0), ((k + 0.5) * df).min(band.1));
-        if hi > lo {
-            fl.push(k * df);
-            wl.push((hi - lo) / df);
-        }
-        k += 1.0;
-    }
-    let d = model
-        .psd(&spectrum, speed, &fl, &SIMULATED_RESPONSES)
-        .unwrap();
+    let line_sums = crate::common::harmonic::line_mean_squares(
+        &model,
+        &spectrum,
+        speed,
+        band,
+        steps as f64 * h,
+        &SIMULATED_RESPONSES,
+    );
     let wrong_track = TrackParams {
         railpad_stiffness: 1.05 * track.railpad_stiffness,
         ..track
@@ -128,12 +122,7 @@ fn monte_carlo_estimates_its_exact_expectation_and_rejects_a_wrong_model() {
     let ew = expected_mean_squares(&wrong, &spectrum, &mc, h, speed, true).unwrap();
     let mut worst_wrong: f64 = 0.0;
     for k in 0..7 {
-        let lines: f64 = d.psds[k]
-            .values
-            .iter()
-            .zip(&wl)
-            .map(|(p, w)| p * w * 2.0 * PI * df)
-            .sum();
+        let lines = line_sums[k];
         assert!(
             (e.lines[k] / lines - 1.0).abs() < 1e-12,
             "{}: {} vs {lines}",

@@ -201,31 +201,17 @@ fn monte_carlo_agrees_with_pem() {
     // the discrete expectation: PEM on the profile's lines
     let h = sys.time_step();
     let steps = ((mc.warm_up_s + mc.duration_s) / h).ceil();
-    let t_total = steps * h;
-    let df = 1.0 / t_total;
-    let mut fl = Vec::new();
-    let mut wl = Vec::new();
-    let mut k = 1.0;
-    while (k - 0.5) * df < band.1 {
-        let (lo, hi) = (((k - 0.5) * df).max(band.0), ((k + 0.5) * df).min(band.1));
-        if hi > lo {
-            fl.push(k * df);
-            wl.push((hi - lo) / df);
-        }
-        k += 1.0;
-    }
-    let d = model
-        .psd(&spectrum, speed, &fl, &SIMULATED_RESPONSES)
-        .unwrap();
+    let lines = crate::common::harmonic::line_mean_squares(
+        &model,
+        &spectrum,
+        speed,
+        band,
+        steps * h,
+        &SIMULATED_RESPONSES,
+    );
     for k in 0..7 {
         let p = pem.values[k].sqrt();
-        let disc: f64 = d.psds[k]
-            .values
-            .iter()
-            .zip(&wl)
-            .map(|(v, w)| v * w * 2.0 * PI * df)
-            .sum::<f64>()
-            .sqrt();
+        let disc = lines[k].sqrt();
         // the discretisation's share: PEM on the profile's lines against the integral
         assert!(
             (disc / p - 1.0).abs() < 0.01,

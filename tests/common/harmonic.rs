@@ -53,3 +53,39 @@ pub fn drive(
     }
     hist
 }
+
+/// The mean square of each of `responses` on a profile periodic over `t_total` s, written out
+/// from PEM's PSDs (`CoupledModel::psd`) at the profile's lines `k / t_total` Hz, each weighted
+/// by the fraction of `[k ± ½] / t_total` inside `band` (Hz): the midpoint rule of PEM's
+/// integral that a Monte Carlo run of that length samples.
+pub fn line_mean_squares(
+    model: &railvib::coupled::CoupledModel<c64>,
+    spectrum: &dyn railvib::irregularity::IrregularitySpectrum,
+    speed: f64,
+    band: (f64, f64),
+    t_total: f64,
+    responses: &[railvib::coupled::Response],
+) -> Vec<f64> {
+    let df = 1.0 / t_total;
+    let (mut fl, mut wl) = (Vec::new(), Vec::new());
+    let mut k = 1.0;
+    while (k - 0.5) * df < band.1 {
+        let (lo, hi) = (((k - 0.5) * df).max(band.0), ((k + 0.5) * df).min(band.1));
+        if hi > lo {
+            fl.push(k * df);
+            wl.push((hi - lo) / df);
+        }
+        k += 1.0;
+    }
+    let d = model.psd(spectrum, speed, &fl, responses).unwrap();
+    d.psds
+        .iter()
+        .map(|p| {
+            p.values
+                .iter()
+                .zip(&wl)
+                .map(|(v, w)| v * w * 2.0 * std::f64::consts::PI * df)
+                .sum()
+        })
+        .collect()
+}
