@@ -30,27 +30,32 @@
 //! ```
 //!
 //! ## Map of the crate
-//! Core (no serde, toml, plotters, clap or indicatif):
-//! ```text
-//! periodic/  any periodic cell (eqs 10–16): cell, condense (eq. 12, S), waves (eqs 11, 13:
-//!            μ, 1/μ, X, N, P_a, P_b), chain (eqs 14, 15: loaded cell, propagation), finite
-//!            (the clamped finite chain, banded), kernel2 (the two-dof-interface specialisation)
-//! track/     Table 2, the Euler–Bernoulli cell with n elements per span (Section 4.2); fem (the
-//!            finite clamped track of the paper's verification)
-//! vehicle/   Table 1, 10-dof M_v, C_v, K_v (eq. 17), linearised Hertz k_h (Section 2)
-//! coupled/   the plan (which solver, and why), rail (G behind one trait: symplectic, FEM,
-//!            rigid), coupling (eq. 22, once), reference (the 26×26 system, eqs 25–28),
-//!            response (Transfer, Response, eq. 7), sweep (PEM over a grid, eqs 9, 29; in parallel)
-//! irregularity  one-sided S_r(Ω): the paper's eq. 30, FRA 1–6, German, tabulated
-//! pem        pseudo excitation for lagged coherent inputs, and the direct H* S Hᵀ (eqs 3–6)
-//! stats      PSD containers, grids, σ by integration; the analysis defaults
-//! indices    band σ, 1/3-octave bands, ISO 2631-1 Wk, Sperling W_z, wheel–rail force statistics
-//! ```
-//! Above it (feature `study`, on by default):
-//! ```text
-//! study/     scenario files (TOML, every key optional), runs, outputs (CSV, JSON, SVG/PNG)
-//! paper/     figures (Figs 4–9) and summary (every statement of Section 6, with a verdict)
-//! ```
+//! The numerical core (no serde, toml, plotters, clap or indicatif):
+//!
+//! | module | what | paper |
+//! |---|---|---|
+//! | [`periodic`] | any periodic cell: condensation to S(ω) (eq. 12), its waves μ ↔ 1/μ and `P_a`, `P_b` (eqs 11, 13), the loaded chain and the receptance between two points (eqs 14, 15), cyclic reduction (no S), the clamped finite chain (the oracle), the two-dof kernel | §4.1, eqs 10–16 |
+//! | [`track`] | Table 2's track and its cell with `elements_per_span` elements; [`track::rail`] the rail models (Euler–Bernoulli, Rayleigh, Timoshenko, the exact span); [`track::pattern`] patterns of unequal spans; [`track::fem`] the finite clamped track of the paper's verification; [`track::defaults`] | §4.2, §6 |
+//! | [`vehicle`] | Table 1's 10-dof vehicle (eq. 17), the linearised Hertz spring; [`vehicle::defaults`] | §2, §5.1 |
+//! | [`coupled`] | [`coupled::CoupledModel`] and its plan (which solver, and why); [`coupled::rail`] G between the contacts (symplectic, FEM, rigid); the coupling (eq. 22) and the 26×26 reference (eqs 25–28); transfers and responses (eq. 7); [`coupled::sweep`] PEM over a grid (eqs 9, 29), in parallel; [`coupled::filon`] σ by Filon quadrature with error control | §5, eqs 17–29 |
+//! | [`pem`] | pseudo excitation for lagged coherent inputs, and the direct H* S Hᵀ | §3, eqs 3–6 |
+//! | [`irregularity`] | one-sided S_r(Ω): eq. 30, FRA 1–6, German, tabulated | eq. 30 |
+//! | [`stats`] | PSD containers, grids, σ; [`stats::defaults`] the analysis defaults | — |
+//! | [`indices`] | band σ, 1/3-octave bands, ISO 2631-1 Wk, Sperling W_z, wheel–rail force statistics | — |
+//! | [`profile`] | irregularity samples z(x) from any spectrum; Welch's PSD estimate | — |
+//! | [`time`] | Newmark average acceleration; the vehicle on the finite FEM track with fixed or moving contacts, linear or Hertz contact; Monte Carlo and its exact expectation | — |
+//! | [`isa`] | the per-frequency kernels' AVX2 copies, chosen at run time (bit-identical) | — |
+//! | [`scalar`], [`error`] | [`Field`] (`c32`, `c64`); [`Error`] | — |
+//!
+//! Above it, feature `study` (on by default):
+//!
+//! | module | what |
+//! |---|---|
+//! | `study` | `study::scenario` (TOML files, every key optional), `study::keys` (which command reads which key), `study::budget` (the work a scenario asks for, bounded before anything runs), `study::run` (`railvib run`: PSDs, σ, indices, `summary.json`), `study::track` (`railvib track`), `study::sweep` (`railvib sweep`: streamed, sharded, resumable), `study::profile` (`railvib profile`), `study::simulate` (`railvib simulate`) |
+//! | `paper` | `paper::figures` (Figs 4–9, CSV and SVG) and `paper::summary` (every statement of Section 6 beside railvib's result, with a verdict) |
+//!
+//! Feature `proptest`: `strategies`, the generators of railvib's own property tests (valid and
+//! hostile tracks, vehicles, spectra, scenario files) for your suites.
 //!
 //! ## Conventions (stated once)
 //! - **Units**: SI everywhere in the API (kg, m, N, s, rad); speeds in m/s. Frequencies are

@@ -342,12 +342,12 @@ fn monte_carlo_example_prints_its_table() {
 fn contact_models_example_prints_the_readme_tables() {
     let out = run("contact_models", &[]);
     let readme =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/guide/05-time-domain.md")).unwrap();
     let block = readme
         .split("<!-- contact_models:begin -->")
         .nth(1)
         .and_then(|r| r.split("<!-- contact_models:end -->").next())
-        .expect("README has the contact_models block");
+        .expect("the time-domain page has the contact_models block");
     let rows = |t: &str| -> Vec<String> {
         t.lines()
             .map(str::trim)

@@ -12,6 +12,7 @@ mod contact;
 mod coupled;
 mod damping;
 mod discretisation;
+mod docs;
 mod examples;
 mod figures;
 mod indices;

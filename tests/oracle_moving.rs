@@ -636,10 +636,10 @@ fn vehicle_on_the_oracles_track(kmh: f64, steps_per: usize, periods: usize) -> [
 fn moving_vehicle_forces_are_the_harmonic_balance_steady_state() {
     let ranges = vehicle_on_the_oracles_track(100.0, 256, 60);
     // the README's figure for wheelset 1
-    let readme = include_str!("../README.md");
+    let readme = include_str!("../docs/guide/05-time-domain.md");
     let at = readme
         .find("at 100 km/h the wheel force repeats every l/V")
-        .expect("the README states the moving-contact figure");
+        .expect("the time-domain page states the moving-contact figure");
     let tail = &readme[at..];
     let quoted: f64 = tail[tail.find("with a ").unwrap() + 7..]
         .split(' ')
@@ -649,7 +649,7 @@ fn moving_vehicle_forces_are_the_harmonic_balance_steady_state() {
         .unwrap();
     assert!(
         (quoted - ranges[0]).abs() <= 5e-3 * ranges[0],
-        "the README quotes {quoted} N, the oracle gives {} N",
+        "the guide quotes {quoted} N, the oracle gives {} N",
         ranges[0]
     );
 }
