@@ -182,13 +182,25 @@ fn check(
     band: (f64, f64),
     fine: &Fineness,
 ) {
+    let oracle = trapezoid_oracle(model, spectrum, speed, band, fine);
+    compare(what, model, spectrum, speed, band, &oracle);
+}
+
+/// [`check`]'s comparison, against `oracle`'s `(variance, error)` per response.
+fn compare(
+    what: &str,
+    model: &CoupledModel<c64>,
+    spectrum: &dyn IrregularitySpectrum,
+    speed: f64,
+    band: (f64, f64),
+    oracle: &[(f64, f64)],
+) {
     let accuracy = Accuracy::default();
     let bands: Vec<BandVariance> = RESPONSES
         .iter()
         .map(|&r| BandVariance::new(r, band.0, band.1))
         .collect();
     let v = filon::variances_to(model, spectrum, speed, &bands, &accuracy, true).unwrap();
-    let oracle = trapezoid_oracle(model, spectrum, speed, band, fine);
     for (k, (&(want, err), (&got, &est))) in oracle
         .iter()
         .zip(v.values.iter().zip(&v.errors))
@@ -487,4 +499,467 @@ fn the_initial_density_is_honoured() {
     let c = filon::variances(&model, &sp, 27.0, &bands, 0.25, false).unwrap();
     let d = filon::variances(&model, &sp, 27.0, &bands, 0.5, false).unwrap();
     assert!(c.solves < d.solves, "{} vs {}", c.solves, d.solves);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The undamped track (ν = 0). Its rail receptance has square-root branch points at the band
+// edges (where a wave cuts on), and just inside each stop band the coupled system has sharp
+// peaks (a wheel on its contact spring over a rail whose receptance, real there, sweeps through
+// every value near the edge; only the vehicle's dampers limit them). The oracle below shares no
+// code with the quadrature or the track: the band edges from its own transfer matrix of the
+// paper's cell (a Hermite beam element and the support chain, assembled here), the integral by
+// adaptive Gauss–Kronrod (7, 15) panels in a variable that smooths the branch points.
+
+/// The band edges (Hz) of the undamped one-element cell of `t` in `(f0, f1)`: where the number
+/// of propagating wave pairs changes. Each cell transfer matrix `T` (4×4, symplectic) has
+/// eigenvalues in pairs `μ, 1/μ`; `x = μ + 1/μ` solves `x² − tr(T) x + (e₂(T) − 2) = 0`, and a
+/// pair propagates where its `x` is real in `[−2, 2]`.
+fn undamped_band_edges(t: &TrackParams, (f0, f1): (f64, f64)) -> Vec<f64> {
+    let (ei, m, l) = (
+        t.rail_bending_stiffness,
+        t.rail_mass_per_length,
+        t.sleeper_spacing,
+    );
+    let (kp, kb, kf) = (
+        t.railpad_stiffness,
+        t.ballast_stiffness,
+        t.subgrade_stiffness,
+    );
+    let (ms, mb) = (t.sleeper_mass, t.ballast_mass);
+    let propagating = |f: f64| -> usize {
+        let w2 = (2.0 * PI * f).powi(2);
+        // the support's dynamic stiffness at the rail node: pad, sleeper, ballast, subgrade
+        let ballast = kb - kb * kb / (kb + kf - mb * w2);
+        let ks = kp - kp * kp / (kp + kb - ms * w2 - (kb - ballast));
+        // Hermite element (w0, θ0, w1, θ1): stiffness and consistent mass, written out
+        let k = [
+            [12.0, 6.0 * l, -12.0, 6.0 * l],
+            [6.0 * l, 4.0 * l * l, -6.0 * l, 2.0 * l * l],
+            [-12.0, -6.0 * l, 12.0, -6.0 * l],
+            [6.0 * l, 2.0 * l * l, -6.0 * l, 4.0 * l * l],
+        ];
+        let mm = [
+            [156.0, 22.0 * l, 54.0, -13.0 * l],
+            [22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l],
+            [54.0, 13.0 * l, 156.0, -22.0 * l],
+            [-13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l],
+        ];
+        let d = |r: usize, c: usize| ei / l.powi(3) * k[r][c] - w2 * m * l / 420.0 * mm[r][c];
+        let block = |r0: usize, c0: usize| {
+            [
+                [d(r0, c0), d(r0, c0 + 1)],
+                [d(r0 + 1, c0), d(r0 + 1, c0 + 1)],
+            ]
+        };
+        let mut dll = block(0, 0);
+        dll[0][0] += ks;
+        let (dlr, drl, drr) = (block(0, 2), block(2, 0), block(2, 2));
+        let mul = |a: [[f64; 2]; 2], b: [[f64; 2]; 2]| {
+            let mut c = [[0.0; 2]; 2];
+            for i in 0..2 {
+                for j in 0..2 {
+                    c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j];
+                }
+            }
+            c
+        };
+        let det = dlr[0][0] * dlr[1][1] - dlr[0][1] * dlr[1][0];
+        let inv = [
+            [dlr[1][1] / det, -dlr[0][1] / det],
+            [-dlr[1][0] / det, dlr[0][0] / det],
+        ];
+        // q_R = −D_LR⁻¹ D_LL q_L + D_LR⁻¹ p_L; p_R = −D_RL q_L − D_RR q_R
+        let a11 = mul(inv, dll).map(|r| r.map(|v| -v));
+        let a12 = inv;
+        let drr_a11 = mul(drr, a11);
+        let a21 = [
+            [-drl[0][0] - drr_a11[0][0], -drl[0][1] - drr_a11[0][1]],
+            [-drl[1][0] - drr_a11[1][0], -drl[1][1] - drr_a11[1][1]],
+        ];
+        let a22 = mul(drr, a12).map(|r| r.map(|v| -v));
+        let mut tm = [[0.0; 4]; 4];
+        for i in 0..2 {
+            for j in 0..2 {
+                tm[i][j] = a11[i][j];
+                tm[i][j + 2] = a12[i][j];
+                tm[i + 2][j] = a21[i][j];
+                tm[i + 2][j + 2] = a22[i][j];
+            }
+        }
+        let tr: f64 = (0..4).map(|i| tm[i][i]).sum();
+        let tr2: f64 = (0..4)
+            .flat_map(|i| (0..4).map(move |j| (i, j)))
+            .map(|(i, j)| tm[i][j] * tm[j][i])
+            .sum();
+        let e2 = 0.5 * (tr * tr - tr2);
+        let disc = tr * tr - 4.0 * (e2 - 2.0);
+        if disc < 0.0 {
+            return 0;
+        }
+        let s = disc.sqrt();
+        [(tr + s) / 2.0, (tr - s) / 2.0]
+            .iter()
+            .filter(|x| x.abs() <= 2.0)
+            .count()
+    };
+    let n = 20_000;
+    let grid: Vec<f64> = (0..=n)
+        .map(|k| f0 + (f1 - f0) * k as f64 / n as f64)
+        .collect();
+    let mut edges = Vec::new();
+    for w in grid.windows(2) {
+        let (mut a, mut b) = (w[0], w[1]);
+        let pa = propagating(a);
+        if propagating(b) == pa {
+            continue;
+        }
+        while b - a > 1e-13 * b {
+            let c = 0.5 * (a + b);
+            if propagating(c) == pa {
+                a = c;
+            } else {
+                b = c;
+            }
+        }
+        edges.push(0.5 * (a + b));
+    }
+    edges
+}
+
+/// Gauss–Kronrod (7, 15) on `[-1, 1]`: the Kronrod nodes `x ≥ 0` with their weights, and the
+/// Gauss weights of the odd-indexed nodes (QUADPACK's `qk15` constants).
+const GK15_X: [f64; 8] = [
+    0.991_455_371_120_812_6,
+    0.949_107_912_342_758_5,
+    0.864_864_423_359_769_1,
+    0.741_531_185_599_394_4,
+    0.586_087_235_467_691_1,
+    0.405_845_151_377_397_2,
+    0.207_784_955_007_898_5,
+    0.0,
+];
+const GK15_WK: [f64; 8] = [
+    0.022_935_322_010_529_22,
+    0.063_092_092_629_978_55,
+    0.104_790_010_322_250_18,
+    0.140_653_259_715_525_92,
+    0.169_004_726_639_267_9,
+    0.190_350_578_064_785_4,
+    0.204_432_940_075_298_9,
+    0.209_482_141_084_727_83,
+];
+const GK15_WG: [f64; 4] = [
+    0.129_484_966_168_869_7,
+    0.279_705_391_489_276_7,
+    0.381_830_050_505_118_9,
+    0.417_959_183_673_469_4,
+];
+
+/// The 15 abscissae of a panel `[a, b]`, in the order of [`gk15_rule`]'s values.
+fn gk15_nodes(a: f64, b: f64) -> [f64; 15] {
+    let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+    let mut x = [0.0; 15];
+    for k in 0..7 {
+        x[2 * k] = c - h * GK15_X[k];
+        x[2 * k + 1] = c + h * GK15_X[k];
+    }
+    x[14] = c;
+    x
+}
+
+/// Kronrod's and Gauss's integrals over a panel of half-width `h` from the values at
+/// [`gk15_nodes`].
+fn gk15_rule(h: f64, v: &[f64]) -> (f64, f64) {
+    let (mut k, mut g) = (GK15_WK[7] * v[14], GK15_WG[3] * v[14]);
+    for j in 0..7 {
+        let pair = v[2 * j] + v[2 * j + 1];
+        k += GK15_WK[j] * pair;
+        if j % 2 == 1 {
+            g += GK15_WG[j / 2] * pair;
+        }
+    }
+    (h * k, h * g)
+}
+
+/// The constants are right: Kronrod exact to degree 22, Gauss to 13, Gauss inexact at 14.
+#[test]
+fn gauss_kronrod_constants_integrate_polynomials_exactly() {
+    for p in 0..=22 {
+        let v: Vec<f64> = gk15_nodes(-1.0, 1.0).iter().map(|x| x.powi(p)).collect();
+        let exact = if p % 2 == 0 {
+            2.0 / (p + 1) as f64
+        } else {
+            0.0
+        };
+        let (k, g) = gk15_rule(1.0, &v);
+        assert!(
+            (k - exact).abs() < 1e-14,
+            "Kronrod, degree {p}: {k} vs {exact}"
+        );
+        if p <= 13 {
+            assert!(
+                (g - exact).abs() < 1e-14,
+                "Gauss, degree {p}: {g} vs {exact}"
+            );
+        } else if p == 14 {
+            assert!(
+                (g - exact).abs() > 1e-6,
+                "Gauss is exact at degree 14: wrong nodes"
+            );
+        }
+    }
+}
+
+/// The variance of each of [`RESPONSES`] over `band` and its error bound, by adaptive
+/// Gauss–Kronrod panels: the band cut at `breaks`, each piece `[a, b]` mapped from `t ∈ [0, 1]`
+/// by `f = a + (b − a)(3t² − 2t³)` (a square root at either end becomes smooth in `t`), started
+/// with panels narrower than half the lags' ripple period, and every panel whose `|K − G|` is
+/// over its share bisected until the summed `|K − G|` of every response is under `target` of
+/// its variance. Returns `(variance, Σ|K − G|)` per response.
+#[allow(clippy::too_many_arguments)]
+fn gauss_kronrod_oracle(
+    model: &CoupledModel<c64>,
+    spectrum: &dyn IrregularitySpectrum,
+    speed: f64,
+    band: (f64, f64),
+    breaks: &[f64],
+    ripple_hz: f64,
+    target: f64,
+    max_panels: usize,
+) -> Vec<(f64, f64)> {
+    let mut cuts = vec![band.0, band.1];
+    cuts.extend(breaks.iter().copied().filter(|&f| f > band.0 && f < band.1));
+    cuts.extend(
+        spectrum
+            .breakpoints()
+            .iter()
+            .map(|om| om * speed / (2.0 * PI))
+            .filter(|&f| f > band.0 && f < band.1),
+    );
+    cuts.sort_by(f64::total_cmp);
+    // a panel: (piece, t0, t1, values, errors)
+    type Panel = (usize, f64, f64, Vec<f64>, Vec<f64>);
+    let pieces: Vec<(f64, f64)> = cuts.windows(2).map(|w| (w[0], w[1])).collect();
+    let map = |p: usize, t: f64| {
+        let (a, b) = pieces[p];
+        (
+            a + (b - a) * t * t * (3.0 - 2.0 * t),
+            (b - a) * 6.0 * t * (1.0 - t),
+        )
+    };
+    let evaluate = |todo: &[(usize, f64, f64)]| -> Vec<Panel> {
+        let mut f = Vec::with_capacity(15 * todo.len());
+        let mut jac = Vec::with_capacity(15 * todo.len());
+        for &(p, t0, t1) in todo {
+            for t in gk15_nodes(t0, t1) {
+                let (fk, dfdt) = map(p, t);
+                f.push(fk);
+                jac.push(dfdt);
+            }
+        }
+        // the sweep wants ascending frequencies: evaluate sorted, then put back
+        let mut order: Vec<usize> = (0..f.len()).collect();
+        order.sort_by(|&i, &j| f[i].total_cmp(&f[j]));
+        let sorted: Vec<f64> = order.iter().map(|&i| f[i]).collect();
+        let sweep = railvib::coupled::sweep::psds(
+            model,
+            spectrum,
+            speed,
+            &sorted,
+            &RESPONSES,
+            true,
+            &|_, _| {},
+        )
+        .unwrap();
+        let mut values = vec![vec![0.0; f.len()]; RESPONSES.len()];
+        for (r, psd) in sweep.psds.iter().enumerate() {
+            for (k, &i) in order.iter().enumerate() {
+                // ∫ S(ω) dω = ∫ S 2π (df/dt) dt
+                values[r][i] = psd.values[k] * 2.0 * PI * jac[i];
+            }
+        }
+        todo.iter()
+            .enumerate()
+            .map(|(n, &(p, t0, t1))| {
+                let (mut v, mut e) = (Vec::new(), Vec::new());
+                for vals in &values {
+                    let (k, g) = gk15_rule(0.5 * (t1 - t0), &vals[15 * n..15 * n + 15]);
+                    v.push(k);
+                    e.push((k - g).abs());
+                }
+                (p, t0, t1, v, e)
+            })
+            .collect()
+    };
+    let mut todo = Vec::new();
+    for (p, &(a, b)) in pieces.iter().enumerate() {
+        let n = ((b - a) / (0.5 * ripple_hz)).ceil().max(4.0) as usize;
+        todo.extend((0..n).map(|k| (p, k as f64 / n as f64, (k + 1) as f64 / n as f64)));
+    }
+    let mut panels = evaluate(&todo);
+    let nr = RESPONSES.len();
+    loop {
+        let total: Vec<f64> = (0..nr)
+            .map(|r| panels.iter().map(|p| p.3[r]).sum())
+            .collect();
+        let error: Vec<f64> = (0..nr)
+            .map(|r| panels.iter().map(|p| p.4[r]).sum())
+            .collect();
+        if (0..nr).all(|r| error[r] <= target * total[r]) || panels.len() > max_panels {
+            return (0..nr).map(|r| (total[r], error[r])).collect();
+        }
+        // bisect every panel over a tenth of its share of any response's target
+        let share = 0.1 * target / panels.len() as f64;
+        let (split, keep): (Vec<Panel>, Vec<Panel>) = panels
+            .into_iter()
+            .partition(|p| (0..nr).any(|r| p.4[r] > share * total[r]));
+        let halves: Vec<(usize, f64, f64)> = split
+            .iter()
+            .flat_map(|&(p, t0, t1, _, _)| {
+                let tm = 0.5 * (t0 + t1);
+                [(p, t0, tm), (p, tm, t1)]
+            })
+            .collect();
+        panels = keep;
+        panels.extend(evaluate(&halves));
+    }
+}
+
+/// The undamped track (ν = 0) over 30–80 Hz at 100 km/h, across the band edges near 44 and
+/// 64 Hz (found by the oracle's own cell): Filon's σ within the tolerance of Gauss–Kronrod's.
+#[test]
+fn undamped_track_across_its_band_edges() {
+    let t = TrackParams {
+        loss_angle: 0.0,
+        ..TrackParams::default()
+    };
+    let band = (30.0, 80.0);
+    let edges = undamped_band_edges(&t, band);
+    assert_eq!(edges.len(), 2, "band edges {edges:?}");
+    assert!(
+        (edges[0] - 44.0).abs() < 1.0 && (edges[1] - 64.5).abs() < 1.0,
+        "{edges:?}"
+    );
+    let model = paper_model(&VehicleParams::default(), &t);
+    let speed = 100.0 / 3.6;
+    let oracle = gauss_kronrod_oracle(
+        &model,
+        &PaperComposite::new(),
+        speed,
+        band,
+        &edges,
+        speed / 20.4,
+        0.05 * Accuracy::default().tolerance,
+        200_000,
+    );
+    compare(
+        "undamped 30-80 Hz",
+        &model,
+        &PaperComposite::new(),
+        speed,
+        band,
+        &oracle,
+    );
+}
+
+/// The same over 150–300 Hz, across the edges near 196 and 273 Hz, where the peaks inside the
+/// stop bands are four decades above the pass band's level: the quadrature bisects its way to
+/// them (about 4.5e5 solves) and still agrees with Gauss–Kronrod within its tolerance.
+#[test]
+fn undamped_track_across_its_upper_band_edges() {
+    let t = TrackParams {
+        loss_angle: 0.0,
+        ..TrackParams::default()
+    };
+    let band = (150.0, 300.0);
+    let edges = undamped_band_edges(&t, band);
+    assert_eq!(edges.len(), 2, "band edges {edges:?}");
+    let model = paper_model(&VehicleParams::default(), &t);
+    let speed = 100.0 / 3.6;
+    let oracle = gauss_kronrod_oracle(
+        &model,
+        &PaperComposite::new(),
+        speed,
+        band,
+        &edges,
+        speed / 20.4,
+        0.05 * Accuracy::default().tolerance,
+        400_000,
+    );
+    eprintln!("edges {edges:?}, oracle {oracle:?}");
+    compare(
+        "undamped 150-300 Hz",
+        &model,
+        &PaperComposite::new(),
+        speed,
+        band,
+        &oracle,
+    );
+}
+
+/// The undamped track over 0.5–350 Hz (five band edges) at the default accuracy: converged
+/// (about 4.7e4 solves) and within the tolerance of Gauss–Kronrod's.
+#[test]
+fn undamped_track_from_half_a_hertz_to_350() {
+    let t = TrackParams {
+        loss_angle: 0.0,
+        ..TrackParams::default()
+    };
+    let band = (0.5, 350.0);
+    let edges = undamped_band_edges(&t, band);
+    assert_eq!(edges.len(), 5, "band edges {edges:?}");
+    let model = paper_model(&VehicleParams::default(), &t);
+    let speed = 100.0 / 3.6;
+    let spectrum = PaperComposite::new();
+    let oracle = gauss_kronrod_oracle(
+        &model,
+        &spectrum,
+        speed,
+        band,
+        &edges,
+        speed / 20.4,
+        0.05 * Accuracy::default().tolerance,
+        400_000,
+    );
+    compare(
+        "undamped 0.5-350 Hz",
+        &model,
+        &spectrum,
+        speed,
+        band,
+        &oracle,
+    );
+}
+
+/// Out of solves on the same band (2e4 solves, where it needs about 4e4), the quadrature says
+/// it has not converged. What it then reports as its error is an estimate from panels that
+/// have not resolved their peaks, not a bound: measured against the oracle above, the actual
+/// relative errors of the variances were up to 10 times the estimates (car body 1.3e-5 against
+/// 7.4e-6, wheelset-1 acceleration 3.5e-2 against 4.2e-3); the warning of a run says so.
+#[test]
+fn undamped_track_out_of_solves_says_so() {
+    let t = TrackParams {
+        loss_angle: 0.0,
+        ..TrackParams::default()
+    };
+    let model = paper_model(&VehicleParams::default(), &t);
+    let accuracy = Accuracy {
+        max_solves: 20_000,
+        ..Accuracy::default()
+    };
+    let bands: Vec<BandVariance> = RESPONSES
+        .iter()
+        .map(|&r| BandVariance::new(r, 0.5, 350.0))
+        .collect();
+    let v = filon::variances_to(
+        &model,
+        &PaperComposite::new(),
+        100.0 / 3.6,
+        &bands,
+        &accuracy,
+        true,
+    )
+    .unwrap();
+    assert!(!v.converged, "converged in {} solves", v.solves);
+    assert!(v.solves <= accuracy.max_solves, "{} solves", v.solves);
 }

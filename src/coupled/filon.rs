@@ -183,7 +183,10 @@ pub struct Variances {
     pub tolerance: f64,
     /// Whether every estimated error is within the tolerance (`errors[q] ≤ 2 · tolerance ·
     /// values[q]`); false when refinement ran out of solves ([`Accuracy::max_solves`]) or
-    /// reached the narrowest panel first.
+    /// reached the narrowest panel first. When false, `errors` are estimates from panels that
+    /// have not resolved every peak, not bounds: on the undamped track (ν = 0, 0.5–350 Hz,
+    /// stopped at 2e4 of the 4e4 solves it needs) the actual errors were up to 10 times the
+    /// estimates.
     pub converged: bool,
     /// The number of frequencies at which the coupled system was solved.
     pub solves: usize,

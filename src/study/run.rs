@@ -163,7 +163,7 @@ impl Scenario {
         let mut warnings = self.warnings();
         if !integrals.converged {
             warnings.push(format!(
-                "the sigma quadrature did not reach analysis.sigma_tolerance = {:e} within the work budget: the largest estimated relative error is {:.2e} (after {} solves); raise grid_density or sigma_tolerance, or narrow the band",
+                "the sigma quadrature did not reach analysis.sigma_tolerance = {:e} within the work budget: the largest estimated relative error is {:.2e} (after {} solves), an estimate from panels that have not resolved every peak and not a bound (the actual error can be several times larger); raise sigma_tolerance or narrow the band",
                 self.analysis.sigma_tolerance, integrals.max_relative_error, integrals.solves
             ));
         }
