@@ -19,9 +19,35 @@
 //! `P_0 = (M_c + 2 M_t + 4 M_w) g / 8` the static load of one wheel on one rail (docs/conventions.md:
 //! √(k_h/M_w)/2π ≈ 201 Hz, the paper's check).
 //!
+//! # Vehicles as data
+//! [`LinearVehicle`] is any linear vertical vehicle: symmetric `M`, `C`, `K` of any size, its
+//! wheel contacts (the dof each contact spring acts on, where the wheel is, which rail), its
+//! named outputs and its static wheel loads, validated once (module `linear`'s docs:
+//! [`LinearVehicle::new`]). [`layouts`] builds the paper's vehicle, a two-axle wagon, a vehicle
+//! on three-axle bogies and trains from parameters; [`spec`] reads one from TOML (features
+//! `serde`, `study`). Its first path is the rigid track with `W` lagged coherent inputs
+//! ([`LinearVehicle::rigid_track_transfer`], [`LinearVehicle::rigid_track_psd`]):
+//! ```text
+//!   (K + iω C − ω² M + E K_h Eᵀ) u = E K_h r,   r_j = r(t − d_j / V)
+//! ```
+//! The 10-dof [`Vehicle`] below is what the symplectic, FEM, quadrature and time-domain paths
+//! still use.
+//!
 //! With the default parameters and the wheelsets held fixed, the body's undamped bounce and
 //! pitch frequencies are 0.929 Hz and 1.020 Hz (the test `body_modes`; by hand, neglecting the
 //! bogie masses, 0.935 Hz and 1.028 Hz).
+
+pub mod layouts;
+mod linear;
+mod rigid;
+#[cfg(feature = "serde")]
+pub mod spec;
+
+pub use linear::{
+    psd_tolerance, BodyEnds, Combination, Contact, LinearVehicle, Output, OutputKind, Quantity,
+    Rail, StaticLoads, RIGID_TRANSLATION_TOL, SYMMETRY_TOL,
+};
+pub use rigid::RigidTransfer;
 
 use crate::error::{positive, Error, Result};
 use crate::scalar::{re, Field};
