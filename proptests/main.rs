@@ -20,3 +20,4 @@ mod robust_props;
 mod rules;
 mod strategies;
 mod track_props;
+mod vehicle_data_props;

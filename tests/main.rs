@@ -35,3 +35,4 @@ mod threads;
 mod time;
 mod track;
 mod vehicle;
+mod vehicle_data;
