@@ -2,6 +2,9 @@
 //! with W lagged coherent inputs: against the existing 10-dof rigid-track model, a closed form
 //! of the two-axle wagon, trains against their cars alone, and PEM against the direct product.
 
+// index loops mirror the matrices' formulas
+#![allow(clippy::needless_range_loop)]
+
 use ndarray::Array2;
 use railvib::coupled::{CoupledModel, Response, TrackModel};
 use railvib::irregularity::{IrregularitySpectrum, PaperComposite};

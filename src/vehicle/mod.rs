@@ -22,7 +22,7 @@
 //! # Vehicles as data
 //! [`LinearVehicle`] is any linear vertical vehicle: symmetric `M`, `C`, `K` of any size, its
 //! wheel contacts (the dof each contact spring acts on, where the wheel is, which rail), its
-//! named outputs and its static wheel loads, validated once (module `linear`'s docs:
+//! named outputs and its static wheel loads, validated once (module [`linear`]:
 //! [`LinearVehicle::new`]). [`layouts`] builds the paper's vehicle, a two-axle wagon, a vehicle
 //! on three-axle bogies and trains from parameters; [`spec`] reads one from TOML (features
 //! `serde`, `study`). Its first path is the rigid track with `W` lagged coherent inputs
@@ -38,8 +38,8 @@
 //! bogie masses, 0.935 Hz and 1.028 Hz).
 
 pub mod layouts;
-mod linear;
-mod rigid;
+pub mod linear;
+pub mod rigid;
 #[cfg(feature = "serde")]
 pub mod spec;
 
