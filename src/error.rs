@@ -58,9 +58,59 @@ pub enum Error {
     /// An error from LAPACK via ndarray-linalg.
     #[error("LAPACK: {0}")]
     Linalg(#[from] ndarray_linalg::error::LinalgError),
-    /// An I/O error (writing output files).
+    /// An I/O error where no path is known (the study layer's files report
+    /// [`Error::File`] instead).
     #[error("I/O: {0}")]
     Io(#[from] std::io::Error),
+    /// A file or folder could not be read, written, renamed or locked: its path, what was being
+    /// done, and the system's reason (e.g. "cannot write D/psd.csv: a folder is there, …").
+    #[error("cannot {action} {}: {source}", path.display())]
+    File {
+        /// The file or folder.
+        path: std::path::PathBuf,
+        /// What was being done, as a verb phrase ("write", "lock the output folder", …).
+        action: &'static str,
+        /// The system's error.
+        source: std::io::Error,
+    },
+    /// A figure could not be drawn (a failure of the plotting library, not of the numbers).
+    #[error("cannot draw the chart `{chart}`: {reason}")]
+    Plot {
+        /// The chart's title.
+        chart: String,
+        /// Why.
+        reason: String,
+    },
+    /// A computed result has no usable value (e.g. a PSD whose every value is 0, NaN or
+    /// infinite, so that nothing can be drawn on a logarithmic axis): a numerical failure
+    /// upstream, named by the result.
+    #[error("numerical failure: {what}: {reason}")]
+    NoValues {
+        /// The result (response and quantity).
+        what: String,
+        /// What is wrong with its values.
+        reason: String,
+    },
+    /// One case of a sweep failed at run time ([`crate::study::Sweep::row`]).
+    #[error("case {index} ({values}): {source}")]
+    Case {
+        /// The case's index (0-based, last axis fastest).
+        index: usize,
+        /// Its axis values, `key = value, …`.
+        values: String,
+        /// Why it failed.
+        source: Box<Error>,
+    },
+    /// Some cases of a sweep failed at run time; the others were computed and written.
+    #[error("{failed} of {total} cases failed; see {} (their rows in the table are NaN)", report.display())]
+    CasesFailed {
+        /// How many failed.
+        failed: usize,
+        /// How many cases the table has.
+        total: usize,
+        /// The file listing each failed case, its axis values and its reason.
+        report: std::path::PathBuf,
+    },
 }
 
 /// The crate's result type.

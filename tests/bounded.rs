@@ -364,16 +364,11 @@ fn table(
     header: bool,
     path: &std::path::Path,
 ) -> Vec<u8> {
-    let (mut f, done) = SweepFile::open(
-        path,
-        header.then_some(sweep.header().as_slice()),
-        "id",
-        false,
-    )
-    .unwrap();
-    assert_eq!(done, 0);
+    let (mut f, done) =
+        SweepFile::open(path, &sweep.header(), header, range.clone(), "id", false).unwrap();
+    assert_eq!(done.kept, 0);
     sweep
-        .stream::<c64>(range, true, &|_, _| {}, &mut |_, r| f.push(&r))
+        .stream::<c64>(range, true, &|_, _| {}, &mut |_, r| f.push(&r.unwrap()))
         .unwrap();
     f.finish().unwrap();
     std::fs::read(path).unwrap()
@@ -426,9 +421,9 @@ fn resume_gives_the_bytes_of_an_uninterrupted_sweep() {
         let path = d.join(format!("sweep-{stop}.csv"));
         {
             let (mut f, _) =
-                SweepFile::open(&path, Some(sweep.header().as_slice()), "id", false).unwrap();
+                SweepFile::open(&path, &sweep.header(), true, 0..sweep.len(), "id", false).unwrap();
             sweep
-                .stream::<c64>(0..stop, false, &|_, _| {}, &mut |_, r| f.push(&r))
+                .stream::<c64>(0..stop, false, &|_, _| {}, &mut |_, r| f.push(&r.unwrap()))
                 .unwrap();
             // dropped without finish: the process died; and half a row made it to disk
         }
@@ -437,14 +432,18 @@ fn resume_gives_the_bytes_of_an_uninterrupted_sweep() {
         bytes.extend_from_slice(b"123.0,0.1,4.5");
         std::fs::write(&partial, bytes).unwrap();
         assert!(matches!(
-            SweepFile::open(&path, Some(sweep.header().as_slice()), "other", true),
+            SweepFile::open(&path, &sweep.header(), true, 0..sweep.len(), "other", true),
             Err(Error::InvalidInput { name: "resume", .. })
         ));
         let (mut f, done) =
-            SweepFile::open(&path, Some(sweep.header().as_slice()), "id", true).unwrap();
-        assert_eq!(done, stop);
+            SweepFile::open(&path, &sweep.header(), true, 0..sweep.len(), "id", true).unwrap();
+        assert_eq!(done.kept, stop);
+        // the half row is dropped (and a partial of stop 0 holds only the header and it)
+        assert_eq!(done.dropped, 1);
         sweep
-            .stream::<c64>(done..sweep.len(), true, &|_, _| {}, &mut |_, r| f.push(&r))
+            .stream::<c64>(done.kept..sweep.len(), true, &|_, _| {}, &mut |_, r| {
+                f.push(&r.unwrap())
+            })
             .unwrap();
         f.finish().unwrap();
         assert!(

@@ -269,12 +269,38 @@ fn sweep_resumes_after_a_kill() {
         partial.exists() && !d.join("out/sweep.csv").exists(),
         "the sweep finished before it could be interrupted"
     );
+    // a copy of the killed run's folder with 300 lines `1,2,3` appended to its partial table
+    let g = d.join("garbage");
+    std::fs::create_dir_all(g.join("out")).unwrap();
+    std::fs::copy(&d.join("s.toml"), g.join("s.toml")).unwrap();
+    for f in ["sweep.csv.partial", "sweep.csv.resume"] {
+        std::fs::copy(d.join("out").join(f), g.join("out").join(f)).unwrap();
+    }
+    let text = std::fs::read_to_string(&partial).unwrap();
+    // the complete rows after the header; a half row merges with the first garbage line
+    let rows = text.matches('\n').count() - 1;
+    let mut bad = text.clone();
+    bad.push_str(&"1,2,3\n".repeat(300));
+    std::fs::write(g.join("out/sweep.csv.partial"), bad).unwrap();
     let o = sweep_cmd(&d, &["--serial", "--resume"]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let msg = String::from_utf8_lossy(&o.stdout);
     assert!(msg.contains("from the interrupted run"), "{msg}");
+    let dropped = usize::from(!text.ends_with('\n'));
+    assert!(
+        msg.contains(&format!("({rows} rows kept, {dropped} lines dropped")),
+        "{msg}"
+    );
     assert!(std::fs::read(d.join("out/sweep.csv")).unwrap() == full);
     assert!(!partial.exists());
+    let o = sweep_cmd(&g, &["--serial", "--resume"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let msg = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        msg.contains(&format!("({rows} rows kept, 300 lines dropped")),
+        "{msg}"
+    );
+    assert!(std::fs::read(g.join("out/sweep.csv")).unwrap() == full);
     std::fs::remove_dir_all(&d).ok();
 }
 

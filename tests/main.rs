@@ -21,6 +21,7 @@ mod oracle_hertz;
 mod oracle_moving;
 mod oracle_rail;
 mod oracle_whole_system;
+mod outputs;
 mod pattern_track;
 mod pem;
 mod periodic;

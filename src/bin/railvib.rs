@@ -10,11 +10,15 @@
 //! railvib paper --out DIR                   every figure of the paper and summary.md
 //! ```
 //! SPEC is `a:b:step` (inclusive), `v1,v2,…`, or one value. Errors go to stderr as one line;
-//! the exit code is non-zero and nothing is written.
+//! the exit code is non-zero and nothing is written: every output path is checked before
+//! anything is computed, a command's files are written all together or not at all, and one
+//! command at a time writes into a folder (it holds the folder's `.railvib.lock`). A sweep
+//! whose cases fail at run time writes every row (the failed ones NaN), lists the failures in
+//! `sweep-errors.csv`, and exits non-zero.
 use clap::{Parser, Subcommand};
 use railvib::c64;
 use railvib::coupled::Response;
-use railvib::study::{Scenario, Sweep, SweepFile};
+use railvib::study::{check_outputs, OutputLock, Scenario, Sweep, SweepFile};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -149,6 +153,8 @@ fn run(cli: Cli) -> railvib::Result<String> {
             serial,
         } => {
             let sc = Scenario::from_file(&scenario)?;
+            let lock = OutputLock::acquire(&out)?;
+            check_outputs(&out, railvib::study::run::OUTPUT_FILES)?;
             let b = bar(sc.grid().len(), "frequencies");
             let r = sc.run::<c64>(!serial, &|d, _| b.set_position(d as u64))?;
             b.finish_and_clear();
@@ -156,6 +162,7 @@ fn run(cli: Cli) -> railvib::Result<String> {
                 eprintln!("railvib: warning: {w}");
             }
             r.write(&out)?;
+            lock.release();
             let sigma = |resp| r.sigma(resp).unwrap_or(f64::NAN);
             Ok(format!(
                 "car-body acceleration sigma {:.4} m/s^2, bogie-1 {:.4} m/s^2, wheel-1 force {:.0} N, Sperling Wz {:.2}; {}wrote {}",
@@ -173,8 +180,11 @@ fn run(cli: Cli) -> railvib::Result<String> {
         }
         Cmd::Track { scenario, out } => {
             let sc = Scenario::from_file(&scenario)?;
+            let lock = OutputLock::acquire(&out)?;
+            check_outputs(&out, railvib::paper::figures::TrackTables::OUTPUT_FILES)?;
             let t = sc.track_tables::<c64>()?;
             t.write(&out)?;
+            lock.release();
             Ok(format!(
                 "wrote {} and {}",
                 out.join("propagation.csv").display(),
@@ -201,8 +211,11 @@ fn run(cli: Cli) -> railvib::Result<String> {
             for w in sc.warnings() {
                 eprintln!("railvib: warning: {w}");
             }
+            let lock = OutputLock::acquire(&out)?;
+            check_outputs(&out, railvib::study::profile::OUTPUT_FILES)?;
             let p = sc.profile(length, spacing, seed, 0)?;
             railvib::study::profile::write_profile(&out, &p)?;
+            lock.release();
             let rms = (p.z.iter().map(|z| z * z).sum::<f64>() / p.z.len() as f64).sqrt();
             Ok(format!(
                 "{} points every {:.4} m, wavelengths {:.4}-{:.4} m, rms {:.3e} m; wrote {}",
@@ -223,10 +236,16 @@ fn run(cli: Cli) -> railvib::Result<String> {
             for w in sc.warnings() {
                 eprintln!("railvib: warning: {w}");
             }
+            let lock = OutputLock::acquire(&out)?;
+            check_outputs(
+                &out,
+                railvib::study::simulate::SimulationResult::OUTPUT_FILES,
+            )?;
             let b = bar(sc.simulation.samples as usize, "samples");
             let r = sc.simulate(!serial, &|d, _| b.set_position(d as u64))?;
             b.finish_and_clear();
             r.write(&out)?;
+            lock.release();
             for w in r.warnings() {
                 eprintln!("railvib: warning: {w}");
             }
@@ -244,7 +263,10 @@ fn run(cli: Cli) -> railvib::Result<String> {
             ))
         }
         Cmd::Paper { out } => {
+            let lock = OutputLock::acquire(&out)?;
+            check_outputs(&out, &["summary.md"])?;
             railvib::paper::summary::write_paper::<c64>(&out)?;
+            lock.release();
             Ok(format!(
                 "wrote every figure and {}",
                 out.join("summary.md").display()
@@ -292,24 +314,33 @@ fn sweep(
         "version": env!("CARGO_PKG_VERSION"),
     })
     .to_string();
-    let (mut table, done) = SweepFile::open(
+    let lock = OutputLock::acquire(out)?;
+    let (mut table, resumed) = SweepFile::open(
         &path,
-        shard
-            .is_none_or(|(k, _)| k == 1)
-            .then_some(header.as_slice()),
+        &header,
+        shard.is_none_or(|(k, _)| k == 1),
+        range.clone(),
         &identity,
         resume,
     )?;
-    let todo = range.start + done.min(range.len())..range.end;
+    let todo = range.start + resumed.kept..range.end;
     let b = bar(todo.len(), "cases");
     sweep.stream::<c64>(
         todo.clone(),
         parallel,
         &|d, _| b.set_position(d as u64),
-        &mut |_, row| table.push(&row),
+        &mut |_, outcome| table.push_outcome(outcome),
     )?;
     b.finish_and_clear();
-    table.finish()?;
+    let finished = table.finish()?;
+    lock.release();
+    if let Some(report) = finished.errors {
+        return Err(railvib::Error::CasesFailed {
+            failed: finished.failed,
+            total: range.len(),
+            report,
+        });
+    }
     Ok(format!(
         "{} cases{}{}; wrote {}",
         range.len(),
@@ -319,8 +350,11 @@ fn sweep(
             range.end,
             sweep.len()
         )),
-        if done > 0 {
-            format!(", {done} of them from the interrupted run")
+        if resume {
+            format!(
+                ", {} of them from the interrupted run ({} rows kept, {} lines dropped as not verified and recomputed)",
+                resumed.kept, resumed.kept, resumed.dropped
+            )
         } else {
             String::new()
         },

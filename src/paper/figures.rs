@@ -3,7 +3,7 @@
 
 use crate::error::Result;
 use crate::scalar::{to_f64, Field};
-use crate::study::output::chart;
+use crate::study::output::{chart_svg, csv_string, push_chart, write_files};
 use crate::study::Scenario;
 use crate::track::{Track, TrackParams};
 use std::f64::consts::PI;
@@ -78,21 +78,26 @@ pub fn uniform_hz(f0: f64, f1: f64, df: f64) -> Vec<f64> {
     (0..=n).map(|i| f0 + i as f64 * df).collect()
 }
 
-/// Writes `fig4_propagation.csv` (`f_hz,abs_mu1,abs_mu2`) and `fig4_propagation.svg` into `dir`.
+/// Writes `fig4_propagation.csv` (`f_hz,abs_mu1,abs_mu2`) and `fig4_propagation.svg` into `dir`,
+/// both or neither.
 ///
 /// # Errors
-/// [`crate::Error::Io`] when a file cannot be written.
+/// [`crate::Error::File`] naming the file that cannot be written.
 pub fn write_fig4(dir: &std::path::Path, rows: &[PropagationRow]) -> Result<()> {
-    crate::study::output::write_csv(
-        &dir.join("fig4_propagation.csv"),
+    write_files(dir, &fig4_files(rows)?)
+}
+
+/// The files of [`write_fig4`], rendered in memory.
+pub(crate) fn fig4_files(rows: &[PropagationRow]) -> Result<Vec<(String, String)>> {
+    let csv = csv_string(
         &["f_hz", "abs_mu1", "abs_mu2"],
         &rows
             .iter()
             .map(|r| vec![r.f_hz, r.abs_mu1, r.abs_mu2])
             .collect::<Vec<_>>(),
-    )?;
-    chart(
-        &dir.join("fig4_propagation.svg"),
+    );
+    let mut files = vec![("fig4_propagation.csv".to_string(), csv)];
+    let svg = chart_svg(
         "Fig. 4: wave propagation coefficients (undamped track)",
         "frequency (Hz)",
         "|mu|",
@@ -101,25 +106,31 @@ pub fn write_fig4(dir: &std::path::Path, rows: &[PropagationRow]) -> Result<()> 
             ("|mu1|", rows.iter().map(|r| (r.f_hz, r.abs_mu1)).collect()),
             ("|mu2|", rows.iter().map(|r| (r.f_hz, r.abs_mu2)).collect()),
         ],
-    )
+    )?;
+    push_chart(&mut files, "fig4_propagation.svg", svg);
+    Ok(files)
 }
 
 /// Writes `fig5_receptance.csv` (`f_hz,abs_receptance_m_per_n,phase_rad`) and
-/// `fig5_receptance.svg` into `dir`.
+/// `fig5_receptance.svg` into `dir`, both or neither.
 ///
 /// # Errors
-/// [`crate::Error::Io`] when a file cannot be written.
+/// [`crate::Error::File`] naming the file that cannot be written.
 pub fn write_fig5(dir: &std::path::Path, rows: &[ReceptanceRow]) -> Result<()> {
-    crate::study::output::write_csv(
-        &dir.join("fig5_receptance.csv"),
+    write_files(dir, &fig5_files(rows)?)
+}
+
+/// The files of [`write_fig5`], rendered in memory.
+pub(crate) fn fig5_files(rows: &[ReceptanceRow]) -> Result<Vec<(String, String)>> {
+    let csv = csv_string(
         &["f_hz", "abs_receptance_m_per_n", "phase_rad"],
         &rows
             .iter()
             .map(|r| vec![r.f_hz, r.abs_receptance_m_per_n, r.phase_rad])
             .collect::<Vec<_>>(),
-    )?;
-    chart(
-        &dir.join("fig5_receptance.svg"),
+    );
+    let mut files = vec![("fig5_receptance.csv".to_string(), csv)];
+    let svg = chart_svg(
         "Fig. 5: rail receptance at mid-span (nu = 0.2)",
         "frequency (Hz)",
         "|u/F| (m/N)",
@@ -130,7 +141,9 @@ pub fn write_fig5(dir: &std::path::Path, rows: &[ReceptanceRow]) -> Result<()> {
                 .map(|r| (r.f_hz, r.abs_receptance_m_per_n))
                 .collect(),
         )],
-    )
+    )?;
+    push_chart(&mut files, "fig5_receptance.svg", svg);
+    Ok(files)
 }
 
 /// The three standard deviations the paper reports for Fig. 6 (Section 6).
@@ -490,10 +503,11 @@ pub const PANELS3: [Panel<'static>; 3] = [
 
 /// Writes a family of PSD curves: `{stem}_psd.csv` (`f_hz`, then for each series and panel a
 /// column `{label}_{column}_psd` per Hz, units in the header) and one SVG per panel,
-/// `{stem}{suffix}.svg`. Every series must share the frequency grid.
+/// `{stem}{suffix}.svg`, all or none. Every series must share the frequency grid.
 ///
 /// # Errors
-/// [`crate::Error::Io`] when a file cannot be written; [`crate::Error::InvalidInput`] when the
+/// [`crate::Error::File`] naming the file that cannot be written; [`crate::Error::NoValues`]
+/// naming the chart when a panel has nothing to draw; [`crate::Error::InvalidInput`] when the
 /// series do not share a grid.
 pub fn write_family(
     dir: &std::path::Path,
@@ -502,6 +516,16 @@ pub fn write_family(
     series: &[(String, &[crate::stats::Psd])],
     panels: &[Panel],
 ) -> Result<()> {
+    write_files(dir, &family_files(stem, figure, series, panels)?)
+}
+
+/// The files of [`write_family`], rendered in memory.
+pub(crate) fn family_files(
+    stem: &str,
+    figure: &str,
+    series: &[(String, &[crate::stats::Psd])],
+    panels: &[Panel],
+) -> Result<Vec<(String, String)>> {
     let f = series[0].1[0].f_hz();
     if series
         .iter()
@@ -525,7 +549,7 @@ pub fn write_family(
         .collect();
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
     let csv = crate::study::output::csv_columns(&h, &f, &cols);
-    crate::study::output::write_atomic(&dir.join(format!("{stem}_psd.csv")), csv.as_bytes())?;
+    let mut files = vec![(format!("{stem}_psd.csv"), csv)];
     for p in panels {
         let s: Vec<(&str, Vec<(f64, f64)>)> = series
             .iter()
@@ -535,16 +559,16 @@ pub fn write_family(
             })
             .collect();
         let unit = series[0].1[p.index].psd_unit(crate::stats::PsdBasis::PerHz);
-        chart(
-            &dir.join(format!("{stem}{}.svg", p.suffix)),
+        let svg = chart_svg(
             &format!("{figure}: {}", p.title),
             "frequency (Hz)",
             &format!("PSD ({unit})"),
             (true, true),
             &s,
         )?;
+        push_chart(&mut files, &format!("{stem}{}.svg", p.suffix), svg);
     }
-    Ok(())
+    Ok(files)
 }
 
 /// Writes Fig. 6: `fig6_psd.csv` and `fig6a_body.svg`, `fig6b_bogie.svg`, `fig6c_force.svg`.
@@ -636,8 +660,13 @@ pub fn track_body_peaks(curves: &[Curves]) -> Vec<PeakPair> {
 /// [`track_body_peaks`] follows them (`NaN` where a peak has left the band).
 ///
 /// # Errors
-/// [`crate::Error::Io`] when the file cannot be written.
+/// [`crate::Error::File`] naming the file when it cannot be written.
 pub fn write_fig9_sweep(dir: &std::path::Path, curves: &[Curves]) -> Result<()> {
+    write_files(dir, &[fig9_sweep_file(curves)])
+}
+
+/// The file of [`write_fig9_sweep`], rendered in memory.
+pub(crate) fn fig9_sweep_file(curves: &[Curves]) -> (String, String) {
     let peaks = track_body_peaks(curves);
     let rows: Vec<Vec<f64>> = curves
         .iter()
@@ -655,8 +684,7 @@ pub fn write_fig9_sweep(dir: &std::path::Path, curves: &[Curves]) -> Result<()> 
             ]
         })
         .collect();
-    crate::study::output::write_csv(
-        &dir.join("fig9_sweep.csv"),
+    let csv = csv_string(
         &[
             "speed_kmh",
             "body_std_m_s2",
@@ -666,7 +694,8 @@ pub fn write_fig9_sweep(dir: &std::path::Path, curves: &[Curves]) -> Result<()> 
             "peak_b_hz",
         ],
         &rows,
-    )
+    );
+    ("fig9_sweep.csv".to_string(), csv)
 }
 
 /// The two panels of Fig. 7: car-body acceleration and wheel-1 force.
@@ -714,11 +743,21 @@ pub fn write_curves(
     name: &str,
     curves: &[Curves],
 ) -> Result<()> {
+    write_files(dir, &curves_files(stem, figure, name, curves)?)
+}
+
+/// The files of [`write_curves`], rendered in memory.
+pub(crate) fn curves_files(
+    stem: &str,
+    figure: &str,
+    name: &str,
+    curves: &[Curves],
+) -> Result<Vec<(String, String)>> {
     let series: Vec<(String, &[crate::stats::Psd])> = curves
         .iter()
         .map(|c| (format!("{name}={}", c.value), c.psds.as_slice()))
         .collect();
-    write_family(dir, stem, figure, &series, &PANELS3)
+    family_files(stem, figure, &series, &PANELS3)
 }
 
 /// The two tables of `railvib track` (rows of numbers, see [`track_tables`]).
@@ -734,18 +773,27 @@ pub struct TrackTables {
 }
 
 impl TrackTables {
-    /// Writes `propagation.csv` and `receptance.csv` into `dir`, atomically.
+    /// The files of `railvib track` ([`write`](Self::write)).
+    pub const OUTPUT_FILES: &'static [&'static str] = &["propagation.csv", "receptance.csv"];
+
+    /// Writes `propagation.csv` and `receptance.csv` into `dir`, both or neither.
     ///
     /// # Errors
-    /// [`crate::Error::Io`] when a file cannot be written.
+    /// [`crate::Error::File`] naming the file that cannot be written.
     pub fn write(&self, dir: &std::path::Path) -> Result<()> {
-        crate::study::output::write_csv(
-            &dir.join("propagation.csv"),
+        let propagation = csv_string(
             &["f_hz", "mu1_re", "mu1_im", "mu2_re", "mu2_im"],
             &self.propagation,
-        )?;
+        );
         let header: Vec<&str> = self.receptance_header.iter().map(String::as_str).collect();
-        crate::study::output::write_csv(&dir.join("receptance.csv"), &header, &self.receptance)
+        let receptance = csv_string(&header, &self.receptance);
+        write_files(
+            dir,
+            &[
+                ("propagation.csv".into(), propagation),
+                ("receptance.csv".into(), receptance),
+            ],
+        )
     }
 }
 

@@ -465,11 +465,11 @@ fn count_peaks(psd: &Psd, lo: f64, hi: f64) -> usize {
 }
 
 /// Computes every figure, writes them into `dir` with `summary.md` (statements, the Fig. 6 σ
-/// table and the sensitivity table), and returns the Markdown. What `railvib paper` and the
-/// `paper` example do.
+/// table and the sensitivity table), all files or none ([`crate::study::write_files`]), and
+/// returns the Markdown. What `railvib paper` and the `paper` example do.
 ///
 /// # Errors
-/// Any numerical failure, or [`crate::Error::Io`] when a file cannot be written.
+/// Any numerical failure, or [`crate::Error::File`] naming a file that cannot be written.
 pub fn write_paper<A: Field>(dir: &std::path::Path) -> Result<String> {
     write_paper_for::<A>(dir, &Scenario::paper())
 }
@@ -480,25 +480,35 @@ pub fn write_paper<A: Field>(dir: &std::path::Path) -> Result<String> {
 /// As [`write_paper`].
 pub fn write_paper_for<A: Field>(dir: &std::path::Path, case: &Scenario) -> Result<String> {
     let r = PaperResults::compute_for::<A>(case)?;
-    figures::write_fig4(dir, &r.fig4)?;
-    figures::write_fig5(dir, &r.fig5)?;
-    figures::write_fig6(
-        dir,
+    let mut files = figures::fig4_files(&r.fig4)?;
+    files.extend(figures::fig5_files(&r.fig5)?);
+    files.extend(figures::family_files(
+        "fig6",
+        "Fig. 6",
         &[
             ("symplectic".into(), &r.fig6_symplectic.psds),
             ("fem".into(), &r.fig6_fem.psds),
         ],
-    )?;
-    figures::write_fig7(dir, &r.fig7.coupled, &r.fig7.rigid)?;
-    figures::write_curves(dir, "fig8", "Fig. 8", "nu", &r.fig8)?;
-    figures::write_fig9_sweep(dir, &r.fig9)?;
+        &figures::PANELS3,
+    )?);
+    files.extend(figures::family_files(
+        "fig7",
+        "Fig. 7",
+        &[
+            ("coupled".into(), &r.fig7.coupled),
+            ("rigid".into(), &r.fig7.rigid),
+        ],
+        &figures::PANELS7,
+    )?);
+    files.extend(figures::curves_files("fig8", "Fig. 8", "nu", &r.fig8)?);
+    files.push(figures::fig9_sweep_file(&r.fig9));
     let three: Vec<_> = r
         .fig9
         .iter()
         .filter(|c| [120.0, 160.0, 250.0].contains(&c.value))
         .cloned()
         .collect();
-    figures::write_curves(dir, "fig9", "Fig. 9", "V_kmh", &three)?;
+    files.extend(figures::curves_files("fig9", "Fig. 9", "V_kmh", &three)?);
     let mut md = r.markdown();
     md.push_str("\n## Fig. 6 standard deviations (V = 100 km/h, nu = 0.2, 0.5-1000 Hz)\n\n");
     md.push_str("| response | paper | railvib (symplectic) | railvib (FEM, 20 m) | difference to paper |\n|---|---|---|---|---|\n");
@@ -539,6 +549,7 @@ pub fn write_paper_for<A: Field>(dir: &std::path::Path, case: &Scenario) -> Resu
             a[2] * 1e-3
         );
     }
-    crate::study::output::write_atomic(&dir.join("summary.md"), md.as_bytes())?;
+    files.push(("summary.md".into(), md.clone()));
+    crate::study::output::write_files(dir, &files)?;
     Ok(md)
 }

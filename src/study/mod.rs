@@ -17,6 +17,7 @@ pub mod track;
 
 pub use budget::{Work, WORK_BUDGET_S};
 pub use keys::Command;
+pub use output::{check_outputs, write_atomic, write_files, OutputLock, Staged, LOCK_FILE};
 pub use run::{run_responses, Integrals, RunResult};
 pub use scenario::Scenario;
-pub use sweep::{Sweep, SweepFile, SweepResult};
+pub use sweep::{CaseFailure, Resumed, Sweep, SweepFile, SweepFinished, SweepResult};

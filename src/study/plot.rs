@@ -1,9 +1,9 @@
 //! Line charts as SVG files (feature `plot`), drawn with plotters and an embedded DejaVu Sans
-//! font (no system fonts needed). Written atomically like every output file.
+//! font (no system fonts needed), rendered in memory; the callers write them with the other
+//! files of their command ([`crate::study::write_files`]).
 
 use crate::error::{Error, Result};
 use plotters::prelude::*;
-use std::path::Path;
 use std::sync::Once;
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
@@ -49,8 +49,12 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-fn plot_err<E: std::fmt::Debug>(e: E) -> Error {
-    Error::Io(std::io::Error::other(format!("plot: {e:?}")))
+/// A plotters error as [`Error::Plot`] naming the chart.
+fn plot_err<E: std::fmt::Debug>(chart: &str, e: E) -> Error {
+    Error::Plot {
+        chart: chart.to_string(),
+        reason: format!("{e:?}"),
+    }
 }
 
 fn fmt_tick(v: f64) -> String {
@@ -62,20 +66,12 @@ fn fmt_tick(v: f64) -> String {
     }
 }
 
-/// Draws the series into an SVG file at `path` (points that cannot be shown on a log axis are
-/// left out), written atomically.
-///
-/// # Errors
-/// [`Error::Io`] when drawing or writing fails, or when no point can be drawn.
-pub fn line_chart(path: &Path, chart: &Chart, series: &[Series]) -> Result<()> {
-    let svg = render_svg(chart, series)?;
-    crate::study::output::write_atomic(path, svg.as_bytes())
-}
-
 /// Draws the series into an SVG document in memory.
 ///
 /// # Errors
-/// [`Error::Io`] when drawing fails or no point can be drawn.
+/// [`Error::NoValues`] naming the chart and its series when no point can be drawn (every value
+/// NaN, infinite, or not positive on a logarithmic axis: a numerical failure upstream);
+/// [`Error::Plot`] when the plotting library fails.
 pub fn render_svg(chart: &Chart, series: &[Series]) -> Result<String> {
     register_font();
     let ok = |&(x, y): &(f64, f64)| {
@@ -87,7 +83,18 @@ pub fn render_svg(chart: &Chart, series: &[Series]) -> Result<String> {
         .collect();
     let all: Vec<(f64, f64)> = pts.iter().flatten().copied().collect();
     if all.is_empty() {
-        return Err(plot_err("nothing to draw"));
+        let labels: Vec<&str> = series.iter().map(|s| s.label).collect();
+        return Err(Error::NoValues {
+            what: format!("{} ({})", chart.title, labels.join(", ")),
+            reason: format!(
+                "no value to draw: every value is NaN or infinite{} (the inputs are beyond what can be computed)",
+                if chart.log_y || chart.log_x {
+                    ", or not positive on a logarithmic axis"
+                } else {
+                    ""
+                }
+            ),
+        });
     }
     let (mut x0, mut x1, mut y0, mut y1) = all.iter().fold(
         (
@@ -115,7 +122,7 @@ pub fn render_svg(chart: &Chart, series: &[Series]) -> Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_err)?;
+        root.fill(&WHITE).map_err(|e| plot_err(chart.title, e))?;
         macro_rules! draw {
             ($xr:expr, $yr:expr) => {{
                 let mut c = ChartBuilder::on(&root)
@@ -124,7 +131,7 @@ pub fn render_svg(chart: &Chart, series: &[Series]) -> Result<String> {
                     .x_label_area_size(45)
                     .y_label_area_size(80)
                     .build_cartesian_2d($xr, $yr)
-                    .map_err(plot_err)?;
+                    .map_err(|e| plot_err(chart.title, e))?;
                 c.configure_mesh()
                     .y_label_formatter(&|v: &f64| fmt_tick(*v))
                     .x_label_formatter(&|v: &f64| fmt_tick(*v))
@@ -132,11 +139,11 @@ pub fn render_svg(chart: &Chart, series: &[Series]) -> Result<String> {
                     .y_desc(chart.y_label)
                     .label_style(("sans-serif", 14))
                     .draw()
-                    .map_err(plot_err)?;
+                    .map_err(|e| plot_err(chart.title, e))?;
                 for (i, (s, p)) in series.iter().zip(&pts).enumerate() {
                     let col = COLORS[i % COLORS.len()];
                     c.draw_series(LineSeries::new(p.iter().copied(), col.stroke_width(2)))
-                        .map_err(plot_err)?
+                        .map_err(|e| plot_err(chart.title, e))?
                         .label(s.label)
                         .legend(move |(x, y)| {
                             PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
@@ -147,7 +154,7 @@ pub fn render_svg(chart: &Chart, series: &[Series]) -> Result<String> {
                     .border_style(BLACK)
                     .label_font(("sans-serif", 14))
                     .draw()
-                    .map_err(plot_err)?;
+                    .map_err(|e| plot_err(chart.title, e))?;
             }};
         }
         match (chart.log_x, chart.log_y) {
@@ -156,7 +163,7 @@ pub fn render_svg(chart: &Chart, series: &[Series]) -> Result<String> {
             (false, true) => draw!(x0..x1, (y0..y1).log_scale()),
             (true, true) => draw!((x0..x1).log_scale(), (y0..y1).log_scale()),
         }
-        root.present().map_err(plot_err)?;
+        root.present().map_err(|e| plot_err(chart.title, e))?;
     }
     Ok(svg)
 }

@@ -57,10 +57,13 @@ impl Scenario {
     }
 }
 
+/// The file `railvib profile` writes ([`write_profile`]).
+pub const OUTPUT_FILES: &[&str] = &["profile.csv"];
+
 /// Writes `profile.csv` (`x_m,z_m`) into `dir`, atomically.
 ///
 /// # Errors
-/// [`Error::Io`] when it cannot be written.
+/// [`Error::File`] naming the path when it cannot be written.
 pub fn write_profile(dir: &Path, profile: &Profile) -> Result<()> {
     let body = super::output::csv_columns(
         &["x_m", "z_m"],

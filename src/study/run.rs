@@ -272,6 +272,19 @@ impl Scenario {
 /// The most fallbacks `summary.json` lists one by one (it counts them all).
 pub const MAX_LISTED_FALLBACKS: usize = 100;
 
+/// The files `railvib run` writes ([`RunResult::write`]); the pictures only with the `plot`
+/// feature.
+pub const OUTPUT_FILES: &[&str] = &[
+    "psd.csv",
+    #[cfg(feature = "plot")]
+    "car_body_acceleration.svg",
+    #[cfg(feature = "plot")]
+    "bogie1_acceleration.svg",
+    #[cfg(feature = "plot")]
+    "wheel1_force.svg",
+    "summary.json",
+];
+
 /// The responses of the extra bands in `summary.json`.
 const BAND_RESPONSES: [Response; 3] = [
     Response::CAR_BODY_ACCELERATION,
@@ -415,15 +428,20 @@ impl RunResult {
         })
     }
 
-    /// Writes `summary.json`, `psd.csv` and the pictures into `dir` (the folder is created).
-    /// Every file is rendered in memory first and then written atomically, so a failure leaves no
-    /// partial file.
+    /// Writes [`OUTPUT_FILES`] into `dir` (the folder is created): `summary.json`, `psd.csv`
+    /// and the pictures. Every file is rendered in memory first, then all are written together
+    /// ([`crate::study::write_files`]): all of them or, on any failure, none.
     ///
     /// # Errors
-    /// [`Error::Io`] when a file cannot be rendered or written.
+    /// [`Error::NoValues`] naming the response when a PSD has nothing to draw;
+    /// [`Error::File`] naming the path that cannot be written.
     pub fn write(&self, dir: &Path) -> Result<()> {
-        let summary = serde_json::to_string_pretty(&self.summary_json())
-            .map_err(|e| Error::Io(std::io::Error::other(e)))?;
+        let summary =
+            serde_json::to_string_pretty(&self.summary_json()).map_err(|e| Error::File {
+                path: dir.join("summary.json"),
+                action: "serialise",
+                source: std::io::Error::other(e),
+            })?;
         let f = self.psds[0].f_hz();
         let mut header = vec!["f_hz".to_string()];
         for ((_, name), p) in run_responses().iter().zip(&self.psds) {
@@ -434,8 +452,10 @@ impl RunResult {
         }
         let cols: Vec<Vec<f64>> = self.psds.iter().map(|p| p.per_hz()).collect();
         let h: Vec<&str> = header.iter().map(String::as_str).collect();
-        let mut files: Vec<(&str, String)> =
-            vec![("psd.csv", crate::study::output::csv_columns(&h, &f, &cols))];
+        let mut files: Vec<(String, String)> = vec![(
+            "psd.csv".into(),
+            crate::study::output::csv_columns(&h, &f, &cols),
+        )];
         for (file, idx, title) in [
             (
                 "car_body_acceleration.svg",
@@ -453,14 +473,10 @@ impl RunResult {
                 "wheel-1 wheel-rail force PSD (per wheel)",
             ),
         ] {
-            if let Some(svg) = crate::study::output::render_psd_chart(title, &self.psds[idx])? {
-                files.push((file, svg));
-            }
+            let svg = crate::study::output::render_psd_chart(title, &self.psds[idx])?;
+            crate::study::output::push_chart(&mut files, file, svg);
         }
-        files.push(("summary.json", summary));
-        for (name, body) in files {
-            crate::study::output::write_atomic(&dir.join(name), body.as_bytes())?;
-        }
-        Ok(())
+        files.push(("summary.json".into(), summary));
+        crate::study::output::write_files(dir, &files)
     }
 }

@@ -477,14 +477,30 @@ impl SimulationResult {
         })
     }
 
+    /// The files `railvib simulate` writes ([`write`](Self::write)); the pictures only with the
+    /// `plot` feature.
+    pub const OUTPUT_FILES: &'static [&'static str] = &[
+        #[cfg(feature = "plot")]
+        "psd_estimate_car_body.svg",
+        #[cfg(feature = "plot")]
+        "psd_estimate_wheel1_force.svg",
+        #[cfg(feature = "plot")]
+        "time_history_wheel1_force.svg",
+        "time_history.csv",
+        "psd_estimate.csv",
+        "simulation.json",
+    ];
+
     /// Writes `simulation.json`, `time_history.csv` (the first sample: `t_s` and the seven
     /// responses, at most [`MAX_HISTORY_ROWS`] rows), `psd_estimate.csv` (`f_hz`, per
     /// response the ensemble's Welch estimate and PEM's PSD, per Hz, inside the band) and, with
     /// the `plot` feature, `psd_estimate_car_body.svg`, `psd_estimate_wheel1_force.svg` and
-    /// `time_history_wheel1_force.svg` into `dir`, each atomically.
+    /// `time_history_wheel1_force.svg` into `dir` ([`Self::OUTPUT_FILES`]): all of them or, on any
+    /// failure, none ([`crate::study::write_files`]).
     ///
     /// # Errors
-    /// [`Error::Io`] when a file cannot be written; as [`crate::profile::welch`].
+    /// [`Error::File`] naming the path that cannot be written; [`Error::NoValues`] naming the
+    /// chart when a curve has nothing to draw; as [`crate::profile::welch`].
     pub fn write(&self, dir: &Path) -> Result<()> {
         let rec = &self.monte_carlo.first;
         let mut header = vec!["t_s".to_string()];
@@ -539,8 +555,12 @@ impl SimulationResult {
         }
         let h: Vec<&str> = header.iter().map(String::as_str).collect();
         let psd = super::output::csv_columns(&h, &f_hz, &all);
-        let json = serde_json::to_string_pretty(&self.json())
-            .map_err(|e| Error::Io(std::io::Error::other(e)))?;
+        let json = serde_json::to_string_pretty(&self.json()).map_err(|e| Error::File {
+            path: dir.join("simulation.json"),
+            action: "serialise",
+            source: std::io::Error::other(e),
+        })?;
+        let mut files: Vec<(String, String)> = Vec::new();
         // pictures: the car body's and wheel 1's PSDs, simulated against PEM, and wheel 1's
         // force history of the first sample
         for (k, file, title, unit) in [
@@ -555,8 +575,7 @@ impl SimulationResult {
             let pts = |c: &[f64]| -> Vec<(f64, f64)> {
                 f_hz.iter().copied().zip(c.iter().copied()).collect()
             };
-            super::output::chart(
-                &dir.join(file),
+            let svg = super::output::chart_svg(
                 &format!("{title}: Monte Carlo (Welch) and PEM"),
                 "frequency (Hz)",
                 &format!("PSD ({unit})"),
@@ -566,18 +585,19 @@ impl SimulationResult {
                     ("PEM", pts(&all[2 * k + 1])),
                 ],
             )?;
+            super::output::push_chart(&mut files, file, svg);
         }
-        super::output::chart(
-            &dir.join("time_history_wheel1_force.svg"),
+        let svg = super::output::chart_svg(
             "wheel 1 dynamic force, first sample",
             "time (s)",
             "force (N)",
             (false, false),
             &[("wheel 1", rec.iter().map(|(t, y)| (*t, y[3])).collect())],
         )?;
-        super::output::write_atomic(&dir.join("time_history.csv"), history.as_bytes())?;
-        super::output::write_atomic(&dir.join("psd_estimate.csv"), psd.as_bytes())?;
-        super::output::write_atomic(&dir.join("simulation.json"), json.as_bytes())?;
-        Ok(())
+        super::output::push_chart(&mut files, "time_history_wheel1_force.svg", svg);
+        files.push(("time_history.csv".into(), history));
+        files.push(("psd_estimate.csv".into(), psd));
+        files.push(("simulation.json".into(), json));
+        super::output::write_files(dir, &files)
     }
 }

@@ -8,12 +8,32 @@
 //! parts ([`Sweep::shard`]) whose tables, concatenated in order, are the whole sweep's; and
 //! [`SweepFile`] writes a table so that an interrupted sweep resumes where it stopped with the
 //! same bytes as an uninterrupted one.
+//!
+//! **A case that fails at run time** (validation passed, the computation did not: e.g. a
+//! singular wave split) does not stop the sweep: [`Sweep::stream`] hands it on as a
+//! [`CaseFailure`] and goes on. [`SweepFile`] keeps its row in the table with its axis values
+//! and `NaN` in every other column, and lists it in `STEM-errors.csv` beside the table
+//! (`sweep-errors.csv` beside `sweep.csv`, `sweep-2-of-3-errors.csv` beside
+//! `sweep-2-of-3.csv`): columns `case` (the 0-based index of [`Sweep::case`]), the axis keys,
+//! and `error` (the reason, in double quotes). A `NaN` row of the table is a failed case
+//! exactly when it is listed there; with no failure the errors file is not written (and an old
+//! one of the same name is removed).
+//!
+//! **The partial table** `PATH.partial` carries one more column than the table, `check`: per
+//! row 16 hexadecimal digits of a 64-bit FNV-1a hash of the sweep's identity, the case index and
+//! the row's text (and a failed case's reason, which follows the check in double quotes). On
+//! resume ([`SweepFile::open`]) the rows are kept up to the first that does not verify (wrong
+//! number of columns, a number not in the form the table writes, wrong check — which is also
+//! what a row of another case gives — or beyond the table's cases); that row and everything
+//! after it are dropped and recomputed. The finished table has no check column: its bytes are
+//! an uninterrupted run's.
 
+use super::output::file_err;
 use super::{RunResult, Scenario};
 use crate::coupled::Response;
 use crate::error::{Error, Result};
 use crate::scalar::Field;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The most cases one sweep may have.
 pub const MAX_CASES: usize = 100_000;
@@ -232,9 +252,18 @@ impl Sweep {
     /// [`super::run::Integrals::converged`]).
     ///
     /// # Errors
-    /// As [`Sweep::case`] and [`Scenario::run`].
+    /// [`Error::Case`] naming the case (index and axis values) around the error of
+    /// [`Sweep::case`] or [`Scenario::run`].
     pub fn row<A: Field>(&self, index: usize) -> Result<Vec<f64>> {
-        let (mut row, sc) = self.case(index)?;
+        let (values, sc) = self
+            .case(index)
+            .map_err(|e| self.case_error(index, None, e))?;
+        self.compute::<A>(values.clone(), &sc)
+            .map_err(|e| self.case_error(index, Some(&values), e))
+    }
+
+    /// The row of a case from its axis values and scenario.
+    fn compute<A: Field>(&self, mut row: Vec<f64>, sc: &Scenario) -> Result<Vec<f64>> {
         let r: RunResult = sc.run_sigmas::<A>()?;
         for resp in SWEEP_SIGMAS {
             row.push(r.sigma(resp).unwrap_or(f64::NAN));
@@ -245,27 +274,65 @@ impl Sweep {
         Ok(row)
     }
 
-    /// Computes the rows of the cases in `range`, in batches of [`BATCH`] (in parallel within a
-    /// batch when `parallel`), handing each row to `sink(index, row)` in case order as its
-    /// batch finishes; `progress(done, total)` after each case. Memory does not grow with the
-    /// number of cases.
+    /// `error` of case `index` as [`Error::Case`], naming its axis values when known.
+    fn case_error(&self, index: usize, values: Option<&[f64]>, error: Error) -> Error {
+        let values = match values {
+            Some(v) => self
+                .axes
+                .iter()
+                .zip(v)
+                .map(|((k, _), x)| format!("{k} = {x:?}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            None => "-".into(),
+        };
+        Error::Case {
+            index,
+            values,
+            source: Box::new(error),
+        }
+    }
+
+    /// One case's outcome: its row, or its axis values and the error that stopped it.
+    fn outcome<A: Field>(&self, index: usize) -> std::result::Result<Vec<f64>, CaseFailure> {
+        let (values, sc) = self.case(index).map_err(|error| CaseFailure {
+            index,
+            values: Vec::new(),
+            error,
+        })?;
+        self.compute::<A>(values.clone(), &sc)
+            .map_err(|error| CaseFailure {
+                index,
+                values,
+                error,
+            })
+    }
+
+    /// Computes the cases in `range`, in batches of [`BATCH`] (in parallel within a batch when
+    /// `parallel`), handing each case's outcome to `sink(index, outcome)` in case order as its
+    /// batch finishes: its row, or, for a case that fails at run time, a [`CaseFailure`] (its
+    /// axis values and the error) — and the sweep goes on with the next case.
+    /// `progress(done, total)` after each case. Memory does not grow with the number of cases.
+    ///
+    /// Returns the number of failed cases.
     ///
     /// # Errors
-    /// The first failing case (in case order), or the first error of `sink`; the rows before
-    /// it have been handed on.
+    /// Only the first error of `sink` (which stops the sweep; the outcomes before it have been
+    /// handed on). A case's failure is not an error of `stream`.
     pub fn stream<A: Field>(
         &self,
         range: std::ops::Range<usize>,
         parallel: bool,
         progress: &(dyn Fn(usize, usize) + Sync),
-        sink: &mut dyn FnMut(usize, Vec<f64>) -> Result<()>,
-    ) -> Result<()> {
+        sink: &mut dyn FnMut(usize, std::result::Result<Vec<f64>, CaseFailure>) -> Result<()>,
+    ) -> Result<usize> {
         let total = range.len();
         let done = std::sync::atomic::AtomicUsize::new(0);
         let indices: Vec<usize> = range.collect();
+        let mut failed = 0;
         for batch in indices.chunks(BATCH) {
             let rows = crate::coupled::sweep::map(batch, parallel, |&i| {
-                let r = self.row::<A>(i);
+                let r = self.outcome::<A>(i);
                 progress(
                     done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
                     total,
@@ -273,26 +340,31 @@ impl Sweep {
                 r
             });
             for (&i, row) in batch.iter().zip(rows) {
-                sink(i, row?)?;
+                failed += usize::from(row.is_err());
+                sink(i, row)?;
             }
         }
-        Ok(())
+        Ok(failed)
     }
 
     /// Runs every case (in parallel over cases when `parallel`) and collects the table;
     /// `progress(done, total)` after each.
     ///
     /// # Errors
-    /// The first failing case, in case order.
+    /// The first case that fails, in case order, as [`Error::Case`] naming it (the cases after
+    /// it are not computed; [`Sweep::stream`] goes on past failures).
     pub fn run<A: Field>(
         &self,
         parallel: bool,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<SweepResult> {
         let mut rows = Vec::new();
-        self.stream::<A>(0..self.len, parallel, progress, &mut |_, r| {
-            rows.push(r);
-            Ok(())
+        self.stream::<A>(0..self.len, parallel, progress, &mut |i, r| match r {
+            Ok(row) => {
+                rows.push(row);
+                Ok(())
+            }
+            Err(f) => Err(self.case_error(i, (!f.values.is_empty()).then_some(&f.values), f.error)),
         })?;
         Ok(SweepResult {
             header: self.header(),
@@ -301,153 +373,470 @@ impl Sweep {
     }
 }
 
+/// A case of a sweep that failed at run time ([`Sweep::stream`]).
+#[derive(Debug)]
+pub struct CaseFailure {
+    /// The case's index (0-based, as [`Sweep::case`]).
+    pub index: usize,
+    /// Its axis values, in the order of the sweep's keys (empty if the case could not be made).
+    pub values: Vec<f64>,
+    /// Why it failed.
+    pub error: Error,
+}
+
 impl SweepResult {
     /// Writes the table as CSV to `path`, atomically (no partial file on failure).
     ///
     /// # Errors
-    /// [`Error::Io`] when the file cannot be written.
+    /// [`Error::File`] naming `path` when the file cannot be written.
     pub fn write_csv(&self, path: &Path) -> Result<()> {
         let h: Vec<&str> = self.header.iter().map(String::as_str).collect();
         super::output::write_csv(path, &h, &self.rows)
     }
 }
 
-/// A sweep table written row by row: to `PATH.partial` while rows come in, renamed to `PATH`
-/// when the last row is written, with the sweep's identity in `PATH.resume` so that an
-/// interrupted sweep can continue ([`SweepFile::open`] with `resume`). The finished file has the
-/// same bytes whether or not the sweep was interrupted.
+/// What [`SweepFile::open`] kept of an interrupted table: the rows that verified, and the
+/// lines (complete or not) dropped from the first that did not, to be recomputed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Resumed {
+    /// Rows kept (the first cases of the table).
+    pub kept: usize,
+    /// Lines dropped (the first that did not verify and every line after it).
+    pub dropped: usize,
+}
+
+/// What [`SweepFile::finish`] wrote.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SweepFinished {
+    /// Rows of the table (one per case).
+    pub rows: usize,
+    /// Cases that failed at run time (rows of `NaN` beyond their axis values).
+    pub failed: usize,
+    /// The errors file listing them, when any failed ([`SweepFile::errors_path`]).
+    pub errors: Option<PathBuf>,
+}
+
+/// A sweep table written row by row: to `PATH.partial` while rows come in (each with its check,
+/// see the [module docs](self)), and, when the last row is written, to `PATH` (and the failed
+/// cases to [`SweepFile::errors_path`]), with the sweep's identity in `PATH.resume` so that an
+/// interrupted sweep can continue ([`SweepFile::open`] with `resume`). The finished file has
+/// the same bytes whether or not the sweep was interrupted.
 #[derive(Debug)]
 pub struct SweepFile {
-    path: std::path::PathBuf,
-    partial: std::path::PathBuf,
-    stamp: std::path::PathBuf,
+    path: PathBuf,
+    partial: PathBuf,
+    stamp: PathBuf,
+    errors: PathBuf,
+    identity: String,
+    header: Vec<String>,
+    write_header: bool,
+    cases: std::ops::Range<usize>,
+    next: usize,
     file: std::io::BufWriter<std::fs::File>,
 }
 
-fn with_suffix(path: &Path, suffix: &str) -> std::path::PathBuf {
+fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
     let mut s = path.as_os_str().to_owned();
     s.push(suffix);
-    std::path::PathBuf::from(s)
+    PathBuf::from(s)
 }
 
+/// 64-bit FNV-1a of the parts, each followed by a 0xff separator (not a byte of UTF-8 text).
+/// Written here because std's hashers are not stable across releases.
+fn fnv1a64(parts: &[&[u8]]) -> u64 {
+    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    let mut h = OFFSET;
+    for part in parts {
+        for &b in part.iter().chain(&[0xff]) {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(PRIME);
+        }
+    }
+    h
+}
+
+/// The check of one row of a partial table.
+fn row_check(identity: &str, index: usize, row: &str, reason: Option<&str>) -> u64 {
+    let index = (index as u64).to_le_bytes();
+    match reason {
+        None => fnv1a64(&[identity.as_bytes(), &index, row.as_bytes()]),
+        Some(r) => fnv1a64(&[
+            identity.as_bytes(),
+            &index,
+            row.as_bytes(),
+            b"!",
+            r.as_bytes(),
+        ]),
+    }
+}
+
+/// The columns of a sweep's table after its axis values ([`Sweep::header`]).
+const RESULT_COLUMNS: usize = SWEEP_SIGMAS.len() + 3;
+
 impl SweepFile {
-    /// Opens the table `path` of a sweep identified by `identity` (any text that changes when
-    /// the sweep's cases or columns do), with a header line when `header` is given. With
-    /// `resume`, a partial table of the same identity is kept up to its last complete row, and
-    /// the number of rows it holds is returned; otherwise (or when there is none) the table
-    /// starts empty and 0 is returned.
+    /// The errors file of the table `path`: `STEM-errors.csv` beside it (`sweep-errors.csv` for
+    /// `sweep.csv`).
+    pub fn errors_path(path: &Path) -> PathBuf {
+        let stem = path
+            .file_stem()
+            .map_or_else(|| "sweep".into(), |s| s.to_string_lossy().into_owned());
+        let name = match path.extension() {
+            Some(e) => format!("{stem}-errors.{}", e.to_string_lossy()),
+            None => format!("{stem}-errors"),
+        };
+        path.with_file_name(name)
+    }
+
+    /// Opens the table `path` of the cases `cases` of a sweep identified by `identity` (any text
+    /// that changes when the sweep's cases or columns do), with the columns `header` (written
+    /// as the first line when `write_header`). With `resume`, a partial table of the same
+    /// identity is kept up to the first row that does not verify (see the [module docs](self));
+    /// the rest is dropped and the numbers of rows kept and lines dropped returned. Otherwise
+    /// (or when there is none) the table starts empty.
+    ///
+    /// The table and its errors file are checked first ([`super::check_outputs`]).
     ///
     /// # Errors
-    /// [`Error::InvalidInput`] naming `resume` when the partial table belongs to another sweep
-    /// or its header differs; [`Error::Io`] when a file cannot be read or written.
+    /// [`Error::InvalidInput`] naming `resume` when the partial table belongs to another sweep;
+    /// [`Error::File`] naming the path that cannot be read or written.
     pub fn open(
         path: &Path,
-        header: Option<&[String]>,
+        header: &[String],
+        write_header: bool,
+        cases: std::ops::Range<usize>,
         identity: &str,
         resume: bool,
-    ) -> Result<(Self, usize)> {
-        use std::io::{Read, Seek, Write};
-        if let Some(dir) = path.parent() {
-            if !dir.as_os_str().is_empty() {
-                std::fs::create_dir_all(dir)?;
-            }
-        }
+    ) -> Result<(Self, Resumed)> {
+        let errors = Self::errors_path(path);
+        let dir = path.parent().unwrap_or(Path::new(""));
+        let name = |p: &Path| p.file_name().map(|n| n.to_string_lossy().into_owned());
+        let names: Vec<String> = [name(path), name(&errors)].into_iter().flatten().collect();
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        super::check_outputs(dir, &names)?;
         let partial = with_suffix(path, ".partial");
         let stamp = with_suffix(path, ".resume");
-        let head = header.map(|h| format!("{}\n", h.join(",")));
-        if resume && partial.exists() {
-            let old = std::fs::read_to_string(&stamp).unwrap_or_default();
-            if old != identity {
-                return Err(Error::InvalidInput {
-                    name: "resume",
-                    reason: format!(
-                        "{} belongs to another sweep (other scenario, --set or --shard); remove it or run without --resume",
-                        partial.display()
-                    ),
-                });
-            }
-            let mut f = std::fs::OpenOptions::new()
+        let file = if resume {
+            // kept as it is until its rows are verified
+            std::fs::OpenOptions::new()
+                .create(true)
+                .truncate(false)
                 .read(true)
                 .write(true)
-                .open(&partial)?;
-            let mut text = String::new();
-            f.read_to_string(&mut text)?;
-            let body = match &head {
-                Some(h) if text.starts_with(h.as_str()) => &text[h.len()..],
-                Some(_) if text.is_empty() => "",
-                Some(_) => {
-                    return Err(Error::InvalidInput {
-                        name: "resume",
-                        reason: format!("{} has another header", partial.display()),
-                    })
+                .open(&partial)
+                .map_err(file_err(&partial, "open"))?
+        } else {
+            super::write_atomic(&stamp, identity.as_bytes())?;
+            std::fs::File::create(&partial).map_err(file_err(&partial, "create"))?
+        };
+        let mut table = Self {
+            path: path.to_path_buf(),
+            partial,
+            stamp,
+            errors,
+            identity: identity.to_string(),
+            header: header.to_vec(),
+            write_header,
+            next: cases.start,
+            cases,
+            file: std::io::BufWriter::new(file),
+        };
+        let (resumed, empty) = if resume {
+            table.resume_partial()?
+        } else {
+            (Resumed::default(), true)
+        };
+        if empty && table.write_header {
+            let head = table.partial_header();
+            table.write_line(&head)?;
+        }
+        Ok((table, resumed))
+    }
+
+    /// The header line of the partial table (with its check column).
+    fn partial_header(&self) -> String {
+        format!("{},check\n", self.header.join(","))
+    }
+
+    /// Keeps the rows of the partial table that verify and truncates the rest; true when the
+    /// file is left empty.
+    fn resume_partial(&mut self) -> Result<(Resumed, bool)> {
+        use std::io::{Read, Seek};
+        let old = std::fs::read_to_string(&self.stamp).unwrap_or_default();
+        let f = self.file.get_mut();
+        let mut bytes = Vec::new();
+        f.read_to_end(&mut bytes)
+            .map_err(file_err(&self.partial, "read"))?;
+        if bytes.is_empty() {
+            // nothing to resume from (no partial table, or an empty one): a fresh start
+            super::write_atomic(&self.stamp, self.identity.as_bytes())?;
+            return Ok((Resumed::default(), true));
+        }
+        if old != self.identity {
+            return Err(Error::InvalidInput {
+                name: "resume",
+                reason: format!(
+                    "{} belongs to another sweep (other scenario, --set or --shard); remove it or run without --resume",
+                    self.partial.display()
+                ),
+            });
+        }
+        let head = self.partial_header();
+        let start = if !self.write_header {
+            Some(0)
+        } else if bytes.starts_with(head.as_bytes()) {
+            Some(head.len())
+        } else {
+            None
+        };
+        let (keep, kept, dropped) = match start {
+            Some(start) => self.verified_prefix(&bytes, start),
+            // another header: nothing of it is trusted
+            None => (0, 0, bytes.split_inclusive(|&b| b == b'\n').count()),
+        };
+        let f = self.file.get_mut();
+        f.set_len(keep as u64)
+            .and_then(|()| f.seek(std::io::SeekFrom::End(0)))
+            .map_err(file_err(&self.partial, "truncate"))?;
+        self.next = self.cases.start + kept;
+        Ok((Resumed { kept, dropped }, keep == 0))
+    }
+
+    /// `(bytes to keep, rows kept, lines dropped)` of the partial table `bytes` whose rows start
+    /// at `start`.
+    fn verified_prefix(&self, bytes: &[u8], start: usize) -> (usize, usize, usize) {
+        let mut keep = start;
+        let mut kept = 0;
+        let mut lines = bytes[start..].split_inclusive(|&b| b == b'\n');
+        while let Some(line) = lines.next() {
+            let ok = kept < self.cases.len()
+                && line.strip_suffix(b"\n").is_some_and(|l| {
+                    std::str::from_utf8(l)
+                        .ok()
+                        .and_then(|l| self.verify(l, self.cases.start + kept))
+                        .is_some()
+                });
+            if !ok {
+                return (keep, kept, 1 + lines.count());
+            }
+            keep += line.len();
+            kept += 1;
+        }
+        (keep, kept, 0)
+    }
+
+    /// The row's text and a failed case's reason when `line` (without its newline) is a row of
+    /// case `index` of this table that verifies.
+    fn verify<'a>(&self, line: &'a str, index: usize) -> Option<(&'a str, Option<&'a str>)> {
+        let (body, reason) = match line.find('"') {
+            Some(q) => {
+                let r = line[q + 1..].strip_suffix('"')?;
+                if r.contains('"') {
+                    return None;
                 }
-                None => &text[..],
-            };
-            // keep complete rows only: cut after the last newline
-            let keep_body = body.rfind('\n').map_or(0, |i| i + 1);
-            let rows = body[..keep_body].matches('\n').count();
-            let keep = (text.len() - body.len()) + keep_body;
-            f.set_len(keep as u64)?;
-            f.seek(std::io::SeekFrom::Start(keep as u64))?;
-            let mut file = std::io::BufWriter::new(f);
-            if keep == 0 {
-                if let Some(h) = &head {
-                    file.write_all(h.as_bytes())?;
+                (line[..q].strip_suffix(',')?, Some(r))
+            }
+            None => (line, None),
+        };
+        let (row, check) = body.rsplit_once(',')?;
+        let hex = |b: u8| b.is_ascii_digit() || (b'a'..=b'f').contains(&b);
+        if check.len() != 16 || !check.bytes().all(hex) {
+            return None;
+        }
+        let check = u64::from_str_radix(check, 16).ok()?;
+        let mut n = 0;
+        for field in row.split(',') {
+            let v: f64 = field.parse().ok()?;
+            if format!("{v:?}") != field {
+                return None;
+            }
+            n += 1;
+        }
+        (n == self.header.len() && check == row_check(&self.identity, index, row, reason))
+            .then_some((row, reason))
+    }
+
+    fn write_line(&mut self, line: &str) -> Result<()> {
+        use std::io::Write;
+        self.file
+            .write_all(line.as_bytes())
+            .and_then(|()| self.file.flush())
+            .map_err(file_err(&self.partial, "write"))
+    }
+
+    fn push_line(&mut self, row: &[f64], reason: Option<&str>) -> Result<()> {
+        if self.next >= self.cases.end {
+            return Err(Error::InvalidInput {
+                name: "row",
+                reason: format!(
+                    "{}: every one of its {} cases is written; a row beyond them",
+                    self.path.display(),
+                    self.cases.len()
+                ),
+            });
+        }
+        if row.len() != self.header.len() {
+            return Err(Error::InvalidInput {
+                name: "row",
+                reason: format!(
+                    "{} values for a table of {} columns",
+                    row.len(),
+                    self.header.len()
+                ),
+            });
+        }
+        let mut text = String::new();
+        super::output::push_csv_line(&mut text, row);
+        text.pop();
+        let check = row_check(&self.identity, self.next, &text, reason);
+        let line = match reason {
+            None => format!("{text},{check:016x}\n"),
+            Some(r) => format!("{text},{check:016x},\"{r}\"\n"),
+        };
+        self.write_line(&line)?;
+        self.next += 1;
+        Ok(())
+    }
+
+    /// Appends the row of the next case and flushes it to the file.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming `row` when it has not the header's length or every case
+    /// of the table is written; [`Error::File`] when it cannot be written.
+    pub fn push(&mut self, row: &[f64]) -> Result<()> {
+        self.push_line(row, None)
+    }
+
+    /// Appends the next case as failed at run time: its axis `values`, `NaN` in every other
+    /// column, and `reason` (double quotes and line breaks in it become single quotes and
+    /// spaces), listed in the errors file when the table is finished.
+    ///
+    /// # Errors
+    /// As [`push`](Self::push).
+    pub fn push_failure(&mut self, values: &[f64], reason: &str) -> Result<()> {
+        let mut row = values.to_vec();
+        row.resize(self.header.len().max(values.len()), f64::NAN);
+        let reason = reason.replace('"', "'").replace(['\n', '\r'], " ");
+        self.push_line(&row, Some(&reason))
+    }
+
+    /// Appends one outcome of [`Sweep::stream`]: [`push`](Self::push) for a row,
+    /// [`push_failure`](Self::push_failure) for a failed case.
+    ///
+    /// # Errors
+    /// As [`push`](Self::push).
+    pub fn push_outcome(
+        &mut self,
+        outcome: std::result::Result<Vec<f64>, CaseFailure>,
+    ) -> Result<()> {
+        match outcome {
+            Ok(row) => self.push(&row),
+            Err(f) => self.push_failure(&f.values, &f.error.to_string()),
+        }
+    }
+
+    /// Finishes the table once every case is written: the partial table synced, read back
+    /// (every row verified again), and the table (without the check column) and, when a case
+    /// failed, the errors file written together ([`super::write_files`]'s staging: both or
+    /// neither); then the partial table and the identity file are removed (and an old errors
+    /// file when none failed).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming `rows` when not every case is written or the partial
+    /// table changed meanwhile; [`Error::File`] naming the path that cannot be read, written or
+    /// removed.
+    pub fn finish(mut self) -> Result<SweepFinished> {
+        use std::io::{BufRead, Write};
+        self.file
+            .flush()
+            .map_err(file_err(&self.partial, "write"))?;
+        self.file
+            .get_ref()
+            .sync_all()
+            .map_err(file_err(&self.partial, "sync"))?;
+        let rows = self.next - self.cases.start;
+        if self.next != self.cases.end {
+            return Err(Error::InvalidInput {
+                name: "rows",
+                reason: format!(
+                    "{}: {rows} of its {} rows written; finish it after the last",
+                    self.partial.display(),
+                    self.cases.len()
+                ),
+            });
+        }
+        let changed = |line: usize| Error::InvalidInput {
+            name: "rows",
+            reason: format!(
+                "{}: line {line} changed while the sweep ran; run the sweep again",
+                self.partial.display()
+            ),
+        };
+        let axes = self.header.len().saturating_sub(RESULT_COLUMNS);
+        let reader = std::io::BufReader::new(
+            std::fs::File::open(&self.partial).map_err(file_err(&self.partial, "read"))?,
+        );
+        let mut table = super::Staged::new(&self.path)?;
+        let mut errors: Option<super::Staged> = None;
+        let mut lines = reader.lines();
+        if self.write_header {
+            let head = lines
+                .next()
+                .transpose()
+                .map_err(file_err(&self.partial, "read"))?;
+            if head.as_deref().map(|h| format!("{h}\n")) != Some(self.partial_header()) {
+                return Err(changed(1));
+            }
+            table.write(format!("{}\n", self.header.join(",")).as_bytes())?;
+        }
+        let mut failed = 0;
+        let mut count = 0;
+        for (k, line) in lines.enumerate() {
+            let line = line.map_err(file_err(&self.partial, "read"))?;
+            let index = self.cases.start + k;
+            let at = k + 1 + usize::from(self.write_header);
+            let (row, reason) = self
+                .verify(&line, index)
+                .filter(|_| k < self.cases.len())
+                .ok_or_else(|| changed(at))?;
+            table.write(format!("{row}\n").as_bytes())?;
+            count += 1;
+            if let Some(reason) = reason {
+                failed += 1;
+                if errors.is_none() {
+                    let mut e = super::Staged::new(&self.errors)?;
+                    let keys = self.header[..axes].join(",");
+                    let sep = if axes > 0 { "," } else { "" };
+                    e.write(format!("case{sep}{keys},error\n").as_bytes())?;
+                    errors = Some(e);
+                }
+                let values: Vec<&str> = row.split(',').take(axes).collect();
+                let sep = if axes > 0 { "," } else { "" };
+                if let Some(e) = errors.as_mut() {
+                    e.write(format!("{index}{sep}{},\"{reason}\"\n", values.join(",")).as_bytes())?;
                 }
             }
-            file.flush()?;
-            return Ok((
-                Self {
-                    path: path.to_path_buf(),
-                    partial,
-                    stamp,
-                    file,
-                },
-                rows,
-            ));
         }
-        std::fs::write(&stamp, identity)?;
-        let mut file = std::io::BufWriter::new(std::fs::File::create(&partial)?);
-        if let Some(h) = &head {
-            file.write_all(h.as_bytes())?;
+        if count != rows {
+            return Err(changed(count + 1 + usize::from(self.write_header)));
         }
-        file.flush()?;
-        Ok((
-            Self {
-                path: path.to_path_buf(),
-                partial,
-                stamp,
-                file,
-            },
-            0,
-        ))
-    }
-
-    /// Appends one row and flushes it to the file.
-    ///
-    /// # Errors
-    /// [`Error::Io`] when it cannot be written.
-    pub fn push(&mut self, row: &[f64]) -> Result<()> {
-        use std::io::Write;
-        let mut line = String::new();
-        super::output::push_csv_line(&mut line, row);
-        self.file.write_all(line.as_bytes())?;
-        self.file.flush()?;
-        Ok(())
-    }
-
-    /// Finishes the table: flushed, synced, renamed to its path; the identity file removed.
-    ///
-    /// # Errors
-    /// [`Error::Io`] when it cannot be synced or renamed.
-    pub fn finish(self) -> Result<()> {
-        let file = self
-            .file
-            .into_inner()
-            .map_err(|e| Error::Io(e.into_error()))?;
-        file.sync_all()?;
-        std::fs::rename(&self.partial, &self.path)?;
-        std::fs::remove_file(&self.stamp)?;
-        Ok(())
+        let mut staged = vec![table];
+        staged.extend(errors);
+        super::Staged::persist_all(staged)?;
+        if failed == 0 {
+            match std::fs::remove_file(&self.errors) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(file_err(&self.errors, "remove the old errors file")(e))
+                }
+                _ => {}
+            }
+        }
+        std::fs::remove_file(&self.partial).map_err(file_err(&self.partial, "remove"))?;
+        std::fs::remove_file(&self.stamp).map_err(file_err(&self.stamp, "remove"))?;
+        Ok(SweepFinished {
+            rows,
+            failed,
+            errors: (failed > 0).then_some(self.errors),
+        })
     }
 }
