@@ -91,7 +91,7 @@ pub enum Error {
         /// What is wrong with its values.
         reason: String,
     },
-    /// One case of a sweep failed at run time ([`crate::study::Sweep::row`]).
+    /// One case of a sweep failed at run time (`study::Sweep::row`).
     #[error("case {index} ({values}): {source}")]
     Case {
         /// The case's index (0-based, last axis fastest).

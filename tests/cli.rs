@@ -272,7 +272,7 @@ fn sweep_resumes_after_a_kill() {
     // a copy of the killed run's folder with 300 lines `1,2,3` appended to its partial table
     let g = d.join("garbage");
     std::fs::create_dir_all(g.join("out")).unwrap();
-    std::fs::copy(&d.join("s.toml"), g.join("s.toml")).unwrap();
+    std::fs::copy(d.join("s.toml"), g.join("s.toml")).unwrap();
     for f in ["sweep.csv.partial", "sweep.csv.resume"] {
         std::fs::copy(d.join("out").join(f), g.join("out").join(f)).unwrap();
     }

@@ -350,7 +350,7 @@ fn sweep(
             range.end,
             sweep.len()
         )),
-        if resume {
+        if resume && (resumed.kept > 0 || resumed.dropped > 0) {
             format!(
                 ", {} of them from the interrupted run ({} rows kept, {} lines dropped as not verified and recomputed)",
                 resumed.kept, resumed.kept, resumed.dropped
