@@ -363,7 +363,14 @@ fn representable_extreme_track() -> impl Strategy<Value = TrackParams> {
         ),
         valid_loss_angle(),
         prop_oneof![4 => Just(1usize), 1 => Just(MAX_ELEMENTS_PER_SPAN), 2 => 1usize..8],
-        (decades(d.damping_reference_hz), any::<bool>()),
+        // within its range, [1e-6, 1e5] Hz (a frequency an analysis can take)
+        (
+            prop_oneof![
+                2 => Just(d.damping_reference_hz),
+                3 => (-6.0..5.0f64).prop_map(|e| 10f64.powf(e)),
+            ],
+            any::<bool>(),
+        ),
         (
             railvib::strategies::rail_model(),
             decades(d.rail_shear_stiffness),

@@ -31,7 +31,8 @@ pub fn first_invalid_track(t: &TrackParams) -> Option<&'static str> {
     {
         return Some("loss_angle");
     }
-    if bad_positive(t.damping_reference_hz) {
+    // a frequency an analysis can take: [1e-6, 1e5] Hz
+    if bad_positive(t.damping_reference_hz) || !(1e-6..=1e5).contains(&t.damping_reference_hz) {
         return Some("damping_reference_hz");
     }
     if !(1..=64).contains(&t.elements_per_span) {
@@ -46,20 +47,46 @@ pub fn first_invalid_track(t: &TrackParams) -> Option<&'static str> {
     }
     // the cell's matrices must be representable
     let le = t.sleeper_spacing / t.elements_per_span as f64;
+    // of the two fields a derived value combines, the one furthest in decades from its default
+    let d = TrackParams::default();
+    let l = ("sleeper_spacing", t.sleeper_spacing, d.sleeper_spacing);
+    let kb = (
+        "ballast_stiffness",
+        t.ballast_stiffness,
+        d.ballast_stiffness,
+    );
     let ei = t.rail_bending_stiffness;
     if !(12.0 * ei / (le * le * le)).is_finite() {
-        return Some("rail_bending_stiffness");
+        return Some(furthest(
+            ("rail_bending_stiffness", ei, d.rail_bending_stiffness),
+            l,
+        ));
     }
     if !(156.0 * t.rail_mass_per_length * le).is_finite()
         || !(156.0 * t.rail_mass_per_length * le * le * le).is_finite()
     {
-        return Some("rail_mass_per_length");
+        let mr = (
+            "rail_mass_per_length",
+            t.rail_mass_per_length,
+            d.rail_mass_per_length,
+        );
+        return Some(furthest(mr, l));
     }
     if !(t.railpad_stiffness + t.ballast_stiffness).is_finite() {
-        return Some("railpad_stiffness");
+        let kp = (
+            "railpad_stiffness",
+            t.railpad_stiffness,
+            d.railpad_stiffness,
+        );
+        return Some(furthest(kp, kb));
     }
     if !(t.ballast_stiffness + t.subgrade_stiffness).is_finite() {
-        return Some("subgrade_stiffness");
+        let kf = (
+            "subgrade_stiffness",
+            t.subgrade_stiffness,
+            d.subgrade_stiffness,
+        );
+        return Some(furthest(kf, kb));
     }
     if !(2.0 * std::f64::consts::PI * t.damping_reference_hz).is_finite() {
         return Some("damping_reference_hz");
@@ -77,6 +104,17 @@ pub fn first_invalid_track(t: &TrackParams) -> Option<&'static str> {
         return Some("rail_rotary_inertia");
     }
     None
+}
+
+/// Of `a` and `b` (name, value, default), the one whose value is further in decades from its
+/// default (`a` on a tie).
+fn furthest(a: (&'static str, f64, f64), b: (&'static str, f64, f64)) -> &'static str {
+    let dec = |(_, v, d): (&str, f64, f64)| (v / d).log10().abs();
+    if dec(b) > dec(a) {
+        b.0
+    } else {
+        a.0
+    }
 }
 
 /// The same for a vehicle (`VehicleParams::validate`'s order; dampings may be 0).
@@ -113,6 +151,22 @@ pub fn first_invalid_vehicle(v: &VehicleParams) -> Option<&'static str> {
         return Some("half_bogie_spacing");
     }
     let p0 = (v.car_body_mass + 2.0 * v.bogie_mass + 4.0 * v.wheelset_mass) * v.gravity / 8.0;
+    if !p0.is_finite() {
+        // of the masses and gravity, the one furthest in decades from its default
+        let d = VehicleParams::default();
+        let dec = |x: f64, dx: f64| (x / dx).log10().abs();
+        let mut best = ("car_body_mass", dec(v.car_body_mass, d.car_body_mass));
+        for (n, x, dx) in [
+            ("bogie_mass", v.bogie_mass, d.bogie_mass),
+            ("wheelset_mass", v.wheelset_mass, d.wheelset_mass),
+            ("gravity", v.gravity, d.gravity),
+        ] {
+            if dec(x, dx) > best.1 {
+                best = (n, dec(x, dx));
+            }
+        }
+        return Some(best.0);
+    }
     let kh = 3.0 * p0.cbrt() / v.contact_constant;
     if !(kh.is_finite() && kh > 0.0) {
         return Some("contact_constant");

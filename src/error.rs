@@ -10,7 +10,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum Error {
     /// A scalar parameter is outside its allowed range (or is NaN / infinite).
-    #[error("invalid parameter `{name}` = {value}: must be {allowed}")]
+    #[error("invalid parameter `{name}` = {}: must be {allowed}", Num(*value))]
     InvalidParameter {
         /// The parameter's name, as in the API (and scenario files).
         name: &'static str,
@@ -28,7 +28,7 @@ pub enum Error {
         reason: String,
     },
     /// A dynamic-stiffness matrix (or another system matrix) is numerically singular.
-    #[error("singular {what} at omega = {omega} rad/s")]
+    #[error("singular {what} at omega = {} rad/s", Num(*omega))]
     Singular {
         /// Which matrix.
         what: &'static str,
@@ -36,7 +36,7 @@ pub enum Error {
         omega: f64,
     },
     /// A result that should be finite is not (the inputs are beyond what can be computed).
-    #[error("non-finite {what} at omega = {omega} rad/s")]
+    #[error("non-finite {what} at omega = {} rad/s", Num(*omega))]
     NonFinite {
         /// Which quantity.
         what: &'static str,
@@ -61,6 +61,35 @@ pub enum Error {
     /// An I/O error (writing output files).
     #[error("I/O: {0}")]
     Io(#[from] std::io::Error),
+}
+
+/// A number as every message prints it: the shortest decimal that reads back to the same
+/// `f64`, in plain notation when `1e-4 <= |x| < 1e6` (`0.25`, `120000`, `0.0001`) and in
+/// exponent notation otherwise (`1e308`, `1e-300`, `5.5e-9`, `1.2e6`); `0`, `-0`, `NaN`,
+/// `inf` and `-inf` as Rust prints them. The one rule of every message of the crate.
+///
+/// ```
+/// use railvib::error::Num;
+/// assert_eq!(Num(1e308).to_string(), "1e308");
+/// assert_eq!(Num(5.5e-9).to_string(), "5.5e-9");
+/// assert_eq!(Num(0.25).to_string(), "0.25");
+/// assert_eq!(Num(120000.0).to_string(), "120000");
+/// assert_eq!(Num(1.2e6).to_string(), "1.2e6");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        let a = x.abs();
+        if !x.is_finite() || x == 0.0 || (1e-4..1e6).contains(&a) {
+            // Rust's `{}` of an f64 is the shortest round-trip decimal
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
 }
 
 /// The crate's result type.

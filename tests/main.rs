@@ -17,6 +17,8 @@ mod figures;
 mod indices;
 mod irregularity;
 mod keys;
+mod lost_digits;
+mod messages;
 mod oracle_hertz;
 mod oracle_moving;
 mod oracle_rail;

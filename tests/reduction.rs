@@ -406,7 +406,7 @@ fn patterns_in_scenarios() {
         ("[track.pattern]\nspans = 0\n", "track.pattern.spans"),
         ("[track.pattern]\nspans = 3\nspan_lengths = [0.5]\n", "track.pattern.span_lengths"),
         ("[track.pattern]\nspans = 3\n[[track.pattern.sleepers]]\nspan = 4\n", "track.pattern.sleepers"),
-        ("[track.pattern]\nspans = 3\n[[track.pattern.sleepers]]\nspan = 2\nballast_stiffness = -1.0\n", "track.pattern.ballast_stiffness"),
+        ("[track.pattern]\nspans = 3\n[[track.pattern.sleepers]]\nspan = 2\nballast_stiffness = -1.0\n", "track.pattern.sleepers.ballast_stiffness"),
         ("[track.pattern]\nspans = 3\nvoids = 1\n", "track.pattern"),
         ("[track.pattern]\nspans = 3\n[analysis]\nmodel = \"fem\"\n", "analysis.model"),
         ("[track]\nfirst_wheel_offset = 2.0\n[track.pattern]\nspans = 3\n", "track.first_wheel_offset"),

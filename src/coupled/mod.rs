@@ -35,6 +35,7 @@
 //! rail displacements at the contact points.
 
 mod coupling;
+pub mod digits;
 pub mod filon;
 mod model;
 mod plan;

@@ -81,7 +81,7 @@
 //! skipped; its path is relative to the scenario file.
 
 use crate::coupled::{CoupledModel, TrackModel};
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::irregularity::{Fra, German, IrregularitySpectrum, PaperComposite, Tabulated};
 use crate::scalar::Field;
 use crate::stats::defaults;
@@ -454,7 +454,7 @@ impl Scenario {
             } => bad(
                 section,
                 name,
-                format!("{value} is not allowed: must be {allowed}"),
+                format!("{} is not allowed: must be {allowed}", Num(value)),
             ),
             other => other,
         };
@@ -473,14 +473,18 @@ impl Scenario {
                     v.clone().try_into().map_err(|e: toml::de::Error| {
                         bad("track", "pattern", e.message().to_string())
                     })?;
-                let built = spec
-                    .build(&track)
-                    .map_err(|(key, reason)| bad("track", &format!("pattern.{key}"), reason))?;
-                Some((spec, built.length()))
+                let built = spec.build(&track).map_err(|(key, reason)| {
+                    let line = match key.strip_prefix("pattern.") {
+                        Some(k) => find_line(text, "track.pattern", k),
+                        None => find_line(text, "track", &key),
+                    };
+                    scenario_err(source, &format!("track.{key}"), reason, line)
+                })?;
+                Some((spec, built))
             }
         };
         let l = match &pattern {
-            Some((_, len)) => *len,
+            Some((_, p)) => p.length(),
             None => track.sleeper_spacing,
         };
         let first_wheel_offset = match file.track.get("first_wheel_offset") {
@@ -501,7 +505,7 @@ impl Scenario {
                 "track",
                 "first_wheel_offset",
                 format!(
-                    "{first_wheel_offset} is not allowed: must be in [0, {l}] m (the sleeper spacing, or the pattern's length)"
+                    "{} is not allowed: must be in [0, {}] m (the sleeper spacing, or the pattern's length)", Num(first_wheel_offset), Num(l)
                 ),
             ));
         }
@@ -524,7 +528,7 @@ impl Scenario {
                 speed.2,
                 format!(
                     "{} is not allowed: must be > 0 and at most 3600 km/h (1000 m/s)",
-                    speed.0
+                    Num(speed.0)
                 ),
             ));
         }
@@ -576,15 +580,17 @@ impl Scenario {
         let a = &file.analysis;
         let f_min = a.f_min_hz.unwrap_or(defaults::F_MIN_HZ);
         let f_max = a.f_max_hz.unwrap_or(defaults::F_MAX_HZ);
-        if !(f_min.is_finite() && f_min > 0.0) {
-            return Err(bad("analysis", "f_min_hz", format!("{f_min} is not allowed: must be > 0 Hz (the irregularity PSDs are singular at 0)")));
+        if !(f_min.is_finite() && f_min >= crate::track::MIN_FREQUENCY_HZ) {
+            return Err(bad("analysis", "f_min_hz", format!("{} is not allowed: must be at least 1e-6 Hz (the irregularity PSDs are singular at 0; below 1e-6 Hz, a period of 11.6 days, nothing moves and the numbers lose their digits)", Num(f_min))));
         }
         if !(f_max.is_finite() && f_max > f_min && f_max <= 1e5) {
             return Err(bad(
                 "analysis",
                 "f_max_hz",
                 format!(
-                    "{f_max} is not allowed: must be above f_min_hz = {f_min} and at most 1e5 Hz"
+                    "{} is not allowed: must be above f_min_hz = {} and at most 1e5 Hz",
+                    Num(f_max),
+                    Num(f_min)
                 ),
             ));
         }
@@ -615,7 +621,7 @@ impl Scenario {
             return Err(bad(
                 "analysis",
                 "fem_margin",
-                format!("{margin} is not allowed: must be in (0, 1e4] m"),
+                format!("{} is not allowed: must be in (0, 1e4] m", Num(margin)),
             ));
         }
         let model = match a.model.as_deref() {
@@ -635,7 +641,10 @@ impl Scenario {
             return Err(bad(
                 "analysis",
                 "grid_density",
-                format!("{grid_density} is not allowed: must be in [0.01, 100]"),
+                format!(
+                    "{} is not allowed: must be in [0.01, 100]",
+                    Num(grid_density)
+                ),
             ));
         }
         let sigma_tolerance = a
@@ -645,7 +654,10 @@ impl Scenario {
             return Err(bad(
                 "analysis",
                 "sigma_tolerance",
-                format!("{sigma_tolerance:e} is not allowed: must be in [1e-10, 1e-2]"),
+                format!(
+                    "{} is not allowed: must be in [1e-10, 1e-2]",
+                    Num(sigma_tolerance)
+                ),
             ));
         }
         let mut bands = Vec::new();
@@ -663,8 +675,8 @@ impl Scenario {
                     "analysis",
                     "bands",
                     format!(
-                        "[{}, {}] Hz reaches outside the analysis band [{f_min}, {f_max}] Hz (f_min_hz, f_max_hz): its sigma would be labelled with a band it was not integrated over",
-                        b[0], b[1]
+                        "[{}, {}] Hz reaches outside the analysis band [{}, {}] Hz (f_min_hz, f_max_hz): its sigma would be labelled with a band it was not integrated over",
+                        Num(b[0]), Num(b[1]), Num(f_min), Num(f_max)
                     ),
                 ));
             }
@@ -689,11 +701,12 @@ impl Scenario {
             return Err(bad(
                 "analysis",
                 "receptance_at",
-                format!("{x} is not allowed: positions must be finite and within 1e6 sleeper spacings of x = 0 (m)"),
+                format!("{} is not allowed: positions must be finite and within 1e6 sleeper spacings of x = 0 (m)", Num(*x)),
             ));
         }
         // on a pattern, positions are pattern coordinates (as `first_wheel_offset`): [0, L]
-        if let Some((_, len)) = &pattern {
+        if let Some((_, p)) = &pattern {
+            let len = &p.length();
             if let Some(x) = receptance_at
                 .iter()
                 .find(|x| !(x.is_finite() && (0.0..=*len).contains(*x)))
@@ -701,7 +714,7 @@ impl Scenario {
                 return Err(bad(
                     "analysis",
                     "receptance_at",
-                    format!("{x} is not allowed with a [track.pattern]: positions are pattern coordinates, in [0, {len}] m (the pattern's length; x = 0 is the sleeper at the right end of its last span)"),
+                    format!("{} is not allowed with a [track.pattern]: positions are pattern coordinates, in [0, {}] m (the pattern's length; x = 0 is the sleeper at the right end of its last span)", Num(*x), Num(*len)),
                 ));
             }
         }
@@ -753,11 +766,58 @@ impl Scenario {
             } => bad(
                 "vehicle",
                 name,
-                format!("{value} is not allowed for this vehicle on this track: must be {allowed}"),
+                format!(
+                    "{} is not allowed for this vehicle on this track: must be {allowed}",
+                    Num(value)
+                ),
             ),
             other => other,
         })?;
+        scenario
+            .refuse_lost_digits::<crate::scalar::c64>()
+            .map_err(|e| match e {
+                Error::Scenario { key, reason, .. } => {
+                    let (sec, name) = key.split_once('.').unwrap_or(("vehicle", "-"));
+                    bad(sec, name, reason)
+                }
+                other => other,
+            })?;
         Ok(scenario)
+    }
+
+    /// Refuses a vehicle or track (the scenario's, and with a pattern each of its spans; no
+    /// track with `model = "rigid"`) whose solve in the scalar type `A` would lose its digits
+    /// on the band (see [`crate::coupled::digits`]).
+    ///
+    /// # Errors
+    /// [`Error::Scenario`] naming the key furthest in decades from its default among those the
+    /// measure depends on, its value, the measure and the frequency.
+    pub fn refuse_lost_digits<A: Field>(&self) -> Result<()> {
+        let a = &self.analysis;
+        let mut tracks = Vec::new();
+        if a.model != TrackModel::Rigid {
+            tracks.push(self.track);
+            if let Some(p) = self
+                .pattern
+                .as_ref()
+                .and_then(|s| s.build(&self.track).ok())
+            {
+                tracks.extend_from_slice(p.spans());
+            }
+        }
+        use crate::coupled::digits::{check_track, check_vehicle};
+        check_vehicle::<A>(&self.vehicle, a.f_min_hz, a.f_max_hz)
+            .and_then(|()| {
+                tracks
+                    .iter()
+                    .try_for_each(|t| check_track::<A>(t, a.f_min_hz, a.f_max_hz))
+            })
+            .map_err(|l| Error::Scenario {
+                file: self.source.clone(),
+                key: format!("{}.{}", l.section, l.key),
+                reason: l.reason(),
+                line: None,
+            })
     }
 
     /// Warnings about the scenario: the band reaching wavelengths outside the spectrum's range
@@ -832,11 +892,27 @@ impl Scenario {
                         return Err(scenario_err(
                             &self.source,
                             key,
-                            format!("{value} is not allowed: must be a whole number"),
+                            format!("{} is not allowed: must be a whole number", Num(value)),
                             None,
                         ));
                     }
                     toml::Value::Integer(value as i64)
+                }
+                Some(other @ (toml::Value::String(_) | toml::Value::Boolean(_) | toml::Value::Array(_) | toml::Value::Table(_) | toml::Value::Datetime(_))) => {
+                    return Err(scenario_err(
+                        &self.source,
+                        key,
+                        format!(
+                            "takes {} (here {other}), not a number: --set gives numbers only; write it in the scenario file",
+                            match other {
+                                toml::Value::String(_) => "a string",
+                                toml::Value::Boolean(_) => "true or false",
+                                toml::Value::Array(_) => "a list",
+                                _ => "a table",
+                            }
+                        ),
+                        None,
+                    ))
                 }
                 _ => toml::Value::Float(value),
             };
@@ -1031,12 +1107,14 @@ impl Scenario {
                 .build(&self.track)
                 .map_err(|(key, reason)| Error::Scenario {
                     file: self.source.clone(),
-                    key: format!("track.pattern.{key}"),
+                    key: format!("track.{key}"),
                     reason,
                     line: None,
                 })?;
+            self.refuse_lost_digits::<A>()?;
             return CoupledModel::on_pattern(&self.vehicle, &pattern, self.first_wheel_offset);
         }
+        self.refuse_lost_digits::<A>()?;
         CoupledModel::new(&self.vehicle, &self.track, self.first_wheel_offset)?
             .with_track_model(self.analysis.model)
     }

@@ -103,6 +103,24 @@ impl Sweep {
     pub fn new(base: &Scenario, sets: &[String]) -> Result<Self> {
         let mut axes: Vec<(String, Vec<f64>)> = Vec::new();
         for s in sets {
+            Self::push_axis(&mut axes, s).map_err(|e| match e {
+                Error::Scenario {
+                    key, reason, line, ..
+                } => Error::Scenario {
+                    file: format!("--set {s}"),
+                    key,
+                    reason,
+                    line,
+                },
+                other => other,
+            })?;
+        }
+        Self::from_axes(base, axes, sets)
+    }
+
+    /// Parses the `--set` argument `s` onto `axes`.
+    fn push_axis(axes: &mut Vec<(String, Vec<f64>)>, s: &str) -> Result<()> {
+        {
             let (k, v) = s.split_once('=').ok_or_else(|| {
                 set_err(s, "expected KEY=SPEC, e.g. excitation.speed_kmh=80:250:10")
             })?;
@@ -124,6 +142,12 @@ impl Sweep {
             }
             axes.push((key.to_string(), parse_values(key, v)?));
         }
+        Ok(())
+    }
+
+    /// The sweep of `axes` on `base`, every case validated (`sets`: the arguments, for
+    /// messages).
+    fn from_axes(base: &Scenario, axes: Vec<(String, Vec<f64>)>, sets: &[String]) -> Result<Self> {
         let total = axes
             .iter()
             .try_fold(1usize, |n, (_, v)| n.checked_mul(v.len()))
@@ -140,22 +164,60 @@ impl Sweep {
             len: total,
         };
         for i in 0..total {
-            let (_, case) = sweep.case(i)?;
-            // a key of the file or of --set that a sweep's rows do not depend on
-            case.refuse_unused(super::Command::Sweep)
-                .map_err(|e| match e {
-                    Error::Scenario {
-                        key, reason, line, ..
-                    } if sweep.axes.iter().any(|(a, _)| *a == key) => Error::Scenario {
-                        file: "--set".into(),
-                        key,
-                        reason,
-                        line,
-                    },
-                    other => other,
-                })?;
+            sweep
+                .case(i)
+                // a key of the file or of --set that a sweep's rows do not depend on
+                .and_then(|(_, case)| case.refuse_unused(super::Command::Sweep))
+                .map_err(|e| sweep.blame(i, sets, e))?;
         }
         Ok(sweep)
+    }
+
+    /// The error `e` of case `index`, blamed on the `--set` argument of its key when the key
+    /// is an axis (the base file otherwise), the case named in the reason: its index and
+    /// axis values.
+    fn blame(&self, index: usize, sets: &[String], e: Error) -> Error {
+        let Error::Scenario {
+            file,
+            key,
+            reason,
+            line,
+        } = e
+        else {
+            return e;
+        };
+        let mut rest = index;
+        let mut values = vec![0.0; self.axes.len()];
+        for (k, (_, vals)) in self.axes.iter().enumerate().rev() {
+            values[k] = vals[rest % vals.len()];
+            rest /= vals.len();
+        }
+        let at: Vec<String> = self
+            .axes
+            .iter()
+            .zip(&values)
+            .map(|((k, _), v)| format!("{k} = {}", crate::error::Num(*v)))
+            .collect();
+        let arg = self.axes.iter().position(|(a, _)| *a == key).and_then(|k| {
+            sets.iter().find(|s| {
+                s.split_once('=')
+                    .is_some_and(|(a, _)| a.trim() == self.axes[k].0)
+            })
+        });
+        match arg {
+            Some(arg) => Error::Scenario {
+                file: format!("--set {arg}"),
+                key,
+                reason: format!("case {index} ({}): {reason}", at.join(", ")),
+                line: None,
+            },
+            None => Error::Scenario {
+                file,
+                key,
+                reason: format!("case {index} ({}): {reason}", at.join(", ")),
+                line,
+            },
+        }
     }
 
     /// The number of cases.

@@ -26,7 +26,7 @@ impl Scenario {
                     .build(&self.track)
                     .map_err(|(key, reason)| Error::Scenario {
                         file: self.source.clone(),
-                        key: format!("track.pattern.{key}"),
+                        key: format!("track.{key}"),
                         reason,
                         line: None,
                     })?;

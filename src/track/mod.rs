@@ -88,6 +88,14 @@ pub enum Damping {
 /// rail bending far beyond the 5 kHz the envelope covers; finer only costs time).
 pub const MAX_ELEMENTS_PER_SPAN: usize = 64;
 
+/// The lowest frequency an analysis takes, Hz (`f_min_hz`, `damping_reference_hz`): a period
+/// of 11.6 days, far below any vehicle–track dynamics; the bound keeps `ω²` and the
+/// wavenumbers normal numbers (an `f_min_hz` of 1e-320 Hz is subnormal and has lost its digits).
+pub const MIN_FREQUENCY_HZ: f64 = 1e-6;
+
+/// The highest frequency an analysis takes, Hz (`f_max_hz`, `damping_reference_hz`).
+pub const MAX_FREQUENCY_HZ: f64 = 1e5;
+
 /// Track parameters (the paper's Table 2), SI units.
 ///
 /// | field | symbol | unit | default | source |
@@ -203,6 +211,13 @@ impl TrackParams {
         positive("sleeper_spacing", self.sleeper_spacing)?;
         crate::error::loss_angle("loss_angle", self.loss_angle)?;
         positive("damping_reference_hz", self.damping_reference_hz)?;
+        if !(MIN_FREQUENCY_HZ..=MAX_FREQUENCY_HZ).contains(&self.damping_reference_hz) {
+            return Err(Error::InvalidParameter {
+                name: "damping_reference_hz",
+                value: self.damping_reference_hz,
+                allowed: "in [1e-6, 1e5] Hz (the frequencies an analysis can take)",
+            });
+        }
         if self.elements_per_span == 0 || self.elements_per_span > MAX_ELEMENTS_PER_SPAN {
             return Err(Error::InvalidParameter {
                 name: "elements_per_span",
@@ -227,30 +242,66 @@ impl TrackParams {
     /// `k_b + k_f` of the cell's stiffness must be finite too (`l_e = l / elements_per_span`).
     fn representable(&self) -> Result<()> {
         let le = self.sleeper_spacing / self.elements_per_span as f64;
+        let d = Self::default();
+        // of the two keys a derived value combines, the one furthest in decades from its
+        // default is named (crate::coupled::digits)
+        let blame = |a: (&'static str, f64, f64), b: (&'static str, f64, f64)| {
+            crate::coupled::digits::furthest(&[a, b])
+        };
+        let ei = (
+            "rail_bending_stiffness",
+            self.rail_bending_stiffness,
+            d.rail_bending_stiffness,
+        );
+        let mr = (
+            "rail_mass_per_length",
+            self.rail_mass_per_length,
+            d.rail_mass_per_length,
+        );
+        let l = ("sleeper_spacing", self.sleeper_spacing, d.sleeper_spacing);
+        let kp = (
+            "railpad_stiffness",
+            self.railpad_stiffness,
+            d.railpad_stiffness,
+        );
+        let kb = (
+            "ballast_stiffness",
+            self.ballast_stiffness,
+            d.ballast_stiffness,
+        );
+        let kf = (
+            "subgrade_stiffness",
+            self.subgrade_stiffness,
+            d.subgrade_stiffness,
+        );
+        let (n_ei, v_ei) = blame(ei, l);
+        let (n_mr, v_mr) = blame(mr, l);
+        let (n_kp, v_kp) = blame(kp, kb);
+        let (n_kf, v_kf) = blame(kf, kb);
         let checks = [
             (
-                "rail_bending_stiffness",
-                self.rail_bending_stiffness,
+                n_ei,
+                v_ei,
                 12.0 * self.rail_bending_stiffness / le.powi(3),
-                "finite, > 0 and such that 12 EI / l_e^3 is finite (l_e = l / elements_per_span)",
+                "finite, > 0 and such that 12 EI / l_e^3 is finite (l_e = l / elements_per_span; of EI and l, the one furthest in decades from its default is named)",
             ),
             (
-                "rail_mass_per_length",
-                self.rail_mass_per_length,
+                n_mr,
+                v_mr,
                 156.0 * self.rail_mass_per_length * le.max(le.powi(3)),
-                "finite, > 0 and such that the element masses m_r l_e and m_r l_e^3 are finite",
+                "finite, > 0 and such that the element masses m_r l_e and m_r l_e^3 are finite (of m_r and l, the one furthest in decades from its default is named)",
             ),
             (
-                "railpad_stiffness",
-                self.railpad_stiffness,
+                n_kp,
+                v_kp,
                 self.railpad_stiffness + self.ballast_stiffness,
-                "finite, > 0 and such that k_p + k_b is finite",
+                "finite, > 0 and such that k_p + k_b is finite (of the two, the one furthest in decades from its default is named)",
             ),
             (
-                "subgrade_stiffness",
-                self.subgrade_stiffness,
+                n_kf,
+                v_kf,
                 self.ballast_stiffness + self.subgrade_stiffness,
-                "finite, > 0 and such that k_b + k_f is finite",
+                "finite, > 0 and such that k_b + k_f is finite (of the two, the one furthest in decades from its default is named)",
             ),
             (
                 "damping_reference_hz",

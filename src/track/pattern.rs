@@ -244,12 +244,15 @@ impl PatternSpec {
     /// The pattern of this spec on the track `base`.
     ///
     /// # Errors
-    /// `(key, reason)` for a bad span count, length list or override (the key inside
-    /// `[track.pattern]`); a span's own error as `(field, reason)`.
+    /// `(key, reason)`, the key inside `[track]`: `pattern.spans`, `pattern.span_lengths` or
+    /// `pattern.sleepers` for a bad span count, length list or override (a span's own
+    /// error from a length is `pattern.span_lengths`, from an override
+    /// `pattern.sleepers.<field>`), the track's own key otherwise (`rail_element`, or
+    /// a field whose value makes a span impossible).
     pub fn build(&self, base: &TrackParams) -> std::result::Result<Pattern, (String, String)> {
         if !(1..=MAX_PATTERN_SPANS).contains(&self.spans) {
             return Err((
-                "spans".into(),
+                "pattern.spans".into(),
                 format!(
                     "{} is not allowed: must be in 1..={MAX_PATTERN_SPANS}",
                     self.spans
@@ -258,7 +261,7 @@ impl PatternSpec {
         }
         if !self.span_lengths.is_empty() && self.span_lengths.len() != self.spans {
             return Err((
-                "span_lengths".into(),
+                "pattern.span_lengths".into(),
                 format!(
                     "{} lengths for {} spans: give one per span, or none",
                     self.span_lengths.len(),
@@ -273,7 +276,7 @@ impl PatternSpec {
         for o in &self.sleepers {
             if !(1..=self.spans).contains(&o.span) {
                 return Err((
-                    "sleepers".into(),
+                    "pattern.sleepers".into(),
                     format!(
                         "span = {} is not allowed: must be in 1..={}",
                         o.span, self.spans
@@ -292,16 +295,48 @@ impl PatternSpec {
             set(&mut s.sleeper_mass, o.sleeper_mass);
             set(&mut s.ballast_mass, o.ballast_mass);
         }
+        // the key inside [track] to blame: a span's length is `span_lengths`, a sleeper's
+        // override `sleepers`; any other field is the track's own
+        let overridden = |name: &str| {
+            self.sleepers.iter().any(|o| {
+                let given = match name {
+                    "railpad_stiffness" => o.railpad_stiffness,
+                    "ballast_stiffness" => o.ballast_stiffness,
+                    "subgrade_stiffness" => o.subgrade_stiffness,
+                    "sleeper_mass" => o.sleeper_mass,
+                    "ballast_mass" => o.ballast_mass,
+                    _ => None,
+                };
+                given.is_some()
+            })
+        };
         Pattern::new(spans).map_err(|e| match e {
             Error::InvalidParameter {
                 name,
                 value,
                 allowed,
-            } => (
-                name.to_string(),
-                format!("{value} is not allowed in the pattern: {allowed}"),
-            ),
-            other => ("spans".into(), other.to_string()),
+            } => {
+                let key = match name {
+                    "sleeper_spacing" if !self.span_lengths.is_empty() => {
+                        "pattern.span_lengths".to_string()
+                    }
+                    n if overridden(n) => format!("pattern.sleepers.{n}"),
+                    n => n.to_string(),
+                };
+                (
+                    key,
+                    format!(
+                        "{} is not allowed in the pattern ({name} of a span): must be {allowed}",
+                        crate::error::Num(value)
+                    ),
+                )
+            }
+            Error::InvalidInput {
+                name: "rail_element",
+                reason,
+            } => ("rail_element".into(), reason),
+            Error::InvalidInput { reason, .. } => ("pattern.spans".into(), reason),
+            other => ("pattern.spans".into(), other.to_string()),
         })
     }
 }

@@ -176,6 +176,20 @@ impl VehicleParams {
                 allowed: "such that the vehicle's length 2 (l_c + l_t) is finite",
             });
         }
+        if !self.static_wheel_load().is_finite() {
+            let d = Self::default();
+            let (name, value) = crate::coupled::digits::furthest(&[
+                ("car_body_mass", self.car_body_mass, d.car_body_mass),
+                ("bogie_mass", self.bogie_mass, d.bogie_mass),
+                ("wheelset_mass", self.wheelset_mass, d.wheelset_mass),
+                ("gravity", self.gravity, d.gravity),
+            ]);
+            return Err(Error::InvalidParameter {
+                name,
+                value,
+                allowed: "such that the static wheel load P0 = (M_c + 2 M_t + 4 M_w) g / 8 is finite (of the masses and gravity, the one furthest in decades from its default is named)",
+            });
+        }
         let kh = self.contact_stiffness();
         if !(kh.is_finite() && kh > 0.0) {
             return Err(Error::InvalidParameter {
