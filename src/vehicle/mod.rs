@@ -19,9 +19,35 @@
 //! `P_0 = (M_c + 2 M_t + 4 M_w) g / 8` the static load of one wheel on one rail (docs/conventions.md:
 //! √(k_h/M_w)/2π ≈ 201 Hz, the paper's check).
 //!
+//! # Vehicles as data
+//! [`LinearVehicle`] is any linear vertical vehicle: symmetric `M`, `C`, `K` of any size, its
+//! wheel contacts (the dof each contact spring acts on, where the wheel is, which rail), its
+//! named outputs and its static wheel loads, validated once (module [`linear`]:
+//! [`LinearVehicle::new`]). [`layouts`] builds the paper's vehicle, a two-axle wagon, a vehicle
+//! on three-axle bogies and trains from parameters; [`spec`] reads one from TOML (features
+//! `serde`, `study`). Its first path is the rigid track with `W` lagged coherent inputs
+//! ([`LinearVehicle::rigid_track_transfer`], [`LinearVehicle::rigid_track_psd`]):
+//! ```text
+//!   (K + iω C − ω² M + E K_h Eᵀ) u = E K_h r,   r_j = r(t − d_j / V)
+//! ```
+//! The 10-dof [`Vehicle`] below is what the symplectic, FEM, quadrature and time-domain paths
+//! still use.
+//!
 //! With the default parameters and the wheelsets held fixed, the body's undamped bounce and
 //! pitch frequencies are 0.929 Hz and 1.020 Hz (the test `body_modes`; by hand, neglecting the
 //! bogie masses, 0.935 Hz and 1.028 Hz).
+
+pub mod layouts;
+pub mod linear;
+pub mod rigid;
+#[cfg(feature = "serde")]
+pub mod spec;
+
+pub use linear::{
+    psd_tolerance, BodyEnds, Combination, Contact, LinearVehicle, Output, OutputKind, Quantity,
+    Rail, StaticLoads, RIGID_TRANSLATION_TOL, SYMMETRY_TOL,
+};
+pub use rigid::RigidTransfer;
 
 use crate::error::{positive, Error, Result};
 use crate::scalar::{re, Field};
@@ -174,6 +200,20 @@ impl VehicleParams {
                 name: "half_bogie_spacing",
                 value: self.half_bogie_spacing,
                 allowed: "such that the vehicle's length 2 (l_c + l_t) is finite",
+            });
+        }
+        if !self.static_wheel_load().is_finite() {
+            let d = Self::default();
+            let (name, value) = crate::coupled::digits::furthest(&[
+                ("car_body_mass", self.car_body_mass, d.car_body_mass),
+                ("bogie_mass", self.bogie_mass, d.bogie_mass),
+                ("wheelset_mass", self.wheelset_mass, d.wheelset_mass),
+                ("gravity", self.gravity, d.gravity),
+            ]);
+            return Err(Error::InvalidParameter {
+                name,
+                value,
+                allowed: "such that the static wheel load P0 = (M_c + 2 M_t + 4 M_w) g / 8 is finite (of the masses and gravity, the one furthest in decades from its default is named)",
             });
         }
         let kh = self.contact_stiffness();
