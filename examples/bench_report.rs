@@ -1,7 +1,11 @@
 //! Measures the per-frequency costs of every formulation on this machine in one run and prints a
 //! table with the ratios the paper's method is about (FEM / symplectic, direct H*SHᵀ / PEM,
 //! serial / parallel) and how the cost grows with elements per span and FEM margin.
-//! `--quick` makes a hundredth of the repetitions (a smoke test). With `--json` the standard
+//! `--quick` makes a hundredth of the repetitions (a smoke test). `--budget` instead prints,
+//! for a spread of scenarios (`run` on each track model, patterns, 64 elements per span, FEM
+//! margins; `track`; `simulate` with fixed and moving contact points and Hertz contact), the
+//! estimate of `railvib::study::budget` beside the measured serial seconds and their ratio, and
+//! exits with status 1 when a ratio is outside [0.5, 2]. With `--json` the standard
 //! output is exactly one JSON object:
 //! `{"per_frequency_us": {"symplectic_receptance": …, "symplectic_one_load_case": …,
 //!   "symplectic_receptance_general": …, "symplectic_26x26": …, "fem_banded_20m": …,
@@ -85,7 +89,115 @@ fn secs(f: impl FnOnce()) -> f64 {
     t.elapsed().as_secs_f64()
 }
 
+/// CPU seconds this process has used (`/proc/self/stat`'s user and system times, in the
+/// kernel's clock ticks of 10 ms): one-core seconds whatever else the machine runs.
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // the fields after the command name's closing parenthesis; utime and stime are 14 and 15
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .skip(11)
+        .take(2)
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    f.iter().sum::<f64>() / 100.0
+}
+
+/// `--budget`: each scenario's estimate (`study::budget`) beside its measured one-core
+/// seconds (serial; CPU time, so that other work on the machine does not count), and their
+/// ratio; exits with status 1 when a ratio falls outside [0.5, 2].
+fn budget_report() {
+    use railvib::study::Scenario;
+    enum Cmd {
+        Run,
+        Track,
+        Simulate,
+    }
+    let viscous = "[track]\ndamping = \"viscous\"\n";
+    let fixed = |extra: &str, f_max: f64, dur: f64| {
+        format!("{viscous}{extra}[analysis]\nf_min_hz = 2.0\nf_max_hz = {f_max}\n[simulation]\nduration_s = {dur}\nwarm_up_s = 0.5\nsamples = 1\n")
+    };
+    let moving = |len: f64, contact: &str, dur: f64| {
+        format!("{viscous}[analysis]\nf_min_hz = 2.0\nf_max_hz = 200.0\n[simulation]\nmode = \"moving\"\ncontact = \"{contact}\"\ntrack_length_m = {len}\nduration_s = {dur}\nwarm_up_s = 0.5\nsamples = 1\n")
+    };
+    let positions: Vec<String> = (0..100)
+        .map(|i| format!("{:.3}", 0.006 * i as f64))
+        .collect();
+    let at = format!("receptance_at = [{}]\n", positions.join(", "));
+    let cases: Vec<(&str, Cmd, String)> = vec![
+        ("run: the paper's case", Cmd::Run, String::new()),
+        ("run: rigid track", Cmd::Run, "[analysis]\nmodel = \"rigid\"\n".into()),
+        ("run: 8 elements per span", Cmd::Run, "[track]\nelements_per_span = 8\n".into()),
+        ("run: 64 elements per span, 2-100 Hz", Cmd::Run, "[track]\nelements_per_span = 64\n[analysis]\nf_min_hz = 2.0\nf_max_hz = 100.0\npoints = 200\n".into()),
+        ("run: FEM, 20 m margins, 2-200 Hz", Cmd::Run, "[analysis]\nmodel = \"fem\"\nfem_margin = 20.0\nf_min_hz = 2.0\nf_max_hz = 200.0\npoints = 200\n".into()),
+        ("run: FEM, 100 m margins, 2-100 Hz", Cmd::Run, "[analysis]\nmodel = \"fem\"\nfem_margin = 100.0\nf_min_hz = 2.0\nf_max_hz = 100.0\npoints = 200\n".into()),
+        ("run: a pattern of 10 spans", Cmd::Run, "[track.pattern]\nspans = 10\n".into()),
+        ("run: a pattern of 42 spans, 2-100 Hz", Cmd::Run, "[track.pattern]\nspans = 42\n[analysis]\nf_min_hz = 2.0\nf_max_hz = 100.0\npoints = 200\n".into()),
+        ("track: 1000 points", Cmd::Track, "[analysis]\npoints = 1000\n".into()),
+        ("track: 1000 points, 100 positions", Cmd::Track, format!("[analysis]\npoints = 1000\n{at}")),
+        ("track: Timoshenko, 32 elements, 100 positions", Cmd::Track, format!("[track]\nrail_model = \"timoshenko\"\nelements_per_span = 32\n[analysis]\nf_min_hz = 2.0\nf_max_hz = 100.0\npoints = 500\n{at}")),
+        ("track: a pattern of 10 spans", Cmd::Track, "[track.pattern]\nspans = 10\n[analysis]\npoints = 1000\n".into()),
+        ("simulate: fixed contact, 1000 Hz, 4 s", Cmd::Simulate, fixed("", 1000.0, 4.0)),
+        ("simulate: fixed contact, 8 elements, 1000 Hz, 1 s", Cmd::Simulate, fixed("elements_per_span = 8\n", 1000.0, 1.0)),
+        ("simulate: Hertz at fixed points, 1000 Hz, 2 s", Cmd::Simulate, fixed("", 1000.0, 2.0).replace("samples = 1", "samples = 1\ncontact = \"hertz\"")),
+        ("simulate: moving, just enough track, 4 s", Cmd::Simulate, moving(0.0, "linear", 4.0)),
+        ("simulate: moving, 500 m, 1 s", Cmd::Simulate, moving(500.0, "linear", 1.0)),
+        ("simulate: moving, 2000 m, 0.2 s", Cmd::Simulate, moving(2000.0, "linear", 0.2)),
+        ("simulate: moving Hertz, 500 m, 1 s", Cmd::Simulate, moving(500.0, "hertz", 1.0)),
+    ];
+    let only: Option<String> = std::env::args().skip_while(|a| a != "--budget").nth(1);
+    let mut bad = 0;
+    println!("| scenario | estimated s | measured s | ratio |\n|---|---|---|---|");
+    for (name, cmd, text) in cases {
+        if only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
+            continue;
+        }
+        let sc = common::or_fail(Scenario::from_toml_str(
+            &text,
+            "budget.toml",
+            std::path::Path::new("."),
+        ));
+        let estimate = match cmd {
+            Cmd::Run => common::or_fail(sc.work()).seconds(),
+            Cmd::Track => common::or_fail(sc.track_work()).seconds(),
+            Cmd::Simulate => sc.simulate_work().seconds(),
+        };
+        let measured = {
+            let start = cpu_seconds();
+            match cmd {
+                Cmd::Run => {
+                    black_box(common::or_fail(sc.run::<railvib::c64>(false, &|_, _| {})));
+                }
+                Cmd::Track => {
+                    black_box(common::or_fail(sc.track_tables::<railvib::c64>()));
+                }
+                Cmd::Simulate => {
+                    black_box(common::or_fail(sc.simulate(false, &|_, _| {})));
+                }
+            }
+            cpu_seconds() - start
+        };
+        let ratio = estimate / measured;
+        let flag = if (0.5..=2.0).contains(&ratio) {
+            ""
+        } else {
+            bad += 1;
+            " (outside [0.5, 2])"
+        };
+        println!("| {name} | {estimate:.3} | {measured:.3} | {ratio:.2}{flag} |");
+    }
+    if bad > 0 {
+        eprintln!("error: {bad} estimates outside [0.5, 2] of the measured time");
+        std::process::exit(1);
+    }
+}
+
 fn main() {
+    if std::env::args().any(|a| a == "--budget") {
+        railvib::single_threaded_blas();
+        return budget_report();
+    }
     let args = common::args();
     // --quick: a hundredth of the repetitions (a smoke test; the timings are noisy)
     let reps = |n: usize| if args.quick { (n / 100).max(1) } else { n };

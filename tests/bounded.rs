@@ -455,3 +455,221 @@ fn resume_gives_the_bytes_of_an_uninterrupted_sweep() {
     }
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// The key and reason of a scenario refused by `railvib simulate`'s budget (pure arithmetic:
+/// nothing is built), or `None` when it is within the budget.
+fn simulate_refusal(text: &str) -> Option<(String, String)> {
+    let sc = parse(text).unwrap();
+    match sc.check_simulate_budget() {
+        Ok(()) => None,
+        Err(Error::Scenario { key, reason, .. }) => Some((key, reason)),
+        Err(e) => panic!("{text}: {e}"),
+    }
+}
+
+/// The estimate `about X s` of a budget message, which must exceed the budget it is compared
+/// with (enough digits that the two differ).
+fn estimate_in(reason: &str) -> f64 {
+    let after = reason
+        .split("about ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("{reason}"));
+    after
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap_or_else(|_| panic!("{reason}"))
+}
+
+const VISCOUS: &str = "[track]\ndamping = \"viscous\"\n";
+
+/// The issue's time-domain cases, each refused by the key whose value makes it impossible
+/// (with the estimate, what to lower, and no internal names), or bounded: estimated within the
+/// budget and with at most `MAX_SAMPLE_STEPS` steps a sample (what a sample holds).
+#[test]
+fn the_time_domain_is_refused_by_the_key_that_drives_it() {
+    use railvib::study::budget::{MAX_SAMPLE_STEPS, SIMULATE_BUDGET_S};
+    let moving = |len: &str, extra: &str| {
+        format!("{VISCOUS}[analysis]\nf_min_hz = 2.0\nf_max_hz = 200.0\n[simulation]\nmode = \"moving\"\ntrack_length_m = {len}\nduration_s = 1.0\nsamples = 1\n{extra}")
+    };
+    for (text, key) in [
+        (moving("20000.0", ""), "simulation.track_length_m"),
+        (
+            format!("{VISCOUS}[simulation]\nduration_s = 1000.0\nsamples = 1\n"),
+            "simulation.duration_s",
+        ),
+        (
+            format!("{VISCOUS}[simulation]\nduration_s = 380.0\nsamples = 8\n"),
+            "simulation.duration_s",
+        ),
+        (
+            format!("{VISCOUS}[simulation]\nduration_s = 1e308\n"),
+            "simulation.duration_s",
+        ),
+        (
+            format!("{VISCOUS}[simulation]\nduration_s = 3000.0\n"),
+            "simulation.duration_s",
+        ),
+        (
+            format!("{VISCOUS}[simulation]\ntime_step_s = 1e-300\n"),
+            "simulation.time_step_s",
+        ),
+        (
+            format!("{VISCOUS}[simulation]\nwarm_up_s = 1e6\nsamples = 1\n"),
+            "simulation.warm_up_s",
+        ),
+        (
+            format!("{VISCOUS}[simulation]\nduration_s = 60.0\nsamples = 100\n"),
+            "simulation.samples",
+        ),
+        (
+            format!("{VISCOUS}[analysis]\nf_max_hz = 1e5\n[simulation]\nduration_s = 1.0\nsamples = 1\n"),
+            "analysis.f_max_hz",
+        ),
+    ] {
+        let (k, reason) = simulate_refusal(&text).unwrap_or_else(|| panic!("{text} accepted"));
+        assert_eq!(k, key, "{text}: {reason}");
+        assert!(reason.contains("lower") || reason.contains("raise"), "{reason}");
+        assert!(!reason.contains("length ="), "{reason}");
+        if reason.contains("budget") {
+            assert!(estimate_in(&reason) > SIMULATE_BUDGET_S, "{reason}");
+        } else {
+            assert!(reason.contains("steps per sample"), "{reason}");
+        }
+        // and simulate itself refuses it the same way, before building anything
+        let sc = parse(&text).unwrap();
+        match sc.simulate(false, &|_, _| {}) {
+            Err(Error::Scenario { key: k, .. }) => assert_eq!(k, key),
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    // bounded: the 2000 m moving track of the issue (85 s wall, 42 CPU-s, at 0.5 % of the old
+    // step cap) is estimated within the budget; so are Hertz at moving points with the
+    // defaults and a fixed-contact sample at the per-sample cap
+    for text in [
+        moving("2000.0", ""),
+        format!("{VISCOUS}[simulation]\nmode = \"moving\"\ncontact = \"hertz\"\nsamples = 2\n"),
+        format!("{VISCOUS}[simulation]\nduration_s = 100.0\nsamples = 1\n"),
+    ] {
+        assert_eq!(simulate_refusal(&text), None, "{text}");
+        let w = parse(&text).unwrap().simulate_work();
+        assert!(w.seconds() <= SIMULATE_BUDGET_S, "{text}: {w:?}");
+        assert!(w.steps_per_sample <= MAX_SAMPLE_STEPS, "{text}: {w:?}");
+    }
+}
+
+/// The paper's Monte Carlo case (8 samples of 60 s after 1.5 s resolving 1000 Hz, fixed
+/// contact) and the README's simulate examples are accepted by the budget; the paper's case
+/// is estimated within it with room (above half the budget, so that a model of the step's
+/// cost cut in half would show here).
+#[test]
+fn the_papers_monte_carlo_case_stays_accepted() {
+    use railvib::study::budget::SIMULATE_BUDGET_S;
+    let paper = format!("{VISCOUS}[simulation]\nduration_s = 60.0\nwarm_up_s = 1.5\nsamples = 8\n");
+    assert_eq!(simulate_refusal(&paper), None);
+    let w = parse(&paper).unwrap().simulate_work();
+    assert!(
+        w.seconds() > 0.5 * SIMULATE_BUDGET_S && w.seconds() <= SIMULATE_BUDGET_S,
+        "{w:?}: {} s",
+        w.seconds()
+    );
+    for text in [
+        format!("{VISCOUS}[analysis]\nf_max_hz = 100.0\n[simulation]\nsamples = 1\n"),
+        format!("{VISCOUS}[analysis]\nf_min_hz = 5.0\nf_max_hz = 100.0\n[simulation]\nmode = \"moving\"\ncontact = \"hertz\"\nduration_s = 1.0\nwarm_up_s = 0.5\nsamples = 1\n"),
+        format!("{VISCOUS}[simulation]\n"),
+    ] {
+        assert_eq!(simulate_refusal(&text), None, "{text}");
+    }
+}
+
+/// `railvib track` under the same limits: 10 000 points at 100 positions (a 50 MB
+/// `receptance.csv`) refused naming `analysis.receptance_at`; a pattern's default positions
+/// (two per span) naming `track.pattern.spans`; work beyond the budget naming its key; the
+/// estimate in the message above the budget. Refused before anything is solved.
+#[test]
+fn track_is_refused_beyond_its_budget_and_output_size() {
+    use railvib::study::budget::{MAX_OUTPUT_BYTES, WORK_BUDGET_S};
+    let positions: Vec<String> = (0..100)
+        .map(|i| format!("{:.3}", 0.006 * i as f64))
+        .collect();
+    let at = format!("receptance_at = [{}]\n", positions.join(", "));
+    let refusal = |text: &str| -> Option<(String, String)> {
+        let sc = parse(text).unwrap();
+        match sc.track_tables::<c64>() {
+            Ok(_) => None,
+            Err(Error::Scenario { key, reason, .. }) => Some((key, reason)),
+            Err(e) => panic!("{text}: {e}"),
+        }
+    };
+    let big = format!("[analysis]\npoints = 10000\n{at}");
+    let (k, reason) = refusal(&big).unwrap();
+    assert_eq!(k, "analysis.receptance_at", "{reason}");
+    assert!(reason.contains("MB"), "{reason}");
+    let w = parse(&big).unwrap().track_work().unwrap();
+    assert!(w.receptance_bytes() > MAX_OUTPUT_BYTES, "{w:?}");
+    // 2000 points at 100 positions: 10 MB would not fit either; 1000 do
+    let fits = parse(&format!("[analysis]\npoints = 1000\n{at}")).unwrap();
+    assert!(fits.check_track_budget().is_ok());
+    assert!(fits.track_work().unwrap().receptance_bytes() <= MAX_OUTPUT_BYTES);
+    // the work: 64 Timoshenko elements at 100 positions over 5000 points
+    let slow = format!("[track]\nrail_model = \"timoshenko\"\nelements_per_span = 64\n[analysis]\nf_min_hz = 10.0\nf_max_hz = 100.0\npoints = 5000\n{}", at.replace("receptance_at", "receptance_at"));
+    match parse(&slow) {
+        // the reader's own run budget may refuse it first: by name too
+        Err(Error::Scenario { key, .. }) => assert_eq!(key, "track.elements_per_span"),
+        Err(e) => panic!("{e}"),
+        Ok(sc) => {
+            let w = sc.track_work().unwrap();
+            assert!(w.seconds() > WORK_BUDGET_S, "{w:?}");
+            let (k, reason) = refusal(&slow).unwrap();
+            assert!(
+                k == "analysis.receptance_at" || k == "track.elements_per_span",
+                "{k}: {reason}"
+            );
+            assert!(estimate_in(&reason) > WORK_BUDGET_S, "{reason}");
+        }
+    }
+}
+
+/// Every output of a command at its limits stays under 10 MB: `psd.csv` at 10 000 points is
+/// checked by `the_largest_output_grid_fits_in_ten_megabytes`; `time_history.csv` at
+/// `MAX_HISTORY_ROWS` rows of eight numbers; `receptance.csv` at the track budget's largest
+/// table (the estimate's 25 bytes a number against the longest number written, 24 bytes and a
+/// separator).
+#[test]
+fn outputs_at_their_limits_stay_under_ten_megabytes() {
+    use railvib::study::budget::{BYTES_PER_NUMBER, MAX_OUTPUT_BYTES};
+    let history = railvib::study::simulate::MAX_HISTORY_ROWS as f64 * 8.0 * BYTES_PER_NUMBER;
+    assert!(history <= MAX_OUTPUT_BYTES, "{history}");
+    // the CSV writer's `{:?}`: the shortest digits that round-trip, an exponent when small
+    let longest = format!("{:?},", -1.2345678901234567e-100_f64);
+    assert!(longest.len() as f64 <= BYTES_PER_NUMBER, "{longest}");
+}
+
+/// The run's budget message prints enough digits that the estimate differs from the budget.
+#[test]
+fn budget_messages_show_the_estimate_beyond_the_budget() {
+    use railvib::study::WORK_BUDGET_S;
+    for text in [
+        "[track.pattern]\nspans = 42\n",
+        "[analysis]\nmodel = \"fem\"\nfem_margin = 2000.0\n[track]\nelements_per_span = 8\n",
+        "[track]\nelements_per_span = 64\n",
+    ] {
+        match parse(text) {
+            Err(Error::Scenario { key, reason, .. }) => {
+                assert!(reason.contains("budget"), "{text}: {reason}");
+                assert!(estimate_in(&reason) > WORK_BUDGET_S, "{text}: {reason}");
+                assert!(
+                    key.starts_with("track.") || key.starts_with("analysis."),
+                    "{key}"
+                );
+            }
+            Ok(sc) => {
+                // within the budget by the estimate: then the estimate is what the run measures
+                // (bench_report --budget), here only that it is within it
+                assert!(sc.work().unwrap().seconds() <= WORK_BUDGET_S, "{text}");
+            }
+            Err(e) => panic!("{text}: {e}"),
+        }
+    }
+}

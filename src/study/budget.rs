@@ -87,7 +87,7 @@ impl Scenario {
                 output_solves: self.analysis.points,
                 quadrature_solves,
                 refinement_solves: quadrature_solves * 3 / 2,
-                us_per_solve: 20.0 + 4e-4 * dofs.powi(3),
+                us_per_solve: pattern_us(dofs),
                 per_solve: format!(
                     "a pattern of {} spans by cyclic reduction ({dofs} dofs per cell)",
                     p.spans
@@ -175,10 +175,423 @@ impl Scenario {
             file: self.source.clone(),
             key: key.to_string(),
             reason: format!(
-                "the run would take about {s:.0} s on one core ({} output points + {} quadrature nodes and 1.5 times as many for their refinement, each a solve of {} at about {:.0} us), more than the budget of {WORK_BUDGET_S} s; lower analysis.points, analysis.grid_density or the band's ratio f_max_hz/f_min_hz, or the cost per solve ({})",
+                "the run would take about {} s on one core ({} output points + {} quadrature nodes and 1.5 times as many for their refinement, each a solve of {} at about {:.0} us), more than the budget of {WORK_BUDGET_S} s; lower analysis.points, analysis.grid_density or the band's ratio f_max_hz/f_min_hz, or the cost per solve ({})",
+                over(s, WORK_BUDGET_S),
                 w.output_solves, w.quadrature_solves, w.per_solve, w.us_per_solve, w.cost_key
             ),
             line: None,
         })
     }
+}
+
+/// The most estimated one-core seconds of one `railvib simulate` (see the module
+/// documentation): the paper's Monte Carlo case (8 samples of 60 s after 1.5 s, resolving
+/// 1000 Hz, fixed contact) is estimated at about 85 s and must run; on two cores the budget is
+/// about a minute of waiting.
+pub const SIMULATE_BUDGET_S: f64 = 120.0;
+
+/// The most time steps of one Monte Carlo sample: its profile under the four wheelsets is
+/// held whole while it is stepped (32 bytes a step, and 16 more while it is drawn), about
+/// 100 MB here; everything else a run keeps is independent of the duration.
+pub const MAX_SAMPLE_STEPS: f64 = 2e6;
+
+/// The estimated work of one `railvib simulate` ([`Scenario::simulate_work`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateWork {
+    /// Monte Carlo samples.
+    pub samples: f64,
+    /// Time steps of one sample (warm-up and record).
+    pub steps_per_sample: f64,
+    /// The time step, s.
+    pub time_step_s: f64,
+    /// Unknowns of the finite track.
+    pub unknowns: f64,
+    /// Estimated cost of one time step, µs (the profile's FFTs and the statistics included).
+    pub us_per_step: f64,
+    /// The solves of the exact expectation beside the run (linear fixed contact: two
+    /// transfers on each of the profile's lines inside the band), and of PEM's σ.
+    pub other_solves: f64,
+    /// What a step is, in words (for messages).
+    pub per_step: String,
+}
+
+impl SimulateWork {
+    /// Estimated one-core seconds.
+    pub fn seconds(&self) -> f64 {
+        self.samples * self.steps_per_sample * self.us_per_step * 1e-6
+            + self.other_solves * SOLVE_US * 1e-6
+    }
+
+    /// Whether the run fits: within [`SIMULATE_BUDGET_S`] and [`MAX_SAMPLE_STEPS`] (false for
+    /// anything not finite).
+    pub fn fits(&self) -> bool {
+        let s = self.seconds();
+        s.is_finite() && s <= SIMULATE_BUDGET_S && self.steps_per_sample <= MAX_SAMPLE_STEPS
+    }
+}
+
+/// µs of one solve of the coupled model beside a simulation (the two-dof kernel's, with
+/// margin for the LAPACK path of a few elements per span).
+const SOLVE_US: f64 = 15.0;
+
+/// µs per time step on the finite track: a fixed part (the vehicle, the contacts, the
+/// profile's FFTs and the statistics) and the band products and solves, which grow with the
+/// unknowns `n` and the band width `w`; moving contact points add the four contact elements'
+/// compliance columns (16 n per step) and, past a few thousand unknowns, a working set that no
+/// longer fits the caches (measured: see the module documentation).
+fn us_per_step(mode: super::simulate::Mode, hertz: bool, n: f64, w: f64) -> f64 {
+    use super::simulate::Mode;
+    let band = 4e-3 * n * w;
+    match mode {
+        Mode::FixedContact if !hertz => 3.0 + band,
+        Mode::FixedContact => 8.0 + band + 0.05 * n,
+        Mode::Moving => 10.0 + band + 0.05 * n + 3e-5 * n * n + if hertz { 5.0 } else { 0.0 },
+    }
+}
+
+/// The largest value in `[lo, hi]` (bisected on a log scale) for which `fits` holds, if `lo`
+/// fits.
+fn largest_fit(lo: f64, hi: f64, fits: impl Fn(f64) -> bool) -> Option<f64> {
+    if !fits(lo) {
+        return None;
+    }
+    let (mut a, mut b) = (lo.ln(), hi.min(f64::MAX).ln());
+    for _ in 0..80 {
+        let m = 0.5 * (a + b);
+        if fits(m.exp()) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Some(a.exp())
+}
+
+/// `s` with enough digits to differ from `budget` when it exceeds it ("8.004", not "8").
+fn over(s: f64, budget: f64) -> String {
+    for d in 0..8 {
+        let t = format!("{s:.d$}");
+        if t.parse::<f64>().is_ok_and(|v| v > budget) {
+            return t;
+        }
+    }
+    format!("{s:e}")
+}
+
+impl Scenario {
+    /// The estimated work of [`Scenario::simulate`] with `sim` for its `[simulation]` (see
+    /// [`crate::study::budget`]): pure arithmetic, nothing is built.
+    pub fn simulate_work_of(&self, sim: &super::simulate::Simulation) -> SimulateWork {
+        use super::simulate::{Contact, Mode};
+        let a = &self.analysis;
+        let h = sim.step(a.f_max_hz);
+        let steps = ((sim.warm_up_s + sim.duration_s) / h).ceil();
+        let l = self.track.sleeper_spacing;
+        let wheelbase = self.vehicle.wheel_distances()[3];
+        let length = match sim.mode {
+            Mode::FixedContact => wheelbase + 2.0 * a.fem_margin,
+            Mode::Moving => {
+                (wheelbase + 2.0 * a.fem_margin + steps * h * self.speed).max(sim.track_length_m)
+            }
+        };
+        let e = self.track.elements_per_span as f64;
+        let unknowns = ((length / l).ceil() + 2.0) * (2.0 * e + 2.0);
+        let hertz = sim.contact == Contact::Hertz;
+        let lines = if sim.mode == Mode::FixedContact && !hertz {
+            2.0 * (a.f_max_hz - a.f_min_hz) * steps * h
+        } else {
+            0.0
+        };
+        let what = match (sim.mode, hertz) {
+            (Mode::FixedContact, false) => "the fixed-contact system",
+            (Mode::FixedContact, true) => "Hertz contact at fixed points",
+            (Mode::Moving, false) => "moving contact points",
+            (Mode::Moving, true) => "Hertz contact at moving points",
+        };
+        SimulateWork {
+            samples: sim.samples as f64,
+            steps_per_sample: steps,
+            time_step_s: h,
+            unknowns,
+            us_per_step: us_per_step(sim.mode, hertz, unknowns, 2.0 * e + 4.0),
+            other_solves: lines + 20_000.0,
+            per_step: format!("{what} on {unknowns:.0} track unknowns"),
+        }
+    }
+
+    /// [`Scenario::simulate_work_of`] the scenario's own `[simulation]`.
+    pub fn simulate_work(&self) -> SimulateWork {
+        self.simulate_work_of(&self.simulation)
+    }
+
+    /// Refuses a simulation whose estimate exceeds [`SIMULATE_BUDGET_S`] or whose samples
+    /// exceed [`MAX_SAMPLE_STEPS`], before anything is built.
+    ///
+    /// # Errors
+    /// [`Error::Scenario`] naming the key whose value makes the run too long — the one that
+    /// alone brings it within the budget when lowered (`simulation.samples` if one sample
+    /// fits; else `simulation.track_length_m`, `simulation.warm_up_s`,
+    /// `simulation.duration_s`, `simulation.time_step_s`, `analysis.f_max_hz`), with the
+    /// estimate and the value that would fit.
+    pub fn check_simulate_budget(&self) -> Result<()> {
+        let sim = self.simulation;
+        let w = self.simulate_work_of(&sim);
+        if w.fits() {
+            return Ok(());
+        }
+        let default = super::simulate::Simulation::default();
+        let fits = |s: super::simulate::Simulation| self.simulate_work_of(&s).fits();
+        let one = super::simulate::Simulation { samples: 1, ..sim };
+        type Sim = super::simulate::Simulation;
+        // (key, the value that fits if it is lowered alone, unit)
+        let (key, fit, unit): (&str, Option<f64>, &str) = if fits(one) {
+            let n = largest_fit(1.0, sim.samples as f64, |n| {
+                fits(Sim {
+                    samples: n.floor() as u64,
+                    ..sim
+                })
+            });
+            ("simulation.samples", n.map(f64::floor), "")
+        } else if sim.mode == super::simulate::Mode::Moving
+            && sim.track_length_m > 0.0
+            && fits(Sim {
+                track_length_m: 0.0,
+                ..one
+            })
+        {
+            let fit = largest_fit(1e-3, sim.track_length_m, |x| {
+                fits(Sim {
+                    track_length_m: x,
+                    ..sim
+                })
+            });
+            ("simulation.track_length_m", fit, " m")
+        } else if sim.warm_up_s > default.warm_up_s
+            && fits(Sim {
+                warm_up_s: default.warm_up_s,
+                ..one
+            })
+        {
+            let fit = largest_fit(default.warm_up_s, sim.warm_up_s, |x| {
+                fits(Sim {
+                    warm_up_s: x,
+                    ..one
+                })
+            });
+            ("simulation.warm_up_s", fit, " s")
+        } else if fits(Sim {
+            duration_s: sim.duration_s.min(default.duration_s),
+            ..one
+        }) {
+            let fit = largest_fit(
+                sim.duration_s.min(default.duration_s),
+                sim.duration_s,
+                |x| {
+                    fits(Sim {
+                        duration_s: x,
+                        ..one
+                    })
+                },
+            );
+            ("simulation.duration_s", fit, " s")
+        } else if sim.time_step_s > 0.0 {
+            // the step is the user's: the shortest that fits (the largest 1/h)
+            let inv = largest_fit(2.0 * self.analysis.f_max_hz, 1.0 / sim.time_step_s, |inv| {
+                fits(Sim {
+                    time_step_s: 1.0 / inv,
+                    ..one
+                })
+            });
+            ("simulation.time_step_s", inv.map(|i| 1.0 / i), " s")
+        } else {
+            ("analysis.f_max_hz", None, "")
+        };
+        let hint = match (key, fit) {
+            ("simulation.samples", Some(n)) => format!("lower simulation.samples ({n:.0} fit)"),
+            ("simulation.time_step_s", Some(v)) => {
+                format!("raise simulation.time_step_s (a step of {v:.4e} s fits)")
+            }
+            ("simulation.time_step_s", None) => {
+                "raise simulation.time_step_s, or shorten simulation.duration_s".to_string()
+            }
+            ("analysis.f_max_hz", _) => "lower analysis.f_max_hz (the time step is 1/(16 f_max_hz)), or set a longer simulation.time_step_s".to_string(),
+            (_, Some(v)) => format!("lower {key} (about {v:.4e}{unit} fits)"),
+            (_, None) => format!("lower {key}"),
+        };
+        let s = w.seconds();
+        let reason = if w.steps_per_sample > MAX_SAMPLE_STEPS && s <= SIMULATE_BUDGET_S {
+            format!(
+                "a sample of {:.4e} time steps ({} s each) holds its profile whole ({:.0} MB): at most {MAX_SAMPLE_STEPS:e} steps per sample; {hint}",
+                w.steps_per_sample,
+                w.time_step_s,
+                48.0 * w.steps_per_sample * 1e-6
+            )
+        } else {
+            format!(
+                "railvib simulate would take about {} s on one core ({} samples of {:.4e} time steps of {} s, each about {:.3} us on {}), more than the time-domain budget of {SIMULATE_BUDGET_S} s; {hint}",
+                over(s, SIMULATE_BUDGET_S),
+                w.samples,
+                w.steps_per_sample,
+                w.time_step_s,
+                w.us_per_step,
+                w.per_step
+            )
+        };
+        Err(Error::Scenario {
+            file: self.source.clone(),
+            key: key.to_string(),
+            reason,
+            line: None,
+        })
+    }
+}
+
+/// The largest file one run writes, bytes (10 MB; a sweep's file grows with its cases, about
+/// 25 bytes a number, each case a row).
+pub const MAX_OUTPUT_BYTES: f64 = 10e6;
+
+/// About the bytes a number takes in a CSV file (`-1.2345678901234567e-10,`).
+pub const BYTES_PER_NUMBER: f64 = 25.0;
+
+/// The estimated work and output of one `railvib track` ([`Scenario::track_work`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackWork {
+    /// Frequencies of the output grid (`analysis.points`).
+    pub points: usize,
+    /// Receptance positions (`analysis.receptance_at`, or the defaults: mid-span and over the
+    /// sleeper, per span of a pattern).
+    pub positions: usize,
+    /// Estimated cost of the track's solve at one frequency, µs.
+    pub us_per_solve: f64,
+    /// Estimated cost of one position's receptance at one frequency, µs.
+    pub us_per_position: f64,
+    /// What a solve is, in words (for messages).
+    pub per_solve: String,
+    /// The scenario key that sets the cost per solve (for messages).
+    pub cost_key: &'static str,
+}
+
+impl TrackWork {
+    /// Estimated one-core seconds.
+    pub fn seconds(&self) -> f64 {
+        self.points as f64
+            * (self.us_per_solve + self.positions as f64 * self.us_per_position)
+            * 1e-6
+    }
+
+    /// Estimated bytes of `receptance.csv`, the larger table (`propagation.csv` has 5 columns).
+    pub fn receptance_bytes(&self) -> f64 {
+        self.points as f64 * (1.0 + 2.0 * self.positions as f64) * BYTES_PER_NUMBER
+    }
+}
+
+impl Scenario {
+    /// The estimated work of [`Scenario::track_tables`] (see [`crate::study::budget`]).
+    ///
+    /// # Errors
+    /// None today (kept for a track the estimate would have to build).
+    pub fn track_work(&self) -> Result<TrackWork> {
+        let e = self.track.elements_per_span as f64;
+        let given = self.analysis.receptance_at.len();
+        Ok(match &self.pattern {
+            Some(p) => {
+                let n = p.spans as f64;
+                let dofs = 2.0 * (n * e + 1.0) + 2.0 * n;
+                TrackWork {
+                    points: self.analysis.points,
+                    positions: if given > 0 { given } else { 2 * p.spans },
+                    us_per_solve: 40.0 + pattern_us(dofs),
+                    us_per_position: 3.0 + 0.1 * dofs,
+                    per_solve: format!(
+                        "a pattern of {} spans by cyclic reduction ({dofs} dofs per cell)",
+                        p.spans
+                    ),
+                    cost_key: "track.pattern.spans",
+                }
+            }
+            None => TrackWork {
+                points: self.analysis.points,
+                positions: if given > 0 { given } else { 2 },
+                us_per_solve: 40.0 + 0.6 * e * e,
+                us_per_position: 3.0 + 0.016 * e * e,
+                per_solve: format!("the track with elements_per_span = {e}"),
+                cost_key: "track.elements_per_span",
+            },
+        })
+    }
+
+    /// Refuses a `railvib track` estimated beyond [`WORK_BUDGET_S`] or whose `receptance.csv`
+    /// would exceed [`MAX_OUTPUT_BYTES`].
+    ///
+    /// # Errors
+    /// [`Error::Scenario`] naming `analysis.receptance_at` (or `track.pattern.spans`, whose
+    /// default positions are two per span) for too many columns, `analysis.points` or the key
+    /// that sets the cost per solve for too much work, with the estimate.
+    pub fn check_track_budget(&self) -> Result<()> {
+        let w = self.track_work()?;
+        let (s, bytes) = (w.seconds(), w.receptance_bytes());
+        let positions_key = if self.analysis.receptance_at.is_empty() {
+            "track.pattern.spans"
+        } else {
+            "analysis.receptance_at"
+        };
+        let refuse = |key: &str, reason: String| {
+            Err(Error::Scenario {
+                file: self.source.clone(),
+                key: key.to_string(),
+                reason,
+                line: None,
+            })
+        };
+        if bytes > MAX_OUTPUT_BYTES {
+            let most = (MAX_OUTPUT_BYTES / (w.points as f64 * BYTES_PER_NUMBER) - 1.0) / 2.0;
+            let key = if most >= 1.0 {
+                positions_key
+            } else {
+                "analysis.points"
+            };
+            return refuse(
+                key,
+                format!(
+                    "receptance.csv would hold {} rows of {} numbers, about {:.1} MB, more than the {:.0} MB an output may take; lower analysis.points or the positions ({} fit at {} points)",
+                    w.points,
+                    1 + 2 * w.positions,
+                    bytes * 1e-6,
+                    MAX_OUTPUT_BYTES * 1e-6,
+                    most.floor().max(0.0),
+                    w.points
+                ),
+            );
+        }
+        if s > WORK_BUDGET_S {
+            let per_position = w.positions as f64 * w.us_per_position;
+            let key = if per_position > w.us_per_solve {
+                positions_key
+            } else if w.us_per_solve > 100.0 {
+                w.cost_key
+            } else {
+                "analysis.points"
+            };
+            return refuse(
+                key,
+                format!(
+                    "railvib track would take about {} s on one core ({} points, each a solve of {} at about {:.0} us and {} receptance positions at about {:.1} us each), more than the budget of {WORK_BUDGET_S} s; lower analysis.points, the positions or the cost per solve ({})",
+                    over(s, WORK_BUDGET_S),
+                    w.points,
+                    w.per_solve,
+                    w.us_per_solve,
+                    w.positions,
+                    w.us_per_position,
+                    w.cost_key
+                ),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// µs of one cyclic-reduction solve of a pattern's cell of `dofs` dofs (the run's and the
+/// track's; see the module documentation).
+fn pattern_us(dofs: f64) -> f64 {
+    20.0 + 4e-4 * dofs.powi(3)
 }

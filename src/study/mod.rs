@@ -15,7 +15,7 @@ pub mod simulate;
 pub mod sweep;
 pub mod track;
 
-pub use budget::{Work, WORK_BUDGET_S};
+pub use budget::{SimulateWork, TrackWork, Work, SIMULATE_BUDGET_S, WORK_BUDGET_S};
 pub use keys::Command;
 pub use run::{run_responses, Integrals, RunResult};
 pub use scenario::Scenario;

@@ -110,13 +110,6 @@ impl Default for Simulation {
     }
 }
 
-/// The most time steps of one `railvib simulate` (all samples together).
-pub const MAX_STEPS: f64 = 5e7;
-
-/// The most unknown × time steps of one `railvib simulate` (all samples together): about ten
-/// one-core minutes; the fixed-contact track (≈ 430 unknowns) reaches [`MAX_STEPS`] first.
-pub const MAX_WORK: f64 = 2.5e10;
-
 impl Simulation {
     /// Checks the section against the analysis band `f_max_hz`.
     ///
@@ -165,37 +158,6 @@ impl Simulation {
         Ok(())
     }
 
-    /// Refuses a simulation of more than [`MAX_STEPS`] steps (checked by
-    /// [`Scenario::simulate`], not when the file is read: a scenario may be run without ever
-    /// being simulated).
-    pub(crate) fn check_steps(
-        &self,
-        f_max_hz: f64,
-        unknowns: f64,
-    ) -> std::result::Result<(), (&'static str, String)> {
-        let steps = self.samples as f64 * (self.duration_s + self.warm_up_s) / self.step(f_max_hz);
-        if steps > MAX_STEPS {
-            return Err((
-                "samples",
-                format!("{steps:.3e} time steps in all: at most {MAX_STEPS:e} (lower samples, duration_s or f_max_hz)"),
-            ));
-        }
-        if steps * unknowns > MAX_WORK {
-            let key = if self.mode == Mode::Moving && self.track_length_m > 0.0 {
-                "track_length_m"
-            } else {
-                "duration_s"
-            };
-            return Err((
-                key,
-                format!(
-                    "{steps:.3e} time steps of {unknowns:.0} unknowns: at most {MAX_WORK:e} unknown-steps in all (a shorter track or record, fewer samples, or a lower f_max_hz)"
-                ),
-            ));
-        }
-        Ok(())
-    }
-
     /// How far the vehicle travels in one sample at `speed` m/s (moving mode), m.
     pub fn travel(&self, speed: f64, f_max_hz: f64) -> f64 {
         let h = self.step(f_max_hz);
@@ -213,7 +175,7 @@ impl Simulation {
 }
 
 /// The most rows of `time_history.csv` (about 9 MB); a longer record is written every k-th step.
-pub const MAX_HISTORY_ROWS: usize = 50_000;
+pub const MAX_HISTORY_ROWS: usize = crate::time::MAX_RECORD_ROWS;
 
 /// A simulation's results beside PEM's.
 #[derive(Debug, Clone)]
@@ -238,8 +200,10 @@ impl Scenario {
     /// damping. `progress(done, total)` counts samples.
     ///
     /// # Errors
-    /// [`Error::Scenario`] naming `track.damping` for hysteretic damping; as
-    /// [`MonteCarlo::run`] and [`crate::coupled::filon::variances`].
+    /// [`Error::Scenario`] naming `track.damping` for hysteretic damping, or the key that
+    /// drives the cost of a run estimated beyond the time-domain budget
+    /// ([`Scenario::check_simulate_budget`]); as [`MonteCarlo::run`] and
+    /// [`crate::coupled::filon::variances`].
     pub fn simulate(
         &self,
         parallel: bool,
@@ -269,23 +233,8 @@ impl Scenario {
         // the finite track's margin (`analysis.model` is not read: the simulation runs on the
         // finite track, PEM beside it on the symplectic one)
         let margin = a.fem_margin;
-        // the track's unknowns, from its length, before anything is allocated
-        let l = self.track.sleeper_spacing;
-        let wheelbase = self.vehicle.wheel_distances()[3];
-        let length = match sim.mode {
-            Mode::FixedContact => wheelbase + 2.0 * margin,
-            Mode::Moving => (wheelbase + 2.0 * margin + sim.travel(self.speed, a.f_max_hz))
-                .max(sim.track_length_m),
-        };
-        let unknowns =
-            ((length / l).ceil() + 2.0) * (2.0 * self.track.elements_per_span as f64 + 2.0);
-        sim.check_steps(a.f_max_hz, unknowns)
-            .map_err(|(key, reason)| Error::Scenario {
-                file: self.source.clone(),
-                key: format!("simulation.{key}"),
-                reason,
-                line: None,
-            })?;
+        // the work, estimated before anything is built (`study::budget`)
+        self.check_simulate_budget()?;
         let h = sim.step(a.f_max_hz);
         let sys: Box<dyn CoupledSimulation> = match (sim.mode, sim.contact) {
             (Mode::FixedContact, Contact::Linear) => Box::new(FixedContact::new(

@@ -14,10 +14,12 @@ impl Scenario {
     /// end of span `N` — as `first_wheel_offset` on a pattern).
     ///
     /// # Errors
-    /// As [`track_tables`] and [`pattern_track_tables`]; a pattern the track refuses is an
+    /// [`Error::Scenario`] when the work or `receptance.csv` is estimated beyond the budget
+    /// ([`Scenario::check_track_budget`]); as [`track_tables`] and [`pattern_track_tables`]; a pattern the track refuses is an
     /// [`Error::Scenario`] naming its `track.pattern` key.
     pub fn track_tables<A: Field>(&self) -> Result<TrackTables> {
         self.refuse_unused(super::Command::Track)?;
+        self.check_track_budget()?;
         let at = &self.analysis.receptance_at;
         match &self.pattern {
             None => track_tables::<A>(&self.track, &self.grid(), at),

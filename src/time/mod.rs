@@ -35,6 +35,7 @@ use ndarray::Array2;
 
 mod contact;
 mod expectation;
+mod running;
 pub use contact::{ContactLaw, ContactOptions, ContactRun, ContactStep, ContactSystem, Motion};
 pub use expectation::{expected_mean_squares, newmark_frequency, Expectation};
 
@@ -900,7 +901,13 @@ pub struct MonteCarlo {
     pub seed: u64,
 }
 
-/// One sample's statistics: mean squares, steps without contact per wheel, and the record.
+/// The most rows of [`MonteCarloResult::first`]: a longer record keeps every `k`-th step
+/// (`time_history.csv` writes them, about 9 MB).
+pub const MAX_RECORD_ROWS: usize = 50_000;
+
+/// One sample's statistics: mean squares, steps without contact per wheel, the record (first
+/// sample only, at most [`MAX_RECORD_ROWS`] rows) and Welch's estimate, each accumulated as
+/// the sample is stepped (nothing per step is held but the sample's profile).
 struct SampleStats {
     mean_square: [f64; 7],
     lost: [usize; 4],
@@ -920,7 +927,10 @@ pub struct MonteCarloResult {
     /// Fraction of recorded steps in which each wheel's total force `P_0 + f` is negative
     /// (linear contact: the wheel would leave the rail).
     pub loss_of_contact_fraction: [f64; 4],
-    /// The first sample's record: time (s) and the responses of [`SIMULATED`].
+    /// The first sample's record: time (s) and the responses of [`SIMULATED`], at most
+    /// [`MAX_RECORD_ROWS`] rows: every `k`-th recorded step from the first, `k` the number of
+    /// recorded steps divided by [`MAX_RECORD_ROWS`], rounded up (every step of a record up to
+    /// that length).
     pub first: Vec<(f64, [f64; 7])>,
     /// The angular frequencies (rad/s) of the Welch estimates.
     pub psd_omega: Vec<f64>,
@@ -999,12 +1009,16 @@ impl MonteCarlo {
         let spec = self.profile_spec(h, speed);
         let shifts: Vec<f64> = sys.lags().iter().map(|t| t * speed).collect();
         let done = std::sync::atomic::AtomicUsize::new(0);
+        let recorded = steps - warm;
+        let seg = segment_points(recorded, h);
+        // the first sample's record: every k-th recorded step, at most MAX_RECORD_ROWS rows
+        let every = recorded.div_ceil(MAX_RECORD_ROWS).max(1);
         let one = |index: u64| -> Result<SampleStats> {
             let r = crate::profile::sample_shifted(spectrum, &spec, self.seed, index, &shifts)?;
             let mut sq = [0.0; 7];
             let mut lost = [0usize; 4];
             let mut rec = Vec::new();
-            let mut series: Vec<[f64; 7]> = Vec::with_capacity(steps - warm);
+            let mut welch = running::RunningWelch::new(seg, recorded)?;
             sys.simulate(&r, steps, &mut |n, o| {
                 if n >= warm {
                     let y = [
@@ -1024,25 +1038,15 @@ impl MonteCarlo {
                             *l += 1;
                         }
                     }
-                    if index == 0 {
+                    if index == 0 && (n - warm) % every == 0 {
                         rec.push(((n + 1) as f64 * h, y));
                     }
-                    series.push(y);
+                    welch.push(&y);
                 }
             })?;
-            let m = (steps - warm) as f64;
-            let seg = segment_points(series.len(), h);
-            let mut welch: Vec<[f64; 7]> = Vec::new();
-            for k in 0..7 {
-                let z: Vec<f64> = series.iter().map(|y| y[k]).collect();
-                let (_, est) = crate::profile::welch(&z, h, seg)?;
-                if welch.is_empty() {
-                    welch = vec![[0.0; 7]; est.len()];
-                }
-                for (w, e) in welch.iter_mut().zip(est) {
-                    w[k] = e;
-                }
-            }
+            drop(r);
+            let m = recorded as f64;
+            let welch = welch.finish(h);
             progress(
                 done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
                 self.samples as usize,
@@ -1076,10 +1080,10 @@ impl MonteCarlo {
             std[k] = mean.sqrt();
             se[k] = (var / m).sqrt() / (2.0 * std[k]).max(f64::MIN_POSITIVE);
         }
-        let recorded = (steps - warm) as f64 * m;
-        let loss_of_contact_fraction =
-            std::array::from_fn(|i| per.iter().map(|p| p.lost[i]).sum::<usize>() as f64 / recorded);
-        let seg = segment_points(steps - warm, h);
+        let all_recorded = recorded as f64 * m;
+        let loss_of_contact_fraction = std::array::from_fn(|i| {
+            per.iter().map(|p| p.lost[i]).sum::<usize>() as f64 / all_recorded
+        });
         let psd_omega: Vec<f64> = (1..seg.div_ceil(2))
             .map(|j| j as f64 * 2.0 * std::f64::consts::PI / (seg as f64 * h))
             .collect();

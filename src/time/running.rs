@@ -1,0 +1,92 @@
+//! A sample's statistics accumulated as it is stepped, so that a run holds nothing per step
+//! beyond its profile: the mean squares, the steps without contact, Welch's estimate segment
+//! by segment (a ring of one segment), and the first sample's record at most
+//! [`MAX_RECORD_ROWS`](super::MAX_RECORD_ROWS) rows.
+//!
+//! Welch's estimate is [`crate::profile::welch`]'s arithmetic in its order: the same window,
+//! the same FFT, each segment's periodogram added in turn and scaled at the end, so the result
+//! is bit-identical to calling it on the whole record.
+
+use crate::error::{Error, Result};
+use rustfft::num_complex::Complex64;
+use std::f64::consts::PI;
+
+/// Welch's estimate of seven series at once, fed one step at a time.
+pub(super) struct RunningWelch {
+    segment: usize,
+    window: Vec<f64>,
+    /// Σ w², as [`crate::profile::welch`] sums it.
+    w2: f64,
+    fft: std::sync::Arc<dyn rustfft::Fft<f64>>,
+    /// The last `segment` steps, step `i` at `i % segment`.
+    ring: Vec<[f64; 7]>,
+    seen: usize,
+    acc: Vec<[f64; 7]>,
+    count: usize,
+    buf: Vec<Complex64>,
+}
+
+impl RunningWelch {
+    /// Hann segments of `segment` points, 50 % overlap, over a record of `len` points.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming `segment` when it is below 8 or longer than the record
+    /// (as [`crate::profile::welch`]).
+    pub(super) fn new(segment: usize, len: usize) -> Result<Self> {
+        if segment < 8 || segment > len {
+            return Err(Error::InvalidInput {
+                name: "segment",
+                reason: format!(
+                    "{segment} points for a record of {len}: must be in 8..=record length"
+                ),
+            });
+        }
+        let window: Vec<f64> = (0..segment)
+            .map(|i| 0.5 - 0.5 * (2.0 * PI * i as f64 / segment as f64).cos())
+            .collect();
+        let w2: f64 = window.iter().map(|v| v * v).sum();
+        Ok(Self {
+            segment,
+            window,
+            w2,
+            fft: rustfft::FftPlanner::<f64>::new().plan_fft_forward(segment),
+            ring: vec![[0.0; 7]; segment],
+            seen: 0,
+            acc: vec![[0.0; 7]; segment.div_ceil(2)],
+            count: 0,
+            buf: vec![Complex64::new(0.0, 0.0); segment],
+        })
+    }
+
+    /// Takes the next step's seven values; a segment is transformed when it is complete
+    /// (every `segment / 2` steps after the first `segment`).
+    pub(super) fn push(&mut self, y: &[f64; 7]) {
+        let n = self.segment;
+        self.ring[self.seen % n] = *y;
+        self.seen += 1;
+        if self.seen < n || (self.seen - n) % (n / 2) != 0 {
+            return;
+        }
+        let start = self.seen - n;
+        for k in 0..7 {
+            for (i, (b, w)) in self.buf.iter_mut().zip(&self.window).enumerate() {
+                *b = Complex64::new(self.ring[(start + i) % n][k] * w, 0.0);
+            }
+            self.fft.process(&mut self.buf);
+            for (a, b) in self.acc.iter_mut().zip(&self.buf) {
+                a[k] += b.norm_sqr();
+            }
+        }
+        self.count += 1;
+    }
+
+    /// The one-sided PSD per rad/s (step `dt` s) at `Ω_j = 2π j / (segment dt)`, `0 < j <
+    /// segment/2`: [`crate::profile::welch`]'s values.
+    pub(super) fn finish(self, dt: f64) -> Vec<[f64; 7]> {
+        let scale = 2.0 * dt / (2.0 * PI * self.w2 * self.count as f64);
+        self.acc[1..]
+            .iter()
+            .map(|a| std::array::from_fn(|k| a[k] * scale))
+            .collect()
+    }
+}
