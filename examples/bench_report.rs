@@ -1,7 +1,8 @@
 //! Measures the per-frequency costs of every formulation on this machine in one run and prints a
 //! table with the ratios the paper's method is about (FEM / symplectic, direct H*SHᵀ / PEM,
 //! serial / parallel) and how the cost grows with elements per span and FEM margin.
-//! `--quick` makes a hundredth of the repetitions (a smoke test). `--budget` instead prints,
+//! `--quick` makes a hundredth of the repetitions (a smoke test). `--budget [FILTER]` instead
+//! prints (for the scenarios whose name contains FILTER, else all),
 //! for a spread of scenarios (`run` on each track model, patterns, 64 elements per span, FEM
 //! margins; `track`; `simulate` with fixed and moving contact points and Hertz contact), the
 //! estimate of `railvib::study::budget` beside the measured serial seconds and their ratio, and
@@ -129,11 +130,11 @@ fn budget_report() {
         ("run: the paper's case", Cmd::Run, String::new()),
         ("run: rigid track", Cmd::Run, "[analysis]\nmodel = \"rigid\"\n".into()),
         ("run: 8 elements per span", Cmd::Run, "[track]\nelements_per_span = 8\n".into()),
-        ("run: 64 elements per span, 2-100 Hz", Cmd::Run, "[track]\nelements_per_span = 64\n[analysis]\nf_min_hz = 2.0\nf_max_hz = 100.0\npoints = 200\n".into()),
+        ("run: 64 elements per span, 10-50 Hz", Cmd::Run, "[track]\nelements_per_span = 64\n[analysis]\nf_min_hz = 10.0\nf_max_hz = 50.0\npoints = 50\n".into()),
         ("run: FEM, 20 m margins, 2-200 Hz", Cmd::Run, "[analysis]\nmodel = \"fem\"\nfem_margin = 20.0\nf_min_hz = 2.0\nf_max_hz = 200.0\npoints = 200\n".into()),
         ("run: FEM, 100 m margins, 2-100 Hz", Cmd::Run, "[analysis]\nmodel = \"fem\"\nfem_margin = 100.0\nf_min_hz = 2.0\nf_max_hz = 100.0\npoints = 200\n".into()),
         ("run: a pattern of 10 spans", Cmd::Run, "[track.pattern]\nspans = 10\n".into()),
-        ("run: a pattern of 42 spans, 2-100 Hz", Cmd::Run, "[track.pattern]\nspans = 42\n[analysis]\nf_min_hz = 2.0\nf_max_hz = 100.0\npoints = 200\n".into()),
+        ("run: a pattern of 42 spans, 10-50 Hz", Cmd::Run, "[track.pattern]\nspans = 42\n[analysis]\nf_min_hz = 10.0\nf_max_hz = 50.0\npoints = 50\n".into()),
         ("track: 1000 points", Cmd::Track, "[analysis]\npoints = 1000\n".into()),
         ("track: 1000 points, 100 positions", Cmd::Track, format!("[analysis]\npoints = 1000\n{at}")),
         ("track: Timoshenko, 32 elements, 100 positions", Cmd::Track, format!("[track]\nrail_model = \"timoshenko\"\nelements_per_span = 32\n[analysis]\nf_min_hz = 2.0\nf_max_hz = 100.0\npoints = 500\n{at}")),

@@ -613,7 +613,7 @@ fn track_is_refused_beyond_its_budget_and_output_size() {
     assert!(fits.check_track_budget().is_ok());
     assert!(fits.track_work().unwrap().receptance_bytes() <= MAX_OUTPUT_BYTES);
     // the work: 64 Timoshenko elements at 100 positions over 5000 points
-    let slow = format!("[track]\nrail_model = \"timoshenko\"\nelements_per_span = 64\n[analysis]\nf_min_hz = 10.0\nf_max_hz = 100.0\npoints = 5000\n{}", at.replace("receptance_at", "receptance_at"));
+    let slow = format!("[track]\nrail_model = \"timoshenko\"\nelements_per_span = 64\n[analysis]\nf_min_hz = 10.0\nf_max_hz = 100.0\npoints = 5000\n{at}");
     match parse(&slow) {
         // the reader's own run budget may refuse it first: by name too
         Err(Error::Scenario { key, .. }) => assert_eq!(key, "track.elements_per_span"),

@@ -1,25 +1,96 @@
 //! The work a scenario asks for, estimated before anything is computed, and the budget every
-//! accepted scenario stays within.
+//! accepted scenario stays within: one per command (`run` and `sweep` cases, `track`,
+//! `simulate`), and [`MAX_OUTPUT_BYTES`] for every file one run writes.
 //!
+//! # `railvib run`
 //! A run solves the coupled system at the output grid's `points` frequencies and at the nodes of
 //! the σ quadrature ([`crate::coupled::filon`]): its initial panels, whose number depends on the
 //! band, the vehicle's lightly damped poles and `grid_density` but not on the speed, and the
 //! refinement that `sigma_tolerance` asks for, which may use what the estimate leaves of the
-//! budget and no more ([`Scenario::quadrature_accuracy`]). The cost of one solve depends on the track model: the
-//! estimates below are conservative fits (release build, one core of a 2-core machine of 2026)
-//! of the measurements in `benches/` and the README's table:
+//! budget and no more ([`Scenario::quadrature_accuracy`]). The cost of one solve depends on the
+//! track model: conservative fits (release build, one core of a 2-core machine of 2026, CPU
+//! time) of `bench_report --budget` (below), with 0.04 s a run beside its solves:
 //!
 //! | track model | µs per frequency |
 //! |---|---|
 //! | rigid | 3 |
 //! | symplectic, two-dof kernel | 8 |
-//! | symplectic, LAPACK (`e` elements per span) | 40 + 0.4 e² |
+//! | symplectic, LAPACK (`e` elements per span) | 40 + 1.1 e² |
 //! | FEM, `n` = spans × `e` elements | 2 n (1 + n / 20000) |
-//! | a pattern of `N` spans (`d` = 2 (N e + 1) + 2 N dofs), cyclic reduction | 20 + 4e-4 d³ |
+//! | a pattern of `N` spans (`d` = 2 (N e + 1) + 2 N dofs), cyclic reduction | 20 + 0.15 d² |
 //!
-//! A scenario whose estimate exceeds [`WORK_BUDGET_S`] one-core seconds is refused when it is
-//! read, with a message that names what drives the cost; on two cores the budget leaves room for
-//! a machine about twice as slow as the reference within 10 s.
+//! (The LAPACK and pattern rows were 40 + 0.4 e² and 20 + 4e-4 d³: 64 elements per span were
+//! estimated at half and a pattern of 42 spans at a third of their time.) A scenario whose
+//! estimate exceeds [`WORK_BUDGET_S`] one-core seconds is refused when it is read, with a
+//! message that names what drives the cost; on two cores the budget leaves room for a machine
+//! about twice as slow as the reference within 10 s.
+//!
+//! # `railvib track`
+//! Per output point one solve of the track (80 + 0.6 e² µs; a pattern's 40 µs more than its
+//! cyclic reduction) and per receptance position 1.5 + 0.016 e² µs (a pattern's 3 + 0.1 d),
+//! within [`WORK_BUDGET_S`]; `receptance.csv` (points × (1 + 2 positions) numbers of about
+//! [`BYTES_PER_NUMBER`]) within [`MAX_OUTPUT_BYTES`] ([`Scenario::check_track_budget`]). The
+//! other outputs at their limits: `psd.csv` at 10 000 points under 5 MB, `time_history.csv`
+//! at `MAX_HISTORY_ROWS` rows of 8 numbers about 9 MB (10 MB at 25 bytes a number). A sweep
+//! writes one row per case: `sweep.csv` grows with its cases (about 25 bytes a number), the
+//! one file not held to 10 MB — its size is the user's choice of cases, streamed as they run.
+//!
+//! # `railvib simulate`
+//! Samples × steps of `1/(16 f_max_hz)` (or `time_step_s`) × a cost per step, on the finite
+//! track of `n` unknowns (`(spans + 2)(2e + 2)`) and band width `w = 2e + 4`, plus the exact
+//! expectation's two solves on each of the profile's lines (linear fixed contact) and PEM's σ,
+//! at 15 µs a solve ([`Scenario::simulate_work`]). µs per step, the profile's FFTs and the
+//! statistics included (band: `4e-3 n w` for the widths 6–12 that run with the width a
+//! constant, `2.4e-2 n w` beyond):
+//!
+//! | contact | µs per step | measured |
+//! |---|---|---|
+//! | linear, fixed points | 3 + band | 460 unknowns: 14 (18 with 1 s of one sample) |
+//! | Hertz, fixed points | 8 + band + 0.03 n | 460 unknowns: 28 |
+//! | moving points (linear) | 10 + band + 0.01 n + 5e-5 n³/(n + 8000) | n = 1390: 71, 3340: 227, 6700: 970, 10 000: 2100, 13 300: 6700, 20 000: 11 900 |
+//! | moving points, Hertz | the same + 10 | 3340 unknowns: 220–300 |
+//!
+//! The moving mode's cost per unknown grows with the track: each step sweeps the band factor,
+//! the mass and damping rows and the four contact elements' compliance columns (16 n), a
+//! working set past the caches from a few thousand unknowns. A simulation is refused beyond
+//! [`SIMULATE_BUDGET_S`] one-core seconds, or when a sample exceeds [`MAX_SAMPLE_STEPS`] steps
+//! (its profile is held whole), by the key whose value makes it too long
+//! ([`Scenario::check_simulate_budget`]). The paper's Monte Carlo case — 8 samples of 60 s
+//! after 1.5 s at 1/16 000 s, 460 unknowns — is estimated at 8 × 984 000 steps × 14 µs + 2 s
+//! = 112 s (measured below: one sample of 4.5 s in 1.33 s, about 14 µs a step beside the
+//! solves, so about 110 one-core seconds, a minute on two cores).
+//!
+//! # Estimated against measured
+//! `cargo run --release --example bench_report -- --budget` (one core, CPU seconds,
+//! 2026-12-19, a machine shared with three builds):
+//!
+//! | scenario | estimated s | measured s | ratio |
+//! |---|---|---|---|
+//! | run: the paper's case | 0.100 | 0.050 | 1.99 |
+//! | run: rigid track | 0.062 | 0.040 | 1.56 |
+//! | run: 8 elements per span | 0.100 | 0.070 | 1.42 |
+//! | run: 64 elements per span, 2–100 Hz, 200 points (†) | 13.2 | 13.9 | 0.95 |
+//! | run: FEM, 20 m margins, 2–200 Hz | 0.814 | 0.730 | 1.11 |
+//! | run: FEM, 100 m margins, 2–100 Hz | 2.471 | 2.100 | 1.18 |
+//! | run: a pattern of 10 spans | 2.164 | 1.830 | 1.18 |
+//! | run: a pattern of 42 spans, 2–100 Hz, 200 points (†) | 13.0 | 10.1 | 1.29 |
+//! | track: 1000 points | 0.084 | 0.110 | 0.76 |
+//! | track: 1000 points, 100 positions | 0.232 | 0.270 | 0.86 |
+//! | track: Timoshenko, 32 elements, 100 positions | 1.241 | 1.080 | 1.15 |
+//! | track: a pattern of 10 spans | 0.469 | 0.450 | 1.04 |
+//! | simulate: fixed contact, 1000 Hz, 4 s | 1.439 | 1.620 | 0.89 |
+//! | simulate: fixed contact, 8 elements, 1000 Hz, 1 s | 24.06 | 18.43 | 1.31 |
+//! | simulate: Hertz at fixed points, 1000 Hz, 2 s | 1.605 | 1.530 | 1.05 |
+//! | simulate: moving, just enough track, 4 s | 1.325 | 1.910 | 0.69 |
+//! | simulate: moving, 500 m, 1 s | 2.002 | 1.310 | 1.53 |
+//! | simulate: moving, 2000 m, 0.2 s | 17.44 | 14.19 | 1.23 |
+//! | simulate: moving Hertz, 500 m, 1 s (‡) | 2.10 | 1.07–1.46 | 1.4–2.0 |
+//!
+//! (†) measured in wall time before the estimate was refitted (the rows' solves at today's
+//! cost per solve; both are now beyond the budget, so the report runs them on 10–50 Hz).
+//! (‡) the extra of Hertz at moving points was 60 µs a step, 2.14 against 1.07 s; refitted to
+//! 10 µs from the two measurements of 1.07 and 1.46 s. Repeated runs of one scenario on this
+//! shared machine differ by up to 40 %.
 
 use super::Scenario;
 use crate::coupled::{CoupledModel, Solver, TrackModel};
@@ -53,9 +124,10 @@ pub struct Work {
 impl Work {
     /// Estimated one-core seconds.
     pub fn seconds(&self) -> f64 {
-        (self.output_solves + self.quadrature_solves + self.refinement_solves) as f64
-            * self.us_per_solve
-            * 1e-6
+        RUN_OVERHEAD_S
+            + (self.output_solves + self.quadrature_solves + self.refinement_solves) as f64
+                * self.us_per_solve
+                * 1e-6
     }
 }
 
@@ -108,7 +180,7 @@ impl Scenario {
                     )
                 } else {
                     (
-                        40.0 + 0.4 * e * e,
+                        40.0 + 1.1 * e * e,
                         format!("the symplectic track by LAPACK with elements_per_span = {e}"),
                         "track.elements_per_span",
                     )
@@ -186,7 +258,7 @@ impl Scenario {
 
 /// The most estimated one-core seconds of one `railvib simulate` (see the module
 /// documentation): the paper's Monte Carlo case (8 samples of 60 s after 1.5 s, resolving
-/// 1000 Hz, fixed contact) is estimated at about 85 s and must run; on two cores the budget is
+/// 1000 Hz, fixed contact) is estimated at 112 s and must run; on two cores the budget is
 /// about a minute of waiting.
 pub const SIMULATE_BUDGET_S: f64 = 120.0;
 
@@ -241,11 +313,17 @@ const SOLVE_US: f64 = 15.0;
 /// longer fits the caches (measured: see the module documentation).
 fn us_per_step(mode: super::simulate::Mode, hertz: bool, n: f64, w: f64) -> f64 {
     use super::simulate::Mode;
-    let band = 4e-3 * n * w;
+    // the band widths 6, 8, 10, 12 (1 to 4 elements per span) run with the width a constant
+    let band = if w <= 12.0 { 4e-3 } else { 2.4e-2 } * n * w;
     match mode {
         Mode::FixedContact if !hertz => 3.0 + band,
-        Mode::FixedContact => 8.0 + band + 0.05 * n,
-        Mode::Moving => 10.0 + band + 0.05 * n + 3e-5 * n * n + if hertz { 5.0 } else { 0.0 },
+        Mode::FixedContact => 8.0 + band + 0.03 * n,
+        Mode::Moving => {
+            10.0 + band
+                + 0.01 * n
+                + 5e-5 * n * n * n / (n + 8000.0)
+                + if hertz { 10.0 } else { 0.0 }
+        }
     }
 }
 
@@ -512,8 +590,8 @@ impl Scenario {
             None => TrackWork {
                 points: self.analysis.points,
                 positions: if given > 0 { given } else { 2 },
-                us_per_solve: 40.0 + 0.6 * e * e,
-                us_per_position: 3.0 + 0.016 * e * e,
+                us_per_solve: 80.0 + 0.6 * e * e,
+                us_per_position: 1.5 + 0.016 * e * e,
                 per_solve: format!("the track with elements_per_span = {e}"),
                 cost_key: "track.elements_per_span",
             },
@@ -593,5 +671,9 @@ impl Scenario {
 /// µs of one cyclic-reduction solve of a pattern's cell of `dofs` dofs (the run's and the
 /// track's; see the module documentation).
 fn pattern_us(dofs: f64) -> f64 {
-    20.0 + 4e-4 * dofs.powi(3)
+    20.0 + 0.15 * dofs * dofs
 }
+
+/// One-core seconds of a run beside its solves (the model, the breakpoints and panels, the
+/// quadrature's bookkeeping): the rigid track's run of the paper's case measured 0.05 s.
+const RUN_OVERHEAD_S: f64 = 0.04;

@@ -1038,7 +1038,7 @@ impl MonteCarlo {
                             *l += 1;
                         }
                     }
-                    if index == 0 && (n - warm) % every == 0 {
+                    if index == 0 && (n - warm).is_multiple_of(every) {
                         rec.push(((n + 1) as f64 * h, y));
                     }
                     welch.push(&y);

@@ -64,7 +64,7 @@ impl RunningWelch {
         let n = self.segment;
         self.ring[self.seen % n] = *y;
         self.seen += 1;
-        if self.seen < n || (self.seen - n) % (n / 2) != 0 {
+        if self.seen < n || !(self.seen - n).is_multiple_of(n / 2) {
             return;
         }
         let start = self.seen - n;
