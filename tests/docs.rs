@@ -110,10 +110,7 @@ fn the_readme_is_short_and_links_the_whole_guide() {
         if name.ends_with(".md") && name != "README.md" {
             pages += 1;
             let target = format!("docs/guide/{name}");
-            assert!(
-                links.contains(&target),
-                "the README does not link {target}"
-            );
+            assert!(links.contains(&target), "the README does not link {target}");
         }
     }
     assert!(pages >= 9, "the guide has {pages} pages");

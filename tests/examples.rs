@@ -341,8 +341,10 @@ fn monte_carlo_example_prints_its_table() {
 #[test]
 fn contact_models_example_prints_the_readme_tables() {
     let out = run("contact_models", &[]);
-    let readme =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/guide/05-time-domain.md")).unwrap();
+    let readme = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/guide/05-time-domain.md"),
+    )
+    .unwrap();
     let block = readme
         .split("<!-- contact_models:begin -->")
         .nth(1)
