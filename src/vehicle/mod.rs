@@ -24,7 +24,7 @@
 //! wheel contacts (the dof each contact spring acts on, where the wheel is, which rail), its
 //! named outputs and its static wheel loads, validated once (module [`linear`]:
 //! [`LinearVehicle::new`]). [`layouts`] builds the paper's vehicle, a two-axle wagon, a vehicle
-//! on three-axle bogies and trains from parameters; [`spec`] reads one from TOML (features
+//! on three-axle bogies and trains from parameters; `spec` reads one from TOML (features
 //! `serde`, `study`). Its first path is the rigid track with `W` lagged coherent inputs
 //! ([`LinearVehicle::rigid_track_transfer`], [`LinearVehicle::rigid_track_psd`]):
 //! ```text
