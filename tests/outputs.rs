@@ -180,16 +180,23 @@ fn resume_keeps_only_rows_that_verify() {
     std::fs::remove_dir_all(&d).ok();
 }
 
-/// A case that passes validation and fails at run time (a railpad so stiff that the track's
-/// wave split is singular at the first frequency) is handed on by `stream` as a failure and
+/// The base of the failing-case tests: a ten-span pattern at 2.5–3 kHz. Damped, cyclic
+/// reduction solves it; undamped (`track.loss_angle = 0`) the reduction declines (waves on the
+/// unit circle) and the transfer matrix of ten spans is too ill-conditioned for its wave split
+/// (κ(S) ~ |μ_min|⁻²⁰), so that case passes validation and fails at run time.
+const FAILING_BASE: &str =
+    "[track.pattern]\nspans = 10\n[analysis]\nf_min_hz = 2500.0\nf_max_hz = 3000.0\n";
+
+/// A case that passes validation and fails at run time (the undamped ten-span pattern of
+/// [`FAILING_BASE`]) is handed on by `stream` as a failure and
 /// the sweep goes on: its row is NaN beyond its axis value, `sweep-errors.csv` names its index,
 /// value and reason, and the other rows are those of a sweep without it. `Sweep::run` stops at
 /// it naming the case and its key.
 #[test]
 fn a_failing_case_is_recorded_and_the_sweep_goes_on() {
-    let base = parse("[analysis]\nf_max_hz = 50\n");
-    let sweep = Sweep::new(&base, &["track.railpad_stiffness=1e8,1e308,2e8".into()]).unwrap();
-    let good = Sweep::new(&base, &["track.railpad_stiffness=1e8,2e8".into()]).unwrap();
+    let base = parse(FAILING_BASE);
+    let sweep = Sweep::new(&base, &["track.loss_angle=0.2,0.0,0.1".into()]).unwrap();
+    let good = Sweep::new(&base, &["track.loss_angle=0.2,0.1".into()]).unwrap();
     let d = tmp("failing");
     let path = d.join("sweep.csv");
     let (mut f, _) = SweepFile::open(&path, &sweep.header(), true, 0..3, "id", false).unwrap();
@@ -218,18 +225,15 @@ fn a_failing_case_is_recorded_and_the_sweep_goes_on() {
     let nan = std::iter::repeat_n("NaN", sweep.header().len() - 1)
         .collect::<Vec<_>>()
         .join(",");
-    assert_eq!(rows[2], format!("1e308,{nan}"));
+    assert_eq!(rows[2], format!("0.0,{nan}"));
     let errors = std::fs::read_to_string(d.join("sweep-errors.csv")).unwrap();
     let e: Vec<&str> = errors.lines().collect();
     assert_eq!(e.len(), 2, "{errors}");
-    assert_eq!(e[0], "case,track.railpad_stiffness,error");
-    assert!(e[1].starts_with("1,1e308,\"singular"), "{errors}");
+    assert_eq!(e[0], "case,track.loss_angle,error");
+    assert!(e[1].starts_with("1,0.0,\"singular"), "{errors}");
     match sweep.run::<c64>(false, &|_, _| {}) {
         Err(e @ Error::Case { index: 1, .. }) => {
-            assert!(
-                e.to_string().contains("track.railpad_stiffness = 1e308"),
-                "{e}"
-            )
+            assert!(e.to_string().contains("track.loss_angle = 0"), "{e}")
         }
         other => panic!("{other:?}"),
     }
@@ -341,10 +345,10 @@ mod cli {
     #[test]
     fn a_failing_case_does_not_stop_the_sweep() {
         let d = tmp("cli-failing");
-        std::fs::write(d.join("base.toml"), "[analysis]\nf_max_hz = 50\n").unwrap();
+        std::fs::write(d.join("base.toml"), super::FAILING_BASE).unwrap();
         let out = d.join("D");
         let o = railvib(
-            &["sweep", "--set", "track.railpad_stiffness=1e8,1e308,2e8"],
+            &["sweep", "--set", "track.loss_angle=0.2,0.0,0.1"],
             &d.join("base.toml"),
             &out,
         );
@@ -358,7 +362,7 @@ mod cli {
         let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
         assert_eq!(table.lines().count(), 4);
         assert!(
-            table.lines().nth(3).unwrap().starts_with("200000000.0,0.1"),
+            table.lines().nth(3).unwrap().starts_with("0.1,1.3"),
             "{table}"
         );
         let errors = std::fs::read_to_string(&report).unwrap();
@@ -367,17 +371,18 @@ mod cli {
                 .lines()
                 .nth(1)
                 .unwrap()
-                .starts_with("1,1e308,\"singular"),
+                .starts_with("1,0.0,\"singular"),
             "{errors}"
         );
         std::fs::remove_dir_all(&d).ok();
     }
 
-    /// A run whose car-body PSD is 0 everywhere (a primary damper of 1e200 N s/m) stops with a
-    /// numerical error naming the response, not an I/O error, and writes nothing (not even the
-    /// folder).
+    /// A primary damper of 1e200 N s/m (a car-body PSD of 0 everywhere: it used to stop with
+    /// "I/O: plot: nothing to draw") is refused when the scenario is read, naming the key whose
+    /// digits are lost — a numerical refusal, not an I/O error — and writes nothing (not even
+    /// the folder).
     #[test]
-    fn nothing_to_draw_is_a_numerical_error() {
+    fn lost_digits_are_refused_before_anything_is_drawn() {
         let d = tmp("cli-draw");
         std::fs::write(
             d.join("base.toml"),
@@ -389,8 +394,7 @@ mod cli {
         assert!(!o.status.success());
         let err = stderr(&o);
         assert!(
-            err.contains("numerical failure: car-body vertical acceleration PSD")
-                && !err.contains("I/O"),
+            err.contains("`vehicle.primary_damping`") && !err.contains("I/O"),
             "{err}"
         );
         // the folder the command made is gone again
