@@ -825,89 +825,16 @@ fn gauss_kronrod_oracle(
     }
 }
 
-/// The undamped track (ν = 0) over 30–80 Hz at 100 km/h, across the band edges near 44 and
-/// 64 Hz (found by the oracle's own cell): Filon's σ within the tolerance of Gauss–Kronrod's.
-#[test]
-fn undamped_track_across_its_band_edges() {
+/// The undamped track (ν = 0) over `band` at 100 km/h: its band edges there (found by the
+/// oracle's own cell, `edges` of them), then Filon's σ within the tolerance of Gauss–Kronrod's
+/// (panels up to `max_panels`).
+fn undamped_against_gauss_kronrod(band: (f64, f64), edges: usize, max_panels: usize) -> Vec<f64> {
     let t = TrackParams {
         loss_angle: 0.0,
         ..TrackParams::default()
     };
-    let band = (30.0, 80.0);
-    let edges = undamped_band_edges(&t, band);
-    assert_eq!(edges.len(), 2, "band edges {edges:?}");
-    assert!(
-        (edges[0] - 44.0).abs() < 1.0 && (edges[1] - 64.5).abs() < 1.0,
-        "{edges:?}"
-    );
-    let model = paper_model(&VehicleParams::default(), &t);
-    let speed = 100.0 / 3.6;
-    let oracle = gauss_kronrod_oracle(
-        &model,
-        &PaperComposite::new(),
-        speed,
-        band,
-        &edges,
-        speed / 20.4,
-        0.05 * Accuracy::default().tolerance,
-        200_000,
-    );
-    compare(
-        "undamped 30-80 Hz",
-        &model,
-        &PaperComposite::new(),
-        speed,
-        band,
-        &oracle,
-    );
-}
-
-/// The same over 150–300 Hz, across the edges near 196 and 273 Hz, where the peaks inside the
-/// stop bands are four decades above the pass band's level: the quadrature bisects its way to
-/// them (about 4.5e5 solves) and still agrees with Gauss–Kronrod within its tolerance.
-#[test]
-fn undamped_track_across_its_upper_band_edges() {
-    let t = TrackParams {
-        loss_angle: 0.0,
-        ..TrackParams::default()
-    };
-    let band = (150.0, 300.0);
-    let edges = undamped_band_edges(&t, band);
-    assert_eq!(edges.len(), 2, "band edges {edges:?}");
-    let model = paper_model(&VehicleParams::default(), &t);
-    let speed = 100.0 / 3.6;
-    let oracle = gauss_kronrod_oracle(
-        &model,
-        &PaperComposite::new(),
-        speed,
-        band,
-        &edges,
-        speed / 20.4,
-        0.05 * Accuracy::default().tolerance,
-        400_000,
-    );
-    eprintln!("edges {edges:?}, oracle {oracle:?}");
-    compare(
-        "undamped 150-300 Hz",
-        &model,
-        &PaperComposite::new(),
-        speed,
-        band,
-        &oracle,
-    );
-}
-
-/// The undamped track over 0.5–350 Hz (five band edges) at the default accuracy: converged
-/// (about 4.7e4 solves) and within the tolerance of Gauss–Kronrod's.
-#[test]
-fn undamped_track_from_half_a_hertz_to_350() {
-    let t = TrackParams {
-        loss_angle: 0.0,
-        ..TrackParams::default()
-    };
-    let band = (0.5, 350.0);
-    let edges = undamped_band_edges(&t, band);
-    assert_eq!(edges.len(), 5, "band edges {edges:?}");
+    let found = undamped_band_edges(&t, band);
+    assert_eq!(found.len(), edges, "band edges {found:?}");
     let model = paper_model(&VehicleParams::default(), &t);
     let speed = 100.0 / 3.6;
     let spectrum = PaperComposite::new();
@@ -916,19 +843,38 @@ fn undamped_track_from_half_a_hertz_to_350() {
         &spectrum,
         speed,
         band,
-        &edges,
+        &found,
         speed / 20.4,
         0.05 * Accuracy::default().tolerance,
-        400_000,
+        max_panels,
     );
-    compare(
-        "undamped 0.5-350 Hz",
-        &model,
-        &spectrum,
-        speed,
-        band,
-        &oracle,
+    let what = format!("undamped {}-{} Hz", band.0, band.1);
+    compare(&what, &model, &spectrum, speed, band, &oracle);
+    found
+}
+
+/// Over 30–80 Hz, across the band edges near 44 and 64.5 Hz.
+#[test]
+fn undamped_track_across_its_band_edges() {
+    let edges = undamped_against_gauss_kronrod((30.0, 80.0), 2, 200_000);
+    assert!(
+        (edges[0] - 44.0).abs() < 1.0 && (edges[1] - 64.5).abs() < 1.0,
+        "{edges:?}"
     );
+}
+
+/// Over 150–300 Hz, across the edges near 196 and 273 Hz, where the peaks inside the stop
+/// bands are four decades above the pass band's level: the quadrature bisects its way to them
+/// (about 4.5e5 solves).
+#[test]
+fn undamped_track_across_its_upper_band_edges() {
+    undamped_against_gauss_kronrod((150.0, 300.0), 2, 400_000);
+}
+
+/// Over 0.5–350 Hz (five band edges) at the default accuracy: converged in about 4.7e4 solves.
+#[test]
+fn undamped_track_from_half_a_hertz_to_350() {
+    undamped_against_gauss_kronrod((0.5, 350.0), 5, 400_000);
 }
 
 /// Out of solves on the same band (2e4 solves, where it needs about 4e4), the quadrature says
