@@ -14,7 +14,7 @@
 //! | track model | µs per frequency |
 //! |---|---|
 //! | rigid | 3 |
-//! | symplectic, two-dof kernel | 8 |
+//! | symplectic, two-dof kernel | 8 (16 undamped, `loss_angle = 0`) |
 //! | symplectic, LAPACK (`e` elements per span) | 40 + 1.1 e² |
 //! | FEM, `n` = spans × `e` elements | 2 n (1 + n / 20000) |
 //! | a pattern of `N` spans (`d` = 2 (N e + 1) + 2 N dofs), cyclic reduction | 20 + 0.15 d² |
@@ -172,7 +172,16 @@ impl Scenario {
             TrackModel::Symplectic => {
                 let model =
                     CoupledModel::<c64>::new(&self.vehicle, &self.track, self.first_wheel_offset)?;
-                if model.plan().solver() == Solver::TwoDofKernel {
+                if model.plan().solver() == Solver::TwoDofKernel && self.track.loss_angle <= 0.0 {
+                    // undamped: the waves on the unit circle are told apart by their power
+                    // flow, and the quadrature's refinement works near the band edges
+                    // (measured 12–14 µs a solve on a quiet machine)
+                    (
+                        16.0,
+                        "the undamped symplectic track's two-dof kernel".to_string(),
+                        "track.loss_angle",
+                    )
+                } else if model.plan().solver() == Solver::TwoDofKernel {
                     (
                         8.0,
                         "the symplectic track's two-dof kernel".to_string(),
