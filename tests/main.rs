@@ -38,5 +38,6 @@ mod stats;
 mod threads;
 mod time;
 mod track;
+mod track_fallbacks;
 mod vehicle;
 mod vehicle_data;

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! railvib run SCENARIO --out DIR            summary.json, psd.csv, pictures
-//! railvib track SCENARIO --out DIR          propagation.csv, receptance.csv
+//! railvib track SCENARIO --out DIR          propagation.csv, receptance.csv, fallbacks.csv
 //! railvib sweep SCENARIO --set KEY=SPEC … --out DIR [--resume] [--shard K/N]
 //!                                           sweep.csv (streamed), cases in parallel
 //! railvib profile SCENARIO --length M [--seed S] [--spacing DX] --out DIR   profile.csv
@@ -185,10 +185,19 @@ fn run(cli: Cli) -> railvib::Result<String> {
             let t = sc.track_tables::<c64>()?;
             t.write(&out)?;
             lock.release();
+            let fell = if t.fallbacks.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    " ({} frequencies fell back from cyclic reduction to the transfer matrix S, listed there)",
+                    t.fallbacks.len()
+                )
+            };
             Ok(format!(
-                "wrote {} and {}",
+                "wrote {}, {} and {}{fell}",
                 out.join("propagation.csv").display(),
-                out.join("receptance.csv").display()
+                out.join("receptance.csv").display(),
+                out.join("fallbacks.csv").display()
             ))
         }
         Cmd::Sweep {

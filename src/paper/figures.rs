@@ -770,13 +770,21 @@ pub struct TrackTables {
     pub receptance: Vec<Vec<f64>>,
     /// The columns of [`receptance`](Self::receptance).
     pub receptance_header: Vec<String>,
+    /// The frequencies where the solver of the rows declined and another solved them, in the
+    /// order of the rows: on a pattern, where cyclic reduction declines (a wave on the unit circle, an
+    /// undamped track in a pass band) and the transfer matrix `S` is used instead
+    /// ([`pattern_track_tables`]). Empty on the uniform track, which is solved through `S`.
+    pub fallbacks: Vec<crate::coupled::Fallback>,
 }
 
 impl TrackTables {
     /// The files of `railvib track` ([`write`](Self::write)).
-    pub const OUTPUT_FILES: &'static [&'static str] = &["propagation.csv", "receptance.csv"];
+    pub const OUTPUT_FILES: &'static [&'static str] =
+        &["propagation.csv", "receptance.csv", "fallbacks.csv"];
 
-    /// Writes `propagation.csv` and `receptance.csv` into `dir`, both or neither.
+    /// Writes `propagation.csv`, `receptance.csv` and `fallbacks.csv` (`f_hz,omega_rad_s,reason`,
+    /// one row per [`fallbacks`](Self::fallbacks), the reason quoted; the header alone when there
+    /// are none) into `dir`, all or none.
     ///
     /// # Errors
     /// [`crate::Error::File`] naming the file that cannot be written.
@@ -792,8 +800,24 @@ impl TrackTables {
             &[
                 ("propagation.csv".into(), propagation),
                 ("receptance.csv".into(), receptance),
+                ("fallbacks.csv".into(), self.fallbacks_csv()),
             ],
         )
+    }
+
+    /// `fallbacks.csv`: `f_hz,omega_rad_s,reason`, the reason in double quotes (quotes in it
+    /// doubled).
+    fn fallbacks_csv(&self) -> String {
+        let mut s = String::from("f_hz,omega_rad_s,reason\n");
+        for f in &self.fallbacks {
+            let reason = f.reason.replace('"', "\"\"");
+            s.push_str(&format!(
+                "{:?},{:?},\"{reason}\"\n",
+                f.omega / (2.0 * PI),
+                f.omega
+            ));
+        }
+        s
     }
 }
 
@@ -860,6 +884,7 @@ pub fn track_tables<A: Field>(
         propagation: prop,
         receptance: rec,
         receptance_header,
+        fallbacks: Vec::new(),
     })
 }
 
@@ -872,7 +897,8 @@ pub fn track_tables<A: Field>(
 /// sleeper{k}_im` for every span `k` (mid-span, and over its sleeper at its right end).
 ///
 /// Each frequency is solved by cyclic reduction, and through the transfer matrix where the
-/// reduction declines (as the coupled model on a pattern does).
+/// reduction declines (as the coupled model on a pattern does); those frequencies and the
+/// reduction's reason are listed in [`TrackTables::fallbacks`].
 ///
 /// # Errors
 /// As [`crate::track::pattern::Pattern::cell`] and the two solves; [`crate::Error::InvalidParameter`]
@@ -914,11 +940,18 @@ pub fn pattern_track_tables<A: Field>(
     let points: Vec<_> = xs.iter().map(|&x| pattern.rail_point(&cell, x)).collect();
     let mut prop = Vec::with_capacity(f_hz.len());
     let mut rec = Vec::with_capacity(f_hz.len());
+    let mut fallbacks = Vec::new();
     for &f in f_hz {
         let w = crate::scalar::re::<A>(2.0 * PI * f);
         let chain = match cell.solve_by_reduction(w) {
             Ok(c) => c,
-            Err(_) => cell.solve(w)?,
+            Err(e) => {
+                fallbacks.push(crate::coupled::Fallback {
+                    omega: 2.0 * PI * f,
+                    reason: format!("cyclic reduction declined ({e}); solved through S"),
+                });
+                cell.solve(w)?
+            }
         };
         let mut mu: Vec<A> = chain
             .ta()
@@ -953,5 +986,6 @@ pub fn pattern_track_tables<A: Field>(
         propagation: prop,
         receptance: rec,
         receptance_header,
+        fallbacks,
     })
 }

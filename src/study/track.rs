@@ -7,7 +7,8 @@ use crate::paper::figures::{pattern_track_tables, track_tables, TrackTables};
 use crate::scalar::Field;
 
 impl Scenario {
-    /// The tables of `railvib track` (`propagation.csv`, `receptance.csv`) on the output grid
+    /// The tables of `railvib track` (`propagation.csv`, `receptance.csv`, and on a pattern the
+    /// frequencies cyclic reduction declined, `fallbacks.csv`) on the output grid
     /// ([`Scenario::grid`]): on the uniform track ([`track_tables`]; `receptance_at` in track
     /// coordinates), or on the scenario's `[track.pattern]` ([`pattern_track_tables`];
     /// `receptance_at` in pattern coordinates, `[0, L]` m with `x = 0` the sleeper at the right
