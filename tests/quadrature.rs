@@ -183,10 +183,19 @@ fn check(
     fine: &Fineness,
 ) {
     let oracle = trapezoid_oracle(model, spectrum, speed, band, fine);
-    compare(what, model, spectrum, speed, band, &oracle);
+    compare(
+        what,
+        model,
+        spectrum,
+        speed,
+        band,
+        &oracle,
+        &Accuracy::default(),
+    );
 }
 
-/// [`check`]'s comparison, against `oracle`'s `(variance, error)` per response.
+/// [`check`]'s comparison at `accuracy`, against `oracle`'s `(variance, error)` per response;
+/// returns the quadrature's result.
 fn compare(
     what: &str,
     model: &CoupledModel<c64>,
@@ -194,13 +203,13 @@ fn compare(
     speed: f64,
     band: (f64, f64),
     oracle: &[(f64, f64)],
-) {
-    let accuracy = Accuracy::default();
+    accuracy: &Accuracy,
+) -> filon::Variances {
     let bands: Vec<BandVariance> = RESPONSES
         .iter()
         .map(|&r| BandVariance::new(r, band.0, band.1))
         .collect();
-    let v = filon::variances_to(model, spectrum, speed, &bands, &accuracy, true).unwrap();
+    let v = filon::variances_to(model, spectrum, speed, &bands, accuracy, true).unwrap();
     for (k, (&(want, err), (&got, &est))) in oracle
         .iter()
         .zip(v.values.iter().zip(&v.errors))
@@ -229,6 +238,7 @@ fn compare(
             want.sqrt()
         );
     }
+    v
 }
 
 fn paper_model(vehicle: &VehicleParams, track: &TrackParams) -> CoupledModel<c64> {
@@ -825,22 +835,32 @@ fn gauss_kronrod_oracle(
     }
 }
 
-/// The undamped track (ν = 0) over `band` at 100 km/h: its band edges there (found by the
-/// oracle's own cell, `edges` of them), then Filon's σ within the tolerance of Gauss–Kronrod's
-/// (panels up to `max_panels`).
-fn undamped_against_gauss_kronrod(band: (f64, f64), edges: usize, max_panels: usize) -> Vec<f64> {
+/// The undamped track (ν = 0) of Table 2 under the paper's vehicle.
+fn undamped_model() -> CoupledModel<c64> {
+    let t = TrackParams {
+        loss_angle: 0.0,
+        ..TrackParams::default()
+    };
+    paper_model(&VehicleParams::default(), &t)
+}
+
+/// The undamped track's band edges over `band` (found by the oracle's own cell, `edges` of
+/// them) and its Gauss–Kronrod variances at 100 km/h (panels up to `max_panels`).
+fn undamped_oracle(
+    band: (f64, f64),
+    edges: usize,
+    max_panels: usize,
+) -> (Vec<f64>, Vec<(f64, f64)>) {
     let t = TrackParams {
         loss_angle: 0.0,
         ..TrackParams::default()
     };
     let found = undamped_band_edges(&t, band);
     assert_eq!(found.len(), edges, "band edges {found:?}");
-    let model = paper_model(&VehicleParams::default(), &t);
     let speed = 100.0 / 3.6;
-    let spectrum = PaperComposite::new();
     let oracle = gauss_kronrod_oracle(
-        &model,
-        &spectrum,
+        &undamped_model(),
+        &PaperComposite::new(),
         speed,
         band,
         &found,
@@ -848,8 +868,33 @@ fn undamped_against_gauss_kronrod(band: (f64, f64), edges: usize, max_panels: us
         0.05 * Accuracy::default().tolerance,
         max_panels,
     );
+    (found, oracle)
+}
+
+/// The undamped track over `band` at 100 km/h: Filon's σ at `accuracy` within the tolerance
+/// of Gauss–Kronrod's `oracle`.
+fn undamped_against(
+    band: (f64, f64),
+    oracle: &[(f64, f64)],
+    accuracy: &Accuracy,
+) -> filon::Variances {
     let what = format!("undamped {}-{} Hz", band.0, band.1);
-    compare(&what, &model, &spectrum, speed, band, &oracle);
+    compare(
+        &what,
+        &undamped_model(),
+        &PaperComposite::new(),
+        100.0 / 3.6,
+        band,
+        oracle,
+        accuracy,
+    )
+}
+
+/// The undamped track over `band` at the default accuracy against its Gauss–Kronrod oracle;
+/// returns the band edges.
+fn undamped_against_gauss_kronrod(band: (f64, f64), edges: usize, max_panels: usize) -> Vec<f64> {
+    let (found, oracle) = undamped_oracle(band, edges, max_panels);
+    undamped_against(band, &oracle, &Accuracy::default());
     found
 }
 
@@ -864,41 +909,59 @@ fn undamped_track_across_its_band_edges() {
 }
 
 /// Over 150–300 Hz, across the edges near 196 and 273 Hz, where the peaks inside the stop
-/// bands are four decades above the pass band's level: the quadrature bisects its way to them
-/// (about 4.5e5 solves).
+/// bands are four decades above the pass band's level: the quadrature bisects its way to them.
 #[test]
 fn undamped_track_across_its_upper_band_edges() {
     undamped_against_gauss_kronrod((150.0, 300.0), 2, 400_000);
 }
 
-/// Over 0.5–350 Hz (five band edges) at the default accuracy: converged in about 4.7e4 solves.
-#[test]
-fn undamped_track_from_half_a_hertz_to_350() {
-    undamped_against_gauss_kronrod((0.5, 350.0), 5, 400_000);
+/// The full band of the undamped cases below, 0.5–350 Hz (five band edges).
+const FULL_BAND: (f64, f64) = (0.5, 350.0);
+
+/// The Gauss–Kronrod oracle of [`FULL_BAND`], computed once for the tests that share it.
+fn full_band_oracle() -> &'static [(f64, f64)] {
+    static ORACLE: std::sync::OnceLock<Vec<(f64, f64)>> = std::sync::OnceLock::new();
+    ORACLE.get_or_init(|| undamped_oracle(FULL_BAND, 5, 400_000).1)
 }
 
-/// Out of solves on the same band (2e4 solves, where it needs about 4e4), the quadrature says
-/// it has not converged. What it then reports as its error is an estimate from panels that
-/// have not resolved their peaks, not a bound: measured against the oracle above, the actual
-/// relative errors of the variances were up to 10 times the estimates (car body 1.3e-5 against
-/// 7.4e-6, wheelset-1 acceleration 3.5e-2 against 4.2e-3); the warning of a run says so.
+/// Over 0.5–350 Hz at the default accuracy: converged (in about 3.5e4 solves; 4.7e4 under the
+/// former refinement, which shared each round's solves equally among its panels and evaluated
+/// every refined panel afresh).
+#[test]
+fn undamped_track_from_half_a_hertz_to_350() {
+    undamped_against(FULL_BAND, full_band_oracle(), &Accuracy::default());
+}
+
+/// Worst-first refinement converges within 4e4 solves on the full band, where the former one
+/// stopped short (measured: 39 999 solves, not converged, the wheel-4 force's σ estimated
+/// 5.8e-4 off), and its σ are within the tolerance of the oracle.
+#[test]
+fn undamped_track_converges_within_4e4_solves() {
+    let budget = Accuracy {
+        max_solves: 40_000,
+        ..Accuracy::default()
+    };
+    let v = undamped_against(FULL_BAND, full_band_oracle(), &budget);
+    assert!(v.converged && v.solves <= 40_000, "{} solves", v.solves);
+}
+
+/// Out of solves on the same band (1e4 solves, where it takes about 3.5e4), the quadrature
+/// says it has not converged, and reports the error it reached: an estimate beyond the
+/// tolerance (measured 6.7e-6 on the wheel-4 force's σ), which the actual error against the
+/// oracle is within (measured 0.02–0.47 of the estimates; the estimates are not bounds in
+/// general, see `Variances::converged`).
 #[test]
 fn undamped_track_out_of_solves_says_so() {
-    let t = TrackParams {
-        loss_angle: 0.0,
-        ..TrackParams::default()
-    };
-    let model = paper_model(&VehicleParams::default(), &t);
     let accuracy = Accuracy {
-        max_solves: 20_000,
+        max_solves: 10_000,
         ..Accuracy::default()
     };
     let bands: Vec<BandVariance> = RESPONSES
         .iter()
-        .map(|&r| BandVariance::new(r, 0.5, 350.0))
+        .map(|&r| BandVariance::new(r, FULL_BAND.0, FULL_BAND.1))
         .collect();
     let v = filon::variances_to(
-        &model,
+        &undamped_model(),
         &PaperComposite::new(),
         100.0 / 3.6,
         &bands,
@@ -908,4 +971,21 @@ fn undamped_track_out_of_solves_says_so() {
     .unwrap();
     assert!(!v.converged, "converged in {} solves", v.solves);
     assert!(v.solves <= accuracy.max_solves, "{} solves", v.solves);
+    let estimated = v.sigma_relative_errors();
+    assert!(
+        estimated.iter().any(|&e| e > accuracy.tolerance),
+        "{estimated:?}"
+    );
+    for (k, (&(want, err), (&got, &est))) in full_band_oracle()
+        .iter()
+        .zip(v.values.iter().zip(&v.errors))
+        .enumerate()
+    {
+        assert!(
+            (got - want).abs() <= est + err,
+            "{:?}: error {:e} beyond the estimate {est:e} it reports",
+            RESPONSES[k],
+            (got - want).abs()
+        );
+    }
 }

@@ -104,11 +104,6 @@ pub const DEFAULT_MAX_SOLVES: usize = 1_000_000;
 /// frequencies lose their digits.
 const MIN_RELATIVE_WIDTH: f64 = 1e-11;
 
-/// Rounds of refinement at most: a round refines every initial panel whose error exceeds its
-/// share of the tolerance; a further round is needed only when a round's refined values change
-/// the variances (and so the tolerances) enough to leave some request outside.
-const MAX_ROUNDS: usize = 4;
-
 /// Settings of the adaptive quadrature of [`variances_to`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Accuracy {
@@ -121,8 +116,9 @@ pub struct Accuracy {
     /// `2 · tolerance` times the variance (σ's relative error is half its variance's).
     pub tolerance: f64,
     /// The most solves of the coupled system the quadrature may take, initial panels and
-    /// refinement together (default [`DEFAULT_MAX_SOLVES`]). Refinement stops there and the
-    /// result says so ([`Variances::converged`]); the initial panels are always evaluated.
+    /// refinement together (default [`DEFAULT_MAX_SOLVES`]). Refinement, worst piece first,
+    /// stops there and the result says whether it converged ([`Variances::converged`]); the
+    /// initial panels are always evaluated.
     pub max_solves: usize,
 }
 
@@ -174,7 +170,7 @@ pub struct Variances {
     /// One value per request, in the order asked (response unit², weighted).
     pub values: Vec<f64>,
     /// Per value, the estimated absolute error (response unit², weighted): the sum over the final
-    /// panels of `|whole-panel rule − the two half-panel rules|`, the value being the halves'.
+    /// pieces of `|whole-piece rule − the two half-piece rules|`, the value being the halves'.
     /// Where the integrand is resolved this overstates the error of the halves (about 8–16× for
     /// smooth factors); it does not see a feature that falls between every node of a panel,
     /// which is why panels also break at the lightly damped poles ([`pole_breaks_hz`]).
@@ -182,11 +178,17 @@ pub struct Variances {
     /// The relative tolerance on σ that was asked for.
     pub tolerance: f64,
     /// Whether every estimated error is within the tolerance (`errors[q] ≤ 2 · tolerance ·
-    /// values[q]`); false when refinement ran out of solves ([`Accuracy::max_solves`]) or
-    /// reached the narrowest panel first. When false, `errors` are estimates from panels that
-    /// have not resolved every peak, not bounds: on the undamped track (ν = 0, 0.5–350 Hz,
-    /// stopped at 2e4 of the 4e4 solves it needs) the actual errors were up to 10 times the
-    /// estimates.
+    /// values[q]`); false when refinement ran out of solves ([`Accuracy::max_solves`]) or of
+    /// memory for its open pieces ([`MAX_OPEN_BYTES`]), or reached the narrowest panel, with
+    /// the sums still outside. (Out of solves, the sums may already be within: the pieces still
+    /// open are then over their own shares but not the requests over the tolerance, and the
+    /// result is converged.) When false, `errors` are the estimates refinement reached, not
+    /// bounds: the solves went to the worst pieces first, but a piece not yet refined can hide
+    /// a peak between its nodes that its estimate does not see. Measured on the undamped
+    /// track (ν = 0, 0.5–350 Hz, 100 km/h, stopped at 3e3–1.5e4 of the 3.5e4 solves it takes),
+    /// the actual σ errors against the converged result were 0.005–0.85 of the estimates
+    /// (under the former refinement, which shared each round's solves equally among its
+    /// panels, up to 10 times the estimates).
     pub converged: bool,
     /// The number of frequencies at which the coupled system was solved.
     pub solves: usize,
@@ -368,17 +370,179 @@ fn factors(h: &[Complex64; WHEELS], scale: f64) -> Factors {
 /// The transfer matrix at one node, in f64.
 type NodeTransfer = [[Complex64; WHEELS]; super::OUTPUTS];
 
-/// The rule on a panel `[fa, fb]` from its five nodes: the halves' value and
-/// `|whole − halves|`, per integrand.
-type Judge<'a> = dyn Fn(&[NodeTransfer; 5], f64, f64) -> (Vec<f64>, Vec<f64>) + 'a;
+/// The rows of the transfer matrix at one node that the integrands use (in f64, in the order
+/// of the integrands' first use): what a leaf keeps of each of its nodes.
+type Node = Vec<[Complex64; WHEELS]>;
 
-/// What one (possibly refined) initial panel gives: per integrand its value and estimated
-/// error, the solves it took and the declined frequencies.
-struct PanelSum {
+/// Leaves bisected per step of the refinement, at most: the worst open ones, their
+/// `4 · BATCH` new nodes solved together (in parallel when asked). Fixed, so that the result
+/// (to the bit) does not depend on the number of threads.
+const BATCH: usize = 32;
+
+/// The most memory the open (unresolved) leaves of a refinement may hold, bytes (each keeps
+/// its five nodes, `5 · 64` bytes per transfer row the integrands use). Refinement that would
+/// hold more stops there, as when its solves run out, and the result says it has not converged.
+pub const MAX_OPEN_BYTES: usize = 128 << 20;
+
+/// A piece of an initial panel that is not (yet) within its share of the tolerance: its ends
+/// (Hz), its five nodes, per integrand the halves' rule and `|whole − halves|`, and its
+/// priority, the largest ratio of its error to its share when it was made.
+struct Leaf {
+    key: f64,
+    fa: f64,
+    fb: f64,
+    panel: usize,
+    nodes: [Node; 5],
     value: Vec<f64>,
     error: Vec<f64>,
-    solves: usize,
-    fallbacks: Vec<Fallback>,
+}
+
+impl Leaf {
+    /// `ln(fb/fa)`.
+    fn width(&self) -> f64 {
+        (self.fb / self.fa).ln()
+    }
+}
+
+impl PartialEq for Leaf {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == std::cmp::Ordering::Equal
+    }
+}
+
+impl Eq for Leaf {}
+
+impl PartialOrd for Leaf {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Leaf {
+    /// The worst first; of two as bad, the lower in frequency.
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.key
+            .total_cmp(&other.key)
+            .then_with(|| other.fa.total_cmp(&self.fa))
+    }
+}
+
+/// The requests' running sums during refinement: what the folded (resolved) leaves add up to,
+/// and the value and logarithmic width of the open ones.
+struct Ledger<'a> {
+    /// Per request, the initial panels it covers.
+    ranges: &'a [(usize, usize)],
+    /// Per request, its integrand.
+    which: &'a [usize],
+    /// Per request, `ln(hi/lo)` of its panels.
+    spans: Vec<f64>,
+    tolerance: f64,
+    folded_value: Vec<f64>,
+    folded_error: Vec<f64>,
+    open_value: Vec<f64>,
+    open_width: Vec<f64>,
+}
+
+impl<'a> Ledger<'a> {
+    fn new(
+        ranges: &'a [(usize, usize)],
+        which: &'a [usize],
+        panels: &[(f64, f64)],
+        tolerance: f64,
+    ) -> Self {
+        let spans: Vec<f64> = ranges
+            .iter()
+            .map(|&(i0, i1)| {
+                if i0 < i1 {
+                    (panels[i1 - 1].1 / panels[i0].0).ln()
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let n = ranges.len();
+        Self {
+            ranges,
+            which,
+            open_width: spans.clone(),
+            spans,
+            tolerance,
+            folded_value: vec![0.0; n],
+            folded_error: vec![0.0; n],
+            open_value: vec![0.0; n],
+        }
+    }
+
+    fn covers(&self, q: usize, panel: usize) -> bool {
+        (self.ranges[q].0..self.ranges[q].1).contains(&panel)
+    }
+
+    /// The tolerance on request `q`'s variance, `2 · tolerance · |V_q|`, with its current value.
+    fn allowed(&self, q: usize) -> f64 {
+        2.0 * self.tolerance * (self.folded_value[q] + self.open_value[q]).abs()
+    }
+
+    /// The largest ratio of the errors of a piece of initial panel `panel`, `width = ln(b/a)`
+    /// wide, to its shares of the tolerance, over the requests that cover it (at most 1: the
+    /// piece is resolved). Its share of request `q` is the lesser of its part of the whole
+    /// tolerance, `allowed_q · width / span_q`, and its part of what the folded pieces have
+    /// left of it, `(allowed_q − folded_q) · width / open_q`: the first is the share of the
+    /// rule before, the second makes the folded errors add up to at most `allowed_q` however
+    /// the value moves while the rest is refined.
+    fn ratio(&self, panel: usize, width: f64, error: &[f64]) -> f64 {
+        let mut worst = 0.0f64;
+        for q in (0..self.ranges.len()).filter(|&q| self.covers(q, panel)) {
+            let e = error[self.which[q]];
+            if e == 0.0 {
+                continue;
+            }
+            let allowed = self.allowed(q);
+            let fair = allowed * width / self.spans[q];
+            // the open width is a running difference: never below the piece's own
+            let left = (allowed - self.folded_error[q]) * (width / self.open_width[q].max(width));
+            let share = fair.min(left);
+            worst = worst.max(if share > 0.0 {
+                e / share
+            } else {
+                f64::INFINITY
+            });
+        }
+        worst
+    }
+
+    /// Adds `sign · value` of a piece of `panel` to the open values.
+    fn open(&mut self, panel: usize, value: &[f64], sign: f64) {
+        for q in 0..self.ranges.len() {
+            if self.covers(q, panel) {
+                self.open_value[q] += sign * value[self.which[q]];
+            }
+        }
+    }
+
+    /// Moves an open piece into the folded sums.
+    fn fold(&mut self, leaf: &Leaf) {
+        let width = leaf.width();
+        for q in 0..self.ranges.len() {
+            if self.covers(q, leaf.panel) {
+                let (v, e) = (leaf.value[self.which[q]], leaf.error[self.which[q]]);
+                self.folded_value[q] += v;
+                self.folded_error[q] += e;
+                self.open_value[q] -= v;
+                self.open_width[q] -= width;
+            }
+        }
+    }
+
+    /// A new piece: folded if it is within its shares, else kept open with its priority.
+    fn offer(&mut self, mut leaf: Leaf, open: &mut std::collections::BinaryHeap<Leaf>) {
+        let ratio = self.ratio(leaf.panel, leaf.width(), &leaf.error);
+        if ratio <= 1.0 {
+            self.fold(&leaf);
+        } else {
+            leaf.key = ratio;
+            open.push(leaf);
+        }
+    }
 }
 
 /// Variances of the PEM PSDs of `model` at `speed` (m/s) under `spectrum`, by the adaptive
@@ -413,19 +577,30 @@ pub fn variances<A: Field>(
 /// # Refinement
 /// Every initial panel ([`panels`], breaking at the spectrum's jumps and at the vehicle's
 /// lightly damped poles, [`pole_breaks_hz`]) is evaluated at five nodes; its error estimate is
-/// `|whole − halves|` per integrand. A panel whose estimate exceeds its share of the tolerance
-/// — `2 · tolerance · V_q · ln(b/a) / ln(hi_q/lo_q)` for every request `q` over it, `V_q` the
-/// request's current value — is bisected, and so are its halves, depth first, until each piece
-/// is within its share; the shares add up to the tolerance. Rounds repeat while the refined
-/// values leave some request outside its tolerance. The solves left after the initial panels
-/// are shared equally among the panels a round refines (so the result does not depend on the
-/// number of threads).
+/// `|whole − halves|` per integrand, its value the halves'. A piece whose estimate is within
+/// its share of the tolerance of every request `q` over it — the lesser of
+/// `2 · tolerance · V_q · ln(b/a) / ln(hi_q/lo_q)`, `V_q` the request's current value, and its
+/// part `ln(b/a) / (open log-width of q)` of what the resolved pieces leave of `2 · tolerance ·
+/// V_q` — is resolved: its value and error are added to the request's sums and its nodes
+/// dropped. The others are open, in a priority queue keyed by their error over their share.
+/// Refinement is global and worst first: the worst open pieces (up to 32 at a time, their four
+/// new nodes each solved together) are bisected, each half keeping three of the five nodes,
+/// until no piece is open (then every request is within its tolerance) or the solves
+/// ([`Accuracy::max_solves`]) or the memory for open pieces ([`MAX_OPEN_BYTES`]) run out; the
+/// pieces still open are then added as they are. A piece narrower than `1e-11` of its
+/// frequency is added as it is.
 ///
-/// In parallel over fixed chunks of panels when `parallel`; bit-identical to serial.
+/// Memory: the initial panels' nodes until they are classified, then only the open pieces —
+/// at most `MAX_OPEN_BYTES` (each `5 · 64` bytes per transfer row the integrands use, plus
+/// its values).
+///
+/// In parallel over fixed chunks of panels, and over the new nodes of each step, when
+/// `parallel`; bit-identical to serial.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for a bad speed, response, band, density or tolerance; a
-/// numerical failure at the first frequency (in ascending order) that fails.
+/// numerical failure at a frequency (of the initial panels, the first in ascending order that
+/// fails; of a refinement step, the first in ascending order of that step).
 pub fn variances_to<A: Field>(
     model: &CoupledModel<A>,
     spectrum: &dyn IrregularitySpectrum,
@@ -458,6 +633,18 @@ pub fn variances_to<A: Field>(
             }
         })
         .collect();
+    // the transfer rows the integrands use, and each integrand's place among them
+    let mut rows: Vec<usize> = Vec::new();
+    let slot: Vec<usize> = integrands
+        .iter()
+        .map(|(r, _)| match rows.iter().position(|&x| x == r.row()) {
+            Some(i) => i,
+            None => {
+                rows.push(r.row());
+                rows.len() - 1
+            }
+        })
+        .collect();
     // each request covers a contiguous range of panels (its edges are panel ends)
     let ranges: Vec<(usize, usize)> = bands
         .iter()
@@ -469,16 +656,17 @@ pub fn variances_to<A: Field>(
         .collect();
     let lags = model.lags(speed);
     let taus: [f64; 6] = PAIRS.map(|(j, k)| lags[j] - lags[k]);
-    let transfer = |f_hz: f64, fallbacks: &mut Vec<Fallback>| -> Result<NodeTransfer> {
+    let transfer = |f_hz: f64| -> Result<(Node, Option<Fallback>)> {
         let omega = 2.0 * PI * f_hz;
         let (h, rail) = model.transfer_array_unchecked(omega)?;
-        let h = h.map(|row| row.map(|z| Complex64::new(to_f64::<A>(z.re()), to_f64::<A>(z.im()))));
+        let h: NodeTransfer =
+            h.map(|row| row.map(|z| Complex64::new(to_f64::<A>(z.re()), to_f64::<A>(z.im()))));
         if h.iter()
             .flatten()
             .all(|z| z.re.is_finite() && z.im.is_finite())
         {
-            fallbacks.extend(rail.fallback.map(|reason| Fallback { omega, reason }));
-            Ok(h)
+            let node = rows.iter().map(|&r| h[r]).collect();
+            Ok((node, rail.fallback.map(|reason| Fallback { omega, reason })))
         } else {
             Err(Error::NonFinite {
                 what: "transfer matrix",
@@ -487,7 +675,7 @@ pub fn variances_to<A: Field>(
         }
     };
     // the rule on [fa, fb] (Hz) with the transfers at its ends and midpoint, per integrand
-    let rule = |nodes: [&NodeTransfer; 3], fa: f64, fb: f64, out: &mut [f64]| {
+    let rule = |nodes: [&Node; 3], fa: f64, fb: f64, out: &mut [f64]| {
         let wa = 2.0 * PI * fa;
         let wb = 2.0 * PI * fb;
         let wm = 0.5 * (wa + wb);
@@ -506,10 +694,10 @@ pub fn variances_to<A: Field>(
             (nodes[1], wm, s[1]),
             (nodes[2], wb, s[2]),
         ];
-        for (c, (resp, weight)) in out.iter_mut().zip(&integrands) {
+        for (i, (c, (resp, weight))) in out.iter_mut().zip(&integrands).enumerate() {
             let f: [Factors; 3] = at.map(|(hm, w, st)| {
                 let wt = weight.at(w / (2.0 * PI));
-                factors(&hm[resp.row()], st * resp.psd_factor(w) * wt)
+                factors(&hm[slot[i]], st * resp.psd_factor(w) * wt)
             });
             let diag = h / 3.0 * (f[0].diag + 4.0 * f[1].diag + f[2].diag);
             let cross: f64 = (0..6)
@@ -527,8 +715,8 @@ pub fn variances_to<A: Field>(
         }
     };
     let ni = integrands.len();
-    // a panel [fa, fb] with its five nodes: (halves, |whole − halves|) per integrand
-    let judge = |n: &[NodeTransfer; 5], fa: f64, fb: f64| -> (Vec<f64>, Vec<f64>) {
+    // a piece [fa, fb] with its five nodes: (halves, |whole − halves|) per integrand
+    let judge = |n: &[Node; 5], fa: f64, fb: f64| -> (Vec<f64>, Vec<f64>) {
         let fm = 0.5 * (fa + fb);
         let mut whole = vec![0.0; ni];
         let mut left = vec![0.0; ni];
@@ -544,165 +732,143 @@ pub fn variances_to<A: Field>(
             .collect();
         (halves, error)
     };
-    // the piece [fa, fb] with its nodes, bisected while some integrand's error exceeds
-    // `share[i] · ln(fb/fa)`, within `cap` further solves
-    fn refine(
-        judge: &Judge,
-        transfer: &dyn Fn(f64, &mut Vec<Fallback>) -> Result<NodeTransfer>,
-        n: &[NodeTransfer; 5],
-        (fa, fb): (f64, f64),
-        share: &[f64],
-        cap: &mut usize,
-        out: &mut PanelSum,
-    ) -> Result<()> {
-        let (value, error) = judge(n, fa, fb);
-        let within = error
-            .iter()
-            .zip(share)
-            .all(|(&e, &s)| e <= s * (fb / fa).ln());
-        if within {
-            add(out, &value, &error);
-            return Ok(());
-        }
-        if *cap < 4 || fb - fa < MIN_RELATIVE_WIDTH * fb {
-            add(out, &value, &error);
-            return Ok(());
-        }
-        *cap -= 4;
-        out.solves += 4;
-        let fm = 0.5 * (fa + fb);
-        let q = [0.125, 0.375, 0.625, 0.875].map(|t| fa + t * (fb - fa));
-        let mut x = Vec::with_capacity(4);
-        for f in q {
-            x.push(transfer(f, &mut out.fallbacks)?);
-        }
-        let left = [n[0], x[0], n[1], x[1], n[2]];
-        let right = [n[2], x[2], n[3], x[3], n[4]];
-        refine(judge, transfer, &left, (fa, fm), share, cap, out)?;
-        refine(judge, transfer, &right, (fm, fb), share, cap, out)
-    }
-    fn add(out: &mut PanelSum, value: &[f64], error: &[f64]) {
-        for (o, v) in out.value.iter_mut().zip(value) {
-            *o += v;
-        }
-        for (o, e) in out.error.iter_mut().zip(error) {
-            *o += e;
-        }
-    }
-    // one initial panel, evaluated at its five nodes (its left node given, when known), then
-    // refined within `cap` solves against `share` (None: not refined)
-    let evaluate = |index: usize,
-                    left: Option<NodeTransfer>,
-                    share: Option<&[f64]>,
-                    mut cap: usize|
-     -> Result<(PanelSum, NodeTransfer)> {
-        let (fa, fb) = panels[index];
-        let mut out = PanelSum {
-            value: vec![0.0; ni],
-            error: vec![0.0; ni],
-            solves: 0,
-            fallbacks: Vec::new(),
-        };
-        let first = match left {
-            Some(h) => h,
-            None => {
-                out.solves += 1;
-                transfer(fa, &mut out.fallbacks)?
-            }
-        };
-        let mut n = [first; 5];
-        for (k, t) in [0.25, 0.5, 0.75, 1.0].into_iter().enumerate() {
-            let f = if k == 3 { fb } else { fa + t * (fb - fa) };
-            n[k + 1] = transfer(f, &mut out.fallbacks)?;
-        }
-        out.solves += 4;
-        match share {
-            None => {
-                let (value, error) = judge(&n, fa, fb);
-                add(&mut out, &value, &error);
-            }
-            Some(share) => refine(&judge, &transfer, &n, (fa, fb), share, &mut cap, &mut out)?,
-        }
-        Ok((out, n[4]))
-    };
+    let mut fallbacks: Vec<Fallback> = Vec::new();
+    let mut solves = 0;
     // the initial panels, in fixed chunks (each chunk's first node solved once, then every
     // panel's right node is the next one's left)
     let chunks = panels.len().div_ceil(CHUNK);
-    let parts = crate::parallel::try_map(chunks, parallel, |c| -> Result<Vec<PanelSum>> {
-        let mut left = None;
-        let mut sums = Vec::with_capacity(CHUNK);
+    let parts = crate::parallel::try_map(chunks, parallel, |c| -> Result<Vec<_>> {
+        let mut left: Option<Node> = None;
+        let mut out = Vec::with_capacity(CHUNK);
         for index in c * CHUNK..((c + 1) * CHUNK).min(panels.len()) {
-            let (s, right) = evaluate(index, left.take(), None, 0)?;
-            left = Some(right);
-            sums.push(s);
+            let (fa, fb) = panels[index];
+            let mut found = Vec::new();
+            let mut solved = 4;
+            let first = match left.take() {
+                Some(n) => n,
+                None => {
+                    solved += 1;
+                    let (n, fell) = transfer(fa)?;
+                    found.extend(fell);
+                    n
+                }
+            };
+            let mut n: [Node; 5] = [first, Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+            for (k, t) in [0.25, 0.5, 0.75, 1.0].into_iter().enumerate() {
+                let f = if k == 3 { fb } else { fa + t * (fb - fa) };
+                let (x, fell) = transfer(f)?;
+                found.extend(fell);
+                n[k + 1] = x;
+            }
+            left = Some(n[4].clone());
+            let (value, error) = judge(&n, fa, fb);
+            let leaf = Leaf {
+                key: 0.0,
+                fa,
+                fb,
+                panel: index,
+                nodes: n,
+                value,
+                error,
+            };
+            out.push((leaf, solved, found));
         }
-        Ok(sums)
+        Ok(out)
     })?;
-    let mut sums: Vec<PanelSum> = parts.into_iter().flatten().collect();
-    let mut solves: usize = sums.iter().map(|s| s.solves).sum();
-    // the requests' values and errors from the panels' sums, in panel order
-    let totals = |sums: &[PanelSum]| -> (Vec<f64>, Vec<f64>) {
-        let mut v = vec![0.0; bands.len()];
-        let mut e = vec![0.0; bands.len()];
-        for (q, &(i0, i1)) in ranges.iter().enumerate() {
-            for s in &sums[i0..i1] {
-                v[q] += s.value[which[q]];
-                e[q] += s.error[which[q]];
+    let initial: Vec<Leaf> = parts
+        .into_iter()
+        .flatten()
+        .map(|(leaf, solved, found)| {
+            solves += solved;
+            fallbacks.extend(found);
+            leaf
+        })
+        .collect();
+    let mut ledger = Ledger::new(&ranges, &which, &panels, accuracy.tolerance);
+    for leaf in &initial {
+        ledger.open(leaf.panel, &leaf.value, 1.0);
+    }
+    let mut open = std::collections::BinaryHeap::new();
+    for leaf in initial {
+        ledger.offer(leaf, &mut open);
+    }
+    let leaf_bytes = std::mem::size_of::<Leaf>()
+        + 5 * rows.len() * std::mem::size_of::<[Complex64; WHEELS]>()
+        + 2 * ni * std::mem::size_of::<f64>();
+    let max_open = MAX_OPEN_BYTES / leaf_bytes;
+    loop {
+        // each bisection takes four solves and adds at most one open piece
+        let take = BATCH
+            .min(accuracy.max_solves.saturating_sub(solves) / 4)
+            .min(max_open.saturating_sub(open.len()));
+        let mut batch: Vec<Leaf> = Vec::with_capacity(take);
+        while batch.len() < take {
+            let Some(leaf) = open.pop() else { break };
+            // within its share by now (the shares move with the values), or too narrow
+            if ledger.ratio(leaf.panel, leaf.width(), &leaf.error) <= 1.0
+                || leaf.fb - leaf.fa < MIN_RELATIVE_WIDTH * leaf.fb
+            {
+                ledger.fold(&leaf);
+            } else {
+                batch.push(leaf);
             }
         }
-        (v, e)
-    };
-    let allowed = |v: f64| 2.0 * accuracy.tolerance * v.abs();
-    for _ in 0..MAX_ROUNDS {
-        let (v, e) = totals(&sums);
-        if v.iter().zip(&e).all(|(&v, &e)| e <= allowed(v)) {
+        if batch.is_empty() {
             break;
         }
-        // each panel's share of the tolerance per unit ln f, per integrand: the least over the
-        // requests that cover it
-        let mut share = vec![vec![f64::INFINITY; ni]; panels.len()];
-        for (q, &(i0, i1)) in ranges.iter().enumerate() {
-            if i0 >= i1 {
-                continue;
-            }
-            let span = (panels[i1 - 1].1 / panels[i0].0).ln();
-            let s = allowed(v[q]) / span;
-            for row in &mut share[i0..i1] {
-                row[which[q]] = row[which[q]].min(s);
-            }
-        }
-        let todo: Vec<usize> = (0..panels.len())
-            .filter(|&p| {
-                let w = (panels[p].1 / panels[p].0).ln();
-                sums[p]
-                    .error
-                    .iter()
-                    .zip(&share[p])
-                    .any(|(&e, &s)| e > s * w)
-            })
+        batch.sort_by(|a, b| a.fa.total_cmp(&b.fa));
+        let at: Vec<f64> = batch
+            .iter()
+            .flat_map(|l| [0.125, 0.375, 0.625, 0.875].map(|t| l.fa + t * (l.fb - l.fa)))
             .collect();
-        if todo.is_empty() {
-            // every panel within its share, yet a request outside: rounding at the level of
-            // the tolerance; no refinement changes it
-            break;
-        }
-        let left = accuracy.max_solves.saturating_sub(solves);
-        // a refined panel is evaluated afresh: its five nodes, then what its share needs
-        let cap = (left / todo.len()).saturating_sub(5);
-        if left / todo.len() < 9 {
-            break;
-        }
-        let redone = crate::parallel::try_map(todo.len(), parallel, |t| {
-            evaluate(todo[t], None, Some(&share[todo[t]]), cap).map(|r| r.0)
-        })?;
-        for (&p, s) in todo.iter().zip(redone) {
-            solves += s.solves;
-            sums[p] = s;
+        let solved = crate::parallel::try_map(at.len(), parallel, |k| transfer(at[k]))?;
+        solves += at.len();
+        let mut solved = solved.into_iter().map(|(n, fell)| {
+            fallbacks.extend(fell);
+            n
+        });
+        for leaf in batch {
+            let x: [Node; 4] = std::array::from_fn(|_| solved.next().unwrap_or_default());
+            let [x0, x1, x2, x3] = x;
+            let Leaf {
+                fa,
+                fb,
+                panel,
+                nodes: [n0, n1, n2, n3, n4],
+                value,
+                ..
+            } = leaf;
+            ledger.open(panel, &value, -1.0);
+            let fm = 0.5 * (fa + fb);
+            for (a, b, nodes) in [
+                (fa, fm, [n0, x0, n1, x1, n2.clone()]),
+                (fm, fb, [n2, x2, n3, x3, n4]),
+            ] {
+                let (value, error) = judge(&nodes, a, b);
+                ledger.open(panel, &value, 1.0);
+                let half = Leaf {
+                    key: 0.0,
+                    fa: a,
+                    fb: b,
+                    panel,
+                    nodes,
+                    value,
+                    error,
+                };
+                ledger.offer(half, &mut open);
+            }
         }
     }
-    let (values, errors) = totals(&sums);
-    let converged = values.iter().zip(&errors).all(|(&v, &e)| e <= allowed(v));
-    let mut fallbacks: Vec<Fallback> = sums.into_iter().flat_map(|s| s.fallbacks).collect();
+    // out of solves or memory: the open pieces as they are
+    while let Some(leaf) = open.pop() {
+        ledger.fold(&leaf);
+    }
+    let values = ledger.folded_value;
+    let errors = ledger.folded_error;
+    let converged = values
+        .iter()
+        .zip(&errors)
+        .all(|(&v, &e)| e <= 2.0 * accuracy.tolerance * v.abs());
     fallbacks.sort_by(|a, b| a.omega.total_cmp(&b.omega));
     fallbacks.dedup_by(|a, b| a.omega.to_bits() == b.omega.to_bits());
     Ok(Variances {
