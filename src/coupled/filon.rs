@@ -740,8 +740,7 @@ pub fn variances_to<A: Field>(
     let parts = crate::parallel::try_map(chunks, parallel, |c| -> Result<Vec<_>> {
         let mut left: Option<Node> = None;
         let mut out = Vec::with_capacity(CHUNK);
-        for index in c * CHUNK..((c + 1) * CHUNK).min(panels.len()) {
-            let (fa, fb) = panels[index];
+        for (index, &(fa, fb)) in panels.iter().enumerate().skip(c * CHUNK).take(CHUNK) {
             let mut found = Vec::new();
             let mut solved = 4;
             let first = match left.take() {
