@@ -19,5 +19,6 @@ mod pem_props;
 mod robust_props;
 mod rules;
 mod strategies;
+mod sweep_validation_props;
 mod track_props;
 mod vehicle_data_props;

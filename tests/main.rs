@@ -35,6 +35,7 @@ mod reduction;
 mod regression;
 mod scenario;
 mod stats;
+mod sweep_validation;
 mod threads;
 mod time;
 mod track;

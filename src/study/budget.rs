@@ -124,11 +124,44 @@ pub struct Work {
 impl Work {
     /// Estimated one-core seconds.
     pub fn seconds(&self) -> f64 {
-        RUN_OVERHEAD_S
-            + (self.output_solves + self.quadrature_solves + self.refinement_solves) as f64
-                * self.us_per_solve
-                * 1e-6
+        run_seconds(
+            self.output_solves,
+            self.quadrature_solves,
+            self.refinement_solves,
+            self.us_per_solve,
+        )
     }
+}
+
+/// One-core seconds of a run of `output` + `quadrature` + `refinement` solves of `us` µs each
+/// ([`Work::seconds`]; the fast validation of a sweep adds its cached parts up here too).
+pub(crate) fn run_seconds(output: usize, quadrature: usize, refinement: usize, us: f64) -> f64 {
+    RUN_OVERHEAD_S + (output + quadrature + refinement) as f64 * us * 1e-6
+}
+
+/// The solves counted for the refinement of `quadrature` initial nodes ([`Work`]).
+pub(crate) fn refinement_solves(quadrature: usize) -> usize {
+    quadrature * 3 / 2
+}
+
+/// The breakpoints of the lightly damped poles of `vehicle`, Hz ([`Scenario::pole_breaks`]).
+///
+/// # Errors
+/// As [`crate::vehicle::Vehicle::new`] and [`crate::coupled::filon::pole_breaks_hz`].
+pub(crate) fn pole_breaks(vehicle: &crate::vehicle::VehicleParams) -> Result<Vec<f64>> {
+    crate::coupled::filon::pole_breaks_hz(&crate::vehicle::Vehicle::new(vehicle)?)
+}
+
+/// The cost of one solve of a run ([`Scenario::solve_cost`]): the part of [`Work`] that depends
+/// on the model (vehicle, track, wheel offset, track model) and not on the speed or the band.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct SolveCost {
+    /// Estimated cost of one solve, µs.
+    pub us_per_solve: f64,
+    /// What the cost per solve is, in words (for messages).
+    pub per_solve: String,
+    /// The scenario key that sets the cost per solve (for messages).
+    pub cost_key: &'static str,
 }
 
 impl Scenario {
@@ -137,28 +170,66 @@ impl Scenario {
     /// # Errors
     /// As [`CoupledModel::new`] for a vehicle, track or wheel layout the model refuses.
     pub fn work(&self) -> Result<Work> {
+        let poles = self.pole_breaks()?;
+        let quadrature_solves = self.quadrature_solves(self.spectrum.as_dyn().as_ref(), &poles)?;
+        let cost = self.solve_cost()?;
+        Ok(Work {
+            output_solves: self.analysis.points,
+            quadrature_solves,
+            refinement_solves: refinement_solves(quadrature_solves),
+            us_per_solve: cost.us_per_solve,
+            per_solve: cost.per_solve,
+            cost_key: cost.cost_key,
+        })
+    }
+
+    /// The breakpoints of the vehicle's lightly damped poles, Hz
+    /// ([`crate::coupled::filon::pole_breaks_hz`]): a function of `vehicle` alone.
+    ///
+    /// # Errors
+    /// As [`crate::vehicle::Vehicle::new`] and [`crate::coupled::filon::pole_breaks_hz`].
+    pub(crate) fn pole_breaks(&self) -> Result<Vec<f64>> {
+        pole_breaks(&self.vehicle)
+    }
+
+    /// The nodes of the σ quadrature's initial panels, with `spectrum` the scenario's
+    /// ([`Spectrum::as_dyn`](super::Spectrum::as_dyn)) and `poles` its
+    /// [`pole_breaks`](Self::pole_breaks): a function of those, `speed` and `analysis`
+    /// `f_min_hz`, `f_max_hz`, `bands` and `grid_density` alone.
+    ///
+    /// # Errors
+    /// As [`crate::coupled::filon::panels`].
+    pub(crate) fn quadrature_solves(
+        &self,
+        spectrum: &dyn crate::irregularity::IrregularitySpectrum,
+        poles: &[f64],
+    ) -> Result<usize> {
         let requests: Vec<(f64, f64)> = self
             .integral_requests()
             .iter()
             .flatten()
             .map(|b| (b.f_lo_hz, b.f_hi_hz))
             .collect();
-        let mut breaks = crate::stats::breakpoints_hz(self.spectrum.as_dyn().as_ref(), self.speed);
-        breaks.extend(crate::coupled::filon::pole_breaks_hz(
-            &crate::vehicle::Vehicle::new(&self.vehicle)?,
-        )?);
+        let mut breaks = crate::stats::breakpoints_hz(spectrum, self.speed);
+        breaks.extend_from_slice(poles);
         let panels = crate::coupled::filon::panels(&requests, &breaks, self.analysis.grid_density)?;
         // five nodes a panel, the first shared with the panel before it in its chunk of 64
-        let quadrature_solves = 4 * panels.len() + panels.len().div_ceil(64);
+        Ok(4 * panels.len() + panels.len().div_ceil(64))
+    }
+
+    /// The estimated cost of one solve: a function of `pattern`, `track`, `vehicle`,
+    /// `first_wheel_offset` and `analysis.model` (with its margin) alone — not of the speed,
+    /// the band or the quadrature's density.
+    ///
+    /// # Errors
+    /// As [`CoupledModel::new`] for a vehicle, track or wheel layout the model refuses.
+    pub(crate) fn solve_cost(&self) -> Result<SolveCost> {
         let e = self.track.elements_per_span as f64;
         if let Some(p) = &self.pattern {
             // the pattern's cell: 2 (N e + 1) rail dofs and 2 N support dofs, condensed densely
             let n = p.spans as f64;
             let dofs = 2.0 * (n * e + 1.0) + 2.0 * n;
-            return Ok(Work {
-                output_solves: self.analysis.points,
-                quadrature_solves,
-                refinement_solves: quadrature_solves * 3 / 2,
+            return Ok(SolveCost {
                 us_per_solve: pattern_us(dofs),
                 per_solve: format!(
                     "a pattern of {} spans by cyclic reduction ({dofs} dofs per cell)",
@@ -207,10 +278,7 @@ impl Scenario {
                 )
             }
         };
-        Ok(Work {
-            output_solves: self.analysis.points,
-            quadrature_solves,
-            refinement_solves: quadrature_solves * 3 / 2,
+        Ok(SolveCost {
             us_per_solve,
             per_solve,
             cost_key,

@@ -500,15 +500,7 @@ impl Scenario {
                     )
                 })?,
         };
-        if !(first_wheel_offset.is_finite() && (0.0..=l).contains(&first_wheel_offset)) {
-            return Err(bad(
-                "track",
-                "first_wheel_offset",
-                format!(
-                    "{} is not allowed: must be in [0, {}] m (the sleeper spacing, or the pattern's length)", Num(first_wheel_offset), Num(l)
-                ),
-            ));
-        }
+        rules::offset(first_wheel_offset, l).map_err(|r| bad("track", "first_wheel_offset", r))?;
         let ex = &file.excitation;
         let speed = match (ex.speed_kmh, ex.speed_m_s) {
             (Some(_), Some(_)) => {
@@ -522,16 +514,7 @@ impl Scenario {
             (None, Some(m)) => (m, m, "speed_m_s"),
             (None, None) => (defaults::SPEED_KMH, defaults::SPEED, "speed_kmh"),
         };
-        if !(speed.1.is_finite() && speed.1 > 0.0 && speed.1 <= 1000.0) {
-            return Err(bad(
-                "excitation",
-                speed.2,
-                format!(
-                    "{} is not allowed: must be > 0 and at most 3600 km/h (1000 m/s)",
-                    Num(speed.0)
-                ),
-            ));
-        }
+        rules::speed(speed.0, speed.1).map_err(|r| bad("excitation", speed.2, r))?;
         const SPECTRA: &str = "one of \"paper\", \"fra-1\" … \"fra-6\", \"german-low\", \"german-high\", or { table = \"file.csv\" } (a file of two columns: wavenumber in rad/m, PSD in m^2/(rad/m))";
         let spectrum = match &ex.spectrum {
             None => Spectrum::Paper,
@@ -580,30 +563,11 @@ impl Scenario {
         let a = &file.analysis;
         let f_min = a.f_min_hz.unwrap_or(defaults::F_MIN_HZ);
         let f_max = a.f_max_hz.unwrap_or(defaults::F_MAX_HZ);
-        if !(f_min.is_finite() && f_min >= crate::track::MIN_FREQUENCY_HZ) {
-            return Err(bad("analysis", "f_min_hz", format!("{} is not allowed: must be at least 1e-6 Hz (the irregularity PSDs are singular at 0; below 1e-6 Hz, a period of 11.6 days, nothing moves and the numbers lose their digits)", Num(f_min))));
-        }
-        if !(f_max.is_finite() && f_max > f_min && f_max <= 1e5) {
-            return Err(bad(
-                "analysis",
-                "f_max_hz",
-                format!(
-                    "{} is not allowed: must be above f_min_hz = {} and at most 1e5 Hz",
-                    Num(f_max),
-                    Num(f_min)
-                ),
-            ));
-        }
+        rules::f_min(f_min).map_err(|r| bad("analysis", "f_min_hz", r))?;
+        rules::f_max(f_max, f_min).map_err(|r| bad("analysis", "f_max_hz", r))?;
         let points = match a.points {
             None => defaults::OUTPUT_POINTS,
-            Some(p) if (2..=MAX_POINTS as i64).contains(&p) => p as usize,
-            Some(p) => {
-                return Err(bad(
-                    "analysis",
-                    "points",
-                    format!("{p} is not allowed: must be an integer in 2..={MAX_POINTS} (the points of psd.csv and the pictures; the sigma do not depend on them)"),
-                ))
-            }
+            Some(p) => rules::points(p).map_err(|r| bad("analysis", "points", r))?,
         };
         let spacing = match a.spacing.as_deref() {
             None | Some("log") => Spacing::Log,
@@ -617,13 +581,7 @@ impl Scenario {
             }
         };
         let margin = a.fem_margin.unwrap_or(crate::track::fem::DEFAULT_MARGIN);
-        if !(margin.is_finite() && margin > 0.0 && margin <= 1e4) {
-            return Err(bad(
-                "analysis",
-                "fem_margin",
-                format!("{} is not allowed: must be in (0, 1e4] m", Num(margin)),
-            ));
-        }
+        rules::fem_margin(margin).map_err(|r| bad("analysis", "fem_margin", r))?;
         let model = match a.model.as_deref() {
             None | Some("symplectic") => TrackModel::Symplectic,
             Some("fem") => TrackModel::Fem { margin },
@@ -637,87 +595,20 @@ impl Scenario {
             }
         };
         let grid_density = a.grid_density.unwrap_or(defaults::GRID_DENSITY);
-        if !(grid_density.is_finite() && (0.01..=100.0).contains(&grid_density)) {
-            return Err(bad(
-                "analysis",
-                "grid_density",
-                format!(
-                    "{} is not allowed: must be in [0.01, 100]",
-                    Num(grid_density)
-                ),
-            ));
-        }
+        rules::grid_density(grid_density).map_err(|r| bad("analysis", "grid_density", r))?;
         let sigma_tolerance = a
             .sigma_tolerance
             .unwrap_or(crate::coupled::filon::DEFAULT_TOLERANCE);
-        if !(sigma_tolerance.is_finite() && (1e-10..=1e-2).contains(&sigma_tolerance)) {
-            return Err(bad(
-                "analysis",
-                "sigma_tolerance",
-                format!(
-                    "{} is not allowed: must be in [1e-10, 1e-2]",
-                    Num(sigma_tolerance)
-                ),
-            ));
-        }
+        rules::sigma_tolerance(sigma_tolerance)
+            .map_err(|r| bad("analysis", "sigma_tolerance", r))?;
         let mut bands = Vec::new();
         for b in a.bands.clone().unwrap_or_default() {
-            if b.len() != 2 || !(b[0].is_finite() && b[1].is_finite() && b[0] >= 0.0 && b[1] > b[0])
-            {
-                return Err(bad(
-                    "analysis",
-                    "bands",
-                    format!("{b:?} is not a band [lo, hi] with 0 <= lo < hi (Hz)"),
-                ));
-            }
-            if b[0] < f_min || b[1] > f_max {
-                return Err(bad(
-                    "analysis",
-                    "bands",
-                    format!(
-                        "[{}, {}] Hz reaches outside the analysis band [{}, {}] Hz (f_min_hz, f_max_hz): its sigma would be labelled with a band it was not integrated over",
-                        Num(b[0]), Num(b[1]), Num(f_min), Num(f_max)
-                    ),
-                ));
-            }
-            bands.push((b[0], b[1]));
+            bands.push(rules::band(&b, f_min, f_max).map_err(|r| bad("analysis", "bands", r))?);
         }
         let receptance_at = a.receptance_at.clone().unwrap_or_default();
-        let limit = 1e6 * track.sleeper_spacing;
-        if receptance_at.len() > MAX_RECEPTANCE_POINTS {
-            return Err(bad(
-                "analysis",
-                "receptance_at",
-                format!(
-                    "{} positions: at most {MAX_RECEPTANCE_POINTS}",
-                    receptance_at.len()
-                ),
-            ));
-        }
-        if let Some(x) = receptance_at
-            .iter()
-            .find(|x| !(x.is_finite() && x.abs() <= limit))
-        {
-            return Err(bad(
-                "analysis",
-                "receptance_at",
-                format!("{} is not allowed: positions must be finite and within 1e6 sleeper spacings of x = 0 (m)", Num(*x)),
-            ));
-        }
-        // on a pattern, positions are pattern coordinates (as `first_wheel_offset`): [0, L]
-        if let Some((_, p)) = &pattern {
-            let len = &p.length();
-            if let Some(x) = receptance_at
-                .iter()
-                .find(|x| !(x.is_finite() && (0.0..=*len).contains(*x)))
-            {
-                return Err(bad(
-                    "analysis",
-                    "receptance_at",
-                    format!("{} is not allowed with a [track.pattern]: positions are pattern coordinates, in [0, {}] m (the pattern's length; x = 0 is the sleeper at the right end of its last span)", Num(*x), Num(*len)),
-                ));
-            }
-        }
+        let pattern_length = pattern.as_ref().map(|(_, p)| p.length());
+        rules::receptance_at(&receptance_at, track.sleeper_spacing, pattern_length)
+            .map_err(|r| bad("analysis", "receptance_at", r))?;
         let simulation: super::simulate::Simulation =
             read_section(&file.simulation, &[]).map_err(|e| section_err("simulation", e))?;
         simulation
@@ -746,14 +637,8 @@ impl Scenario {
             pattern: pattern.map(|(spec, _)| spec),
             given,
         };
-        if scenario.pattern.is_some() && scenario.analysis.model != TrackModel::Symplectic {
-            return Err(bad(
-                "analysis",
-                "model",
-                "a [track.pattern] runs on the infinite periodic track only (\"symplectic\")"
-                    .into(),
-            ));
-        }
+        rules::pattern_model(scenario.pattern.is_some(), scenario.analysis.model)
+            .map_err(|r| bad("analysis", "model", r))?;
         scenario.check_budget().map_err(|e| match e {
             Error::Scenario { key, reason, .. } => {
                 let (sec, name) = key.split_once('.').unwrap_or(("analysis", "-"));
@@ -793,6 +678,31 @@ impl Scenario {
     /// [`Error::Scenario`] naming the key furthest in decades from its default among those the
     /// measure depends on, its value, the measure and the frequency.
     pub fn refuse_lost_digits<A: Field>(&self) -> Result<()> {
+        self.vehicle_lost_digits::<A>()
+            .and_then(|()| self.track_lost_digits::<A>())
+            .map_err(|l| Error::Scenario {
+                file: self.source.clone(),
+                key: format!("{}.{}", l.section, l.key),
+                reason: l.reason(),
+                line: None,
+            })
+    }
+
+    /// The vehicle's part of [`refuse_lost_digits`](Self::refuse_lost_digits): a function of
+    /// `vehicle`, `analysis.f_min_hz` and `analysis.f_max_hz` alone.
+    pub(crate) fn vehicle_lost_digits<A: Field>(
+        &self,
+    ) -> std::result::Result<(), crate::coupled::digits::LostDigits> {
+        let a = &self.analysis;
+        crate::coupled::digits::check_vehicle::<A>(&self.vehicle, a.f_min_hz, a.f_max_hz)
+    }
+
+    /// The track's part of [`refuse_lost_digits`](Self::refuse_lost_digits): a function of
+    /// `track`, `pattern`, whether `analysis.model` is rigid, `analysis.f_min_hz` and
+    /// `analysis.f_max_hz` alone.
+    pub(crate) fn track_lost_digits<A: Field>(
+        &self,
+    ) -> std::result::Result<(), crate::coupled::digits::LostDigits> {
         let a = &self.analysis;
         let mut tracks = Vec::new();
         if a.model != TrackModel::Rigid {
@@ -805,19 +715,9 @@ impl Scenario {
                 tracks.extend_from_slice(p.spans());
             }
         }
-        use crate::coupled::digits::{check_track, check_vehicle};
-        check_vehicle::<A>(&self.vehicle, a.f_min_hz, a.f_max_hz)
-            .and_then(|()| {
-                tracks
-                    .iter()
-                    .try_for_each(|t| check_track::<A>(t, a.f_min_hz, a.f_max_hz))
-            })
-            .map_err(|l| Error::Scenario {
-                file: self.source.clone(),
-                key: format!("{}.{}", l.section, l.key),
-                reason: l.reason(),
-                line: None,
-            })
+        tracks
+            .iter()
+            .try_for_each(|t| crate::coupled::digits::check_track::<A>(t, a.f_min_hz, a.f_max_hz))
     }
 
     /// Warnings about the scenario: the band reaching wavelengths outside the spectrum's range
@@ -884,38 +784,7 @@ impl Scenario {
                     None,
                 )
             })?;
-            // the key's type is the one the full table already holds for it (every key is
-            // explicit there): an integer key takes only whole numbers
-            let v = match table.get(name) {
-                Some(toml::Value::Integer(_)) => {
-                    if !(value.is_finite() && value.fract() == 0.0 && value.abs() < 9.0e15) {
-                        return Err(scenario_err(
-                            &self.source,
-                            key,
-                            format!("{} is not allowed: must be a whole number", Num(value)),
-                            None,
-                        ));
-                    }
-                    toml::Value::Integer(value as i64)
-                }
-                Some(other @ (toml::Value::String(_) | toml::Value::Boolean(_) | toml::Value::Array(_) | toml::Value::Table(_) | toml::Value::Datetime(_))) => {
-                    return Err(scenario_err(
-                        &self.source,
-                        key,
-                        format!(
-                            "takes {} (here {other}), not a number: --set gives numbers only; write it in the scenario file",
-                            match other {
-                                toml::Value::String(_) => "a string",
-                                toml::Value::Boolean(_) => "true or false",
-                                toml::Value::Array(_) => "a list",
-                                _ => "a table",
-                            }
-                        ),
-                        None,
-                    ))
-                }
-                _ => toml::Value::Float(value),
-            };
+            let v = self.edit_value(key, table, name, value)?;
             if section == "excitation" && (name == "speed_kmh" || name == "speed_m_s") {
                 table.remove("speed_kmh");
                 table.remove("speed_m_s");
@@ -933,6 +802,59 @@ impl Scenario {
         }
         s.given = super::keys::Given(given);
         Ok(s)
+    }
+
+    /// The value `value` takes as `section.name` = `key` of the scenario's table, whose section
+    /// `table` holds every key explicitly ([`to_table`](Self::to_table)): an integer key takes
+    /// only whole numbers, a string, boolean, list or table key no number (what
+    /// [`with_all`](Self::with_all) inserts, and the fast validation of a sweep too).
+    ///
+    /// # Errors
+    /// [`Error::Scenario`] naming `key`: a number that is not whole for an integer key, or a
+    /// key that takes no number.
+    pub(crate) fn edit_value(
+        &self,
+        key: &str,
+        table: &toml::Table,
+        name: &str,
+        value: f64,
+    ) -> Result<toml::Value> {
+        // the key's type is the one the full table already holds for it (every key is
+        // explicit there): an integer key takes only whole numbers
+        match table.get(name) {
+            Some(toml::Value::Integer(_)) => {
+                if !(value.is_finite() && value.fract() == 0.0 && value.abs() < 9.0e15) {
+                    return Err(scenario_err(
+                        &self.source,
+                        key,
+                        format!("{} is not allowed: must be a whole number", Num(value)),
+                        None,
+                    ));
+                }
+                Ok(toml::Value::Integer(value as i64))
+            }
+            Some(
+                other @ (toml::Value::String(_)
+                | toml::Value::Boolean(_)
+                | toml::Value::Array(_)
+                | toml::Value::Table(_)
+                | toml::Value::Datetime(_)),
+            ) => Err(scenario_err(
+                &self.source,
+                key,
+                format!(
+                    "takes {} (here {other}), not a number: --set gives numbers only; write it in the scenario file",
+                    match other {
+                        toml::Value::String(_) => "a string",
+                        toml::Value::Boolean(_) => "true or false",
+                        toml::Value::Array(_) => "a list",
+                        _ => "a table",
+                    }
+                ),
+                None,
+            )),
+            _ => Ok(toml::Value::Float(value)),
+        }
     }
 
     /// The scenario as a scenario file's table, every key explicit (what [`with`](Self::with)
@@ -1154,7 +1076,10 @@ impl Scenario {
 /// Reads a parameter section into `T` (whose serde derive has defaults and refuses unknown
 /// fields), key by key so that an error names its key; `extra` keys belong to the section but
 /// not to `T`. Errors are `(key, reason)`.
-fn read_section<T>(table: &toml::Table, extra: &[&str]) -> std::result::Result<T, (String, String)>
+pub(crate) fn read_section<T>(
+    table: &toml::Table,
+    extra: &[&str],
+) -> std::result::Result<T, (String, String)>
 where
     T: serde::de::DeserializeOwned + Serialize + Default,
 {
@@ -1224,4 +1149,152 @@ fn read_table(path: &Path) -> std::result::Result<Tabulated, (Option<usize>, Str
         }
     }
     Tabulated::new(&pts).map_err(|e| (None, e.to_string()))
+}
+
+/// The rules on a scenario's values that [`Scenario::from_toml_str`] applies once the file is
+/// read, one function each (the reason of the refusal; the caller names the key): the same
+/// rules decide whether a case of a sweep is valid ([`super::Sweep::new`]).
+pub(crate) mod rules {
+    use super::{MAX_POINTS, MAX_RECEPTANCE_POINTS};
+    use crate::coupled::TrackModel;
+    use crate::error::Num;
+
+    /// `track.first_wheel_offset` = `x` in `[0, l]`, m (`l` the sleeper spacing, or the
+    /// pattern's length).
+    pub(crate) fn offset(x: f64, l: f64) -> Result<(), String> {
+        if !(x.is_finite() && (0.0..=l).contains(&x)) {
+            return Err(format!(
+                "{} is not allowed: must be in [0, {}] m (the sleeper spacing, or the pattern's length)",
+                Num(x),
+                Num(l)
+            ));
+        }
+        Ok(())
+    }
+
+    /// The speed `m_s` (m/s) in `(0, 1000]`; `given` is the value as written (km/h or m/s).
+    pub(crate) fn speed(given: f64, m_s: f64) -> Result<(), String> {
+        if !(m_s.is_finite() && m_s > 0.0 && m_s <= 1000.0) {
+            return Err(format!(
+                "{} is not allowed: must be > 0 and at most 3600 km/h (1000 m/s)",
+                Num(given)
+            ));
+        }
+        Ok(())
+    }
+
+    /// `analysis.f_min_hz` at least [`crate::track::MIN_FREQUENCY_HZ`].
+    pub(crate) fn f_min(f_min: f64) -> Result<(), String> {
+        if !(f_min.is_finite() && f_min >= crate::track::MIN_FREQUENCY_HZ) {
+            return Err(format!("{} is not allowed: must be at least 1e-6 Hz (the irregularity PSDs are singular at 0; below 1e-6 Hz, a period of 11.6 days, nothing moves and the numbers lose their digits)", Num(f_min)));
+        }
+        Ok(())
+    }
+
+    /// `analysis.f_max_hz` above `f_min` and at most 1e5 Hz.
+    pub(crate) fn f_max(f_max: f64, f_min: f64) -> Result<(), String> {
+        if !(f_max.is_finite() && f_max > f_min && f_max <= 1e5) {
+            return Err(format!(
+                "{} is not allowed: must be above f_min_hz = {} and at most 1e5 Hz",
+                Num(f_max),
+                Num(f_min)
+            ));
+        }
+        Ok(())
+    }
+
+    /// `analysis.points` in `2..=MAX_POINTS`, as a count.
+    pub(crate) fn points(p: i64) -> Result<usize, String> {
+        if (2..=MAX_POINTS as i64).contains(&p) {
+            return Ok(p as usize);
+        }
+        Err(format!("{p} is not allowed: must be an integer in 2..={MAX_POINTS} (the points of psd.csv and the pictures; the sigma do not depend on them)"))
+    }
+
+    /// `analysis.fem_margin` in `(0, 1e4]` m.
+    pub(crate) fn fem_margin(margin: f64) -> Result<(), String> {
+        if !(margin.is_finite() && margin > 0.0 && margin <= 1e4) {
+            return Err(format!(
+                "{} is not allowed: must be in (0, 1e4] m",
+                Num(margin)
+            ));
+        }
+        Ok(())
+    }
+
+    /// `analysis.grid_density` in `[0.01, 100]`.
+    pub(crate) fn grid_density(d: f64) -> Result<(), String> {
+        if !(d.is_finite() && (0.01..=100.0).contains(&d)) {
+            return Err(format!("{} is not allowed: must be in [0.01, 100]", Num(d)));
+        }
+        Ok(())
+    }
+
+    /// `analysis.sigma_tolerance` in `[1e-10, 1e-2]`.
+    pub(crate) fn sigma_tolerance(t: f64) -> Result<(), String> {
+        if !(t.is_finite() && (1e-10..=1e-2).contains(&t)) {
+            return Err(format!(
+                "{} is not allowed: must be in [1e-10, 1e-2]",
+                Num(t)
+            ));
+        }
+        Ok(())
+    }
+
+    /// One band `[lo, hi]` of `analysis.bands` (Hz), within `[f_min, f_max]`.
+    pub(crate) fn band(b: &[f64], f_min: f64, f_max: f64) -> Result<(f64, f64), String> {
+        if b.len() != 2 || !(b[0].is_finite() && b[1].is_finite() && b[0] >= 0.0 && b[1] > b[0]) {
+            return Err(format!(
+                "{b:?} is not a band [lo, hi] with 0 <= lo < hi (Hz)"
+            ));
+        }
+        if b[0] < f_min || b[1] > f_max {
+            return Err(format!(
+                "[{}, {}] Hz reaches outside the analysis band [{}, {}] Hz (f_min_hz, f_max_hz): its sigma would be labelled with a band it was not integrated over",
+                Num(b[0]), Num(b[1]), Num(f_min), Num(f_max)
+            ));
+        }
+        Ok((b[0], b[1]))
+    }
+
+    /// `analysis.receptance_at`: at most [`MAX_RECEPTANCE_POINTS`] positions, finite, within
+    /// 1e6 sleeper spacings `spacing` of x = 0, and on a pattern of length `pattern_length`
+    /// (m) in `[0, pattern_length]`.
+    pub(crate) fn receptance_at(
+        xs: &[f64],
+        spacing: f64,
+        pattern_length: Option<f64>,
+    ) -> Result<(), String> {
+        let limit = 1e6 * spacing;
+        if xs.len() > MAX_RECEPTANCE_POINTS {
+            return Err(format!(
+                "{} positions: at most {MAX_RECEPTANCE_POINTS}",
+                xs.len()
+            ));
+        }
+        if let Some(x) = xs.iter().find(|x| !(x.is_finite() && x.abs() <= limit)) {
+            return Err(format!("{} is not allowed: positions must be finite and within 1e6 sleeper spacings of x = 0 (m)", Num(*x)));
+        }
+        // on a pattern, positions are pattern coordinates (as `first_wheel_offset`): [0, L]
+        if let Some(len) = pattern_length {
+            if let Some(x) = xs
+                .iter()
+                .find(|x| !(x.is_finite() && (0.0..=len).contains(*x)))
+            {
+                return Err(format!("{} is not allowed with a [track.pattern]: positions are pattern coordinates, in [0, {}] m (the pattern's length; x = 0 is the sleeper at the right end of its last span)", Num(*x), Num(len)));
+            }
+        }
+        Ok(())
+    }
+
+    /// A `[track.pattern]` runs on the symplectic track only.
+    pub(crate) fn pattern_model(pattern: bool, model: TrackModel) -> Result<(), String> {
+        if pattern && model != TrackModel::Symplectic {
+            return Err(
+                "a [track.pattern] runs on the infinite periodic track only (\"symplectic\")"
+                    .into(),
+            );
+        }
+        Ok(())
+    }
 }

@@ -4,6 +4,21 @@
 //! A key the rows do not depend on — `[simulation]`, `analysis.points`, `spacing`, `bands`,
 //! `receptance_at` ([`super::keys`]) — is refused, in the file as in `--set`.
 //!
+//! **Validation.** Every case is validated when the sweep is built, before anything is
+//! computed, and the first refused is named: its index and axis values, the `--set` argument
+//! of the key to blame (or the base file), the key, the value and the rule. [`Sweep::new`]
+//! does it fast: the base is read once, each case's values are written into its fields and the
+//! rules that read them applied again, and the costly parts (the `[vehicle]` and `[track]`
+//! sections, the budget's cost per solve, which builds the model, and count of quadrature
+//! nodes, the lost-digit checks) are computed once per distinct combination of the axes they
+//! read (see `FastCheck`); the first case it refuses is then validated in full, which gives
+//! the error. [`Sweep::validate_full`] builds every case in full (0.3–0.6 ms each), the oracle:
+//! both give the same verdict (`proptests/sweep_validation_props.rs`). A grid of 1e5 cases
+//! whose last case is refused is refused in a fraction of a second when its cases share a few
+//! dozen models and a few thousand quadrature counts (`benches/sweep_validation.rs`); each
+//! distinct vehicle costs its pole breaks and each distinct model its build, so a grid of 1e5
+//! vehicles takes about as long as the full path.
+//!
 //! Rows stream out in case order ([`Sweep::stream`]); a sweep splits into disjoint contiguous
 //! parts ([`Sweep::shard`]) whose tables, concatenated in order, are the whole sweep's; and
 //! [`SweepFile`] writes a table so that an interrupted sweep resumes where it stopped with the
@@ -119,8 +134,28 @@ impl Sweep {
     /// (`excitation.speed_kmh` and `excitation.speed_m_s`: one `--set` speed replaces the
     /// file's), a key or value a case rejects, a key of the file or of `--set` that the rows do
     /// not depend on ([`Scenario::refuse_unused`]: `[simulation]`, `analysis.points`, …), or
-    /// more than [`MAX_CASES`] cases.
+    /// more than [`MAX_CASES`] cases. The first case refused is named (its index and axis
+    /// values), with the error the case itself gives ([`Sweep::case`]).
+    ///
+    /// Every case is checked before anything is computed, fast (the [module docs](self)): the
+    /// verdict is [`validate_full`](Self::validate_full)'s.
     pub fn new(base: &Scenario, sets: &[String]) -> Result<Self> {
+        Self::build(base, sets, true)
+    }
+
+    /// [`Sweep::new`] with every case validated in full, one after the other: each built as
+    /// [`Sweep::case`] builds it (its scenario's table edited and read again, the lost-digit
+    /// check and the budget, which builds the model) — 0.3–0.6 ms a case. The oracle of the
+    /// fast validation of [`Sweep::new`], whose verdict is the same.
+    ///
+    /// # Errors
+    /// As [`Sweep::new`].
+    pub fn validate_full(base: &Scenario, sets: &[String]) -> Result<Self> {
+        Self::build(base, sets, false)
+    }
+
+    /// The sweep of `sets` on `base`, validated fast or in full.
+    fn build(base: &Scenario, sets: &[String], fast: bool) -> Result<Self> {
         let mut axes: Vec<(String, Vec<f64>)> = Vec::new();
         for s in sets {
             Self::push_axis(&mut axes, s).map_err(|e| match e {
@@ -135,7 +170,7 @@ impl Sweep {
                 other => other,
             })?;
         }
-        Self::from_axes(base, axes, sets)
+        Self::from_axes(base, axes, sets, fast)
     }
 
     /// Parses the `--set` argument `s` onto `axes`.
@@ -165,9 +200,14 @@ impl Sweep {
         Ok(())
     }
 
-    /// The sweep of `axes` on `base`, every case validated (`sets`: the arguments, for
-    /// messages).
-    fn from_axes(base: &Scenario, axes: Vec<(String, Vec<f64>)>, sets: &[String]) -> Result<Self> {
+    /// The sweep of `axes` on `base`, every case validated, fast or in full (`sets`: the
+    /// arguments, for messages).
+    fn from_axes(
+        base: &Scenario,
+        axes: Vec<(String, Vec<f64>)>,
+        sets: &[String],
+        fast: bool,
+    ) -> Result<Self> {
         let total = axes
             .iter()
             .try_fold(1usize, |n, (_, v)| n.checked_mul(v.len()))
@@ -183,14 +223,33 @@ impl Sweep {
             axes,
             len: total,
         };
+        let mut check = if fast { FastCheck::new(&sweep) } else { None };
+        let lens: Vec<usize> = sweep.axes.iter().map(|(_, v)| v.len()).collect();
+        let mut at = vec![0; lens.len()];
         for i in 0..total {
-            sweep
-                .case(i)
-                // a key of the file or of --set that a sweep's rows do not depend on
-                .and_then(|(_, case)| case.refuse_unused(super::Command::Sweep))
-                .map_err(|e| sweep.blame(i, sets, e))?;
+            if i > 0 {
+                next_case(&mut at, &lens);
+            }
+            if check.as_mut().is_some_and(|c| c.passes(&at)) {
+                continue;
+            }
+            // refused by the fast check (or no fast check): the case's own verdict and error
+            sweep.validate_case(i, sets)?;
+            debug_assert!(
+                check.is_none(),
+                "the fast validation refused case {i}, which the full validation accepts"
+            );
         }
         Ok(sweep)
+    }
+
+    /// The full validation of case `index`: built as [`Sweep::case`] builds it, then the keys
+    /// a sweep's rows do not depend on refused; the error blamed on its `--set` argument.
+    fn validate_case(&self, index: usize, sets: &[String]) -> Result<()> {
+        self.case(index)
+            // a key of the file or of --set that a sweep's rows do not depend on
+            .and_then(|(_, case)| case.refuse_unused(super::Command::Sweep))
+            .map_err(|e| self.blame(index, sets, e))
     }
 
     /// The error `e` of case `index`, blamed on the `--set` argument of its key when the key
@@ -900,5 +959,406 @@ impl SweepFile {
             failed,
             errors: (failed > 0).then_some(self.errors),
         })
+    }
+}
+
+/// The axis indices of the case after `at` (last axis fastest).
+fn next_case(at: &mut [usize], lens: &[usize]) {
+    for k in (0..at.len()).rev() {
+        at[k] += 1;
+        if at[k] < lens[k] {
+            return;
+        }
+        at[k] = 0;
+    }
+}
+
+/// What an axis's key writes in a case's scenario: the fast validation's classes of input.
+/// Every cached verdict of [`FastCheck`] is keyed by the axes of the classes its function reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Writes {
+    /// A key of `[vehicle]`: the vehicle.
+    Vehicle,
+    /// A key of `[track]` but `first_wheel_offset` and `pattern`: the track (and its pattern).
+    Track,
+    /// `track.first_wheel_offset`.
+    Offset,
+    /// `excitation.speed_kmh` or `excitation.speed_m_s`.
+    Speed,
+    /// `analysis.f_min_hz` or `analysis.f_max_hz`.
+    Band,
+    /// `analysis.points`.
+    Points,
+    /// `analysis.fem_margin` (and the FEM model's margin).
+    Margin,
+    /// `analysis.grid_density`.
+    Density,
+    /// `analysis.sigma_tolerance`.
+    Tolerance,
+}
+
+impl Writes {
+    /// The class of `key` (`section.name`), or `None` for a key the fast validation leaves to
+    /// the full one (a key that takes no number, an unknown section, `track.pattern`, …).
+    fn of(key: &str) -> Option<Self> {
+        let (section, name) = key.split_once('.')?;
+        if name.contains('.') {
+            return None;
+        }
+        Some(match (section, name) {
+            ("vehicle", _) => Writes::Vehicle,
+            ("track", "first_wheel_offset") => Writes::Offset,
+            ("track", "pattern") => return None,
+            ("track", _) => Writes::Track,
+            ("excitation", "speed_kmh" | "speed_m_s") => Writes::Speed,
+            ("analysis", "f_min_hz" | "f_max_hz") => Writes::Band,
+            ("analysis", "points") => Writes::Points,
+            ("analysis", "fem_margin") => Writes::Margin,
+            ("analysis", "grid_density") => Writes::Density,
+            ("analysis", "sigma_tolerance") => Writes::Tolerance,
+            _ => return None,
+        })
+    }
+
+    /// True for the classes whose value is a field of the scenario read from the table as a
+    /// number (not a section read by serde).
+    fn is_scalar(self) -> bool {
+        !matches!(self, Writes::Vehicle | Writes::Track)
+    }
+}
+
+/// One axis as the fast validation sees it.
+#[derive(Debug)]
+struct FastAxis {
+    /// The key's name in its section.
+    name: String,
+    /// What it writes.
+    writes: Writes,
+    /// Each value as the case's table takes it ([`Scenario::edit_value`]); `None` for a
+    /// value the edit itself refuses (not a whole number for an integer key).
+    values: Vec<Option<toml::Value>>,
+}
+
+/// Verdicts cached by the values of some axes: one slot per combination of their indices (a
+/// mixed-radix index over those axes alone), so at most as many slots as cases.
+///
+/// A slot is right for every case whose indices on those axes are the slot's exactly when the
+/// cached function reads nothing that another axis writes: each cache below says why its axes
+/// are all the function reads (the base is fixed for the whole sweep).
+#[derive(Debug)]
+struct Cache<T> {
+    /// `(axis, stride)` of the axes the slot depends on.
+    axes: Vec<(usize, usize)>,
+    slots: Vec<Option<T>>,
+}
+
+impl<T> Cache<T> {
+    /// A cache keyed by the axes that write one of `reads`.
+    fn new(axes: &[FastAxis], reads: &[Writes]) -> Self {
+        let mut keyed = Vec::new();
+        let mut stride = 1;
+        for (k, a) in axes.iter().enumerate().rev() {
+            if reads.contains(&a.writes) {
+                keyed.push((k, stride));
+                stride *= a.values.len();
+            }
+        }
+        Self {
+            axes: keyed,
+            slots: (0..stride).map(|_| None).collect(),
+        }
+    }
+
+    /// The verdict of the case at the axis indices `at`, made by `make` the first time.
+    fn get(&mut self, at: &[usize], make: impl FnOnce() -> T) -> &T {
+        let slot: usize = self.axes.iter().map(|&(k, stride)| at[k] * stride).sum();
+        self.slots[slot].get_or_insert_with(make)
+    }
+}
+
+/// The section `table` with the values at `at` of the `axes` writing `class`.
+fn section_of(axes: &[FastAxis], table: &toml::Table, class: Writes, at: &[usize]) -> toml::Table {
+    let mut t = table.clone();
+    for (a, &i) in axes.iter().zip(at) {
+        if a.writes == class {
+            if let Some(v) = &a.values[i] {
+                t.insert(a.name.clone(), v.clone());
+            }
+        }
+    }
+    t
+}
+
+/// A case's vehicle: `[vehicle]` read and validated, and its pole breaks (`None` when the
+/// budget's [`crate::vehicle::Vehicle::new`] or eigenvalues refuse it).
+#[derive(Debug, Clone)]
+struct VehicleEntry {
+    params: crate::vehicle::VehicleParams,
+    poles: Option<Vec<f64>>,
+}
+
+/// A case's track: `[track]` read and validated, its pattern (the base's) built on it.
+#[derive(Debug, Clone, Copy)]
+struct TrackEntry {
+    params: crate::track::TrackParams,
+    /// The pattern's length, m, when there is a pattern.
+    pattern_length: Option<f64>,
+}
+
+/// The fast validation of a sweep: whether each case passes the full validation
+/// ([`Sweep::validate_full`]), without building it.
+///
+/// A case of the full path is the base's table ([`Scenario::to_table`]) with the axis values
+/// written in ([`Scenario::edit_value`]) and read again ([`Scenario::from_toml_str`]'s
+/// rules, the budget, the lost-digit check), then the keys a sweep does not read refused. Here
+/// the base is read once (`work`, the base as a case with no edit gives it), each case's values
+/// are written into its fields, and every rule that reads a field an axis writes is applied
+/// again with the same functions: the sections `[vehicle]` and `[track]` are read by the same
+/// serde path from the base's section with the case's values; the per-value rules
+/// ([`super::scenario::rules`]) run per case (each a comparison or two); the refusal of unread
+/// keys is the same for every case (it reads which keys are given and fields no number can
+/// set), so it is decided once; and the costly parts — the sections, the pole breaks, the
+/// budget's cost per solve (which builds the model) and count of quadrature nodes, the
+/// lost-digit checks — are cached by the axes they read ([`Cache`]).
+///
+/// Only pass or fail is decided here: the first case refused is then validated in full, which
+/// gives its error, so the message is the full path's by construction.
+struct FastCheck {
+    /// The base as a case with no edit reads it; each case's values are written over it.
+    work: Scenario,
+    /// The base's spectrum, made once ([`super::Spectrum::as_dyn`] copies a table's data).
+    spectrum: Box<dyn crate::irregularity::IrregularitySpectrum>,
+    /// The base's `[vehicle]` and `[track]` tables, every key explicit.
+    vehicle_table: toml::Table,
+    track_table: toml::Table,
+    axes: Vec<FastAxis>,
+    /// The pattern's length on the current case's track, m (with a pattern).
+    pattern_length: Option<f64>,
+    /// Set when every case is refused (a key the sweep does not read).
+    all_refused: bool,
+    /// Keyed by the `[vehicle]` axes: the section is read from the base's table and those
+    /// axes' values alone, and the pole breaks are a function of the vehicle alone.
+    vehicles: Cache<Option<VehicleEntry>>,
+    /// Keyed by the `[track]` axes (but `first_wheel_offset`): the section is read from the
+    /// base's table and those values, the pattern is the base's built on that track.
+    tracks: Cache<Option<TrackEntry>>,
+    /// µs per solve, keyed by the vehicle, track, offset and margin axes:
+    /// [`Scenario::solve_cost`] reads `pattern` (the base's), `track`, `vehicle`,
+    /// `first_wheel_offset` and `analysis.model` (the base's kind, its margin an axis's).
+    costs: Cache<Option<f64>>,
+    /// Nodes of the quadrature's initial panels, keyed by the vehicle, band, speed and density
+    /// axes: [`Scenario::quadrature_solves`] reads the pole breaks (the vehicle's), the speed,
+    /// `f_min_hz`, `f_max_hz`, `grid_density`, and the base's `bands` and spectrum.
+    quadrature: Cache<Option<usize>>,
+    /// The vehicle's lost-digit verdict, keyed by the vehicle and band axes: it reads
+    /// `vehicle`, `f_min_hz`, `f_max_hz` alone.
+    vehicle_digits: Cache<bool>,
+    /// The track's lost-digit verdict, keyed by the track and band axes: it reads `track`,
+    /// the base's pattern and model kind, `f_min_hz`, `f_max_hz` alone.
+    track_digits: Cache<bool>,
+}
+
+impl FastCheck {
+    /// The fast check of `sweep`, or `None` when a case must be validated in full (the base
+    /// itself is refused as a case with no edit, or an axis's key is of no class of
+    /// [`Writes`]: such keys take no number, so the first case is refused at once).
+    fn new(sweep: &Sweep) -> Option<Self> {
+        let base = &sweep.base;
+        let work = base.with_all(&[]).ok()?;
+        let table = base.to_table();
+        let section = |name: &str| table.get(name).and_then(|v| v.as_table()).cloned();
+        // the given keys are the same in every case, and what refuse_unused reads besides
+        // them (model, rail model, damping, mode, pattern) no number can set
+        let mut given = work.clone();
+        for (key, _) in &sweep.axes {
+            if !given.given.0.iter().any(|g| g == key) {
+                given.given.0.push(key.clone());
+            }
+        }
+        let all_refused = given.refuse_unused(super::Command::Sweep).is_err();
+        let mut axes = Vec::new();
+        for (key, values) in &sweep.axes {
+            let writes = Writes::of(key)?;
+            let (sec, name) = key.split_once('.')?;
+            let t = section(sec)?;
+            let values: Vec<Option<toml::Value>> = values
+                .iter()
+                .map(|&v| base.edit_value(key, &t, name, v).ok())
+                .collect();
+            // a number field takes a float, `analysis.points` an integer (as the table holds)
+            let fits = |v: &toml::Value| match writes {
+                Writes::Points => v.is_integer(),
+                w if w.is_scalar() => v.is_float(),
+                _ => true,
+            };
+            if !values.iter().flatten().all(fits) {
+                return None;
+            }
+            axes.push(FastAxis {
+                name: name.to_string(),
+                writes,
+                values,
+            });
+        }
+        use Writes::*;
+        Some(Self {
+            spectrum: work.spectrum.as_dyn(),
+            work,
+            vehicle_table: section("vehicle")?,
+            track_table: section("track")?,
+            all_refused,
+            pattern_length: None,
+            vehicles: Cache::new(&axes, &[Vehicle]),
+            tracks: Cache::new(&axes, &[Track]),
+            costs: Cache::new(&axes, &[Vehicle, Track, Offset, Margin]),
+            quadrature: Cache::new(&axes, &[Vehicle, Band, Speed, Density]),
+            vehicle_digits: Cache::new(&axes, &[Vehicle, Band]),
+            track_digits: Cache::new(&axes, &[Track, Band]),
+            axes,
+        })
+    }
+
+    /// True when the case at the axis indices `at` passes the full validation.
+    fn passes(&mut self, at: &[usize]) -> bool {
+        if self.all_refused {
+            return false;
+        }
+        // the edits themselves (a whole number for an integer key)
+        if self
+            .axes
+            .iter()
+            .zip(at)
+            .any(|(a, &i)| a.values[i].is_none())
+        {
+            return false;
+        }
+        self.sections(at) && self.fields(at) && self.budget(at) && self.digits(at)
+    }
+
+    /// `[vehicle]` and `[track]` as the full path reads them, written into `work`.
+    fn sections(&mut self, at: &[usize]) -> bool {
+        use crate::study::scenario::read_section;
+        let (axes, vehicle_table) = (&self.axes, &self.vehicle_table);
+        let vehicle = self.vehicles.get(at, || {
+            let vt = section_of(axes, vehicle_table, Writes::Vehicle, at);
+            let params: crate::vehicle::VehicleParams = read_section(&vt, &[]).ok()?;
+            params.validate().ok()?;
+            let poles = super::budget::pole_breaks(&params).ok();
+            Some(VehicleEntry { params, poles })
+        });
+        let Some(v) = vehicle else { return false };
+        self.work.vehicle = v.params;
+        let (axes, track_table, pattern) = (&self.axes, &self.track_table, &self.work.pattern);
+        let track = self.tracks.get(at, || {
+            let tt = section_of(axes, track_table, Writes::Track, at);
+            let params: crate::track::TrackParams =
+                read_section(&tt, &["first_wheel_offset", "pattern"]).ok()?;
+            params.validate().ok()?;
+            let pattern_length = match pattern {
+                Some(spec) => Some(spec.build(&params).ok()?.length()),
+                None => None,
+            };
+            Some(TrackEntry {
+                params,
+                pattern_length,
+            })
+        });
+        let Some(t) = *track else { return false };
+        self.work.track = t.params;
+        self.pattern_length = t.pattern_length;
+        true
+    }
+
+    /// The axes' numbers written into `work`'s fields, and the rules of
+    /// [`super::scenario::rules`] that read them (all of them, as the full path applies them).
+    fn fields(&mut self, at: &[usize]) -> bool {
+        use super::scenario::rules;
+        let w = &mut self.work;
+        // the speed as written (km/h or m/s) for the rule's message; the base's in m/s
+        let mut speed_given = w.speed;
+        for (a, &i) in self.axes.iter().zip(at) {
+            let Some(v) = &a.values[i] else { return false };
+            let x = v.as_float().unwrap_or(f64::NAN);
+            match (a.writes, a.name.as_str()) {
+                (Writes::Offset, _) => w.first_wheel_offset = x,
+                (Writes::Speed, "speed_kmh") => {
+                    speed_given = x;
+                    w.speed = x / 3.6;
+                }
+                (Writes::Speed, _) => {
+                    speed_given = x;
+                    w.speed = x;
+                }
+                (Writes::Band, "f_min_hz") => w.analysis.f_min_hz = x,
+                (Writes::Band, _) => w.analysis.f_max_hz = x,
+                (Writes::Points, _) => match v.as_integer().map(rules::points) {
+                    Some(Ok(p)) => w.analysis.points = p,
+                    _ => return false,
+                },
+                (Writes::Margin, _) => {
+                    w.analysis.fem_margin = x;
+                    if let crate::coupled::TrackModel::Fem { margin } = &mut w.analysis.model {
+                        *margin = x;
+                    }
+                }
+                (Writes::Density, _) => w.analysis.grid_density = x,
+                (Writes::Tolerance, _) => w.analysis.sigma_tolerance = x,
+                (Writes::Vehicle | Writes::Track, _) => {}
+            }
+        }
+        let a = &w.analysis;
+        let l = self.pattern_length.unwrap_or(w.track.sleeper_spacing);
+        rules::offset(w.first_wheel_offset, l).is_ok()
+            && rules::speed(speed_given, w.speed).is_ok()
+            && rules::f_min(a.f_min_hz).is_ok()
+            && rules::f_max(a.f_max_hz, a.f_min_hz).is_ok()
+            && rules::fem_margin(a.fem_margin).is_ok()
+            && rules::grid_density(a.grid_density).is_ok()
+            && rules::sigma_tolerance(a.sigma_tolerance).is_ok()
+            && a.bands
+                .iter()
+                .all(|&(lo, hi)| rules::band(&[lo, hi], a.f_min_hz, a.f_max_hz).is_ok())
+            && rules::receptance_at(
+                &a.receptance_at,
+                w.track.sleeper_spacing,
+                self.pattern_length,
+            )
+            .is_ok()
+            && w.simulation.check(a.f_max_hz).is_ok()
+            && rules::pattern_model(w.pattern.is_some(), a.model).is_ok()
+    }
+
+    /// [`Scenario::check_budget`] from the cached cost per solve and count of quadrature nodes.
+    fn budget(&mut self, at: &[usize]) -> bool {
+        use super::budget::{refinement_solves, run_seconds, WORK_BUDGET_S};
+        let (work, spectrum) = (&self.work, &self.spectrum);
+        let Some(v) = self.vehicles.get(at, || None) else {
+            return false;
+        };
+        let Some(poles) = &v.poles else { return false };
+        let quadrature = *self
+            .quadrature
+            .get(at, || work.quadrature_solves(spectrum.as_ref(), poles).ok());
+        let us = *self
+            .costs
+            .get(at, || work.solve_cost().ok().map(|c| c.us_per_solve));
+        match (quadrature, us) {
+            (Some(q), Some(us)) => {
+                run_seconds(work.analysis.points, q, refinement_solves(q), us) <= WORK_BUDGET_S
+            }
+            _ => false,
+        }
+    }
+
+    /// [`Scenario::refuse_lost_digits`] (for c64, as a case is read) from its cached parts.
+    fn digits(&mut self, at: &[usize]) -> bool {
+        use crate::scalar::c64;
+        let work = &self.work;
+        *self
+            .vehicle_digits
+            .get(at, || work.vehicle_lost_digits::<c64>().is_ok())
+            && *self
+                .track_digits
+                .get(at, || work.track_lost_digits::<c64>().is_ok())
     }
 }
