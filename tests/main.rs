@@ -25,6 +25,7 @@ mod oracle_moving;
 mod oracle_rail;
 mod oracle_whole_system;
 mod outputs;
+mod paper_outputs;
 mod pattern_track;
 mod pem;
 mod periodic;

@@ -264,7 +264,7 @@ fn run(cli: Cli) -> railvib::Result<String> {
         }
         Cmd::Paper { out } => {
             let lock = OutputLock::acquire(&out)?;
-            check_outputs(&out, &["summary.md"])?;
+            check_outputs(&out, railvib::paper::summary::OUTPUT_FILES)?;
             railvib::paper::summary::write_paper::<c64>(&out)?;
             lock.release();
             Ok(format!(
@@ -299,7 +299,8 @@ fn sweep(
 ) -> railvib::Result<String> {
     let base = Scenario::from_file(scenario)?;
     let shard = shard.map(parse_shard).transpose()?;
-    let sweep = Sweep::new(&base, sets)?; // every case validated before anything is computed
+    // every case validated (fast) before anything is computed
+    let sweep = Sweep::new(&base, sets)?;
     let (range, file) = match shard {
         Some((k, n)) => (sweep.shard(k, n)?, format!("sweep-{k}-of-{n}.csv")),
         None => (0..sweep.len(), "sweep.csv".to_string()),

@@ -474,6 +474,32 @@ pub fn write_paper<A: Field>(dir: &std::path::Path) -> Result<String> {
     write_paper_for::<A>(dir, &Scenario::paper())
 }
 
+/// Every file [`write_paper`] writes (the SVG charts with the `plot` feature): what
+/// `railvib paper` checks before it computes anything ([`crate::study::check_outputs`]).
+pub const OUTPUT_FILES: &[&str] = &[
+    "fig4_propagation.csv",
+    "fig4_propagation.svg",
+    "fig5_receptance.csv",
+    "fig5_receptance.svg",
+    "fig6_psd.csv",
+    "fig6a_body.svg",
+    "fig6b_bogie.svg",
+    "fig6c_force.svg",
+    "fig7_psd.csv",
+    "fig7a_body.svg",
+    "fig7b_force.svg",
+    "fig8_psd.csv",
+    "fig8a_body.svg",
+    "fig8b_bogie.svg",
+    "fig8c_force.svg",
+    "fig9_sweep.csv",
+    "fig9_psd.csv",
+    "fig9a_body.svg",
+    "fig9b_bogie.svg",
+    "fig9c_force.svg",
+    "summary.md",
+];
+
 /// [`write_paper`] for another case (e.g. a coarser grid for a quick run).
 ///
 /// # Errors
@@ -550,6 +576,18 @@ pub fn write_paper_for<A: Field>(dir: &std::path::Path, case: &Scenario) -> Resu
         );
     }
     files.push(("summary.md".into(), md.clone()));
+    // the list checked before computing must hold every file written
+    if let Some((name, _)) = files
+        .iter()
+        .find(|(n, _)| !OUTPUT_FILES.contains(&n.as_str()))
+    {
+        return Err(crate::Error::InvalidInput {
+            name: "files",
+            reason: format!(
+                "{name} is not in paper::summary::OUTPUT_FILES, the files checked before computing"
+            ),
+        });
+    }
     crate::study::output::write_files(dir, &files)?;
     Ok(md)
 }
