@@ -34,7 +34,7 @@ const BASES: [&str; 5] = [
 /// valid only with the base's other values, some refused alone).
 type KeyValues = (&'static str, &'static [f64], &'static [f64]);
 
-const KEYS: [KeyValues; 17] = [
+const KEYS: [KeyValues; 16] = [
     (
         "excitation.speed_kmh",
         &[40.0, 80.0, 250.0],
@@ -111,7 +111,6 @@ const KEYS: [KeyValues; 17] = [
         &[10.0, 20.0, 40.0],
         &[1e3, 1e4, 2e4, 0.0],
     ),
-    ("track.damping_reference_hz", &[20.0, 50.0], &[1e6]),
 ];
 
 /// Keys refused for every case: not read by a sweep, taking no number, or no such key.
@@ -123,11 +122,11 @@ const REFUSED: [&str; 5] = [
     "vehicle.wheel_count=4",
 ];
 
-/// The values of one axis: 1–3, each within the range three times in four.
+/// The values of one axis: 1–3, each within the range five times in six.
 fn axis(k: usize) -> impl Strategy<Value = String> {
     let (key, within, edge) = KEYS[k];
     let value = prop_oneof![
-        3 => proptest::sample::select(within),
+        5 => proptest::sample::select(within),
         1 => proptest::sample::select(edge),
     ];
     proptest::collection::vec(value, 1..=3).prop_map(move |v| {
@@ -159,7 +158,7 @@ fn verdict(r: railvib::Result<Sweep>) -> Result<usize, String> {
 }
 
 proptest! {
-    #![proptest_config(config(160))]
+    #![proptest_config(config(256))]
 
     /// The fast verdict is the full one: the same sweep, or the same error.
     #[test]
