@@ -193,7 +193,7 @@ impl Scenario {
     }
 
     /// The nodes of the σ quadrature's initial panels, with `spectrum` the scenario's
-    /// ([`Spectrum::as_dyn`](super::Spectrum::as_dyn)) and `poles` its
+    /// ([`Spectrum::as_dyn`](super::scenario::Spectrum::as_dyn)) and `poles` its
     /// [`pole_breaks`](Self::pole_breaks): a function of those, `speed` and `analysis`
     /// `f_min_hz`, `f_max_hz`, `bands` and `grid_density` alone.
     ///

@@ -1127,7 +1127,7 @@ struct TrackEntry {
 struct FastCheck {
     /// The base as a case with no edit reads it; each case's values are written over it.
     work: Scenario,
-    /// The base's spectrum, made once ([`super::Spectrum::as_dyn`] copies a table's data).
+    /// The base's spectrum, made once ([`super::scenario::Spectrum::as_dyn`] copies a table's data).
     spectrum: Box<dyn crate::irregularity::IrregularitySpectrum>,
     /// The base's `[vehicle]` and `[track]` tables, every key explicit.
     vehicle_table: toml::Table,
