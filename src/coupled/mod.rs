@@ -18,6 +18,10 @@
 //! - [`Transfer`] and [`Response`]: the 18 outputs per input and the responses derived from
 //!   them (eq. 7).
 //! - [`sweep`]: PEM over a frequency grid (eqs 9, 29), serial or parallel.
+//! - Any vehicle with `W` contacts ([`crate::vehicle::LinearVehicle`], trains too) on every
+//!   track: [`points`] gives the `W × W` rail receptance, [`VehicleTrackModel`] the one
+//!   coupling `(G + H_cc + K_h⁻¹) f = r`, `u_v = H_v E f`, `u_t = −G f` and PEM with `W` lags
+//!   (the rigid track is its `G = 0` case).
 //!
 //! # Receptance coupling (eq. 22)
 //! With the vehicle receptance `H_v = (K_v^d)⁻¹` (eq. 17) and its wheel block `H_ww`, the four
@@ -39,16 +43,20 @@ pub mod digits;
 pub mod filon;
 mod model;
 mod plan;
+pub mod points;
 pub mod rail;
 mod reference;
 mod response;
 pub mod sweep;
+mod vehicle_track;
 
 pub use model::{CoupledModel, TrackModel};
 pub use plan::{Plan, Solver, SolverChoice};
+pub use points::{PointReceptance, PointsSolution};
 pub use rail::{ContactReceptance, PatternRail, RailReceptance, RailSolution};
 pub use response::{PseudoResponse, Response, Transfer, TransferArray};
 pub use sweep::{psd_from_transfers, Fallback, PsdSweep};
+pub use vehicle_track::{VehicleTrackModel, VehicleTrackResponse, VehicleTrackTransfer};
 
 use crate::error::{Error, Result};
 use crate::scalar::Field;

@@ -50,8 +50,8 @@ pub struct SymplecticRail<A: Field> {
 }
 
 impl<A: Field> SymplecticRail<A> {
-    /// The track between the rail points at `x` (m), LAPACK only.
-    pub(crate) fn lapack(track: Track<A>, x: &[f64; WHEELS]) -> Self {
+    /// The track between the rail points at `x` (m, any number of them), LAPACK only.
+    pub(crate) fn lapack(track: Track<A>, x: &[f64]) -> Self {
         let points = x.iter().map(|&xi| track.rail_point(xi)).collect();
         Self {
             track,
@@ -86,6 +86,11 @@ impl<A: Field> SymplecticRail<A> {
         )?);
         self.strict = strict;
         Ok(self)
+    }
+
+    /// Whether the two-dof kernel is planned.
+    pub(crate) fn has_kernel(&self) -> bool {
+        self.kernel.is_some()
     }
 
     /// Without the kernel.
@@ -218,6 +223,15 @@ impl<A: Field> PatternRail<A> {
     /// # Errors
     /// As [`crate::track::pattern::Pattern::cell`].
     pub fn new(pattern: &crate::track::pattern::Pattern, x: &[f64; WHEELS]) -> Result<Self> {
+        Self::at(pattern, x)
+    }
+
+    /// The pattern between the rail points at `x` (m, pattern coordinates; any number of
+    /// them, several in one span allowed).
+    ///
+    /// # Errors
+    /// As [`crate::track::pattern::Pattern::cell`].
+    pub fn at(pattern: &crate::track::pattern::Pattern, x: &[f64]) -> Result<Self> {
         let cell = pattern.cell::<A>()?;
         let points = x.iter().map(|&xi| pattern.rail_point(&cell, xi)).collect();
         Ok(Self {
@@ -231,15 +245,29 @@ impl<A: Field> PatternRail<A> {
     pub fn pattern(&self) -> &crate::track::pattern::Pattern {
         &self.pattern
     }
+
+    /// The rail points.
+    pub(crate) fn chain_points(&self) -> &[ChainPoint<A>] {
+        &self.points
+    }
+
+    /// The chain at `omega` (rad/s, validated by the caller): cyclic reduction, the transfer
+    /// matrix where that cannot converge (reported).
+    pub(crate) fn chain(
+        &self,
+        omega: f64,
+    ) -> Result<(crate::periodic::InfiniteChain<A>, Solver, Option<String>)> {
+        let w = crate::scalar::re::<A>(omega);
+        Ok(match self.cell.solve_by_reduction(w) {
+            Ok(c) => (c, Solver::CyclicReduction, None),
+            Err(e) => (self.cell.solve(w)?, Solver::Lapack, Some(e.to_string())),
+        })
+    }
 }
 
 impl<A: Field> RailReceptance<A> for PatternRail<A> {
     fn contact_receptance(&self, omega: f64) -> Result<RailSolution<A>> {
-        let w = crate::scalar::re::<A>(omega);
-        let (chain, solver, fallback) = match self.cell.solve_by_reduction(w) {
-            Ok(c) => (c, Solver::CyclicReduction, None),
-            Err(e) => (self.cell.solve(w)?, Solver::Lapack, Some(e.to_string())),
-        };
+        let (chain, solver, fallback) = self.chain(omega)?;
         let pts: Vec<_> = self.points.iter().map(|p| chain.prepare(p)).collect();
         let g =
             std::array::from_fn(|i| std::array::from_fn(|j| chain.receptance(&pts[i], &pts[j])));

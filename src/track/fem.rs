@@ -75,6 +75,11 @@ impl<A: Field> FemTrack<A> {
         self.first_cell
     }
 
+    /// Number of contact points.
+    pub fn contact_points(&self) -> usize {
+        self.points.len()
+    }
+
     /// Number of unknowns of the banded system.
     pub fn unknowns(&self) -> usize {
         self.chain.unknowns()

@@ -668,6 +668,13 @@ impl LinearVehicle {
         Ok(self.contacts.iter().map(|c| c.distance / speed).collect())
     }
 
+    /// The contacts' track coordinates (m) with the reference point at `first` (m): contact `j`
+    /// at `first + d_j`, behind the reference in the direction of increasing track
+    /// coordinate (as [`crate::coupled::CoupledModel::new`] places the paper's wheelsets).
+    pub fn contact_positions(&self, first: f64) -> Vec<f64> {
+        self.contacts.iter().map(|c| first + c.distance).collect()
+    }
+
     /// `K + iω C − ω² M` at `omega` (rad/s).
     pub fn dynamic_stiffness<A: Field>(&self, omega: f64) -> Array2<A> {
         let w2 = omega * omega;

@@ -30,8 +30,11 @@
 //! ```text
 //!   (K + iω C − ω² M + E K_h Eᵀ) u = E K_h r,   r_j = r(t − d_j / V)
 //! ```
-//! The 10-dof [`Vehicle`] below is what the symplectic, FEM, quadrature and time-domain paths
-//! still use.
+//! Its second path is every track in the frequency domain,
+//! [`crate::coupled::VehicleTrackModel`]: `W` contacts at any positions on the symplectic
+//! track, a pattern of spans, the FEM track or the rigid track (its `G = 0` case), coupled by
+//! `(G + H_cc + K_h⁻¹) f = r`, and PEM with the `W` lags. The 10-dof [`Vehicle`] below is what
+//! [`crate::coupled::CoupledModel`], the quadrature and the time domain still use.
 //!
 //! With the default parameters and the wheelsets held fixed, the body's undamped bounce and
 //! pitch frequencies are 0.929 Hz and 1.020 Hz (the test `body_modes`; by hand, neglecting the

@@ -40,7 +40,7 @@ pub struct RigidTransfer<A: Field> {
 }
 
 /// `(iω)^p`.
-fn derivative<A: Field>(omega: f64, p: i32) -> A {
+pub(crate) fn derivative<A: Field>(omega: f64, p: i32) -> A {
     match p {
         0 => A::one(),
         1 => A::complex(re::<A>(0.0), re::<A>(omega)),
