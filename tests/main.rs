@@ -40,3 +40,4 @@ mod time;
 mod track;
 mod vehicle;
 mod vehicle_data;
+mod vehicle_track;

@@ -48,14 +48,14 @@ const MARGIN: f64 = 80.0;
 // Small dense complex helpers (no LAPACK).
 // ---------------------------------------------------------------------------------------------
 
-type Mat = Vec<Vec<C>>;
+pub(crate) type Mat = Vec<Vec<C>>;
 
-fn zeros(r: usize, c: usize) -> Mat {
+pub(crate) fn zeros(r: usize, c: usize) -> Mat {
     vec![vec![C::new(0.0, 0.0); c]; r]
 }
 
 /// Solves `a x = b` (b with several columns) by Gaussian elimination with partial pivoting.
-fn gauss(mut a: Mat, mut b: Mat) -> Mat {
+pub(crate) fn gauss(mut a: Mat, mut b: Mat) -> Mat {
     let n = a.len();
     let m = b[0].len();
     for col in 0..n {
@@ -93,7 +93,7 @@ fn gauss(mut a: Mat, mut b: Mat) -> Mat {
     b
 }
 
-fn matmul(a: &Mat, b: &Mat) -> Mat {
+pub(crate) fn matmul(a: &Mat, b: &Mat) -> Mat {
     let (n, k, m) = (a.len(), b.len(), b[0].len());
     let mut c = zeros(n, m);
     for i in 0..n {
@@ -344,7 +344,7 @@ impl Whole {
 
 /// Solves the complex-symmetric block tridiagonal system (diagonal blocks `diag`, super-diagonal
 /// blocks `upper`, sub-diagonal blocks their transposes) for every column of `rhs`.
-fn block_thomas(diag: &[[[C; 4]; 4]], upper: &[[[C; 4]; 4]], rhs: &Mat) -> Mat {
+pub(crate) fn block_thomas(diag: &[[[C; 4]; 4]], upper: &[[[C; 4]; 4]], rhs: &Mat) -> Mat {
     let nb = diag.len();
     let m = rhs[0].len();
     let to_mat = |b: &[[C; 4]; 4]| -> Mat { b.iter().map(|r| r.to_vec()).collect() };
