@@ -21,3 +21,4 @@ mod rules;
 mod strategies;
 mod track_props;
 mod vehicle_data_props;
+mod vehicle_track_props;

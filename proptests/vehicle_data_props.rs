@@ -25,8 +25,8 @@ const WEIGHT: f64 = 1e-10;
 
 /// A drawn vehicle and what it was drawn from.
 #[derive(Debug, Clone)]
-struct Drawn {
-    vehicle: LinearVehicle,
+pub(crate) struct Drawn {
+    pub(crate) vehicle: LinearVehicle,
     vertical: Vec<f64>,
 }
 
@@ -40,7 +40,7 @@ fn spd(pool: &mut impl Iterator<Item = f64>, n: usize, floor: f64, scale: f64) -
     m * scale
 }
 
-fn vehicle() -> impl Strategy<Value = Drawn> {
+pub(crate) fn vehicle() -> impl Strategy<Value = Drawn> {
     (1usize..=8, 0usize..=4)
         .prop_flat_map(|(w, extra)| {
             let n = w + extra;
