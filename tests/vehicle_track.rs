@@ -405,7 +405,6 @@ impl Train {
                 }
             }
         }
-        drop(add);
         // supports: pad (rail w – sleeper), ballast (sleeper – ballast mass), subgrade
         let (kp, kb, kf) = (
             p.railpad_stiffness,
@@ -672,8 +671,10 @@ fn probes(w: usize) -> LinearVehicle {
 /// Hermite elements and supports), at 5 frequencies from 2 Hz to 1.5 kHz.
 #[test]
 fn several_contacts_in_one_span_against_the_finite_chain() {
-    let mut t = TrackParams::default();
-    t.elements_per_span = 4;
+    let t = TrackParams {
+        elements_per_span: 4,
+        ..TrackParams::default()
+    };
     let l = t.sleeper_spacing;
     // pattern coordinate = track coordinate: the chain's sleepers at x = k l, clamped ends
     // 120 spans away

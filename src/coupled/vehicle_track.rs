@@ -54,7 +54,8 @@ use ndarray_linalg::{FactorizeInto, Solve};
 /// The track under a [`VehicleTrackModel`].
 #[derive(Debug, Clone)]
 enum Rails<A: Field> {
-    Symplectic(SymplecticRail<A>),
+    /// Boxed: the two-dof kernel's one-time data is some 4.5 kB on the stack.
+    Symplectic(Box<SymplecticRail<A>>),
     Pattern(PatternRail<A>),
     Fem(FemTrack<A>),
     Rigid,
@@ -63,7 +64,7 @@ enum Rails<A: Field> {
 impl<A: Field> Rails<A> {
     fn rail(&self) -> &dyn PointReceptance<A> {
         match self {
-            Rails::Symplectic(r) => r,
+            Rails::Symplectic(r) => r.as_ref(),
             Rails::Pattern(r) => r,
             Rails::Fem(r) => r,
             Rails::Rigid => &RigidRail,
@@ -255,7 +256,7 @@ impl<A: Field> VehicleTrackModel<A> {
         check_positions(x, vehicle.wheels(), track.sleeper_spacing)?;
         let rail = SymplecticRail::lapack(t, x);
         let plan = general_plan(Solver::Lapack, "");
-        Self::build(vehicle, x.to_vec(), Rails::Symplectic(rail), plan)
+        Self::build(vehicle, x.to_vec(), Rails::Symplectic(Box::new(rail)), plan)
             .with_solver(SolverChoice::Auto)
     }
 
@@ -319,7 +320,7 @@ impl<A: Field> VehicleTrackModel<A> {
             }
             (_, None, None) => unreachable!("no kernel check without four contacts"),
         };
-        self.rails = Rails::Symplectic(rail);
+        self.rails = Rails::Symplectic(Box::new(rail));
         self.plan = plan;
         Ok(self)
     }
