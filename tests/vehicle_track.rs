@@ -725,7 +725,8 @@ fn several_contacts_in_one_span_against_the_finite_chain() {
 }
 
 /// Bad positions are refused by name: a count other than the contacts', a non-finite one, two
-/// contacts at one point; the kernel asked for five contacts.
+/// contacts at one point; the kernel asked for five contacts or for the rigid track; a pseudo
+/// excitation of the wrong length.
 #[test]
 fn bad_positions_and_solvers_are_refused() {
     let t = TrackParams::default();
@@ -753,6 +754,14 @@ fn bad_positions_and_solvers_are_refused() {
         "{err}"
     );
     let m = VehicleTrackModel::<c64>::rigid(&v);
+    let err = m
+        .clone()
+        .with_solver(SolverChoice::TwoDofKernel)
+        .unwrap_err();
+    assert!(
+        matches!(err, Error::InvalidInput { name: "solver", ref reason } if reason.contains("symplectic track only")),
+        "{err}"
+    );
     let err = m
         .pseudo_response(1.0, &[c64::new(1.0, 0.0); 3])
         .unwrap_err();

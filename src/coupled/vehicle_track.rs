@@ -264,13 +264,24 @@ impl<A: Field> VehicleTrackModel<A> {
     /// [`SolverChoice::Auto`] the two-dof kernel for four contacts where the track allows it
     /// (a frequency it declines by LAPACK, reported), the general path otherwise;
     /// [`SolverChoice::Lapack`] the general path ([`super::points`]) for any `W`;
-    /// [`SolverChoice::TwoDofKernel`] the kernel only. Other tracks keep their solver.
+    /// [`SolverChoice::TwoDofKernel`] the kernel only. Other tracks keep their solver for
+    /// `Auto` and `Lapack`.
     ///
     /// # Errors
     /// [`Error::InvalidInput`] naming `solver` when the kernel is asked for and cannot take
-    /// the model (not four contacts, or the track's cell; the message says why).
+    /// the model (not four contacts, the track's cell, or not the symplectic track; the
+    /// message says why).
     pub fn with_solver(mut self, choice: SolverChoice) -> Result<Self> {
         let Rails::Symplectic(rail) = &self.rails else {
+            if choice == SolverChoice::TwoDofKernel {
+                return Err(Error::InvalidInput {
+                    name: "solver",
+                    reason: format!(
+                        "the two-dof kernel takes the symplectic track only (this model's G is solved by {})",
+                        self.plan.solver
+                    ),
+                });
+            }
             return Ok(self);
         };
         let four: Option<[f64; WHEELS]> = self.x.as_slice().try_into().ok();
