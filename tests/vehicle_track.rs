@@ -59,7 +59,7 @@ const W_PATH_KERNEL: Tol = Tol {
 };
 /// PSDs of the paper's vehicle as data against `CoupledModel::psd`, relative per frequency:
 /// the transfer's [`AS_DATA`] squared into a PSD (twice the relative error, and the two
-/// paths' phases rounded alike); measured 1.7e-14.
+/// paths' phases rounded alike); measured 2.8e-14.
 const PSD_AS_DATA: f64 = 3e-12;
 /// The rigid track's coupling against `rigid_track_transfer`, relative to each row's largest
 /// entry: Woodbury's identity evaluated two ways; the free vehicle's `K − ω²M` loses

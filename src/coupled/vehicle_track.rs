@@ -29,8 +29,10 @@
 //!
 //! # Work per frequency
 //! The vehicle's dofs split, once per model, into the blocks that `K`, `C`, `M` do not couple
-//! (the cars of a train without couplers); `H_v E` is solved block by block, then the `W × W`
-//! contact system by LAPACK. On the symplectic track with exactly four contacts the two-dof
+//! (the cars of a train without couplers); `H_v E` is solved block by block by one Gaussian
+//! elimination with partial pivoting for all the block's contacts (no LAPACK call per small
+//! block; a zero multiplier skips its row, so couplers' banded blocks cost their band), then
+//! the `W × W` contact system by LAPACK. On the symplectic track with exactly four contacts the two-dof
 //! kernel computes `G` (the paper's fast path, [`SolverChoice::Auto`]); otherwise the general
 //! path ([`super::points`]).
 //!
@@ -49,7 +51,7 @@ use crate::track::pattern::Pattern;
 use crate::track::{Track, TrackParams};
 use crate::vehicle::{LinearVehicle, OutputKind};
 use ndarray::{Array1, Array2};
-use ndarray_linalg::{FactorizeInto, Solve};
+use ndarray_linalg::Solve;
 
 /// The track under a [`VehicleTrackModel`].
 #[derive(Debug, Clone)]
@@ -228,6 +230,60 @@ fn general_plan(solver: Solver, reason: &str) -> Plan {
         strict: true,
         reason: reason.into(),
     }
+}
+
+/// Solves `a x = b` in place: `a` dense `n × n` and `b` `n × m`, both row-major, by Gaussian
+/// elimination with partial pivoting (on `|re| + |im|`); the solution overwrites `b`. A zero
+/// multiplier skips its row, so a banded `a` (the cars of a train joined by couplers) costs
+/// what its band does. `false` when a pivot is zero or not finite.
+fn dense_solve<A: Field>(a: &mut [A], n: usize, b: &mut [A], m: usize) -> bool {
+    use crate::linalg::small::cabs1;
+    for k in 0..n {
+        let (mut p, mut best) = (k, cabs1(a[k * n + k]));
+        for i in k + 1..n {
+            let v = cabs1(a[i * n + k]);
+            if v > best {
+                (p, best) = (i, v);
+            }
+        }
+        if !(best > 0.0 && best.is_finite()) {
+            return false;
+        }
+        if p != k {
+            for c in 0..n {
+                a.swap(k * n + c, p * n + c);
+            }
+            for c in 0..m {
+                b.swap(k * m + c, p * m + c);
+            }
+        }
+        let inv = A::one() / a[k * n + k];
+        for i in k + 1..n {
+            if cabs1(a[i * n + k]) == 0.0 {
+                continue;
+            }
+            let f = a[i * n + k] * inv;
+            for c in k + 1..n {
+                let v = a[k * n + c];
+                a[i * n + c] -= f * v;
+            }
+            for c in 0..m {
+                let v = b[k * m + c];
+                b[i * m + c] -= f * v;
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let inv = A::one() / a[k * n + k];
+        for c in 0..m {
+            let mut s = b[k * m + c];
+            for j in k + 1..n {
+                s -= a[k * n + j] * b[j * m + c];
+            }
+            b[k * m + c] = s * inv;
+        }
+    }
+    true
 }
 
 impl<A: Field> VehicleTrackModel<A> {
@@ -432,25 +488,29 @@ impl<A: Field> VehicleTrackModel<A> {
     }
 
     /// `H_v E` (`n × W`, m/N): the free vehicle's dofs under a unit upward force at each
-    /// contact, block by block.
+    /// contact, block by block ([`dense_solve`], one elimination per block for all its
+    /// contacts).
     fn contact_columns(&self, omega: f64) -> Result<Array2<A>> {
-        let sing = || Error::Singular {
-            what: "vehicle dynamic stiffness K + i omega C - omega^2 M",
-            omega,
-        };
         let n = self.vehicle.dofs();
         let mut h = Array2::<A>::zeros((n, self.x.len()));
         for b in self.blocks.iter().filter(|b| !b.contacts.is_empty()) {
-            let lu = self
-                .block_stiffness(b, omega)
-                .factorize_into()
-                .map_err(|_| sing())?;
-            for &(j, at) in &b.contacts {
-                let mut e = Array1::<A>::zeros(b.dofs.len());
-                e[at] = A::one();
-                let col = lu.solve_into(e).map_err(|_| sing())?;
-                for (r, &d) in b.dofs.iter().enumerate() {
-                    h[[d, j]] = col[r];
+            let nb = b.dofs.len();
+            let nc = b.contacts.len();
+            let d = self.block_stiffness(b, omega);
+            let mut a: Vec<A> = d.iter().copied().collect();
+            let mut rhs = vec![A::zero(); nb * nc];
+            for (k, &(_, at)) in b.contacts.iter().enumerate() {
+                rhs[at * nc + k] = A::one();
+            }
+            if !dense_solve(&mut a, nb, &mut rhs, nc) {
+                return Err(Error::Singular {
+                    what: "vehicle dynamic stiffness K + i omega C - omega^2 M",
+                    omega,
+                });
+            }
+            for (k, &(j, _)) in b.contacts.iter().enumerate() {
+                for (r, &dof) in b.dofs.iter().enumerate() {
+                    h[[dof, j]] = rhs[r * nc + k];
                 }
             }
         }
