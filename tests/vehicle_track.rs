@@ -63,7 +63,7 @@ const W_PATH_KERNEL: Tol = Tol {
 const PSD_AS_DATA: f64 = 3e-12;
 /// The rigid track's coupling against `rigid_track_transfer`, relative to each row's largest
 /// entry: Woodbury's identity evaluated two ways; the free vehicle's `K − ω²M` loses
-/// `κ ≈ k_h / (ω² M_c)` digits at low frequency. Measured 6e-12 (0.5 Hz); asserted 1e-10.
+/// `κ ≈ k_h / (ω² M_c)` digits at low frequency. Measured 7e-12 (0.5 Hz); asserted 1e-10.
 const RIGID: f64 = 1e-10;
 /// The train on the symplectic track against the finite clamped track, relative to each row's
 /// largest entry, with [`TRAIN_MARGIN`] of track beyond the outer wheelsets: the ends'
@@ -258,13 +258,31 @@ fn paper_as_data_psds_at_two_speeds() {
 }
 
 /// The rigid track is the `G = 0` case of the coupling: its transfer equals
-/// `rigid_track_transfer` (dofs and outputs) for the paper's vehicle and the two-axle wagon;
-/// the rail does not move and `G` is zero.
+/// `rigid_track_transfer` (dofs and outputs) for the paper's vehicle, the two-axle wagon and
+/// two paper cars joined by a coupler (one block of 20 dofs, eliminated with pivoting); the
+/// rail does not move and `G` is zero.
 #[test]
 fn rigid_track_is_the_zero_receptance_case() {
     let wagon = layouts::two_axle_wagon(&Default::default()).unwrap();
+    let car = paper()
+        .1
+        .with_body_ends(layouts::body_ends(0, 12.2))
+        .unwrap();
+    let cars = [0.0, 24.4].map(|offset| TrainCar {
+        vehicle: car.clone(),
+        offset,
+    });
+    let coupler = layouts::Coupler {
+        stiffness: 5e6,
+        damping: 5e4,
+    };
+    let coupled = layouts::train(&cars, Some(coupler)).unwrap();
+    assert_eq!(
+        VehicleTrackModel::<c64>::rigid(&coupled).uncoupled_blocks(),
+        1
+    );
     let mut worst = 0.0f64;
-    for v in [paper().1, wagon] {
+    for v in [paper().1, wagon, coupled] {
         let m = VehicleTrackModel::<c64>::rigid(&v);
         for f in grid(0.5, 2000.0, 30) {
             let om = omega(f);
