@@ -44,3 +44,4 @@ mod track;
 mod track_fallbacks;
 mod vehicle;
 mod vehicle_data;
+mod vehicle_track;
