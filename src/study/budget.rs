@@ -108,7 +108,7 @@ pub struct Work {
     /// Nodes of the σ quadrature's initial panels.
     pub quadrature_solves: usize,
     /// The solves counted for the quadrature's refinement: 1.5× the initial panels' (the
-    /// paper's case at 1–100 km/h refines 0.7–1.2× its initial nodes to reach
+    /// paper's case at 1–160 km/h refines 0.4–0.8× its initial nodes, worst first, to reach
     /// the default tolerance, driven by the car body's 1/3-octave bands near 1 kHz, whose
     /// variances are small beside the terms they are summed from). Refinement may use this
     /// and whatever the estimate leaves of [`WORK_BUDGET_S`], no more.
