@@ -637,3 +637,52 @@ fn the_kernel_does_not_care_for_units() {
         }
     }
 }
+
+/// A solver asked for where it does not apply is refused by name, never dropped: on a pattern
+/// of spans (cyclic reduction), on the FEM and the rigid track, and a change to the FEM or
+/// rigid track after a solver was asked for. `Auto` is taken everywhere, and the uniform
+/// track still takes every choice.
+#[test]
+fn a_solver_that_does_not_apply_is_refused_by_name() {
+    use railvib::coupled::{SolverChoice, TrackModel};
+    use railvib::track::pattern::Pattern;
+    let v = VehicleParams::default();
+    let t = TrackParams::default();
+    let uniform = || CoupledModel::<c64>::new(&v, &t, 0.27).unwrap();
+    let named = |r: railvib::Result<CoupledModel<c64>>, key: &str| match r {
+        Err(Error::InvalidInput { name, reason }) => {
+            assert_eq!(name, key, "{reason}");
+            reason
+        }
+        other => panic!("expected a refusal naming {key}, got {other:?}"),
+    };
+    let pattern = Pattern::uniform(&t, 3).unwrap();
+    let on_pattern = || CoupledModel::<c64>::on_pattern(&v, &pattern, 0.27).unwrap();
+    for choice in [SolverChoice::Lapack, SolverChoice::TwoDofKernel] {
+        let why = named(on_pattern().with_solver(choice), "solver");
+        assert!(why.contains("CyclicReduction"), "{why}");
+        for kind in [TrackModel::Fem { margin: 20.0 }, TrackModel::Rigid] {
+            let m = uniform().with_track_model(kind).unwrap();
+            named(m.with_solver(choice), "solver");
+            named(
+                uniform()
+                    .with_solver(choice)
+                    .unwrap()
+                    .with_track_model(kind),
+                "model",
+            );
+        }
+        assert!(uniform().with_solver(choice).is_ok());
+    }
+    assert!(on_pattern().with_solver(SolverChoice::Auto).is_ok());
+    let fem = uniform()
+        .with_track_model(TrackModel::Fem { margin: 20.0 })
+        .unwrap();
+    assert!(fem.with_solver(SolverChoice::Auto).is_ok());
+    let back = uniform()
+        .with_solver(SolverChoice::Lapack)
+        .unwrap()
+        .with_track_model(TrackModel::Symplectic)
+        .unwrap();
+    assert_eq!(back.plan().solver(), railvib::coupled::Solver::Lapack);
+}

@@ -44,6 +44,9 @@ pub struct CoupledModel<A: Field> {
     /// A periodic pattern of spans, when the model stands on one ([`on_pattern`](Self::on_pattern)).
     pattern: Option<super::rail::PatternRail<A>>,
     plan: Plan,
+    /// What [`with_solver`](Self::with_solver) was asked for (it applies to the infinite
+    /// uniform track only: kept so that a later change of track cannot drop it unsaid).
+    choice: SolverChoice,
 }
 
 impl<A: Field> CoupledModel<A> {
@@ -151,6 +154,7 @@ impl<A: Field> CoupledModel<A> {
                 strict: false,
                 reason: String::new(),
             },
+            choice: SolverChoice::Auto,
         };
         model.with_solver(SolverChoice::Auto)
     }
@@ -160,8 +164,24 @@ impl<A: Field> CoupledModel<A> {
     ///
     /// # Errors
     /// [`Error::InvalidInput`] naming `solver` when [`SolverChoice::TwoDofKernel`] is asked for
-    /// a track or wheel layout the kernel cannot take (the message says why).
+    /// a track or wheel layout the kernel cannot take (the message says why), or when anything
+    /// but [`SolverChoice::Auto`] is asked for on a pattern of spans, the FEM track or the rigid
+    /// track, whose rail is solved otherwise (see [`plan`](Self::plan)): the choice is between
+    /// the kernel and LAPACK on the infinite uniform track, and would be ignored there.
     pub fn with_solver(mut self, choice: SolverChoice) -> Result<Self> {
+        if choice != SolverChoice::Auto
+            && (self.pattern.is_some() || self.kind != TrackModel::Symplectic)
+        {
+            let plan = self.plan();
+            return Err(Error::InvalidInput {
+                name: "solver",
+                reason: format!(
+                    "{choice:?} chooses how the infinite uniform track is solved; this model's rail is solved by {:?} ({})",
+                    plan.solver, plan.reason
+                ),
+            });
+        }
+        self.choice = choice;
         let unsuitable = self.symplectic.kernel_unsuitable();
         let x = self.wheel_x;
         let (rail, plan) = match (choice, unsuitable) {
@@ -299,8 +319,20 @@ impl<A: Field> CoupledModel<A> {
     /// The same vehicle and wheel positions on another track model.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a bad FEM margin.
+    /// [`Error::InvalidParameter`] for a bad FEM margin; [`Error::InvalidInput`] naming `model`
+    /// for the FEM or rigid track on a model for which a solver other than
+    /// [`SolverChoice::Auto`] was asked ([`with_solver`](Self::with_solver): the choice would be
+    /// dropped unsaid).
     pub fn with_track_model(mut self, kind: TrackModel) -> Result<Self> {
+        if kind != TrackModel::Symplectic && self.choice != SolverChoice::Auto {
+            return Err(Error::InvalidInput {
+                name: "model",
+                reason: format!(
+                    "{kind:?} solves its rail by its own method; this model asked for the solver {:?}, which applies to the infinite uniform track only",
+                    self.choice
+                ),
+            });
+        }
         if self.pattern.is_some() && kind != TrackModel::Symplectic {
             return Err(Error::InvalidInput {
                 name: "model",
