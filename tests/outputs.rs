@@ -402,3 +402,41 @@ mod cli {
         std::fs::remove_dir_all(&d).ok();
     }
 }
+
+/// The PSD charts of a run are drawings of the PSD: SVG documents with the response's name,
+/// both axis labels and the unit, and a curve with a vertex per point (a mutant that rendered
+/// every chart as an empty document passed every test before: `docs/mutation-testing.md`,
+/// run G).
+#[cfg(feature = "plot")]
+#[test]
+fn a_run_draws_its_psds() {
+    let sc = Scenario::from_toml_str(
+        "[analysis]\nf_min_hz = 1.0\nf_max_hz = 100.0\npoints = 40\n",
+        "test.toml",
+        Path::new("."),
+    )
+    .unwrap();
+    let dir = tmp("charts");
+    sc.run::<c64>(false, &|_, _| {})
+        .unwrap()
+        .write(&dir)
+        .unwrap();
+    for (file, label) in [
+        ("car_body_acceleration.svg", "frequency (Hz)"),
+        ("bogie1_acceleration.svg", "frequency (Hz)"),
+        ("wheel1_force.svg", "frequency (Hz)"),
+    ] {
+        let svg = std::fs::read_to_string(dir.join(file)).unwrap();
+        assert!(svg.contains("<svg"), "{file}: {svg:.200}");
+        assert!(
+            svg.contains(label) && svg.contains("PSD ("),
+            "{file}: axis labels"
+        );
+        let pairs = svg.matches(',').count();
+        assert!(
+            pairs >= 40,
+            "{file}: {pairs} coordinate pairs for a 40-point curve"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
