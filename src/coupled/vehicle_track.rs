@@ -605,18 +605,7 @@ impl<A: Field> VehicleTrackModel<A> {
     pub fn pseudo_response(&self, omega: f64, pseudo: &[A]) -> Result<VehicleTrackResponse<A>> {
         crate::error::positive("omega", omega)?;
         let w = self.x.len();
-        if pseudo.len() != w {
-            return Err(Error::InvalidInput {
-                name: "pseudo",
-                reason: format!("{} amplitudes (must be {w}, one per contact)", pseudo.len()),
-            });
-        }
-        if let Some(j) = pseudo.iter().position(|&p| !crate::scalar::finite(p)) {
-            return Err(Error::InvalidInput {
-                name: "pseudo",
-                reason: format!("amplitude {j} is {} (must be finite)", pseudo[j]),
-            });
-        }
+        crate::vehicle::rigid::check_pseudo(pseudo, w)?;
         let (g, sol) = self.rail_solution(omega)?;
         let hve = self.contact_columns(omega)?;
         let a = self.contact_matrix(&hve, &g);

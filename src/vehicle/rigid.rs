@@ -143,18 +143,7 @@ impl LinearVehicle {
     pub fn rigid_track_response<A: Field>(&self, omega: f64, pseudo: &[A]) -> Result<Vec<A>> {
         Self::check_omega(omega)?;
         let w = self.wheels();
-        if pseudo.len() != w {
-            return Err(Error::InvalidInput {
-                name: "pseudo",
-                reason: format!("{} amplitudes (must be {w}, one per contact)", pseudo.len()),
-            });
-        }
-        if let Some(j) = pseudo.iter().position(|&p| !crate::scalar::finite(p)) {
-            return Err(Error::InvalidInput {
-                name: "pseudo",
-                reason: format!("amplitude {j} is {} (must be finite)", pseudo[j]),
-            });
-        }
+        check_pseudo(pseudo, w)?;
         let lu = self.factor::<A>(omega)?;
         let mut b = Array1::<A>::zeros(self.dofs());
         for (c, &p) in self.contacts().iter().zip(pseudo) {
@@ -224,4 +213,22 @@ impl LinearVehicle {
             })
             .collect())
     }
+}
+
+/// Refuses pseudo amplitudes that are not one finite value per contact (`w` contacts),
+/// naming `pseudo`: what every path taking a PEM load case checks first.
+pub(crate) fn check_pseudo<A: Field>(pseudo: &[A], w: usize) -> Result<()> {
+    if pseudo.len() != w {
+        return Err(Error::InvalidInput {
+            name: "pseudo",
+            reason: format!("{} amplitudes (must be {w}, one per contact)", pseudo.len()),
+        });
+    }
+    if let Some(j) = pseudo.iter().position(|&p| !crate::scalar::finite(p)) {
+        return Err(Error::InvalidInput {
+            name: "pseudo",
+            reason: format!("amplitude {j} is {} (must be finite)", pseudo[j]),
+        });
+    }
+    Ok(())
 }
