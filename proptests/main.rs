@@ -16,6 +16,7 @@ mod harmonic;
 #[path = "../tests/common/independent.rs"]
 mod independent;
 mod pem_props;
+mod quadrature_count_props;
 mod robust_props;
 mod rules;
 mod strategies;

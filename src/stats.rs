@@ -207,6 +207,13 @@ pub fn breakpoints_hz(
     spectrum
         .breakpoints()
         .iter()
-        .map(|om| om * speed / (2.0 * PI))
+        .map(|&om| breakpoint_hz(om, speed))
         .collect()
+}
+
+/// The frequency (Hz) of the wavenumber breakpoint `om` (rad/m) at speed `speed` (m/s),
+/// `f = Ω V / 2π`: one element of [`breakpoints_hz`] (non-decreasing in `om` at a positive
+/// speed).
+pub fn breakpoint_hz(om: f64, speed: f64) -> f64 {
+    om * speed / (2.0 * PI)
 }

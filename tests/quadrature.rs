@@ -989,3 +989,46 @@ fn undamped_track_out_of_solves_says_so() {
         );
     }
 }
+
+/// The count of the initial panels without building them refuses what it cannot count as
+/// `panels` would: further breaks out of order (even beyond the span, where they add no
+/// panel), a density outside `[0.01, 100]`, a bad band; and counts nothing without bands.
+#[test]
+fn counted_panels_refuse_breaks_out_of_order_and_a_bad_density() {
+    use railvib::coupled::filon::{panels, PanelEdges};
+    use railvib::Error;
+    let bands = [(0.5, 50.0)];
+    let edges = PanelEdges::new(&bands, &[3.0]).unwrap();
+    let named = |r: railvib::Result<usize>| match r {
+        Err(Error::InvalidParameter { name, value, .. }) => (name, value),
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(named(edges.count([5.0, 4.0], 0.5)), ("extra_hz", 4.0));
+    assert_eq!(named(edges.count([60.0, 55.0], 0.5)), ("extra_hz", 55.0));
+    assert_eq!(named(edges.count([], 0.005)), ("density", 0.005));
+    assert_eq!(named(edges.count([], f64::NAN)).0, "density");
+    assert!(matches!(
+        PanelEdges::new(&[(2.0, 1.0)], &[]),
+        Err(Error::InvalidParameter {
+            name: "f_hi_hz",
+            ..
+        })
+    ));
+    assert!(matches!(
+        PanelEdges::new(&[(0.0, 1.0)], &[]),
+        Err(Error::InvalidParameter {
+            name: "f_lo_hz",
+            ..
+        })
+    ));
+    // in order, NaN skipped: the built panels' number
+    let built = panels(&bands, &[3.0, 4.0, 5.0], 0.5).unwrap().len();
+    assert_eq!(edges.count([4.0, f64::NAN, 5.0], 0.5).unwrap(), built);
+    assert_eq!(
+        PanelEdges::new(&[], &[3.0])
+            .unwrap()
+            .count([4.0], 0.5)
+            .unwrap(),
+        0
+    );
+}

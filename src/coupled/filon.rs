@@ -213,45 +213,20 @@ impl Variances {
 /// at every band edge and every frequency in `breaks_hz` inside the span. Each is evaluated at
 /// five equally spaced nodes: the rule over the whole panel and over its two halves.
 ///
+/// [`PanelEdges::count`] counts them without building them.
+///
 /// # Errors
 /// [`Error::InvalidParameter`] for a band that is not `0 < lo < hi`, finite, or a density
 /// outside `[0.01, 100]`.
 pub fn panels(bands: &[(f64, f64)], breaks_hz: &[f64], density: f64) -> Result<Vec<(f64, f64)>> {
     Accuracy::with_density(density).validate()?;
-    let mut edges = Vec::with_capacity(2 * bands.len() + breaks_hz.len());
-    for &(lo, hi) in bands {
-        if !(lo.is_finite() && lo > 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "f_lo_hz",
-                value: lo,
-                allowed: "finite and > 0",
-            });
-        }
-        if !(hi.is_finite() && hi > lo) {
-            return Err(Error::InvalidParameter {
-                name: "f_hi_hz",
-                value: hi,
-                allowed: "finite and > f_lo_hz",
-            });
-        }
-        edges.push(lo);
-        edges.push(hi);
-    }
-    if edges.is_empty() {
-        return Ok(Vec::new());
-    }
-    let (first, last) = edges
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(a, b), &e| (a.min(e), b.max(e)));
-    edges.extend(breaks_hz.iter().filter(|&&b| b > first && b < last));
-    edges.sort_by(f64::total_cmp);
-    edges.dedup();
-    let width = 4.0 * 0.002 / density;
+    let edges = PanelEdges::new(bands, breaks_hz)?;
+    let width = panel_width(density);
     let mut out = Vec::new();
-    for w in edges.windows(2) {
+    for (w, &ln_ratio) in edges.edges.windows(2).zip(&edges.ln_ratios) {
         let (a, b) = (w[0], w[1]);
-        let n = ((b / a).ln() / width).ceil().max(1.0) as usize;
-        let r = (b / a).ln() / n as f64;
+        let n = panels_between(ln_ratio, width);
+        let r = ln_ratio / n as f64;
         let mut lo = a;
         for i in 1..=n {
             let hi = if i == n { b } else { a * (r * i as f64).exp() };
@@ -260,6 +235,146 @@ pub fn panels(bands: &[(f64, f64)], breaks_hz: &[f64], density: f64) -> Result<V
         }
     }
     Ok(out)
+}
+
+/// The largest natural log of `hi / lo` of an initial panel at `density` (`4ρ`, `ρ = 0.002 /
+/// density`).
+fn panel_width(density: f64) -> f64 {
+    4.0 * 0.002 / density
+}
+
+/// The number of initial panels between two neighbouring edges `a < b` of [`panels`], with
+/// `ln_ratio = ln(b / a)` and `width` the [`panel_width`]: at least one.
+fn panels_between(ln_ratio: f64, width: f64) -> usize {
+    (ln_ratio / width).ceil().max(1.0) as usize
+}
+
+/// The number of frequencies the quadrature solves for `panels` initial panels: five nodes a
+/// panel, the first shared with the panel before it in its chunk of 64 (the chunks are solved
+/// apart, in parallel).
+pub fn initial_nodes(panels: usize) -> usize {
+    4 * panels + panels.div_ceil(CHUNK)
+}
+
+/// The error of [`PanelEdges::count`] for a further break `x` below the one before it.
+fn not_ascending(x: f64) -> Error {
+    Error::InvalidParameter {
+        name: "extra_hz",
+        value: x,
+        allowed: "ascending",
+    }
+}
+
+/// The edges of the initial panels of [`panels`] for some `bands` and fixed breaks (a
+/// vehicle's [`pole_breaks_hz`]): the band edges and the breaks inside their span, ascending,
+/// each once, with `ln(b / a)` of each pair of neighbours. [`PanelEdges::count`] then counts
+/// the panels with further breaks (the spectrum's jumps at a speed,
+/// [`crate::stats::breakpoint_hz`]) at any density, without building them: no allocation, one
+/// division per interval and one logarithm per interval a further break splits.
+///
+/// ```
+/// use railvib::coupled::filon::{panels, PanelEdges};
+/// let bands = [(0.5, 100.0), (20.0, 40.0)];
+/// let edges = PanelEdges::new(&bands, &[3.1, 7.0])?;
+/// let n = edges.count([1.2, 7.0, 300.0], 0.5)?;
+/// assert_eq!(n, panels(&bands, &[1.2, 3.1, 7.0, 7.0, 300.0], 0.5)?.len());
+/// # Ok::<(), railvib::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct PanelEdges {
+    /// Ascending, distinct, Hz.
+    edges: Vec<f64>,
+    /// `ln(edges[i + 1] / edges[i])`.
+    ln_ratios: Vec<f64>,
+}
+
+impl PanelEdges {
+    /// The edges of [`panels`]`(bands, breaks_hz, _)`: every band edge, and every break inside
+    /// `(min lo, max hi)` (others, and NaN, are ignored), Hz.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a band that is not `0 < lo < hi`, finite.
+    pub fn new(bands: &[(f64, f64)], breaks_hz: &[f64]) -> Result<Self> {
+        let mut edges = Vec::with_capacity(2 * bands.len() + breaks_hz.len());
+        for &(lo, hi) in bands {
+            if !(lo.is_finite() && lo > 0.0) {
+                return Err(Error::InvalidParameter {
+                    name: "f_lo_hz",
+                    value: lo,
+                    allowed: "finite and > 0",
+                });
+            }
+            if !(hi.is_finite() && hi > lo) {
+                return Err(Error::InvalidParameter {
+                    name: "f_hi_hz",
+                    value: hi,
+                    allowed: "finite and > f_lo_hz",
+                });
+            }
+            edges.push(lo);
+            edges.push(hi);
+        }
+        if !edges.is_empty() {
+            let (first, last) = edges
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), &e| (a.min(e), b.max(e)));
+            edges.extend(breaks_hz.iter().filter(|&&b| b > first && b < last));
+            edges.sort_by(f64::total_cmp);
+            edges.dedup();
+        }
+        let ln_ratios = edges.windows(2).map(|w| (w[1] / w[0]).ln()).collect();
+        Ok(Self { edges, ln_ratios })
+    }
+
+    /// The edges, Hz: ascending, distinct (empty without bands).
+    pub fn edges(&self) -> &[f64] {
+        &self.edges
+    }
+
+    /// The number of panels of [`panels`]`(bands, breaks_hz ∪ extra_hz, density)` (`bands`
+    /// and `breaks_hz` those of [`PanelEdges::new`]), without building them. `extra_hz` (Hz)
+    /// must be ascending; a value outside the bands' span or at an edge adds nothing, a NaN is
+    /// ignored, as in [`panels`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `density` outside `[0.01, 100]`, or `extra_hz` for a
+    /// value below the one before it.
+    pub fn count(&self, extra_hz: impl IntoIterator<Item = f64>, density: f64) -> Result<usize> {
+        Accuracy::with_density(density).validate()?;
+        let width = panel_width(density);
+        // each further break, and whether it is at least the one before it
+        let mut previous = f64::NEG_INFINITY;
+        let mut extra = extra_hz
+            .into_iter()
+            .filter(|x| !x.is_nan())
+            .map(|x| (x, x >= std::mem::replace(&mut previous, x)))
+            .peekable();
+        let mut n = 0;
+        for (w, &ln_ratio) in self.edges.windows(2).zip(&self.ln_ratios) {
+            let (a, b) = (w[0], w[1]);
+            // the interval's left edge, or the last further break inside it
+            let mut lo = a;
+            while let Some((x, ascending)) = extra.next_if(|&(x, _)| x < b) {
+                if !ascending {
+                    return Err(not_ascending(x));
+                }
+                if x > lo {
+                    n += panels_between((x / lo).ln(), width);
+                    lo = x;
+                }
+            }
+            n += if lo == a {
+                panels_between(ln_ratio, width)
+            } else {
+                panels_between((b / lo).ln(), width)
+            };
+        }
+        // beyond the last edge a break adds nothing, but its order is checked all the same
+        if let Some((x, _)) = extra.find(|&(_, ascending)| !ascending) {
+            return Err(not_ascending(x));
+        }
+        Ok(n)
+    }
 }
 
 /// The frequencies (Hz) at which the quadrature's panels break around the lightly damped poles
