@@ -93,6 +93,7 @@
 //! shared machine differ by up to 40 %.
 
 use super::Scenario;
+use crate::coupled::filon::PanelEdges;
 use crate::coupled::{CoupledModel, Solver, TrackModel};
 use crate::error::{Error, Result};
 use crate::scalar::c64;
@@ -213,8 +214,46 @@ impl Scenario {
         let mut breaks = crate::stats::breakpoints_hz(spectrum, self.speed);
         breaks.extend_from_slice(poles);
         let panels = crate::coupled::filon::panels(&requests, &breaks, self.analysis.grid_density)?;
-        // five nodes a panel, the first shared with the panel before it in its chunk of 64
-        Ok(4 * panels.len() + panels.len().div_ceil(64))
+        Ok(crate::coupled::filon::initial_nodes(panels.len()))
+    }
+
+    /// The part of [`quadrature_solves`](Self::quadrature_solves) that does not depend on the
+    /// speed or `grid_density`: the edges of the initial panels of the run's requests with
+    /// `poles` (its [`pole_breaks`](Self::pole_breaks)), a function of those and `analysis`
+    /// `f_min_hz`, `f_max_hz` and `bands` alone.
+    ///
+    /// # Errors
+    /// As [`crate::coupled::filon::PanelEdges::new`].
+    pub(crate) fn quadrature_edges(&self, poles: &[f64]) -> Result<PanelEdges> {
+        let requests: Vec<(f64, f64)> = self
+            .integral_requests()
+            .iter()
+            .flatten()
+            .map(|b| (b.f_lo_hz, b.f_hi_hz))
+            .collect();
+        PanelEdges::new(&requests, poles)
+    }
+
+    /// [`quadrature_solves`](Self::quadrature_solves) counted without building the panels:
+    /// `edges` this scenario's [`quadrature_edges`](Self::quadrature_edges) and `wavenumbers`
+    /// the spectrum's [`breakpoints`](crate::irregularity::IrregularitySpectrum::breakpoints)
+    /// sorted ascending (rad/m). No allocation: the same number
+    /// (`proptests/quadrature_count_props.rs`; on the run's requests, the unit test
+    /// `counted_quadrature_nodes_are_the_built_ones`).
+    ///
+    /// # Errors
+    /// As [`PanelEdges::count`].
+    pub(crate) fn quadrature_solves_counted(
+        &self,
+        edges: &PanelEdges,
+        wavenumbers: &[f64],
+    ) -> Result<usize> {
+        let speed = self.speed;
+        let breaks = wavenumbers
+            .iter()
+            .map(|&om| crate::stats::breakpoint_hz(om, speed));
+        let panels = edges.count(breaks, self.analysis.grid_density)?;
+        Ok(crate::coupled::filon::initial_nodes(panels))
     }
 
     /// The estimated cost of one solve: a function of `pattern`, `track`, `vehicle`,
@@ -754,3 +793,107 @@ fn pattern_us(dofs: f64) -> f64 {
 /// One-core seconds of a run beside its solves (the model, the breakpoints and panels, the
 /// quadrature's bookkeeping): the rigid track's run of the paper's case measured 0.05 s.
 const RUN_OVERHEAD_S: f64 = 0.04;
+
+#[cfg(test)]
+mod tests {
+    use crate::study::Scenario;
+    use proptest::prelude::*;
+    use proptest::test_runner::RngSeed;
+
+    /// Table 1 with its masses, inertias, stiffnesses and dampings scaled by `f`.
+    fn vehicle(f: [f64; 9]) -> crate::vehicle::VehicleParams {
+        let p = crate::vehicle::VehicleParams::default();
+        crate::vehicle::VehicleParams {
+            car_body_mass: p.car_body_mass * f[0],
+            car_body_pitch_inertia: p.car_body_pitch_inertia * f[1],
+            bogie_mass: p.bogie_mass * f[2],
+            bogie_pitch_inertia: p.bogie_pitch_inertia * f[3],
+            wheelset_mass: p.wheelset_mass * f[4],
+            secondary_stiffness: p.secondary_stiffness * f[5],
+            secondary_damping: p.secondary_damping * f[6],
+            primary_stiffness: p.primary_stiffness * f[7],
+            primary_damping: p.primary_damping * f[8],
+            ..p
+        }
+    }
+
+    /// The paper's scenario with a drawn vehicle (its masses, stiffnesses and dampings within
+    /// ±50 % of Table 1), band (`f_min_hz` log-uniform in 0.05–20 Hz, 0.3–5 decades wide),
+    /// 0–2 extra bands inside it, speed, spectrum and `grid_density`; half the time one more
+    /// band ending on the spectrum's jump at the speed (an edge the jump falls on).
+    fn scenario() -> impl Strategy<Value = Scenario> {
+        use crate::study::scenario::Spectrum;
+        let spectra = [
+            Spectrum::Paper,
+            Spectrum::Fra(3),
+            Spectrum::Fra(6),
+            Spectrum::GermanLow,
+            Spectrum::GermanHigh,
+        ];
+        (
+            proptest::array::uniform9(0.5f64..1.5).prop_map(vehicle),
+            0.05f64.ln()..20f64.ln(),
+            0.3f64..5.0,
+            proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0), 0..3),
+            prop_oneof![
+                (0.5f64..1000.0),
+                proptest::sample::select(&[1.0, 27.78, 100.0][..])
+            ],
+            proptest::sample::select(spectra.to_vec()),
+            prop_oneof![
+                3 => (0.05f64.ln()..5f64.ln()).prop_map(f64::exp),
+                1 => proptest::sample::select(&[0.01, 0.5, 1.0][..]),
+            ],
+            any::<bool>(),
+        )
+            .prop_map(
+                |(vehicle, f0, decades, bands, speed, spectrum, density, on_jump)| {
+                    let mut s = Scenario::paper();
+                    let (f0, f1) = (f0.exp(), (f0 + decades * 10f64.ln()).exp());
+                    s.vehicle = vehicle;
+                    s.speed = speed;
+                    s.spectrum = spectrum;
+                    s.analysis.f_min_hz = f0;
+                    s.analysis.f_max_hz = f1;
+                    s.analysis.grid_density = density;
+                    let at = |u: f64| f0 * (f1 / f0).powf(u);
+                    s.analysis.bands = bands
+                        .iter()
+                        .map(|&(a, b)| (at(a.min(b)), at(a.max(b))))
+                        .filter(|(a, b)| b > a)
+                        .collect();
+                    let jumps = crate::stats::breakpoints_hz(s.spectrum.as_dyn().as_ref(), speed);
+                    if let (true, Some(&j)) = (on_jump, jumps.first()) {
+                        if j > f0 && j < f1 {
+                            s.analysis.bands.push((f0, j));
+                        }
+                    }
+                    s
+                },
+            )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 128,
+            rng_seed: RngSeed::Fixed(0xB0D6E7),
+            ..ProptestConfig::default()
+        })]
+
+        /// What a sweep's fast validation counts for a case's budget
+        /// ([`Scenario::quadrature_solves_counted`], on the run's requests: σ, the extra
+        /// bands, the 1/3-octave bands, ISO 2631-1) is the number of nodes of the panels the
+        /// quadrature builds ([`Scenario::quadrature_solves`]), exactly.
+        #[test]
+        fn counted_quadrature_nodes_are_the_built_ones(s in scenario()) {
+            let poles = s.pole_breaks().unwrap();
+            let spectrum = s.spectrum.as_dyn();
+            let built = s.quadrature_solves(spectrum.as_ref(), &poles).unwrap();
+            let mut wavenumbers = spectrum.breakpoints();
+            wavenumbers.sort_by(f64::total_cmp);
+            let edges = s.quadrature_edges(&poles).unwrap();
+            let counted = s.quadrature_solves_counted(&edges, &wavenumbers).unwrap();
+            prop_assert_eq!(counted, built);
+        }
+    }
+}

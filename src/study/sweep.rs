@@ -13,12 +13,24 @@
 //! nodes, the lost-digit checks) are computed once per distinct combination of the axes they
 //! read (see `FastCheck`); the first case it refuses is then validated in full, which gives
 //! the error. [`Sweep::validate_full`] builds every case in full (0.3–0.6 ms each), the oracle:
-//! both give the same verdict (`proptests/sweep_validation_props.rs`). A grid of 1e5 cases
-//! whose last case is refused is refused in a fraction of a second when its cases share a few
-//! dozen models and a few thousand quadrature counts (0.25 s, `benches/sweep_validation.rs`);
-//! each distinct count of quadrature nodes costs about 36 µs, each distinct vehicle its pole
-//! breaks (about 0.3 ms) and each distinct model its build, so a grid of 1e5 distinct vehicles
-//! takes about a third of the full path's time.
+//! both give the same verdict (`proptests/sweep_validation_props.rs`). The count of
+//! quadrature nodes of the budget is counted per case without building the panels
+//! ([`crate::coupled::filon::PanelEdges`]: the edges that do not depend on the speed or the
+//! density — the band's and the vehicle's pole breaks — made once per vehicle and band, the
+//! spectrum's jumps at the case's speed added; the number the quadrature builds,
+//! `proptests/quadrature_count_props.rs`).
+//!
+//! Measured by `benches/sweep_validation.rs` (criterion, one core of a 2-core machine shared
+//! with two builds, 2026-12-20): a grid of 1e5 cases over 80 models in 24 ms; 1e5 cases each
+//! with its own count of quadrature nodes (speed × band × density × vehicle) in 82 ms (1.43 s
+//! when each count built its panels). What remains per distinct value is what the verdict
+//! needs of that value alone, which no other case shares: each distinct vehicle its pole breaks
+//! (the eigenvalues of its 20×20 state matrix), its lost-digit scan and its model's build,
+//! about 0.3 ms (`fast_1e4_cases_1e3_vehicles`), so a grid of 1e5 distinct vehicles takes about
+//! half a minute; each distinct band (`f_min_hz`, `f_max_hz`) its lost-digit scans, about
+//! 0.1 ms (`fast_1e4_cases_1e3_bands`); each distinct track or wheel offset its model's build
+//! (`fast_1e4_cases_1e3_tracks`, `fast_1e4_cases_1e3_offsets`). The speed, the density, the
+//! tolerance and the FEM margin cost about a microsecond a case.
 //!
 //! Rows stream out in case order ([`Sweep::stream`]); a sweep splits into disjoint contiguous
 //! parts ([`Sweep::shard`]) whose tables, concatenated in order, are the whole sweep's; and
@@ -1056,24 +1068,71 @@ struct Cache<T> {
 impl<T> Cache<T> {
     /// A cache keyed by the axes that write one of `reads`.
     fn new(axes: &[FastAxis], reads: &[Writes]) -> Self {
-        let mut keyed = Vec::new();
-        let mut stride = 1;
-        for (k, a) in axes.iter().enumerate().rev() {
-            if reads.contains(&a.writes) {
-                keyed.push((k, stride));
-                stride *= a.values.len();
-            }
-        }
+        let (keyed, slots) = keyed_axes(axes, reads);
         Self {
             axes: keyed,
-            slots: (0..stride).map(|_| None).collect(),
+            slots: (0..slots).map(|_| None).collect(),
         }
     }
 
     /// The verdict of the case at the axis indices `at`, made by `make` the first time.
     fn get(&mut self, at: &[usize], make: impl FnOnce() -> T) -> &T {
-        let slot: usize = self.axes.iter().map(|&(k, stride)| at[k] * stride).sum();
+        let slot = slot_of(&self.axes, at);
         self.slots[slot].get_or_insert_with(make)
+    }
+}
+
+/// `(axis, stride)` of the axes that write one of `reads` (a mixed-radix index over them, the
+/// last axis fastest), and the number of their combinations.
+fn keyed_axes(axes: &[FastAxis], reads: &[Writes]) -> (Vec<(usize, usize)>, usize) {
+    let mut keyed = Vec::new();
+    let mut stride = 1;
+    for (k, a) in axes.iter().enumerate().rev() {
+        if reads.contains(&a.writes) {
+            keyed.push((k, stride));
+            stride *= a.values.len();
+        }
+    }
+    (keyed, stride)
+}
+
+/// The slot of the axis indices `at` among the combinations of the `keyed` axes.
+fn slot_of(keyed: &[(usize, usize)], at: &[usize]) -> usize {
+    keyed.iter().map(|&(k, stride)| at[k] * stride).sum()
+}
+
+/// The most values a [`BoundedCache`] holds.
+const BOUNDED_SLOTS: usize = 4096;
+
+/// A [`Cache`] for values too large to keep one per combination of its axes (a
+/// [`PanelEdges`](crate::coupled::filon::PanelEdges) is a few kB): it holds at most
+/// [`BOUNDED_SLOTS`], and when full is emptied and filled again. A grid with more distinct
+/// combinations of its axes than that makes a value again each time a case leaves them, so a
+/// grid whose every case has its own combination makes one per case (what the value costs; no
+/// more).
+#[derive(Debug)]
+struct BoundedCache<T> {
+    /// `(axis, stride)` of the axes the value depends on.
+    axes: Vec<(usize, usize)>,
+    held: std::collections::HashMap<usize, T>,
+}
+
+impl<T> BoundedCache<T> {
+    /// A bounded cache keyed by the axes that write one of `reads`.
+    fn new(axes: &[FastAxis], reads: &[Writes]) -> Self {
+        Self {
+            axes: keyed_axes(axes, reads).0,
+            held: std::collections::HashMap::new(),
+        }
+    }
+
+    /// The value of the case at the axis indices `at`, made by `make` when not held.
+    fn get(&mut self, at: &[usize], make: impl FnOnce() -> T) -> &T {
+        let slot = slot_of(&self.axes, at);
+        if self.held.len() >= BOUNDED_SLOTS && !self.held.contains_key(&slot) {
+            self.held.clear();
+        }
+        self.held.entry(slot).or_insert_with(make)
     }
 }
 
@@ -1119,16 +1178,15 @@ struct TrackEntry {
 /// ([`super::scenario::rules`]) run per case (each a comparison or two); the refusal of unread
 /// keys is the same for every case (it reads which keys are given and fields no number can
 /// set), so it is decided once; and the costly parts — the sections, the pole breaks, the
-/// budget's cost per solve (which builds the model) and count of quadrature nodes, the
-/// lost-digit checks — are cached by the axes they read ([`Cache`]).
+/// budget's cost per solve (which builds the model) and count of quadrature nodes (counted,
+/// not built: [`Scenario::quadrature_solves_counted`]), the lost-digit checks — are cached by
+/// the axes they read ([`Cache`], [`BoundedCache`]).
 ///
 /// Only pass or fail is decided here: the first case refused is then validated in full, which
 /// gives its error, so the message is the full path's by construction.
 struct FastCheck {
     /// The base as a case with no edit reads it; each case's values are written over it.
     work: Scenario,
-    /// The base's spectrum, made once ([`super::scenario::Spectrum::as_dyn`] copies a table's data).
-    spectrum: Box<dyn crate::irregularity::IrregularitySpectrum>,
     /// The base's `[vehicle]` and `[track]` tables, every key explicit.
     vehicle_table: toml::Table,
     track_table: toml::Table,
@@ -1149,8 +1207,16 @@ struct FastCheck {
     costs: Cache<Option<f64>>,
     /// Nodes of the quadrature's initial panels, keyed by the vehicle, band, speed and density
     /// axes: [`Scenario::quadrature_solves`] reads the pole breaks (the vehicle's), the speed,
-    /// `f_min_hz`, `f_max_hz`, `grid_density`, and the base's `bands` and spectrum.
+    /// `f_min_hz`, `f_max_hz`, `grid_density`, and the base's `bands` and spectrum. Counted
+    /// from `edges` and `wavenumbers` ([`Scenario::quadrature_solves_counted`], the same
+    /// number), without building the panels.
     quadrature: Cache<Option<usize>>,
+    /// The panels' edges but the spectrum's jumps, keyed by the vehicle and band axes:
+    /// [`Scenario::quadrature_edges`] reads the pole breaks (the vehicle's), `f_min_hz`,
+    /// `f_max_hz` and the base's `bands`.
+    edges: BoundedCache<Option<crate::coupled::filon::PanelEdges>>,
+    /// The base spectrum's wavenumber breakpoints, rad/m, ascending.
+    wavenumbers: Vec<f64>,
     /// The vehicle's lost-digit verdict, keyed by the vehicle and band axes: it reads
     /// `vehicle`, `f_min_hz`, `f_max_hz` alone.
     vehicle_digits: Cache<bool>,
@@ -1202,8 +1268,10 @@ impl FastCheck {
             });
         }
         use Writes::*;
+        let mut wavenumbers = work.spectrum.as_dyn().breakpoints();
+        wavenumbers.sort_by(f64::total_cmp);
         Some(Self {
-            spectrum: work.spectrum.as_dyn(),
+            wavenumbers,
             work,
             vehicle_table: section("vehicle")?,
             track_table: section("track")?,
@@ -1213,6 +1281,7 @@ impl FastCheck {
             tracks: Cache::new(&axes, &[Track]),
             costs: Cache::new(&axes, &[Vehicle, Track, Offset, Margin]),
             quadrature: Cache::new(&axes, &[Vehicle, Band, Speed, Density]),
+            edges: BoundedCache::new(&axes, &[Vehicle, Band]),
             vehicle_digits: Cache::new(&axes, &[Vehicle, Band]),
             track_digits: Cache::new(&axes, &[Track, Band]),
             axes,
@@ -1332,14 +1401,16 @@ impl FastCheck {
     /// [`Scenario::check_budget`] from the cached cost per solve and count of quadrature nodes.
     fn budget(&mut self, at: &[usize]) -> bool {
         use super::budget::{refinement_solves, run_seconds, WORK_BUDGET_S};
-        let (work, spectrum) = (&self.work, &self.spectrum);
+        let (work, wavenumbers, edges) = (&self.work, &self.wavenumbers, &mut self.edges);
         let Some(v) = self.vehicles.get(at, || None) else {
             return false;
         };
         let Some(poles) = &v.poles else { return false };
-        let quadrature = *self
-            .quadrature
-            .get(at, || work.quadrature_solves(spectrum.as_ref(), poles).ok());
+        let quadrature = *self.quadrature.get(at, || {
+            let edges = edges.get(at, || work.quadrature_edges(poles).ok());
+            work.quadrature_solves_counted(edges.as_ref()?, wavenumbers)
+                .ok()
+        });
         let us = *self
             .costs
             .get(at, || work.solve_cost().ok().map(|c| c.us_per_solve));
