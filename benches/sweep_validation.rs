@@ -1,6 +1,7 @@
 //! The validation of a whole sweep before anything is computed (issue 27): `Sweep::new` (fast)
-//! on grids of 1e5 cases, and `Sweep::validate_full` (each case built in full) on 100 cases for
-//! scale. Run with `cargo bench -p railvib-benches --bench sweep_validation`.
+//! on grids of 1e5 cases, and on grids of 1e4 whose every 10 cases have their own vehicle,
+//! band, track or wheel offset (what each distinct value of those costs); and
+//! `Sweep::validate_full` (each case built in full) on 100 cases for scale. Run with `cargo bench -p railvib-benches --bench sweep_validation`.
 use criterion::{criterion_group, criterion_main, Criterion};
 use railvib::study::{Scenario, Sweep};
 use std::hint::black_box;
@@ -35,11 +36,37 @@ fn sweep_validation(c: &mut Criterion) {
         "analysis.grid_density=0.1:1:0.1",
         "vehicle.primary_damping=1e4:1.9e4:1e3",
     ]);
+    // every case its own vehicle: 1000 car-body masses x 10 speeds
+    let vehicles = sets(&[
+        "vehicle.car_body_mass=30000:39990:10",
+        "excitation.speed_kmh=50:140:10",
+    ]);
+    // every case its own band, track or wheel offset: 1000 values x 10 speeds
+    let bands = sets(&[
+        "analysis.f_max_hz=50:99.95:0.05",
+        "excitation.speed_kmh=50:140:10",
+    ]);
+    let tracks = sets(&[
+        "track.railpad_stiffness=1e8:1.999e8:1e5",
+        "excitation.speed_kmh=50:140:10",
+    ]);
+    let offsets = sets(&[
+        "track.first_wheel_offset=0.01:0.5095:0.0005",
+        "excitation.speed_kmh=50:140:10",
+    ]);
     let small = sets(&[
         "excitation.speed_kmh=50:59:1",
         "track.railpad_stiffness=1e8:1.9e8:1e7",
     ]);
-    for (name, s) in [("grid", &grid), ("counts", &counts), ("small", &small)] {
+    for (name, s) in [
+        ("grid", &grid),
+        ("counts", &counts),
+        ("vehicles", &vehicles),
+        ("bands", &bands),
+        ("tracks", &tracks),
+        ("offsets", &offsets),
+        ("small", &small),
+    ] {
         let n = Sweep::new(&base, s).expect("a valid sweep").len();
         eprintln!("{name}: {n} cases");
     }
@@ -50,6 +77,18 @@ fn sweep_validation(c: &mut Criterion) {
     });
     g.bench_function("fast_1e5_cases_1e5_quadrature_counts", |b| {
         b.iter(|| Sweep::new(&base, black_box(&counts)).expect("valid"))
+    });
+    g.bench_function("fast_1e4_cases_1e3_vehicles", |b| {
+        b.iter(|| Sweep::new(&base, black_box(&vehicles)).expect("valid"))
+    });
+    g.bench_function("fast_1e4_cases_1e3_bands", |b| {
+        b.iter(|| Sweep::new(&base, black_box(&bands)).expect("valid"))
+    });
+    g.bench_function("fast_1e4_cases_1e3_tracks", |b| {
+        b.iter(|| Sweep::new(&base, black_box(&tracks)).expect("valid"))
+    });
+    g.bench_function("fast_1e4_cases_1e3_offsets", |b| {
+        b.iter(|| Sweep::new(&base, black_box(&offsets)).expect("valid"))
     });
     g.bench_function("fast_100_cases", |b| {
         b.iter(|| Sweep::new(&base, black_box(&small)).expect("valid"))
