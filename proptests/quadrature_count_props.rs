@@ -55,8 +55,12 @@ fn further(bands: &[(f64, f64)], fixed: &[f64]) -> impl Strategy<Value = Vec<f64
     })
 }
 
-/// `(bands, pole breaks, speed, spectrum's breaks at that speed, density)`.
-fn case() -> impl Strategy<Value = (Vec<(f64, f64)>, Vec<f64>, Vec<f64>, f64)> {
+/// `(bands, pole breaks, the spectrum's jumps at a speed (ascending), density)`, Hz.
+type Case = (Vec<(f64, f64)>, Vec<f64>, Vec<f64>, f64);
+
+/// A drawn vehicle's pole breaks, bands, the jumps of a drawn spectrum at a drawn speed and a
+/// density.
+fn case() -> impl Strategy<Value = Case> {
     (
         vehicle_params(),
         bands(),

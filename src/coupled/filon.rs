@@ -353,20 +353,20 @@ impl PanelEdges {
         for (w, &ln_ratio) in self.edges.windows(2).zip(&self.ln_ratios) {
             let (a, b) = (w[0], w[1]);
             // the interval's left edge, or the last further break inside it
-            let mut lo = a;
+            let (mut lo, mut split) = (a, false);
             while let Some((x, ascending)) = extra.next_if(|&(x, _)| x < b) {
                 if !ascending {
                     return Err(not_ascending(x));
                 }
                 if x > lo {
                     n += panels_between((x / lo).ln(), width);
-                    lo = x;
+                    (lo, split) = (x, true);
                 }
             }
-            n += if lo == a {
-                panels_between(ln_ratio, width)
-            } else {
+            n += if split {
                 panels_between((b / lo).ln(), width)
+            } else {
+                panels_between(ln_ratio, width)
             };
         }
         // beyond the last edge a break adds nothing, but its order is checked all the same

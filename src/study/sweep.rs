@@ -21,16 +21,19 @@
 //! `proptests/quadrature_count_props.rs`).
 //!
 //! Measured by `benches/sweep_validation.rs` (criterion, one core of a 2-core machine shared
-//! with two builds, 2026-12-20): a grid of 1e5 cases over 80 models in 24 ms; 1e5 cases each
-//! with its own count of quadrature nodes (speed × band × density × vehicle) in 82 ms (1.43 s
-//! when each count built its panels). What remains per distinct value is what the verdict
-//! needs of that value alone, which no other case shares: each distinct vehicle its pole breaks
-//! (the eigenvalues of its 20×20 state matrix), its lost-digit scan and its model's build,
-//! about 0.3 ms (`fast_1e4_cases_1e3_vehicles`), so a grid of 1e5 distinct vehicles takes about
-//! half a minute; each distinct band (`f_min_hz`, `f_max_hz`) its lost-digit scans, about
-//! 0.1 ms (`fast_1e4_cases_1e3_bands`); each distinct track or wheel offset its model's build
-//! (`fast_1e4_cases_1e3_tracks`, `fast_1e4_cases_1e3_offsets`). The speed, the density, the
-//! tolerance and the FEM margin cost about a microsecond a case.
+//! with two or three builds, 2026-12-20; two runs, under different loads): a grid of 1e5 cases
+//! over 80 models in 24–49 ms; 1e5 cases each with its own count of quadrature nodes
+//! (speed × band × density × vehicle) in 82–179 ms (1.43 s when each count built its panels).
+//! What remains per distinct value is what the verdict needs of that value alone, which no
+//! other case shares: each distinct vehicle its pole breaks (the eigenvalues of its 20×20 state
+//! matrix), its lost-digit scan and its model's build, 0.34–0.72 ms
+//! (`fast_1e4_cases_1e3_vehicles`: 1e3 vehicles × 10 speeds in 0.34–0.72 s), so a grid of 1e5
+//! distinct vehicles takes 35–70 s; each distinct band (`f_min_hz`, `f_max_hz`) its lost-digit
+//! scans, about 0.14 ms (`fast_1e4_cases_1e3_bands`: 137 ms); each distinct track its model's
+//! build and lost-digit scan, about 0.13 ms (`fast_1e4_cases_1e3_tracks`: 129 ms); each
+//! distinct wheel offset its model's build, about 0.05 ms (`fast_1e4_cases_1e3_offsets`:
+//! 49 ms). A grid of 1e5 cases whose every case has its own band or track therefore takes
+//! about 14 s, its own offset about 5 s.
 //!
 //! Rows stream out in case order ([`Sweep::stream`]); a sweep splits into disjoint contiguous
 //! parts ([`Sweep::shard`]) whose tables, concatenated in order, are the whole sweep's; and
