@@ -223,11 +223,16 @@ fn reduction_refuses_an_undamped_pass_band() {
     assert!(rel(gr, gs) <= 1e-12, "{gr} vs {gs}");
 }
 
-/// Never a wrong answer without damping: on the paper's track and on a soft Rayleigh rail with
-/// 0.81 m exact spans (a case the property tests drew), ν = 0, 20 Hz–3 kHz, wherever the S path has
-/// a wave on the unit circle (|μ| = 1 to 1e-9) the reduction refuses, and elsewhere it equals
-/// the S path (1e-10). The couplings of the reduction can shrink while `A₀` grows; it used to
-/// accept such a result — 94 % off at 2159 Hz on the Rayleigh rail, 3e-8 off at 1 kHz.
+/// Never a wrong answer without damping: on the paper's track (finite elements), ν = 0,
+/// 20 Hz–3 kHz, wherever the S path has a wave on the unit circle (|μ| = 1 to 1e-9) the
+/// reduction refuses, and elsewhere it equals the S path (1e-10). The couplings of the
+/// reduction can shrink while `A₀` grows; it used to accept such a result — 94 % off at
+/// 2159 Hz on a soft Rayleigh rail with 0.81 m exact spans (a case the property tests drew),
+/// 3e-8 off at 1 kHz. Undamped exact spans are refused outright at every frequency: the
+/// reduction took a wave within 1e-11 of the circle the wrong way on some of them, passing
+/// both of its checks (the soft rail here; the paper's track with 1.2 m exact spans at
+/// 1962.03 Hz, 143 % off; 0.8 m at 1859.32 Hz, the S path's complex conjugate), while S
+/// solves each of them.
 #[test]
 fn reduction_never_answers_on_the_unit_circle() {
     use railvib::track::RailModel;
@@ -245,8 +250,26 @@ fn reduction_never_answers_on_the_unit_circle() {
         loss_angle: 0.0,
         ..TrackParams::default()
     };
+    let exact = |spacing: f64| TrackParams {
+        sleeper_spacing: spacing,
+        rail_element: railvib::track::RailElement::Exact,
+        ..paper
+    };
+    for (p, f) in [
+        (soft, 2_158.627_031_691_924_5),
+        (soft, 300.0),
+        (exact(1.2), 1962.03),
+        (exact(0.8), 1859.32),
+        (exact(0.6), 300.0),
+    ] {
+        let t = Track::<c64>::new(&p).unwrap();
+        let w = 2.0 * PI * f;
+        let e = t.cell().solve_by_reduction(w).unwrap_err().to_string();
+        assert!(e.contains("undamped exact-span"), "{f} Hz: {e}");
+        assert!(t.cell().solve(w).is_ok(), "{f} Hz: S refused too");
+    }
     let (mut refused, mut agreed) = (0, 0);
-    for p in [paper, soft] {
+    for p in [paper] {
         let t = Track::<c64>::new(&p).unwrap();
         let pt = t.rail_point(0.1);
         let grid = (0..60).map(|i| 20.0 * (3000.0f64 / 20.0).powf(i as f64 / 59.0));

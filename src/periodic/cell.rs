@@ -412,9 +412,21 @@ impl<A: Field> PeriodicCell<A> {
     ///
     /// # Errors
     /// As [`condense`](Self::condense); [`Error::Singular`] when a wave lies on the unit circle
-    /// (ν = 0 in a pass band: use [`solve`](Self::solve)) or at a resonance of the chain.
+    /// (ν = 0 in a pass band: use [`solve`](Self::solve)) or at a resonance of the chain, and
+    /// for every undamped cell with an exact span (ν = 0 and
+    /// [`with_exact_span`](Self::with_exact_span)): there the reduction was measured to accept
+    /// a wave within 1e-11 of the unit circle taken the wrong way (1.2 m spans at 1962 Hz:
+    /// 143 % off the S path, both of its checks passed; five such frequencies in 5600 solves
+    /// of undamped exact spans, none among finite elements), so it is not offered. Use
+    /// [`solve`](Self::solve), or a loss angle above zero.
     pub fn solve_by_reduction(&self, omega: A::Real) -> Result<InfiniteChain<A>> {
         crate::error::non_negative("omega", to_f64::<A>(omega))?;
+        if self.nu == 0.0 && self.exact.is_some() {
+            return Err(Error::Singular {
+                what: "cyclic reduction of an undamped exact-span cell (a wave near the unit circle may be taken the wrong way): use solve, or a loss angle above zero",
+                omega: to_f64::<A>(omega),
+            });
+        }
         let cond = self.condense_unchecked(omega)?;
         let (pa, pb) = super::reduction::semi_infinite(&cond, self.nu == 0.0)?;
         let w = to_f64::<A>(omega);

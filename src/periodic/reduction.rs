@@ -18,7 +18,10 @@
 //! circle: with ν = 0 and a propagating wave it does not converge, and says so — also when
 //! the couplings shrink only because `A₀` grows: a result is accepted only if it solves the
 //! quadratic to [`super::RICCATI_TOLERANCE`] (backward error) and, for an undamped cell,
-//! every eigenvalue of `T` lies inside the unit circle by more than 1e-6.
+//! every eigenvalue of `T` lies inside the unit circle by more than 1e-6. An undamped cell with
+//! an exact span is not reduced at all ([`super::PeriodicCell::solve_by_reduction`] refuses
+//! it): on such cells a wave within 1e-11 of the circle was taken the wrong way with both
+//! checks passed.
 
 use super::Condensed;
 use crate::error::{Error, Result};
