@@ -43,6 +43,22 @@ pub enum Error {
         /// Angular frequency in rad/s.
         omega: f64,
     },
+    /// An answer in the scalar type `scalar` that may be beyond its stated tolerance, refused by
+    /// an a-posteriori check (see [`crate::periodic::single`]): what was measured, its value and
+    /// the bound it exceeds.
+    #[error("{scalar} answer refused at omega = {} rad/s: {what} is {}, beyond the bound {} (it may be beyond {scalar}'s tolerance; use c64)", Num(*omega), Num(*measured), Num(*bound))]
+    Precision {
+        /// The scalar type, `"c32"` or `"c64"`.
+        scalar: &'static str,
+        /// Angular frequency in rad/s.
+        omega: f64,
+        /// What was measured.
+        what: &'static str,
+        /// Its value (dimensionless).
+        measured: f64,
+        /// The largest value accepted.
+        bound: f64,
+    },
     /// A scenario file is invalid: unknown key, bad value or unreadable.
     #[error("{file}{}: `{key}`: {reason}", line.map(|l| format!(":{l}")).unwrap_or_default())]
     Scenario {

@@ -40,6 +40,10 @@ pub struct PeriodicCell<A: Field> {
     pub(super) damping: CellDamping,
     /// A frequency-dependent element between the faces, if any.
     pub(super) exact: Option<std::sync::Arc<dyn ExactSpan>>,
+    /// `K` and `M` in double precision in the order [a, b, i], where the cell was made from
+    /// double-precision data ([`with_double_data`](Self::with_double_data)): what the
+    /// single-precision route ([`single`](super::single)) condenses.
+    pub(super) double: Option<std::sync::Arc<(Array2<f64>, Array2<f64>)>>,
 }
 
 /// A frequency-dependent element between a cell's two faces (a two-dof interface each), added
@@ -226,7 +230,31 @@ impl<A: Field> PeriodicCell<A> {
             nu,
             damping: CellDamping::Hysteretic,
             exact: None,
+            double: None,
         })
+    }
+
+    /// The same cell keeping the double-precision `k` and `m` it was rounded from (original
+    /// dof order): in single precision the condensation is done on them
+    /// ([`single`](super::single)), so that the rounding of the data to `f32` does not enter
+    /// it. (Rounding `K` to `f32` alone moves the condensed cell by `ε 12 EI / l_e³`, which on
+    /// 13.5 mm elements over supports ×0.1 is 1.5 of the receptance.)
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming `K, M` when their sizes are not the cell's.
+    pub(crate) fn with_double_data(mut self, k: &Array2<f64>, m: &Array2<f64>) -> Result<Self> {
+        let d = self.dofs;
+        if k.dim() != (d, d) || m.dim() != (d, d) {
+            return Err(Error::InvalidInput {
+                name: "K, M",
+                reason: format!("double-precision data of the wrong size for {d} dofs"),
+            });
+        }
+        let p = &self.perm;
+        let kp = Array2::from_shape_fn((d, d), |(r, c)| k[[p[r], p[c]]]);
+        let mp = Array2::from_shape_fn((d, d), |(r, c)| m[[p[r], p[c]]]);
+        self.double = Some(std::sync::Arc::new((kp, mp)));
+        Ok(self)
     }
 
     /// The same cell with viscous instead of hysteretic damping, equal to it at the reference
@@ -398,8 +426,14 @@ impl<A: Field> PeriodicCell<A> {
     /// Solves the infinite chain at `omega`: waves, semi-infinite stiffnesses and the loaded
     /// cell, ready for receptances between any points (see [`InfiniteChain`]).
     ///
+    /// In single precision (`c32`) the condensation, the semi-infinite stiffnesses (refined by
+    /// Newton's method from the single-precision wave split) and the loaded cell are computed
+    /// in double precision and checked: see [`single`](super::single).
+    ///
     /// # Errors
-    /// As [`waves`](Self::waves), and [`Error::Singular`] at a resonance of the infinite chain.
+    /// As [`waves`](Self::waves), and [`Error::Singular`] at a resonance of the infinite chain;
+    /// in single precision [`Error::Precision`] where the check of [`single`](super::single)
+    /// fails (the answer could be beyond single precision's tolerance).
     pub fn solve(&self, omega: A::Real) -> Result<InfiniteChain<A>> {
         crate::error::non_negative("omega", to_f64::<A>(omega))?;
         self.solve_unchecked(omega)
@@ -425,6 +459,10 @@ impl<A: Field> PeriodicCell<A> {
     /// [`solve`](Self::solve) for an `omega` the caller has validated (the sweeps' inner loop).
     pub(crate) fn solve_unchecked(&self, omega: A::Real) -> Result<InfiniteChain<A>> {
         let w = to_f64::<A>(omega);
+        if crate::scalar::eps::<A>() > 1e-10 {
+            // single precision: the ill-conditioned steps in double, checked (super::single)
+            return super::single::solve(self, w);
+        }
         Ok(
             InfiniteChain::new(Waves::from_condensed(self.condense_unchecked(omega)?)?)?
                 .with_exact(self.exact.clone().map(|e| (e, self.eta(w)))),

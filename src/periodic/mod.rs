@@ -64,6 +64,7 @@ mod condense;
 mod finite;
 pub(crate) mod kernel2;
 mod reduction;
+pub mod single;
 mod waves;
 
 pub use cell::{CellDamping, ChainPoint, ExactSpan, Partition, PeriodicCell};

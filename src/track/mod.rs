@@ -485,7 +485,8 @@ impl<A: Field> Track<A> {
             m.mapv(re::<A>),
             re::<A>(params.loss_angle),
             part,
-        )?;
+        )?
+        .with_double_data(&k, &m)?;
         let cell = match params.damping {
             Damping::Hysteretic => cell,
             Damping::Viscous => {

@@ -137,7 +137,8 @@ impl Pattern {
             m.mapv(re::<A>),
             re::<A>(p.loss_angle),
             part,
-        )?;
+        )?
+        .with_double_data(&k, &m)?;
         match p.damping {
             Damping::Hysteretic => Ok(cell),
             Damping::Viscous => {
