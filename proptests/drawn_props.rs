@@ -247,8 +247,7 @@ fn sleeper_point<A: Field>(t: &Track<A>, k: i64) -> railvib::periodic::ChainPoin
     t.cell().point(k, v.view())
 }
 
-/// Every rail model and element over the ±90 % envelope ([`wide_any_rail`]; c32 over ±50 %,
-/// [`narrow_any_rail`]), ν in
+/// Every rail model and element over the ±90 % envelope ([`wide_any_rail`], c64 and c32), ν in
 /// [0.05, 0.5], 0.5–3000 Hz: the symplectic track's receptance between two random points
 /// equals the FEM track's (`FemTrack`, the clamped finite track of the same cells, long enough
 /// for the slowest wave to decay by [`DECAY`], solved in c64 whatever the scalar type); for the
@@ -256,6 +255,15 @@ fn sleeper_point<A: Field>(t: &Track<A>, k: i64) -> railvib::periodic::ChainPoin
 /// between two random sleepers. And reciprocity
 /// G(a, b) = G(b, a) at the two points. Tolerances: [`CLAMPED_CHAIN`] and
 /// [`WIDE_RECIPROCITY`], each raised to the conditioning model [`conditioning`].
+///
+/// c32: within that tolerance, or refused by its a-posteriori check (`Error::Precision`,
+/// `railvib::periodic::single`; `track_props::or_justified_refusal`). Before that check c32 was
+/// drawn over ±50 % only: over a 46 080-case grid of the ±90 % envelope its route taken wholly
+/// in single precision was beyond 5e-3 of c64 in 3577 cases, up to 3.0. With the route of
+/// `periodic::single` (condensation and Newton-refined P in double precision) the same grid
+/// has 2 cases refused (3 kHz, 1.03 m exact spans, EI ×0.1: one by that check, one by the wave
+/// split's own refusal), none beyond 5e-3, the worst accepted 2.0e-5; the tolerances are
+/// c32's as before.
 fn every_rail_model_against_fem<A: Field>(
     p: TrackParams,
     nu: f64,
@@ -334,16 +342,6 @@ fn every_rail_model_against_fem<A: Field>(
     );
     Ok(())
 }
-/// The ±50 % envelope of [`track_params`] with (a quarter of the cases) the exact span: what
-/// single precision is drawn over. At the ±90 % corner c32's symplectic path is not within
-/// its tolerance (0.054 m spans under a rail 1.15× stiffer on ×0.1 supports: 1.3e-2 from the
-/// c64 FEM track at 1–165 Hz, with |μ_min| = 0.94), so c64 alone is drawn there, as the
-/// numerical envelope of `robust_props` is.
-fn narrow_any_rail() -> impl Strategy<Value = TrackParams> {
-    (track_params(), 1usize..5, proptest::bool::weighted(0.25))
-        .prop_map(|(p, ne, exact)| with_element(p, ne, exact))
-}
-
 mod every_rail_model_against_fem {
     use super::*;
     proptest! {
@@ -357,7 +355,7 @@ mod every_rail_model_against_fem {
             super::every_rail_model_against_fem::<railvib::c64>(p, nu, f, x1, x2)?;
         }
         #[test]
-        fn c32(p in narrow_any_rail(), nu in 0.05..0.5f64, f in freq_hz(0.5, 3000.0), x1 in -3.0..3.0f64, x2 in -3.0..3.0f64) {
+        fn c32(p in wide_any_rail(), nu in 0.05..0.5f64, f in freq_hz(0.5, 3000.0), x1 in -3.0..3.0f64, x2 in -3.0..3.0f64) {
             super::every_rail_model_against_fem::<railvib::c32>(p, nu, f, x1, x2)?;
         }
     }

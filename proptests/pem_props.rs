@@ -473,8 +473,11 @@ fn lapack_pem_equals_direct<A: Field>(
     let w = 2.0 * PI * f;
     let t = match m.transfer(w) {
         Ok(t) => t,
-        // c32 near a clamped-span resonance: the refusal by name is the answer
-        Err(railvib::Error::Singular { .. }) if railvib::scalar::eps::<A>() > 1e-10 => {
+        // c32 near a clamped-span resonance, or refused by its check: the refusal by name is the
+        // answer
+        Err(railvib::Error::Singular { .. } | railvib::Error::Precision { .. })
+            if railvib::scalar::eps::<A>() > 1e-10 =>
+        {
             return Ok(())
         }
         Err(e) => return Err(TestCaseError::fail(format!("{f} Hz: {e}"))),

@@ -203,10 +203,13 @@ pub fn first_invalid_model(v: &VehicleParams, t: &TrackParams, off: f64) -> Opti
 }
 
 /// The numerical failures that a valid input may meet, each naming the frequency: a singular or
-/// non-finite system, or a LAPACK failure.
+/// non-finite system, a LAPACK failure, or a single-precision answer refused by its check.
 pub fn numerical(e: &Error) -> bool {
     matches!(
         e,
-        Error::Singular { .. } | Error::NonFinite { .. } | Error::Linalg(_)
+        Error::Singular { .. }
+            | Error::NonFinite { .. }
+            | Error::Linalg(_)
+            | Error::Precision { .. }
     )
 }

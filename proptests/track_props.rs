@@ -77,7 +77,8 @@ fn c32_refusal_justified<A: Field>(p: &TrackParams, f: f64) -> bool {
 }
 
 /// A result of the LAPACK path at `f` Hz, or a rejection of the case where c32 refuses justly
-/// ([`c32_refusal_justified`]); any other error fails the property.
+/// ([`c32_refusal_justified`], or single precision's own check, `Error::Precision`); any other
+/// error fails the property.
 pub(crate) fn or_justified_refusal<A: Field, T>(
     r: railvib::Result<T>,
     p: &TrackParams,
@@ -88,6 +89,15 @@ pub(crate) fn or_justified_refusal<A: Field, T>(
         Err(railvib::Error::Singular { .. }) if c32_refusal_justified::<A>(p, f) => Err(
             TestCaseError::reject("c32 refused where its S's eigenvalues moved beyond 10 √ε"),
         ),
+        // the a-posteriori check of single precision's route (railvib::periodic::single): a
+        // refusal by name, naming c32, where the answer could be beyond c32's tolerance
+        Err(railvib::Error::Precision { scalar: "c32", .. })
+            if railvib::scalar::eps::<A>() > 1e-10 =>
+        {
+            Err(TestCaseError::reject(
+                "c32 refused by its check (periodic::single)",
+            ))
+        }
         Err(e) => Err(TestCaseError::fail(format!("{f} Hz: {e}"))),
     }
 }

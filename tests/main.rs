@@ -35,6 +35,7 @@ mod rail;
 mod reduction;
 mod regression;
 mod scenario;
+mod single_precision;
 mod stats;
 mod streaming;
 mod sweep_validation;
