@@ -1,4 +1,4 @@
-//! Criterion benchmarks of the per-frequency core (c64). Run with
+//! Criterion benchmarks of the per-frequency core (c64; the c32 track solve in `c32_track_solve`). Run with
 //! `cargo bench -p railvib-benches`; CI lints them but does not run them.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 mod common;
@@ -270,12 +270,42 @@ fn rail_models(c: &mut Criterion) {
     g.finish();
 }
 
+/// The track's per-frequency solve in single precision (issue #26): `Track::<c32>::solve`,
+/// whose condensation, Newton-refined semi-infinite stiffnesses and loaded cell are in double
+/// precision and checked (`railvib::periodic::single`), against `Track::<c64>::solve` and
+/// against the single-precision wave split alone (`PeriodicCell::waves`, c32 condensation, S
+/// and its eigenvectors: the bulk of the former all-c32 route, which no longer exists).
+fn c32_track_solve(c: &mut Criterion) {
+    use railvib::track::Track;
+    use railvib::{c32, c64};
+    let mut g = c.benchmark_group("c32_track_solve");
+    for ne in [1usize, 4] {
+        let p = TrackParams {
+            elements_per_span: ne,
+            ..TrackParams::default()
+        };
+        let t32 = Track::<c32>::new(&p).unwrap();
+        let t64 = Track::<c64>::new(&p).unwrap();
+        g.bench_function(BenchmarkId::new("c32_checked", ne), |b| {
+            b.iter(|| t32.solve(black_box(OMEGA)).unwrap())
+        });
+        g.bench_function(BenchmarkId::new("c64", ne), |b| {
+            b.iter(|| t64.solve(black_box(OMEGA)).unwrap())
+        });
+        g.bench_function(BenchmarkId::new("c32_wave_split_only", ne), |b| {
+            b.iter(|| t32.cell().waves(black_box(OMEGA as f32)).unwrap())
+        });
+    }
+    g.finish();
+}
+
 criterion_group!(
     benches,
     one_frequency,
     sweeps,
     runs_by_speed,
     time_domain,
-    rail_models
+    rail_models,
+    c32_track_solve
 );
 criterion_main!(benches);
