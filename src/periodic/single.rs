@@ -22,7 +22,8 @@
 //!
 //! 1. the cell's `D(ω)` is condensed in double precision, from the double-precision `K` and `M`
 //!    where the cell keeps them (a [`Track`](crate::track::Track)'s and a pattern's cell:
-//!    [`PeriodicCell::with_double_data`]), else from the scalar type's, promoted exactly;
+//!    `PeriodicCell::with_double_data`, crate-internal), else from the scalar type's, promoted
+//!    exactly;
 //! 2. the condensed blocks, rounded to the scalar type, give `S` and its wave split in the
 //!    scalar type (the eigenvalue problem stays in single precision);
 //! 3. the semi-infinite stiffnesses `P_a`, `P_b` of that split are the start of Newton's method
@@ -55,8 +56,12 @@
 //! finite chain holds), at no cost from this module.
 //!
 //! # Cost
-//! One condensation in double instead of single precision and a few `n² × n²` solves (`n` = 2
-//! for a track): `benches/core.rs`, group `c32_track_solve`.
+//! One condensation in double instead of single precision, up to [`MAX_NEWTON_STEPS`] Newton
+//! steps (each an `n × n` and an `n² × n²` inversion, `n` = 2 for a track) and two `n × n`
+//! eigenvalue problems. `benches/core.rs`, group `c32_track_solve` (the paper's track at 80 Hz,
+//! on a shared two-core machine): 255 µs with one element per span, 224 µs with four, against
+//! 149 µs and 159 µs for `c64` and 115 µs, 119 µs for the `c32` wave split alone (the bulk of
+//! the former all-`c32` route). Single precision no longer saves time here; it is kept correct.
 
 use super::*;
 use crate::error::{Error, Result};
