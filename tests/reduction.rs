@@ -472,3 +472,57 @@ fn the_left_going_subspace_keeps_its_digits_where_s_is_ill_conditioned() {
     }
     crate::common::assert_c32_kernel_rows(&p, 0.0, &[2800.0, 2834.75, 2900.0, 3000.0], 2e-2);
 }
+
+/// A sleeper override that makes a span impossible is refused naming the override's own key,
+/// `track.pattern.sleepers.<field>`, with its value — for each of the five fields an override
+/// can set (the track's `track.<field>` is valid and must not be blamed). Through the scenario
+/// reader and [`PatternSpec::build`](railvib::track::pattern::PatternSpec::build) itself (whose
+/// key is relative to `[track]`). Another field's valid override on an earlier span does not
+/// move the blame.
+#[test]
+fn a_sleeper_override_that_makes_a_span_impossible_is_refused_by_its_key() {
+    use railvib::study::Scenario;
+    use railvib::track::pattern::{PatternSpec, SleeperOverride};
+    use std::path::Path;
+
+    for field in [
+        "railpad_stiffness",
+        "ballast_stiffness",
+        "subgrade_stiffness",
+        "sleeper_mass",
+        "ballast_mass",
+    ] {
+        let text = format!(
+            "[track.pattern]\nspans = 3\n[[track.pattern.sleepers]]\nspan = 1\n\
+             railpad_stiffness = 2.0e8\n[[track.pattern.sleepers]]\nspan = 3\n{field} = -2.5\n"
+        );
+        let e = Scenario::from_toml_str(&text, "p.toml", Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&format!("`track.pattern.sleepers.{field}`")) && e.contains("-2.5"),
+            "{field}: {e}"
+        );
+        assert!(!e.contains(&format!("`track.{field}`")), "{field}: {e}");
+
+        let mut bad = SleeperOverride {
+            span: 3,
+            ..SleeperOverride::default()
+        };
+        let v = Some(-2.5);
+        match field {
+            "railpad_stiffness" => bad.railpad_stiffness = v,
+            "ballast_stiffness" => bad.ballast_stiffness = v,
+            "subgrade_stiffness" => bad.subgrade_stiffness = v,
+            "sleeper_mass" => bad.sleeper_mass = v,
+            _ => bad.ballast_mass = v,
+        }
+        let spec = PatternSpec {
+            spans: 3,
+            span_lengths: vec![],
+            sleepers: vec![bad],
+        };
+        let (key, reason) = spec.build(&TrackParams::default()).unwrap_err();
+        assert_eq!(key, format!("pattern.sleepers.{field}"), "{reason}");
+    }
+}
