@@ -989,3 +989,41 @@ fn undamped_track_out_of_solves_says_so() {
         );
     }
 }
+
+/// The initial panels tile the union of the bands without gap or overlap, in ascending order,
+/// with every band edge and every break inside it as a panel edge (breaks outside are
+/// ignored), and each panel at most `0.008 / density` wide in `ln f` (the documented relative
+/// width: 0.016 at the default density 0.5), at three densities. Bound with `1e-12` for the
+/// rounding of `a · e^{r i}`.
+#[test]
+fn the_initial_panels_tile_the_bands_geometrically() {
+    let bands = [(0.5, 1000.0), (20.0, 30.0)];
+    let breaks = [0.1, 201.0, 201.3, 5000.0];
+    for density in [0.1, 0.5, 2.0] {
+        let p = filon::panels(&bands, &breaks, density).unwrap();
+        assert_eq!(p.first().map(|q| q.0), Some(0.5));
+        assert_eq!(p.last().map(|q| q.1), Some(1000.0));
+        let width = 0.008 / density;
+        for (k, &(lo, hi)) in p.iter().enumerate() {
+            assert!(hi > lo, "density {density}, panel {k}: [{lo}, {hi}]");
+            assert!(
+                (hi / lo).ln() <= width * (1.0 + 1e-12),
+                "density {density}, panel {k}: [{lo}, {hi}] wider than {width} in ln f"
+            );
+            if k > 0 {
+                assert_eq!(
+                    lo,
+                    p[k - 1].1,
+                    "density {density}: gap or overlap at panel {k}"
+                );
+            }
+        }
+        for edge in [20.0, 30.0, 201.0, 201.3] {
+            assert!(
+                p.iter().any(|q| q.1 == edge),
+                "density {density}: {edge} Hz is no panel edge"
+            );
+        }
+        assert!(!p.iter().any(|q| q.0 < 0.5 || q.1 > 1000.0));
+    }
+}
