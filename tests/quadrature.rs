@@ -1031,6 +1031,8 @@ fn counted_panels_refuse_breaks_out_of_order_and_a_bad_density() {
             .unwrap(),
         0
     );
+}
+
 /// The initial panels tile the union of the bands without gap or overlap, in ascending order,
 /// with every band edge and every break inside it as a panel edge (breaks outside are
 /// ignored), and each panel at most `0.008 / density` wide in `ln f` (the documented relative
