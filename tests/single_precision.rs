@@ -178,3 +178,179 @@ fn the_half_envelope_is_accepted() {
         "{accepted} of {n} accepted (bound {REFINED_TOLERANCE:e})"
     );
 }
+
+/// A track of [`scaled`] with loss angle `nu` (Euler–Bernoulli: the two-dof kernel's cells).
+fn kernel_track(fs: f64, fe: f64, fk: f64, fm: f64, ne: usize, nu: f64) -> TrackParams {
+    TrackParams {
+        loss_angle: nu,
+        ..scaled(fs, fe, fk, fm, ne, RailModel::EulerBernoulli)
+    }
+}
+
+/// The coupled model's transfer in c32 against c64 on the same track, each row relative to
+/// its c64 norm (the largest), or `None` where c32 refuses by [`Error::Precision`] naming
+/// c32; the c32 model's plan must be the two-dof kernel.
+fn coupled_c32_error(p: &TrackParams, f: f64) -> Option<f64> {
+    use railvib::coupled::{CoupledModel, Solver};
+    let v = railvib::vehicle::VehicleParams::default();
+    let off = 0.5 * p.sleeper_spacing;
+    let m64 = CoupledModel::<c64>::new(&v, p, off).unwrap();
+    let m32 = CoupledModel::<c32>::new(&v, p, off).unwrap();
+    assert!(
+        matches!(m32.plan().solver(), Solver::TwoDofKernel),
+        "{:?}",
+        m32.plan()
+    );
+    let w = 2.0 * PI * f;
+    let t64 = m64.transfer(w).unwrap();
+    match m32.transfer(w) {
+        Ok(t32) => Some(
+            (0..t64.h.nrows())
+                .map(|r| {
+                    let norm = t64
+                        .h
+                        .row(r)
+                        .iter()
+                        .map(|z| z.norm_sqr())
+                        .sum::<f64>()
+                        .sqrt();
+                    let d = (0..4)
+                        .map(|k| {
+                            let z = t32.h[[r, k]];
+                            (c64::new(z.re as f64, z.im as f64) - t64.h[[r, k]]).norm_sqr()
+                        })
+                        .sum::<f64>()
+                        .sqrt();
+                    if norm > 0.0 {
+                        d / norm
+                    } else {
+                        d
+                    }
+                })
+                .fold(0.0, f64::max),
+        ),
+        Err(Error::Precision { scalar, bound, .. }) => {
+            assert_eq!(scalar, "c32");
+            assert!(bound > 0.0);
+            None
+        }
+        Err(e) => panic!("{f} Hz: {e}, {p:?}"),
+    }
+}
+
+/// The coupled model on the two-dof kernel at the ±90 % corner where c32 was worst (supports
+/// ×0.1, rail mass ×1.45, 0.06 m elements, ν = 0.05, 208 Hz): measured 4.7 off c64 (rows
+/// relative to their c64 norm) when the kernel condensed the cell's `f32` `K` and `M`; now
+/// from the track's `f64` data, within [`C32_TOLERANCE`] or refused by name.
+#[test]
+fn the_kernel_bad_corner_is_right_or_refused() {
+    let p = kernel_track(0.1, 1.0, 0.1, 1.45, 4, 0.05);
+    let f = 3000f64.powf(10.0 / 15.0);
+    if let Some(e) = coupled_c32_error(&p, f) {
+        assert!(e < C32_TOLERANCE, "accepted and {e:e} off at {f} Hz");
+    }
+}
+
+/// The paper's coupled model (one element per span and 2–4, the exact span) at 60
+/// frequencies over 0.5–3000 Hz on the kernel: every case accepted, each within
+/// [`C32_TOLERANCE`] of c64 (measured: at most 3.1e-6 over the ±90 % grid).
+#[test]
+fn the_paper_coupled_model_is_accepted_on_the_kernel() {
+    for ne in 0..5 {
+        let p = kernel_track(1.0, 1.0, 1.0, 1.0, ne, TrackParams::default().loss_angle);
+        for f in band(60) {
+            let e = coupled_c32_error(&p, f).unwrap_or_else(|| panic!("refused at {f} Hz"));
+            assert!(e < C32_TOLERANCE, "{e:e} at {f} Hz, {ne} elements");
+        }
+    }
+}
+
+/// A pattern's contact receptance by cyclic reduction in c32 against c64, relative to the
+/// largest c64 driving point, or `None` where c32 refuses by [`Error::Precision`].
+fn pattern_c32_error(p: &TrackParams, f: f64) -> Option<f64> {
+    use railvib::coupled::{PatternRail, RailReceptance, Solver};
+    use railvib::track::pattern::Pattern;
+    let pat = Pattern::uniform(p, 3).unwrap();
+    let l = pat.length();
+    let x = [0.1 * l, 0.37 * l, 0.71 * l, 1.3 * l];
+    let w = 2.0 * PI * f;
+    let g64 = PatternRail::<c64>::new(&pat, &x)
+        .unwrap()
+        .contact_receptance(w)
+        .unwrap();
+    match PatternRail::<c32>::new(&pat, &x)
+        .unwrap()
+        .contact_receptance(w)
+    {
+        Ok(g32) => {
+            assert!(
+                matches!(g32.solver, Solver::CyclicReduction),
+                "{:?}",
+                g32.solver
+            );
+            let scale = (0..4).map(|i| g64.g[i][i].norm()).fold(0.0, f64::max);
+            let mut e = 0.0f64;
+            for i in 0..4 {
+                for j in 0..4 {
+                    let z = g32.g[i][j];
+                    e = e.max((c64::new(z.re as f64, z.im as f64) - g64.g[i][j]).norm() / scale);
+                }
+            }
+            Some(e)
+        }
+        Err(Error::Precision { scalar, bound, .. }) => {
+            assert_eq!(scalar, "c32");
+            assert!(bound > 0.0);
+            None
+        }
+        Err(e) => panic!("{f} Hz: {e}, {p:?}"),
+    }
+}
+
+/// A pattern (three equal spans) at the ±90 % corner where c32's cyclic reduction was worst
+/// (spacing and supports ×0.1, rail mass ×1.9, three elements, ν = 0.05, 355 Hz): measured
+/// 14.1 off c64 when the reduction ran in single precision on the `f32` data; now within
+/// [`C32_TOLERANCE`] or refused by name.
+#[test]
+fn the_pattern_bad_corner_is_right_or_refused() {
+    let p = kernel_track(0.1, 1.0, 0.1, 1.9, 3, 0.05);
+    let f = 3000f64.powf(11.0 / 15.0);
+    if let Some(e) = pattern_c32_error(&p, f) {
+        assert!(e < C32_TOLERANCE, "accepted and {e:e} off at {f} Hz");
+    }
+}
+
+/// Patterns over a coarse grid of the ±90 % envelope (spacing, EI, supports, rail mass ×0.1,
+/// 1, 1.9; 1–4 elements; ν 0.05 and 0.2; 6 frequencies over 0.5–3000 Hz: 3888 cases): none
+/// refused (measured), the floor asserted 99 % (as for the track), every accepted case within
+/// [`C32_TOLERANCE`] (measured at most 5.7e-5 over the finer grid of the CHANGELOG, of whose
+/// 80 000 cases 12 211 were beyond it before).
+#[test]
+fn patterns_over_the_wide_envelope_are_accepted() {
+    let (mut n, mut accepted) = (0usize, 0usize);
+    for fs in [0.1, 1.0, 1.9] {
+        for fe in [0.1, 1.0, 1.9] {
+            for fk in [0.1, 1.0, 1.9] {
+                for fm in [0.1, 1.0, 1.9] {
+                    for ne in 1..5 {
+                        for nu in [0.05, 0.2] {
+                            let p = kernel_track(fs, fe, fk, fm, ne, nu);
+                            for f in band(6) {
+                                n += 1;
+                                if let Some(e) = pattern_c32_error(&p, f) {
+                                    accepted += 1;
+                                    assert!(e < C32_TOLERANCE, "{e:e} at {f} Hz, {p:?}");
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(n, 3888);
+    assert!(
+        accepted as f64 >= 0.99 * n as f64,
+        "{accepted} of {n} accepted"
+    );
+}

@@ -461,9 +461,13 @@ impl<A: Field> PeriodicCell<A> {
                 omega: to_f64::<A>(omega),
             });
         }
+        let w = to_f64::<A>(omega);
+        if crate::scalar::eps::<A>() > 1e-10 {
+            // single precision: the reduction in double precision (super::single)
+            return super::single::solve_by_reduction(self, w);
+        }
         let cond = self.condense_unchecked(omega)?;
         let (pa, pb) = super::reduction::semi_infinite(&cond, self.nu == 0.0)?;
-        let w = to_f64::<A>(omega);
         Ok(InfiniteChain::from_stiffnesses(cond, &pa, &pb, None)?
             .with_exact(self.exact.clone().map(|e| (e, self.eta(w)))))
     }

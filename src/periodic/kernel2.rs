@@ -174,10 +174,19 @@ impl<A: Field> TwoDofKernel<A> {
         }
         let nd = cell.dofs();
         let ni = nd - 4;
-        // K and M as f64 in the order [a, b, i]
+        // K and M as f64 in the order [a, b, i]: the double-precision data the cell was
+        // rounded from where it keeps them (a track's cell), else the scalar type's, promoted
+        // exactly. From the `f32` data a `c32` kernel was 4.7 off `c64` (see `DATA`).
         let (kk, mm) = (cell.stiffness(), cell.mass());
-        let k = |r: usize, c: usize| to_f64::<A>(kk[[r, c]].re());
-        let m = |r: usize, c: usize| to_f64::<A>(mm[[r, c]].re());
+        let double = cell.double.clone();
+        let k = |r: usize, c: usize| match &double {
+            Some(km) => km.0[[r, c]],
+            None => to_f64::<A>(kk[[r, c]].re()),
+        };
+        let m = |r: usize, c: usize| match &double {
+            Some(km) => km.1[[r, c]],
+            None => to_f64::<A>(mm[[r, c]].re()),
+        };
         let perm = cell.perm();
         let fail = |why: String| Error::InvalidInput {
             name: "solver",

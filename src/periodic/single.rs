@@ -240,6 +240,34 @@ pub(super) fn solve<A: Field>(cell: &PeriodicCell<A>, omega: f64) -> Result<Infi
     .with_exact(cell.exact.clone().map(|e| (e, cell.eta(omega)))))
 }
 
+/// [`PeriodicCell::solve_by_reduction`] in single precision: the cell condensed and reduced in
+/// double precision (from the double-precision data where the cell keeps them), the chain
+/// formed in double precision and rounded to the scalar type.
+pub(super) fn solve_by_reduction<A: Field>(
+    cell: &PeriodicCell<A>,
+    omega: f64,
+) -> Result<InfiniteChain<A>> {
+    let cond64 = cell.in_double().condense_unchecked(omega)?;
+    let (pa, pb) = super::reduction::semi_infinite(&cond64, cell.nu == 0.0)?;
+    let cond = Condensed {
+        omega,
+        n: cond64.n,
+        kff: demote(&cond64.kff),
+        dfi: demote(&cond64.dfi),
+        dii_inv: demote(&cond64.dii_inv),
+    };
+    let chain = InfiniteChain::from_stiffnesses(cond64, &pa, &pb, None)?;
+    Ok(InfiniteChain {
+        waves: None,
+        cond,
+        z_inv: demote(&chain.z_inv),
+        ta: demote(&chain.ta),
+        tb: demote(&chain.tb),
+        exact: None,
+    }
+    .with_exact(cell.exact.clone().map(|e| (e, cell.eta(omega)))))
+}
+
 /// The double-precision chain from the double-precision condensed cell and the semi-infinite
 /// stiffnesses of `waves` refined by at most `steps` Newton steps, checked.
 pub(super) fn refined_chain<A: Field>(
