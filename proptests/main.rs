@@ -19,6 +19,7 @@ mod pem_props;
 mod quadrature_count_props;
 mod robust_props;
 mod rules;
+mod single_props;
 mod strategies;
 mod sweep_validation_props;
 mod track_props;

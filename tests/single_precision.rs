@@ -239,7 +239,7 @@ fn coupled_c32_error(p: &TrackParams, f: f64) -> Option<f64> {
 }
 
 /// The coupled model on the two-dof kernel at the ±90 % corner where c32 was worst (supports
-/// ×0.1, rail mass ×1.45, 0.06 m elements, ν = 0.05, 208 Hz): measured 4.7 off c64 (rows
+/// ×0.1, rail mass ×1.45, 0.054 m spans of four elements, ν = 0.05, 208 Hz): measured 4.7 off c64 (rows
 /// relative to their c64 norm) when the kernel condensed the cell's `f32` `K` and `M`; now
 /// from the track's `f64` data, within [`C32_TOLERANCE`] or refused by name.
 #[test]
@@ -289,13 +289,13 @@ fn pattern_c32_error(p: &TrackParams, f: f64) -> Option<f64> {
                 g32.solver
             );
             let scale = (0..4).map(|i| g64.g[i][i].norm()).fold(0.0, f64::max);
-            let mut e = 0.0f64;
-            for i in 0..4 {
-                for j in 0..4 {
-                    let z = g32.g[i][j];
-                    e = e.max((c64::new(z.re as f64, z.im as f64) - g64.g[i][j]).norm() / scale);
-                }
-            }
+            let e = g32
+                .g
+                .iter()
+                .flatten()
+                .zip(g64.g.iter().flatten())
+                .map(|(z, r)| (c64::new(z.re as f64, z.im as f64) - r).norm() / scale)
+                .fold(0.0, f64::max);
             Some(e)
         }
         Err(Error::Precision { scalar, bound, .. }) => {
