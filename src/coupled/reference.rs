@@ -22,6 +22,11 @@ impl<A: Field> CoupledModel<A> {
     /// periodic track (whatever the track model in use). Slower; kept as the paper's formulation
     /// and as an independent check of [`transfer`](Self::transfer).
     ///
+    /// In single precision it is formed from the chain's unrefined `c32` waves
+    /// ([`crate::periodic::InfiniteChain::waves`]) and not checked: over a grid of the ±90 %
+    /// envelope (80 000 cases) it was beyond 5e-3 of `c64` in 3312, up to 1.2 (EI ×0.1, 3 kHz).
+    /// Use `c64`, or [`transfer`](Self::transfer) (checked, within 3.1e-6 of `c64` there).
+    ///
     /// # Errors
     /// As [`transfer`](Self::transfer).
     pub fn transfer_26(&self, omega: f64) -> Result<Transfer<A>> {

@@ -406,6 +406,10 @@ impl<A: Field> PeriodicCell<A> {
 
     /// The transfer matrix `S(ω)` (eq. 12), in the state `(u, p)` of an interface.
     ///
+    /// In the scalar type's own data and arithmetic: in `c32` nothing is refined or checked
+    /// (the waves from it were measured up to 17 off `c64` at the ±90 % corners, see
+    /// [`single`](super::single)); [`solve`](Self::solve) is the checked route.
+    ///
     /// # Errors
     /// As [`condense`](Self::condense), and [`Error::Singular`] when `K_ab` is singular.
     pub fn transfer_matrix(&self, omega: A::Real) -> Result<Array2<A>> {
@@ -413,6 +417,11 @@ impl<A: Field> PeriodicCell<A> {
     }
 
     /// The wave basis at `omega` (eqs 11, 13): see [`Waves`].
+    ///
+    /// In the scalar type's own data and arithmetic, unrefined: in `c32` its `P_a` was beyond
+    /// 5e-3 of `c64`'s in 11 505 of 80 000 cases of the ±90 % envelope, up to 17 (0.054 m
+    /// spans of four elements, supports ×0.1, 208 Hz).
+    /// [`solve`](Self::solve) refines `P_a`, `P_b` and checks them ([`single`](super::single)).
     ///
     /// # Errors
     /// As [`transfer_matrix`](Self::transfer_matrix), plus LAPACK failures and
@@ -443,6 +452,11 @@ impl<A: Field> PeriodicCell<A> {
     /// stiffnesses by cyclic reduction on the condensed blocks (see the `reduction` notes in
     /// this module's documentation), for cells whose `S` is ill-conditioned or cannot be formed
     /// (long cells, strongly evanescent waves). [`InfiniteChain::waves`] is then `None`.
+    ///
+    /// In single precision (`c32`) the condensation and the reduction are done in double
+    /// precision (from the cell's double-precision data where it keeps them) and the chain
+    /// rounded: wholly in `c32` a pattern's receptance was up to 14.1 off `c64` at the ±90 %
+    /// corners; now at most 5.7e-5 ([`single`](super::single)).
     ///
     /// # Errors
     /// As [`condense`](Self::condense); [`Error::Singular`] when a wave lies on the unit circle

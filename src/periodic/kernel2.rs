@@ -11,8 +11,13 @@
 //!   correction vanishes as ω², so the low-frequency digits are the static condensation's
 //!   (`e^{iν}` stands for the damping factor on `K`: `cos ν + i(ω/ω_ref) sin ν` when viscous). The
 //!   cost per frequency is linear in the number of interior dofs (8 elements per span cost
-//!   1.2× one). The condensation is computed in f64 for both scalars; a cell whose static
-//!   condensation or modes are not representable is left to LAPACK (the plan says why).
+//!   1.2× one). The condensation is computed in f64 for both scalars, from the
+//!   double-precision `K` and `M` where the cell keeps them (a track's cell); a cell whose
+//!   static condensation or modes are not representable is left to LAPACK (the plan says
+//!   why). (From a `c32` cell's `f32`-rounded data the coupled model's `c32` transfer was beyond
+//!   5e-3 of `c64` in 5561 of 100 000 cases of the ±90 % envelope, up to 4.7 — supports ×0.1,
+//!   0.054 m spans of four elements, 208 Hz — without a word; from the `f64` data, at most 3.1e-6, each row
+//!   relative to its `c64` norm.)
 //! - **Palindromic dispersion (eq. 13).** Waves `u_k = μ^k x` satisfy
 //!   `(K_abᵀ + μ K_0 + μ² K_ab) x = 0` with `K_0 = K_aa + K_bb`. Its determinant is a palindromic
 //!   quartic `c₄μ⁴ + c₃μ³ + c₂μ² + c₃μ + c₄`, so with `λ = μ + 1/μ` it is the quadratic
@@ -176,7 +181,7 @@ impl<A: Field> TwoDofKernel<A> {
         let ni = nd - 4;
         // K and M as f64 in the order [a, b, i]: the double-precision data the cell was
         // rounded from where it keeps them (a track's cell), else the scalar type's, promoted
-        // exactly. From the `f32` data a `c32` kernel was 4.7 off `c64` (see `DATA`).
+        // exactly. From the `f32` data a `c32` kernel was up to 4.7 off `c64` (module docs).
         let (kk, mm) = (cell.stiffness(), cell.mass());
         let double = cell.double.clone();
         let k = |r: usize, c: usize| match &double {

@@ -52,6 +52,22 @@
 //! refusal of a growing right-going wave), none beyond 5e-3, the worst accepted 2.0e-5 from
 //! `c64`; the ±50 % grid (12 960 cases, factors 0.5, 1, 1.5): none refused, the worst 2.2e-5.
 //!
+//! # The other single-precision paths
+//! - [`PeriodicCell::solve_by_reduction`] in `c32` condenses the cell in double precision from
+//!   the double-precision data, runs the cyclic reduction in double precision (with its own
+//!   checks) and rounds the chain. Before, wholly in `c32`, a pattern's receptance (three equal
+//!   spans, the same envelope, 1–4 elements, 16 frequencies over 1–3000 Hz, ν 0.05 and 0.2:
+//!   80 000 cases) was beyond 5e-3 of `c64` in 12 211 cases, up to 14.1; after, at most 5.7e-5.
+//! - The two-dof kernel of the coupled model works in double precision and reads the
+//!   double-precision data (its module documentation gives the numbers).
+//! - Not refined: [`PeriodicCell::waves`] and [`PeriodicCell::transfer_matrix`] are the
+//!   scalar type's own (its data and arithmetic): `c32`'s `P_a` from `waves` was beyond 5e-3
+//!   of `c64`'s in 11 505 of 80 000 cases of the envelope, up to 17; [`InfiniteChain::waves`]
+//!   after `solve` is the `c32` split of the double-precision condensation, before the Newton
+//!   refinement of `P_a`, `P_b` (which the chain's receptances use). The coupled model's
+//!   `transfer_26` is formed from that split: in `c32` it was beyond 5e-3 of `c64` in 3312 of
+//!   80 000 cases (up to 1.2); use `c64` for these.
+//!
 //! `c64` keeps the route of [`InfiniteChain`] (its property over the ±90 % envelope against a
 //! finite chain holds), at no cost from this module.
 //!
