@@ -236,24 +236,10 @@ fn check_decaying<A: Field>(t: &Array2<c64>, what: &'static str, omega: f64) -> 
 /// The chain at `omega` by the route of the [module](self) documentation.
 pub(super) fn solve<A: Field>(cell: &PeriodicCell<A>, omega: f64) -> Result<InfiniteChain<A>> {
     let cond64 = cell.in_double().condense_unchecked(omega)?;
-    let cond = Condensed {
-        omega,
-        n: cond64.n,
-        kff: demote(&cond64.kff),
-        dfi: demote(&cond64.dfi),
-        dii_inv: demote(&cond64.dii_inv),
-    };
+    let cond = demote_condensed(&cond64);
     let waves = Waves::from_condensed(cond.clone())?;
     let chain = refined_chain::<A>(cond64, &waves, MAX_NEWTON_STEPS)?;
-    Ok(InfiniteChain {
-        waves: Some(waves),
-        cond,
-        z_inv: demote(&chain.z_inv),
-        ta: demote(&chain.ta),
-        tb: demote(&chain.tb),
-        exact: None,
-    }
-    .with_exact(cell.exact.clone().map(|e| (e, cell.eta(omega)))))
+    Ok(rounded(cell, omega, Some(waves), cond, &chain))
 }
 
 /// [`PeriodicCell::solve_by_reduction`] in single precision: the cell condensed and reduced in
@@ -265,23 +251,40 @@ pub(super) fn solve_by_reduction<A: Field>(
 ) -> Result<InfiniteChain<A>> {
     let cond64 = cell.in_double().condense_unchecked(omega)?;
     let (pa, pb) = super::reduction::semi_infinite(&cond64, cell.nu == 0.0)?;
-    let cond = Condensed {
-        omega,
+    let cond = demote_condensed(&cond64);
+    let chain = InfiniteChain::from_stiffnesses(cond64, &pa, &pb, None)?;
+    Ok(rounded(cell, omega, None, cond, &chain))
+}
+
+/// The condensed cell rounded to the scalar type.
+fn demote_condensed<A: Field>(cond64: &Condensed<c64>) -> Condensed<A> {
+    Condensed {
+        omega: cond64.omega,
         n: cond64.n,
         kff: demote(&cond64.kff),
         dfi: demote(&cond64.dfi),
         dii_inv: demote(&cond64.dii_inv),
-    };
-    let chain = InfiniteChain::from_stiffnesses(cond64, &pa, &pb, None)?;
-    Ok(InfiniteChain {
-        waves: None,
+    }
+}
+
+/// The double-precision `chain` rounded to the scalar type, beside the rounded condensed
+/// cell `cond` and the waves (if any), with the cell's exact span.
+fn rounded<A: Field>(
+    cell: &PeriodicCell<A>,
+    omega: f64,
+    waves: Option<Waves<A>>,
+    cond: Condensed<A>,
+    chain: &InfiniteChain<c64>,
+) -> InfiniteChain<A> {
+    InfiniteChain {
+        waves,
         cond,
         z_inv: demote(&chain.z_inv),
         ta: demote(&chain.ta),
         tb: demote(&chain.tb),
         exact: None,
     }
-    .with_exact(cell.exact.clone().map(|e| (e, cell.eta(omega)))))
+    .with_exact(cell.exact.clone().map(|e| (e, cell.eta(omega))))
 }
 
 /// The double-precision chain from the double-precision condensed cell and the semi-infinite
