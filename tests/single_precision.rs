@@ -70,41 +70,51 @@ fn scaled(fs: f64, fe: f64, fk: f64, fm: f64, ne: usize, model: RailModel) -> Tr
     }
 }
 
-/// The ±90 % corner where c32's wave split alone was 3.0 off (300 Hz, 0.054 m spans of four
-/// elements, supports and rail mass ×0.1): the split's P_a is still wrong (by more than 1e-2
-/// against c64's: the case is a bad one), and the answer is within tolerance or refused by
-/// name, never wrong.
+/// The ±90 % corner where c32's wave split, computed in single precision, was 3.0 off in the
+/// receptance and its `P_a` more than 1e-2 off (300 Hz, 0.054 m spans of four elements,
+/// supports and rail mass ×0.1): the split `waves` returns is now double precision's rounded
+/// ([`SPLIT_ROUNDING`] of c64's), and the receptance within tolerance or refused by name.
 #[test]
 fn a_bad_corner_is_refused_or_right() {
     let p = scaled(0.1, 1.0, 0.1, 0.1, 4, RailModel::EulerBernoulli);
     let w = 2.0 * PI * 300.0;
-    let pa32 = Track::<c32>::new(&p)
+    // c64 at the frequency c32 is given (rounded to f32): what is left is the rounding
+    let w32 = Track::<c32>::new(&p)
         .unwrap()
         .cell()
         .waves(w as f32)
-        .unwrap()
-        .pa()
-        .clone();
-    let pa64 = Track::<c64>::new(&p)
+        .unwrap();
+    let w64 = Track::<c64>::new(&p)
         .unwrap()
         .cell()
-        .waves(w)
-        .unwrap()
-        .pa()
-        .clone();
-    let (mut num, mut den) = (0.0f64, 0.0f64);
-    for (a, b) in pa32.iter().zip(pa64.iter()) {
-        num += (c64::new(a.re as f64, a.im as f64) - b).norm_sqr();
-        den += b.norm_sqr();
+        .waves(w as f32 as f64)
+        .unwrap();
+    for (a, b) in [(w32.pa(), w64.pa()), (w32.pb(), w64.pb())] {
+        let e = relative(a, b);
+        assert!(e < SPLIT_ROUNDING, "c32's split is {e:e} from c64's");
     }
-    let split = (num / den).sqrt();
-    assert!(
-        split > 1e-2,
-        "c32's own split is {split:e} from c64's: not a bad case"
+    let e = relative(
+        &w32.mu().clone().insert_axis(ndarray::Axis(0)),
+        &w64.mu().clone().insert_axis(ndarray::Axis(0)),
     );
+    assert!(e < SPLIT_ROUNDING, "c32's μ are {e:e} from c64's");
     if let Some(e) = c32_error(&p, 300.0) {
         assert!(e < C32_TOLERANCE, "accepted and {e:e} off");
     }
+}
+
+/// A split of double precision rounded to f32: each entry within ε = 6e-8 of its own size, so
+/// within 6e-8 in the Frobenius norm relative to the whole; 1e-6 leaves a factor 16.
+const SPLIT_ROUNDING: f64 = 1e-6;
+
+/// `‖a − b‖_F / ‖b‖_F` of a c32 matrix against a c64 one.
+fn relative(a: &ndarray::Array2<c32>, b: &ndarray::Array2<c64>) -> f64 {
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for (a, b) in a.iter().zip(b.iter()) {
+        num += (c64::new(a.re as f64, a.im as f64) - b).norm_sqr();
+        den += b.norm_sqr();
+    }
+    (num / den).sqrt()
 }
 
 /// The ±50 % case reported 6.5e-3 off (spacing ×0.5, supports ×0.5, EI ×1.5, four elements,

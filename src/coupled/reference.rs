@@ -22,10 +22,10 @@ impl<A: Field> CoupledModel<A> {
     /// periodic track (whatever the track model in use). Slower; kept as the paper's formulation
     /// and as an independent check of [`transfer`](Self::transfer).
     ///
-    /// In single precision it is formed from the chain's unrefined `c32` waves
-    /// ([`crate::periodic::InfiniteChain::waves`]) and not checked: over a grid of the ±90 %
-    /// envelope (80 000 cases) it was beyond 5e-3 of `c64` in 3312, up to 1.2 (EI ×0.1, 3 kHz).
-    /// Use `c64`, or [`transfer`](Self::transfer) (checked, within 3.1e-6 of `c64` there).
+    /// In single precision (`c32`) the 26×26 system is formed and solved in double precision,
+    /// on the same vehicle, track and wheel positions, and the transfer rounded: formed in `c32`
+    /// from the chain's waves it was beyond 5e-3 of `c64` in 3312 of 80 000 cases of the ±90 %
+    /// envelope, up to 1.2 (EI ×0.1, 3 kHz), without a word.
     ///
     /// # Errors
     /// As [`transfer`](Self::transfer).
@@ -36,6 +36,9 @@ impl<A: Field> CoupledModel<A> {
                 name: "track",
                 reason: "the 26×26 system is for the one-span periodic track, not a pattern".into(),
             });
+        }
+        if crate::scalar::eps::<A>() > 1e-10 {
+            return self.transfer_26_in_double(omega);
         }
         let chain = self.track().solve(omega)?;
         let pts = self.prepare(&chain);
@@ -167,6 +170,24 @@ impl<A: Field> CoupledModel<A> {
             h,
             solver: Solver::Lapack,
             fallback: None,
+        })
+    }
+
+    /// [`transfer_26`](Self::transfer_26) in double precision, rounded to the scalar type.
+    fn transfer_26_in_double(&self, omega: f64) -> Result<Transfer<A>> {
+        let double = CoupledModel::<crate::c64>::with_wheel_positions(
+            self.vehicle().params(),
+            self.track().params(),
+            self.wheel_positions(),
+        )?;
+        let t = double.transfer_26(omega)?;
+        let h = t.h.mapv(|z| A::complex(re::<A>(z.re), re::<A>(z.im)));
+        check_finite(&h, omega)?;
+        Ok(Transfer {
+            omega,
+            h,
+            solver: t.solver,
+            fallback: t.fallback,
         })
     }
 }

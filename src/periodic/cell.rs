@@ -367,6 +367,9 @@ impl<A: Field> PeriodicCell<A> {
 
     /// Condenses the interior dofs at angular frequency `omega` (rad/s, ≥ 0) (eq. 12).
     ///
+    /// In single precision (`c32`) in double precision, from the cell's double-precision data
+    /// where it keeps them, and rounded (see [`single`](super::single)).
+    ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite `omega`; [`Error::Singular`]
     /// when the interior is at a resonance with both faces clamped.
@@ -378,6 +381,10 @@ impl<A: Field> PeriodicCell<A> {
     /// [`condense`](Self::condense) for an `omega` the caller has validated.
     pub(crate) fn condense_unchecked(&self, omega: A::Real) -> Result<Condensed<A>> {
         let w = to_f64::<A>(omega);
+        if crate::scalar::eps::<A>() > 1e-10 {
+            // single precision: condensed in double precision and rounded (super::single)
+            return super::single::condensed(self, w);
+        }
         let d = self.dynamic_stiffness(omega);
         let nf = 2 * self.n;
         let dff = d.slice(s![..nf, ..nf]).to_owned();
@@ -406,28 +413,36 @@ impl<A: Field> PeriodicCell<A> {
 
     /// The transfer matrix `S(ω)` (eq. 12), in the state `(u, p)` of an interface.
     ///
-    /// In the scalar type's own data and arithmetic: in `c32` nothing is refined or checked
-    /// (the waves from it were measured up to 17 off `c64` at the ±90 % corners, see
-    /// [`single`](super::single)); [`solve`](Self::solve) is the checked route.
+    /// In single precision (`c32`) it is formed in double precision, from the cell's
+    /// double-precision data where it keeps them, and rounded (see [`single`](super::single)).
     ///
     /// # Errors
     /// As [`condense`](Self::condense), and [`Error::Singular`] when `K_ab` is singular.
     pub fn transfer_matrix(&self, omega: A::Real) -> Result<Array2<A>> {
+        if crate::scalar::eps::<A>() > 1e-10 {
+            crate::error::non_negative("omega", to_f64::<A>(omega))?;
+            let s =
+                super::single::condensed_in_double(self, to_f64::<A>(omega))?.transfer_matrix()?;
+            return Ok(super::single::demote(&s));
+        }
         self.condense(omega)?.transfer_matrix()
     }
 
     /// The wave basis at `omega` (eqs 11, 13): see [`Waves`].
     ///
-    /// In the scalar type's own data and arithmetic, unrefined: in `c32` its `P_a` was beyond
-    /// 5e-3 of `c64`'s in 11 505 of 80 000 cases of the ±90 % envelope, up to 17 (0.054 m
-    /// spans of four elements, supports ×0.1, 208 Hz).
-    /// [`solve`](Self::solve) refines `P_a`, `P_b` and checks them ([`single`](super::single)).
+    /// In single precision (`c32`) the split is computed in double precision, from the cell's
+    /// double-precision data where it keeps them, and rounded (see [`single`](super::single)).
     ///
     /// # Errors
     /// As [`transfer_matrix`](Self::transfer_matrix), plus LAPACK failures and
     /// [`Error::Singular`] when the waves cannot be split (an undamped cut-off frequency, where
     /// μ = 1/μ = ±1).
     pub fn waves(&self, omega: A::Real) -> Result<Waves<A>> {
+        if crate::scalar::eps::<A>() > 1e-10 {
+            crate::error::non_negative("omega", to_f64::<A>(omega))?;
+            let cond64 = super::single::condensed_in_double(self, to_f64::<A>(omega))?;
+            return super::single::waves_in_double(cond64);
+        }
         let cond = self.condense(omega)?;
         Waves::from_condensed(cond)
     }
@@ -435,9 +450,9 @@ impl<A: Field> PeriodicCell<A> {
     /// Solves the infinite chain at `omega`: waves, semi-infinite stiffnesses and the loaded
     /// cell, ready for receptances between any points (see [`InfiniteChain`]).
     ///
-    /// In single precision (`c32`) the condensation, the semi-infinite stiffnesses (refined by
-    /// Newton's method from the single-precision wave split) and the loaded cell are computed
-    /// in double precision and checked: see [`single`](super::single).
+    /// In single precision (`c32`) the condensation, the wave split, the semi-infinite
+    /// stiffnesses (checked by Newton's method) and the loaded cell are computed in double
+    /// precision and rounded: see [`single`](super::single).
     ///
     /// # Errors
     /// As [`waves`](Self::waves), and [`Error::Singular`] at a resonance of the infinite chain;

@@ -137,10 +137,8 @@ impl<A: Field> InfiniteChain<A> {
     /// ([`PeriodicCell::solve`]); `None` after cyclic reduction
     /// ([`PeriodicCell::solve_by_reduction`]).
     ///
-    /// In single precision these are the `c32` split of the double-precision condensation,
-    /// not refined: the chain's receptances use the Newton-refined `P_a`, `P_b` instead (see
-    /// [`super::single`]), and quantities formed from these waves (the coupled model's
-    /// `transfer_26`, measured up to 1.2 off `c64` at the ±90 % corners) are not checked.
+    /// In single precision these are the double-precision split rounded (see
+    /// [`super::single`]).
     pub fn waves(&self) -> Option<&Waves<A>> {
         self.waves.as_ref()
     }

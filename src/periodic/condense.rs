@@ -44,9 +44,16 @@ impl<A: Field> Condensed<A> {
 
     /// The transfer matrix `S` (eq. 12).
     ///
+    /// In single precision (`c32`) it is formed in double precision from these blocks
+    /// (promoted exactly) and rounded: see [`single`](super::single).
+    ///
     /// # Errors
     /// [`Error::Singular`](crate::Error::Singular) when `K_ab` is singular.
     pub fn transfer_matrix(&self) -> Result<Array2<A>> {
+        if crate::scalar::eps::<A>() > 1e-10 {
+            let s = super::single::promote_condensed(self).transfer_matrix()?;
+            return Ok(super::single::demote(&s));
+        }
         let (kaa, kab, kba, kbb) = (self.kaa(), self.kab(), self.kba(), self.kbb());
         let kab_inv = inv(&kab, "K_ab", self.omega)?;
         let saa = -kab_inv.dot(&kaa);

@@ -1,5 +1,6 @@
-//! The infinite chain in single precision: the wave split in the scalar type, the
-//! ill-conditioned steps in double precision, and a refusal where the two do not agree.
+//! The infinite chain in single precision: every step from the data in double precision, an
+//! a-posteriori check of the semi-infinite stiffnesses, the answers rounded, and a refusal
+//! where the check fails.
 //!
 //! # Why
 //! Over a grid of the ±90 % envelope of Table 2 (46 080 cases: spacing ×0.1–1.9, EI,
@@ -17,40 +18,55 @@
 //!   formed from it and split into waves keeps the rest of the error.
 //!
 //! # How
-//! For a scalar type whose `ε` is above 1e-10 (`c32`), [`PeriodicCell::solve`] takes this
-//! route instead:
+//! For a scalar type whose `ε` is above 1e-10 (`c32`), every step from the cell's data to an
+//! answer is taken in double precision and the answer rounded to the scalar type:
 //!
 //! 1. the cell's `D(ω)` is condensed in double precision, from the double-precision `K` and `M`
 //!    where the cell keeps them (a [`Track`](crate::track::Track)'s and a pattern's cell:
 //!    `PeriodicCell::with_double_data`, crate-internal), else from the scalar type's, promoted
-//!    exactly;
-//! 2. the condensed blocks, rounded to the scalar type, give `S` and its wave split in the
-//!    scalar type (the eigenvalue problem stays in single precision);
-//! 3. the semi-infinite stiffnesses `P_a`, `P_b` of that split are the start of Newton's method
-//!    on the chain's own equation `P_a = K_aa − K_ab (K_bb + P_a)⁻¹ K_ba` (and its mirror
-//!    image for `P_b`), in double precision on the double-precision blocks: each step solves
-//!    the Stein equation `δ + W δ T = F(P)`, `W = K_ab (K_bb + P)⁻¹`,
-//!    `T = −(K_bb + P)⁻¹ K_ba`, `F(P) = K_aa + K_ab T − P`, as one `n² × n²` system;
+//!    exactly ([`PeriodicCell::condense`] returns it rounded);
+//! 2. `S` and its wave split in double precision ([`PeriodicCell::transfer_matrix`] and
+//!    [`PeriodicCell::waves`] return them rounded; [`Condensed::transfer_matrix`] and
+//!    [`Waves::from_condensed`] given single-precision blocks promote them exactly and do the
+//!    same);
+//! 3. the split's semi-infinite stiffnesses `P_a`, `P_b` are checked, a posteriori, by Newton's
+//!    method on the chain's own equation `P_a = K_aa − K_ab (K_bb + P_a)⁻¹ K_ba` (and its
+//!    mirror image for `P_b`), in double precision: each step solves the Stein equation
+//!    `δ + W δ T = F(P)`, `W = K_ab (K_bb + P)⁻¹`, `T = −(K_bb + P)⁻¹ K_ba`,
+//!    `F(P) = K_aa + K_ab T − P`, as one `n² × n²` system (from the double-precision split the
+//!    first step normally ends it);
 //! 4. the loaded cell `(K_ff + diag(P_b, P_a))⁻¹` and the propagators `T_a`, `T_b` are formed
 //!    in double precision and rounded to the scalar type, as are the condensed blocks the
 //!    receptances read.
 //!
-//! The answer is returned only if the check of step 3 passes: Newton's last correction is at
-//! most [`REFINED_TOLERANCE`] of `‖P‖` (quadratic convergence: the error left is of the order
-//! of that correction squared), within [`MAX_NEWTON_STEPS`] steps; and the refined solution is
-//! the decaying one, the spectral radius of `T_a` and of `T_b` at most `1 + `[`GROWTH`]
-//! (the equation has a solution for every choice of `n` of the `2n` waves, and Newton's method
-//! started from a split that took a growing wave for a decaying one can converge to another).
-//! Otherwise the chain is refused with [`Error::Precision`], naming the scalar type, the
-//! frequency, the measured correction or radius and its bound. What is then left of single
-//! precision in the answer is the rounding of accurate matrices to `f32` and the receptances'
-//! few products in `f32`. (Step 1 is why a refinement of `P` alone is not enough: with the
-//! `f32` data condensed in double precision, 1244 of the 46 080 cases stayed beyond 5e-3.)
+//! The chain is returned only if the check of step 3 passes: Newton's last correction is at
+//! most [`REFINED_TOLERANCE`] of `‖P‖` within [`MAX_NEWTON_STEPS`] steps, and the solution is
+//! the decaying one, the spectral radius of `T_a` and of `T_b` at most `1 + `[`GROWTH`] (the
+//! equation has a solution for every choice of `n` of the `2n` waves: a split that took a
+//! growing wave for a decaying one solves it too). Otherwise the chain is refused with
+//! [`Error::Precision`], naming the scalar type, the frequency, the measured correction or
+//! radius and its bound. What is left of single precision in an answer is the rounding of
+//! accurate matrices to `f32`, the receptances' few products in `f32`, and the frequency
+//! itself, an `f32` (`ω` rounded by up to 6e-8 of itself: near a sharp resonance the answer is
+//! that of the rounded frequency).
 //!
-//! After the change, the same 46 080 cases: 2 refused (at 3 kHz on 1.03 m exact spans with
-//! EI ×0.1: one by this check, Newton's last correction 1.5e-3, one by the wave split's own
-//! refusal of a growing right-going wave), none beyond 5e-3, the worst accepted 2.0e-5 from
-//! `c64`; the ±50 % grid (12 960 cases, factors 0.5, 1, 1.5): none refused, the worst 2.2e-5.
+//! # Measured
+//! A grid of the ±90 % envelope of Table 2 (spacing, EI, the three support stiffnesses
+//! together and the rail mass each ×0.1, 0.55, 1, 1.45, 1.9; 1, 2 or 4 elements or the exact
+//! span; Euler–Bernoulli and Timoshenko; ν 0.05 and 0.2; 16 frequencies log-spaced over
+//! 1–3000 Hz: 160 000 cases), `c32` against `c64`:
+//!
+//! | quantity | before (every step in `c32`, or the split in `c32` refined) | now |
+//! |---|---|---|
+//! | `waves`' `P_a`, `P_b` (Frobenius, relative) | beyond 5e-3 in 11 505 of 80 000, up to 17 | none beyond, at most 1.4e-6 |
+//! | the chain's receptances (relative to the larger driving point) | all-`c32`: 3577 of 46 080 beyond 5e-3, up to 3.0; split in `c32` refined: 2 of 46 080 refused, the worst accepted 2.0e-5 | none refused, at most 3.5e-5 |
+//! | the coupled model's `transfer_26` (Euler–Bernoulli, 80 000 cases; each row relative to its norm) | beyond 5e-3 in 3312 of 80 000, up to 1.2 | none beyond, at most 6.0e-8 |
+//!
+//! (The "before" figures are earlier measurements over the same envelope, on grids of other
+//! points.) Before, with the eigenvalue problem kept in
+//! single precision and only `P_a`, `P_b` refined, the waves a caller read
+//! ([`PeriodicCell::waves`], [`InfiniteChain::waves`]) and what was formed from them (the
+//! coupled model's `transfer_26`) were the unrefined ones: wrong without a word.
 //!
 //! # The other single-precision paths
 //! - [`PeriodicCell::solve_by_reduction`] in `c32` condenses the cell in double precision from
@@ -60,24 +76,21 @@
 //!   80 000 cases) was beyond 5e-3 of `c64` in 12 211 cases, up to 14.1; after, at most 5.7e-5.
 //! - The two-dof kernel of the coupled model works in double precision and reads the
 //!   double-precision data (its module documentation gives the numbers).
-//! - Not refined: [`PeriodicCell::waves`] and [`PeriodicCell::transfer_matrix`] are the
-//!   scalar type's own (its data and arithmetic): `c32`'s `P_a` from `waves` was beyond 5e-3
-//!   of `c64`'s in 11 505 of 80 000 cases of the envelope, up to 17; [`InfiniteChain::waves`]
-//!   after `solve` is the `c32` split of the double-precision condensation, before the Newton
-//!   refinement of `P_a`, `P_b` (which the chain's receptances use). The coupled model's
-//!   `transfer_26` is formed from that split: in `c32` it was beyond 5e-3 of `c64` in 3312 of
-//!   80 000 cases (up to 1.2); use `c64` for these.
+//! - The coupled model's `transfer_26` in `c32` is that of a `c64` model of the same vehicle,
+//!   track and wheel positions, rounded.
+//! - Low-level calls on blocks the caller forms in `c32` ([`Condensed`] from elsewhere, a cell
+//!   built from `c32` matrices) get the exact answer for those rounded data: rounding `K` and
+//!   `M` to `f32` alone was measured to cost up to 1.5 on short spans (above).
 //!
 //! `c64` keeps the route of [`InfiniteChain`] (its property over the ±90 % envelope against a
 //! finite chain holds), at no cost from this module.
 //!
 //! # Cost
-//! One condensation in double instead of single precision, up to [`MAX_NEWTON_STEPS`] Newton
+//! One condensation and one wave split in double precision (as `c64`), one or two Newton
 //! steps (each an `n × n` and an `n² × n²` inversion, `n` = 2 for a track) and two `n × n`
-//! eigenvalue problems. `benches/core.rs`, group `c32_track_solve` (the paper's track at 80 Hz,
-//! on a shared two-core machine): 255 µs with one element per span, 224 µs with four, against
-//! 149 µs and 159 µs for `c64` and 115 µs, 119 µs for the `c32` wave split alone (the bulk of
-//! the former all-`c32` route). Single precision no longer saves time here; it is kept correct.
+//! eigenvalue problems for the check, and the rounding. `benches/core.rs`, group
+//! `c32_track_solve`, gives the figures (the paper's track at 80 Hz). Single precision saves
+//! no time here; it is kept correct, for callers who store or pass on `c32`.
 
 use super::*;
 use crate::error::{Error, Result};
@@ -109,7 +122,7 @@ fn promote<A: Field>(x: &Array2<A>) -> Array2<c64> {
 }
 
 /// Rounding of a `c64` matrix to the scalar type.
-fn demote<A: Field>(x: &Array2<c64>) -> Array2<A> {
+pub(super) fn demote<A: Field>(x: &Array2<c64>) -> Array2<A> {
     x.mapv(|z| A::complex(re::<A>(z.re), re::<A>(z.im)))
 }
 
@@ -233,12 +246,63 @@ fn check_decaying<A: Field>(t: &Array2<c64>, what: &'static str, omega: f64) -> 
     })
 }
 
+/// The cell condensed at `omega` in double precision (step 1 of the [module](self)
+/// documentation).
+pub(super) fn condensed_in_double<A: Field>(
+    cell: &PeriodicCell<A>,
+    omega: f64,
+) -> Result<Condensed<c64>> {
+    cell.in_double().condense_unchecked(omega)
+}
+
+/// [`PeriodicCell::condense`] in single precision: condensed in double precision, rounded.
+pub(super) fn condensed<A: Field>(cell: &PeriodicCell<A>, omega: f64) -> Result<Condensed<A>> {
+    Ok(demote_condensed(&condensed_in_double(cell, omega)?))
+}
+
+/// The wave split of a double-precision condensed cell, in double precision, rounded to the
+/// scalar type (the condensed cell it carries included).
+pub(super) fn waves_in_double<A: Field>(cond64: Condensed<c64>) -> Result<Waves<A>> {
+    Ok(demote_waves(&Waves::<c64>::from_condensed(cond64)?))
+}
+
+/// Exact promotion of a condensed cell to `c64`.
+pub(super) fn promote_condensed<A: Field>(cond: &Condensed<A>) -> Condensed<c64> {
+    Condensed {
+        omega: cond.omega,
+        n: cond.n,
+        kff: promote(&cond.kff),
+        dfi: promote(&cond.dfi),
+        dii_inv: promote(&cond.dii_inv),
+    }
+}
+
+/// A double-precision wave split rounded to the scalar type.
+fn demote_waves<A: Field>(w: &Waves<c64>) -> Waves<A> {
+    let v = |x: &ndarray::Array1<c64>| x.mapv(|z| A::complex(re::<A>(z.re), re::<A>(z.im)));
+    Waves {
+        cond: demote_condensed(&w.cond),
+        s: demote(&w.s),
+        s_scaled: demote(&w.s_scaled),
+        kappa: w.kappa,
+        mu: v(&w.mu),
+        mu_left: v(&w.mu_left),
+        xa: demote(&w.xa),
+        na: demote(&w.na),
+        xb: demote(&w.xb),
+        nb: demote(&w.nb),
+        pa: demote(&w.pa),
+        pb: demote(&w.pb),
+    }
+}
+
 /// The chain at `omega` by the route of the [module](self) documentation.
 pub(super) fn solve<A: Field>(cell: &PeriodicCell<A>, omega: f64) -> Result<InfiniteChain<A>> {
-    let cond64 = cell.in_double().condense_unchecked(omega)?;
-    let cond = demote_condensed(&cond64);
-    let waves = Waves::from_condensed(cond.clone())?;
-    let chain = refined_chain::<A>(cond64, &waves, MAX_NEWTON_STEPS)?;
+    let cond64 = condensed_in_double(cell, omega)?;
+    let waves64 = Waves::<c64>::from_condensed(cond64.clone())?;
+    let chain = refined_chain_from::<A>(cond64, &waves64.pa, &waves64.pb, MAX_NEWTON_STEPS)?;
+    let waves = demote_waves(&waves64);
+    let cond = waves.cond.clone();
     Ok(rounded(cell, omega, Some(waves), cond, &chain))
 }
 
@@ -249,7 +313,7 @@ pub(super) fn solve_by_reduction<A: Field>(
     cell: &PeriodicCell<A>,
     omega: f64,
 ) -> Result<InfiniteChain<A>> {
-    let cond64 = cell.in_double().condense_unchecked(omega)?;
+    let cond64 = condensed_in_double(cell, omega)?;
     let (pa, pb) = super::reduction::semi_infinite(&cond64, cell.nu == 0.0)?;
     let cond = demote_condensed(&cond64);
     let chain = InfiniteChain::from_stiffnesses(cond64, &pa, &pb, None)?;
@@ -288,16 +352,7 @@ fn rounded<A: Field>(
 }
 
 /// The double-precision chain from the double-precision condensed cell and the semi-infinite
-/// stiffnesses of `waves` refined by at most `steps` Newton steps, checked.
-pub(super) fn refined_chain<A: Field>(
-    cond64: Condensed<c64>,
-    waves: &Waves<A>,
-    steps: usize,
-) -> Result<InfiniteChain<c64>> {
-    refined_chain_from::<A>(cond64, &promote(&waves.pa), &promote(&waves.pb), steps)
-}
-
-/// [`refined_chain`] from given starting stiffnesses.
+/// stiffnesses `pa0`, `pb0` refined by at most `steps` Newton steps, checked.
 pub(super) fn refined_chain_from<A: Field>(
     cond64: Condensed<c64>,
     pa0: &Array2<c64>,
@@ -309,13 +364,13 @@ pub(super) fn refined_chain_from<A: Field>(
     let pa = refine([&kaa, &kab, &kba, &kbb], pa0, steps, omega)?;
     check_refined::<A>(
         &pa,
-        "last Newton correction of P_a (relative), refining the single-precision wave split in double precision",
+        "last Newton correction of P_a (relative), checking the double-precision wave split by Newton's method",
         omega,
     )?;
     let pb = refine([&kbb, &kba, &kab, &kaa], pb0, steps, omega)?;
     check_refined::<A>(
         &pb,
-        "last Newton correction of P_b (relative), refining the single-precision wave split in double precision",
+        "last Newton correction of P_b (relative), checking the double-precision wave split by Newton's method",
         omega,
     )?;
     let chain = InfiniteChain::from_stiffnesses(cond64, &pa.p, &pb.p, None)?;

@@ -39,7 +39,19 @@ impl<A: Field> Waves<A> {
     ///
     /// # Errors
     /// As [`PeriodicCell::waves`].
+    ///
+    /// In single precision (`c32`) the split is computed in double precision from the given
+    /// blocks (promoted exactly) and rounded: see [`single`](super::single).
     pub fn from_condensed(cond: Condensed<A>) -> Result<Self> {
+        if crate::scalar::eps::<A>() > 1e-10 {
+            return super::single::waves_in_double(super::single::promote_condensed(&cond));
+        }
+        Self::split(cond)
+    }
+
+    /// The split of [`from_condensed`](Self::from_condensed) in the scalar type's own
+    /// arithmetic.
+    fn split(cond: Condensed<A>) -> Result<Self> {
         let n = cond.n;
         let omega = cond.omega;
         let s = cond.transfer_matrix()?;
