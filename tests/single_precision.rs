@@ -214,31 +214,7 @@ fn coupled_c32_error(p: &TrackParams, f: f64) -> Option<f64> {
     let w = 2.0 * PI * f;
     let t64 = m64.transfer(w).unwrap();
     match m32.transfer(w) {
-        Ok(t32) => Some(
-            (0..t64.h.nrows())
-                .map(|r| {
-                    let norm = t64
-                        .h
-                        .row(r)
-                        .iter()
-                        .map(|z| z.norm_sqr())
-                        .sum::<f64>()
-                        .sqrt();
-                    let d = (0..4)
-                        .map(|k| {
-                            let z = t32.h[[r, k]];
-                            (c64::new(z.re as f64, z.im as f64) - t64.h[[r, k]]).norm_sqr()
-                        })
-                        .sum::<f64>()
-                        .sqrt();
-                    if norm > 0.0 {
-                        d / norm
-                    } else {
-                        d
-                    }
-                })
-                .fold(0.0, f64::max),
-        ),
+        Ok(t32) => Some(row_error(&t32.h, &t64.h)),
         Err(Error::Precision { scalar, bound, .. }) => {
             assert_eq!(scalar, "c32");
             assert!(bound > 0.0);
@@ -363,4 +339,51 @@ fn patterns_over_the_wide_envelope_are_accepted() {
         accepted as f64 >= 0.99 * n as f64,
         "{accepted} of {n} accepted"
     );
+}
+
+/// The largest of `h32`'s rows' distances from `h64`'s, each relative to its `c64` row's norm.
+fn row_error(h32: &ndarray::Array2<c32>, h64: &ndarray::Array2<c64>) -> f64 {
+    (0..h64.nrows())
+        .map(|r| {
+            let norm = h64.row(r).iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+            let d = (0..h64.ncols())
+                .map(|k| {
+                    let z = h32[[r, k]];
+                    (c64::new(z.re as f64, z.im as f64) - h64[[r, k]]).norm_sqr()
+                })
+                .sum::<f64>()
+                .sqrt();
+            if norm > 0.0 {
+                d / norm
+            } else {
+                d
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The paper's 26×26 system in c32 at the ±90 % corners where, formed from c32's own wave
+/// split, it was worst (EI ×0.1, spacing ×1.9, four elements, ν = 0.05): 1.23 off c64 at 3 kHz
+/// (supports and rail mass ×1.45), 1.00 at 1032 Hz (×1.9). It is now the double-precision
+/// system rounded: each row within [`SPLIT_ROUNDING`] of c64's (measured at most 6.0e-8 over
+/// 80 000 cases of the envelope).
+#[test]
+fn the_26_dof_system_at_its_bad_corners_is_double_precision_rounded() {
+    use railvib::coupled::CoupledModel;
+    let v = railvib::vehicle::VehicleParams::default();
+    for (fk, fm, f) in [(1.45, 1.45, 3000.0), (1.9, 1.9, 3000f64.powf(13.0 / 15.0))] {
+        let p = kernel_track(1.9, 0.1, fk, fm, 4, 0.05);
+        let off = 0.5 * p.sleeper_spacing;
+        let w = 2.0 * PI * f;
+        let t64 = CoupledModel::<c64>::new(&v, &p, off)
+            .unwrap()
+            .transfer_26(w)
+            .unwrap();
+        let t32 = CoupledModel::<c32>::new(&v, &p, off)
+            .unwrap()
+            .transfer_26(w)
+            .unwrap();
+        let e = row_error(&t32.h, &t64.h);
+        assert!(e < SPLIT_ROUNDING, "{e:e} off at {f} Hz, {p:?}");
+    }
 }
