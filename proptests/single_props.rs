@@ -1,5 +1,6 @@
-//! Single precision's coupled model on the two-dof kernel over the ±90 % envelope (issue 26):
-//! within c32's tolerance of c64, or refused by `Error::Precision` naming c32.
+//! Single precision's coupled model over the ±90 % envelope (issue 26): on the two-dof kernel
+//! within c32's tolerance of c64, or refused by `Error::Precision` naming c32; the 26×26
+//! system and the track's wave split, double precision's rounded.
 
 use crate::strategies::freq_hz;
 use proptest::prelude::*;
@@ -89,5 +90,50 @@ proptest! {
             Err(Error::Precision { scalar, .. }) => prop_assert_eq!(scalar, "c32"),
             Err(e) => return Err(TestCaseError::fail(format!("{e} at {f} Hz, {p:?}"))),
         }
+    }
+
+    /// The paper's 26×26 system (`transfer_26`) and the track's wave split (`waves`) in c32 are
+    /// double precision's rounded: each transfer row, and `P_a`, `P_b` and μ (Frobenius), within
+    /// [`ROUNDED`] of c64's, at the frequency c32 is given (`f32`) for the split.
+    #[test]
+    fn the_26_dof_system_and_the_split_are_rounded(p in wide_kernel_track(), off in 0.0..1.0f64, f in freq_hz(1.0, 3000.0)) {
+        let v = VehicleParams::default();
+        let x = off * p.sleeper_spacing;
+        let w = 2.0 * PI * f;
+        let t64 = CoupledModel::<c64>::new(&v, &p, x).unwrap().transfer_26(w).unwrap();
+        let t32 = CoupledModel::<c32>::new(&v, &p, x).unwrap().transfer_26(w).unwrap();
+        for r in 0..t64.h.nrows() {
+            let e = relative(t32.h.row(r).iter(), t64.h.row(r).iter());
+            prop_assert!(e <= ROUNDED, "transfer_26 row {r}: {e:e} off at {f} Hz, {p:?}");
+        }
+        let w32 = railvib::track::Track::<c32>::new(&p).unwrap().cell().waves(w as f32).unwrap();
+        let w64 = railvib::track::Track::<c64>::new(&p).unwrap().cell().waves(w as f32 as f64).unwrap();
+        for (name, e) in [
+            ("P_a", relative(w32.pa().iter(), w64.pa().iter())),
+            ("P_b", relative(w32.pb().iter(), w64.pb().iter())),
+            ("mu", relative(w32.mu().iter(), w64.mu().iter())),
+        ] {
+            prop_assert!(e <= ROUNDED, "{name}: {e:e} off at {f} Hz, {p:?}");
+        }
+    }
+}
+
+/// An accurate answer rounded to `f32`: each entry within ε = 6e-8 of itself, so within 6e-8
+/// of the whole (Frobenius); 1e-6 leaves a factor 16 (measured: 6.0e-8 for `transfer_26` over
+/// 80 000 cases of the envelope, 1.4e-6 for the split when c64 is taken at the f64 frequency
+/// rather than at c32's `f32` one).
+const ROUNDED: f64 = 1e-6;
+
+/// `‖a − b‖ / ‖b‖` (Euclidean over the entries) of c32 values against c64 ones.
+fn relative<'a>(a: impl Iterator<Item = &'a c32>, b: impl Iterator<Item = &'a c64>) -> f64 {
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for (a, b) in a.zip(b) {
+        num += (c64::new(a.re as f64, a.im as f64) - b).norm_sqr();
+        den += b.norm_sqr();
+    }
+    if den > 0.0 {
+        (num / den).sqrt()
+    } else {
+        num.sqrt()
     }
 }
