@@ -672,3 +672,33 @@ fn budget_messages_show_the_estimate_beyond_the_budget() {
         }
     }
 }
+
+/// The track budget's size of a pattern's cell (what its cost per solve is fitted on) is the
+/// cell's own number of dofs, counted by building the cell: rail nodes (two dofs each), a
+/// sleeper and a ballast mass per span (a mutation run found `2 n` of the sleepers and ballast
+/// masses changed to `2 + n` unnoticed).
+#[test]
+fn the_track_budget_counts_the_pattern_cells_dofs() {
+    use railvib::track::{pattern::Pattern, TrackParams};
+    for (spans, e) in [(3usize, 1usize), (10, 1), (10, 2), (20, 1)] {
+        let sc = parse(&format!(
+            "[track]\nelements_per_span = {e}\n[track.pattern]\nspans = {spans}\n[analysis]\nf_max_hz = 100.0\npoints = 100\n"
+        ))
+        .unwrap();
+        let span = TrackParams {
+            elements_per_span: e,
+            ..TrackParams::default()
+        };
+        let dofs = Pattern::new(vec![span; spans])
+            .unwrap()
+            .cell::<c64>()
+            .unwrap()
+            .dofs();
+        let w = sc.track_work().unwrap();
+        assert!(
+            w.per_solve.contains(&format!("({dofs} dofs per cell)")),
+            "{spans} spans of {e} elements: the cell has {dofs} dofs; the budget says {}",
+            w.per_solve
+        );
+    }
+}

@@ -265,15 +265,10 @@ impl Scenario {
     pub(crate) fn solve_cost(&self) -> Result<SolveCost> {
         let e = self.track.elements_per_span as f64;
         if let Some(p) = &self.pattern {
-            // the pattern's cell: 2 (N e + 1) rail dofs and 2 N support dofs, condensed densely
-            let n = p.spans as f64;
-            let dofs = 2.0 * (n * e + 1.0) + 2.0 * n;
+            let dofs = pattern_dofs(p.spans, e);
             return Ok(SolveCost {
                 us_per_solve: pattern_us(dofs),
-                per_solve: format!(
-                    "a pattern of {} spans by cyclic reduction ({dofs} dofs per cell)",
-                    p.spans
-                ),
+                per_solve: pattern_words(p.spans, dofs),
                 cost_key: "track.pattern.spans",
             });
         }
@@ -689,17 +684,13 @@ impl Scenario {
         let given = self.analysis.receptance_at.len();
         Ok(match &self.pattern {
             Some(p) => {
-                let n = p.spans as f64;
-                let dofs = 2.0 * (n * e + 1.0) + 2.0 * n;
+                let dofs = pattern_dofs(p.spans, e);
                 TrackWork {
                     points: self.analysis.points,
                     positions: if given > 0 { given } else { 2 * p.spans },
                     us_per_solve: 40.0 + pattern_us(dofs),
                     us_per_position: 3.0 + 0.1 * dofs,
-                    per_solve: format!(
-                        "a pattern of {} spans by cyclic reduction ({dofs} dofs per cell)",
-                        p.spans
-                    ),
+                    per_solve: pattern_words(p.spans, dofs),
                     cost_key: "track.pattern.spans",
                 }
             }
@@ -782,6 +773,18 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// The dofs of a pattern's cell of `spans` spans of `elements` elements each: `2 (N e + 1)`
+/// rail dofs and `2 N` support dofs (a sleeper and a ballast mass per span), condensed densely.
+fn pattern_dofs(spans: usize, elements: f64) -> f64 {
+    let n = spans as f64;
+    2.0 * (n * elements + 1.0) + 2.0 * n
+}
+
+/// A pattern's solve, in words (for messages).
+fn pattern_words(spans: usize, dofs: f64) -> String {
+    format!("a pattern of {spans} spans by cyclic reduction ({dofs} dofs per cell)")
 }
 
 /// µs of one cyclic-reduction solve of a pattern's cell of `dofs` dofs (the run's and the
