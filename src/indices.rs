@@ -168,29 +168,9 @@ pub fn force_stats(std_n: f64, static_load_n: f64) -> ForceStats {
     }
 }
 
-/// Standard normal CDF Φ(x), by the complementary error function (W. J. Cody's rational
-/// Chebyshev approximation as in Numerical Recipes `erfc`, fractional error < 1.2e-7).
+/// Standard normal CDF Φ(x) = erfc(−x/√2)/2, by `libm::erfc` (a port of FreeBSD's msun,
+/// accurate to about an ulp; it replaced a rational approximation of relative error 1.2e-7,
+/// which the unloading probability far in the tail, Φ(−P₀/σ), inherited).
 pub fn normal_cdf(x: f64) -> f64 {
-    0.5 * erfc(-x / std::f64::consts::SQRT_2)
-}
-
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t
-        * (-z * z - 1.265_512_23
-            + t * (1.000_023_68
-                + t * (0.374_091_96
-                    + t * (0.096_784_18
-                        + t * (-0.186_288_06
-                            + t * (0.278_868_07
-                                + t * (-1.135_203_98
-                                    + t * (1.488_515_87
-                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
-            .exp();
-    if x >= 0.0 {
-        r
-    } else {
-        2.0 - r
-    }
+    0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
 }
