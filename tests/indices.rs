@@ -113,22 +113,22 @@ fn force_statistics_by_hand() {
     assert!(rel(s.max_3sigma_n, 2.5 * p0) < 1e-15);
     assert!(rel(s.total_rms_n, p0 * 1.25f64.sqrt()) < 1e-15);
     assert!(
-        rel(s.unloading_probability, 0.022_750_131_948_179_207_2) < 1e-13,
+        rel(s.unloading_probability, 0.022_750_131_948_179_21) < 1e-13,
         "{}",
         s.unloading_probability
     );
     assert!(rel(normal_cdf(0.0), 0.5) < 1e-15);
-    // Φ by mpmath (`ncdf`, 40 digits), far into the tail where the unloading probability of
+    // Φ by mpmath (`ncdf`, 40 digits, rounded to f64), far into the tail where the unloading probability of
     // a lightly loaded wheel lies; 1e-13: libm's erfc is within a few ulps, and rounding
     // −x/√2 costs |x|² ε of relative error (4e-13 at x = −37 would not pass: that point is
     // checked at 1e-12)
     for (x, phi) in [
-        (1.0, 0.841_344_746_068_542_948_59),
-        (-2.0, 0.022_750_131_948_179_207_2),
-        (0.5, 0.691_462_461_274_013_103_64),
-        (-5.0, 2.866_515_718_791_939_116_7e-7),
-        (-10.0, 7.619_853_024_160_526_066e-24),
-        (-20.0, 2.753_624_118_606_233_695_1e-89),
+        (1.0, 0.841_344_746_068_542_9),
+        (-2.0, 0.022_750_131_948_179_21),
+        (0.5, 0.691_462_461_274_013_1),
+        (-5.0, 2.866_515_718_791_939e-7),
+        (-10.0, 7.619_853_024_160_525e-24),
+        (-20.0, 2.753_624_118_606_233_7e-89),
     ] {
         assert!(
             rel(normal_cdf(x), phi) < 1e-13,
@@ -136,5 +136,5 @@ fn force_statistics_by_hand() {
             normal_cdf(x)
         );
     }
-    assert!(rel(normal_cdf(-37.0), 5.725_571_222_524_576_822_7e-300) < 1e-12);
+    assert!(rel(normal_cdf(-37.0), 5.725_571_222_524_577e-300) < 1e-12);
 }
