@@ -9,7 +9,10 @@
 //!   (rail under wheelset 1), wheel 0 and 3: keys `"ROW,WHEEL"`;
 //! - with `--time N`: `"sweep_10000_serial_ms"`, the median over N repetitions of the serial
 //!   10 000-frequency PSD sweep of every response (`benches/common`'s `sweep`, the workload of
-//!   `cargo bench -p railvib-benches -- sweep_10000_frequencies/serial`).
+//!   `cargo bench -p railvib-benches -- sweep_10000_frequencies/serial`), and
+//!   `"sweep_10000_serial_cpu_ms"`, the median of the CPU time the thread spent on it (Linux's
+//!   `/proc/thread-self/schedstat`; `null` elsewhere): on a machine shared with other work the
+//!   wall time varies with the load, the thread's CPU time much less.
 //!
 //! Run: `cargo run --release -p railvib-benches --example python_reference [-- --time 20]`.
 #[path = "../common/mod.rs"]
@@ -18,6 +21,18 @@ use railvib::c64;
 use railvib::study::run::sigma_key;
 use railvib::track::TrackParams;
 use std::time::Instant;
+
+/// The median of a sample.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The CPU time this thread has run, ns (the first field of `/proc/thread-self/schedstat`).
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
 
 fn main() -> Result<(), railvib::Error> {
     railvib::single_threaded_blas();
@@ -49,17 +64,20 @@ fn main() -> Result<(), railvib::Error> {
     );
     if let Some(n) = reps {
         let f = railvib::stats::log_grid(0.5, 1000.0, 10_000);
-        let mut ms: Vec<f64> = (0..n.max(1))
-            .map(|_| {
-                let t = Instant::now();
-                std::hint::black_box(workloads::sweep(&model, &f, false)).map(|_| t.elapsed())
-            })
-            .map(|d| d.map(|d| d.as_secs_f64() * 1e3))
-            .collect::<Result<_, _>>()?;
-        ms.sort_by(f64::total_cmp);
+        let (mut wall, mut cpu) = (Vec::new(), Vec::new());
+        for _ in 0..n.max(1) {
+            let (t, c) = (Instant::now(), thread_cpu_ns());
+            std::hint::black_box(workloads::sweep(&model, &f, false)?);
+            wall.push(t.elapsed().as_secs_f64() * 1e3);
+            if let (Some(a), Some(b)) = (c, thread_cpu_ns()) {
+                cpu.push(b.saturating_sub(a) as f64 * 1e-6);
+            }
+        }
+        let cpu = (!cpu.is_empty()).then(|| median(cpu));
         out.push_str(&format!(
-            ", \"sweep_10000_serial_ms\": {:?}",
-            ms[ms.len() / 2]
+            ", \"sweep_10000_serial_ms\": {:?}, \"sweep_10000_serial_cpu_ms\": {}",
+            median(wall),
+            cpu.map_or("null".to_string(), |c| format!("{c:?}"))
         ));
     }
     out.push('}');

@@ -287,7 +287,7 @@ impl CoupledModel {
                 )
             })
             .py(py)?;
-        PsdResult::new(py, &f, &names, s)
+        PsdResult::new(py, f, names, s)
     }
 
     fn __repr__(&self) -> String {
@@ -313,68 +313,122 @@ fn positive(py: Python<'_>, name: &str, v: f64) -> PyResult<()> {
     }
 }
 
-/// PSDs of named responses on a grid ([`CoupledModel::psd`]).
-#[pyclass(module = "railvib._railvib", frozen, get_all)]
+/// PSDs of named responses on a grid ([`CoupledModel::psd`]): the crate's result, the PSDs
+/// per rad/s moved into NumPy arrays (no copy), the rest made on access.
+#[pyclass(module = "railvib._railvib", frozen)]
 pub struct PsdResult {
-    /// The frequencies, Hz, shape `(n,)`.
-    pub f_hz: Py<PyAny>,
-    /// The frequencies, rad/s, shape `(n,)`.
-    pub omega: Py<PyAny>,
-    /// One-sided PSD per rad/s of each response, by name: arrays of shape `(n,)`,
-    /// `σ² = ∫ S(ω) dω`.
-    pub psd_per_rad_s: Py<PyAny>,
-    /// The same per Hz, `S(f) = 2π S(ω)`.
-    pub psd_per_hz: Py<PyAny>,
-    /// The unit of each response (`m/s^2`, `N`, `m`, …), by name.
-    pub units: Py<PyAny>,
-    /// σ of each response over the grid by the trapezoidal rule, by name (the response's unit).
-    pub sigma: Py<PyAny>,
-    /// The solver plan.
-    pub plan: String,
-    /// The frequencies the planned kernel declined: a list of `(omega_rad_s, reason)`.
-    pub fallbacks: Py<PyAny>,
+    f_hz: Vec<f64>,
+    omega: Vec<f64>,
+    names: Vec<String>,
+    units: Vec<String>,
+    per_rad_s: Py<PyDict>,
+    plan: String,
+    fallbacks: Vec<railvib::coupled::Fallback>,
 }
 
 impl PsdResult {
     fn new(
         py: Python<'_>,
-        f: &[f64],
-        names: &[String],
+        f: Vec<f64>,
+        names: Vec<String>,
         sweep: railvib::coupled::PsdSweep,
     ) -> PyResult<Self> {
-        let omega = sweep
-            .psds
-            .first()
-            .map(|p| p.omega.clone())
-            .unwrap_or_default();
-        let (per_rad, per_hz, u, sigma) = (
-            PyDict::new(py),
-            PyDict::new(py),
-            PyDict::new(py),
-            PyDict::new(py),
-        );
+        let omega = sweep.psds.first().map(|p| p.omega.clone());
+        let per_rad_s = PyDict::new(py);
+        let mut units = Vec::with_capacity(names.len());
         for (name, p) in names.iter().zip(sweep.psds) {
-            sigma.set_item(name, p.std())?;
-            per_hz.set_item(name, vec1(py, p.per_hz()))?;
-            u.set_item(name, &p.unit)?;
-            per_rad.set_item(name, vec1(py, p.values))?;
+            units.push(p.unit);
+            per_rad_s.set_item(name, vec1(py, p.values))?;
         }
         Ok(Self {
-            f_hz: vec1(py, f.to_vec()),
-            omega: vec1(py, omega),
-            psd_per_rad_s: per_rad.into_any().unbind(),
-            psd_per_hz: per_hz.into_any().unbind(),
-            units: u.into_any().unbind(),
-            sigma: sigma.into_any().unbind(),
+            f_hz: f,
+            omega: omega.unwrap_or_default(),
+            names,
+            units,
+            per_rad_s: per_rad_s.unbind(),
             plan: sweep.plan.to_string(),
-            fallbacks: crate::scenario::fallbacks(py, &sweep.fallbacks)?,
+            fallbacks: sweep.fallbacks,
         })
+    }
+
+    /// A dict by response name of `value(psd)`, each PSD read back from its array.
+    fn by_name<'py, T: pyo3::IntoPyObject<'py>>(
+        &self,
+        py: Python<'py>,
+        value: impl Fn(&railvib::stats::Psd) -> T,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let arrays = self.per_rad_s.bind(py);
+        for (name, unit) in self.names.iter().zip(&self.units) {
+            let values = crate::arrays::f64_vec(py, name, &arrays.as_any().get_item(name)?)?;
+            let p = railvib::stats::Psd {
+                name: name.clone(),
+                unit: unit.clone(),
+                omega: self.omega.clone(),
+                values,
+            };
+            d.set_item(name, value(&p))?;
+        }
+        Ok(d)
     }
 }
 
 #[pymethods]
 impl PsdResult {
+    /// The frequencies, Hz, shape `(n,)`.
+    #[getter]
+    fn f_hz(&self, py: Python<'_>) -> Py<PyAny> {
+        vec1(py, self.f_hz.clone())
+    }
+
+    /// The frequencies, rad/s, shape `(n,)`.
+    #[getter]
+    fn omega(&self, py: Python<'_>) -> Py<PyAny> {
+        vec1(py, self.omega.clone())
+    }
+
+    /// One-sided PSD per rad/s of each response, by name: arrays of shape `(n,)`,
+    /// `σ² = ∫ S(ω) dω` (the result's own arrays: the same objects at every access).
+    #[getter]
+    fn psd_per_rad_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyDict> {
+        self.per_rad_s.bind(py).clone()
+    }
+
+    /// The same per Hz, `S(f) = 2π S(ω)` (new arrays at each access).
+    #[getter]
+    fn psd_per_hz<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.by_name(py, |p| vec1(py, p.per_hz()))
+    }
+
+    /// The unit of each response (`m/s^2`, `N`, `m`, …), by name.
+    #[getter]
+    fn units<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, unit) in self.names.iter().zip(&self.units) {
+            d.set_item(name, unit)?;
+        }
+        Ok(d)
+    }
+
+    /// σ of each response over the grid by the trapezoidal rule, by name (the response's unit).
+    #[getter]
+    fn sigma<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.by_name(py, railvib::stats::Psd::std)
+    }
+
+    /// The solver plan.
+    #[getter]
+    fn plan(&self) -> String {
+        self.plan.clone()
+    }
+
+    /// The frequencies the planned kernel declined: a list of `(omega_rad_s, reason)`.
+    #[getter]
+    fn fallbacks(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        crate::scenario::fallbacks(py, &self.fallbacks)
+    }
+
     fn __repr__(&self) -> String {
-        format!("PsdResult(plan={:?})", self.plan)
+        format!("PsdResult(responses={:?})", self.names)
     }
 }
