@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 
+from conftest import ROOT
+
 import railvib
 
 # The paper's Section 6 values as the crate's regression test pins them
@@ -75,3 +77,15 @@ def test_run_psd_is_the_model_psd_on_the_same_grid(paper_run):
     p = sc.model().psd(sc.spectrum, sc.speed, paper_run.f_hz, ["car_body_acceleration", "wheel1_force"])
     assert np.array_equal(p.psd_per_hz["car_body_acceleration"], paper_run.psd_per_hz["car_body_acceleration"])
     assert np.array_equal(p.psd_per_hz["wheel1_force"], paper_run.psd_per_hz["wheel1_force"])
+
+
+def test_readme_example_runs_and_says_what_it_prints():
+    # the README's "From Python" example, run as written
+    text = (ROOT / "README.md").read_text()
+    block = text.split("## From Python", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+    scope = {}
+    exec(compile(block, "README.md", "exec"), scope)
+    r, h, t = scope["r"], scope["h"], scope["t"]
+    assert round(r.sigma["car_body_acceleration_m_s2"], 5) == 0.11228
+    assert r.psd_per_hz["wheel1_force"].shape == (2000,)
+    assert h.shape == (18, 4, 2000) and t.rows.shape == (13, len(t.header))
