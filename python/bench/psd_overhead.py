@@ -50,6 +50,26 @@ def python_ms(n):
     return float(np.median(wall)), float(np.median(cpu))
 
 
+def python_fixed_ms(n=300):
+    """Python's own work per call: the median time of the same call on 1 and on 10 frequencies
+    (all 18 responses, arrays made), extrapolated to none; and the crate's per frequency."""
+    model = railvib.CoupledModel()
+    spectrum = railvib.Spectrum("paper")
+    f = np.geomspace(0.5, 1000.0, 10_000)
+
+    def med(k):
+        times = []
+        for _ in range(n):
+            t0 = time.perf_counter()
+            model.psd(spectrum, 100.0 / 3.6, f[:k], parallel=False).psd_per_rad_s
+            times.append((time.perf_counter() - t0) * 1e3)
+        return float(np.median(times))
+
+    one, ten = med(1), med(10)
+    per = (ten - one) / 9
+    return one - per, per
+
+
 def main(n=20, rounds=3):
     n, rounds = int(n), int(rounds)
     rust_ms(1)  # build and warm up
@@ -63,6 +83,9 @@ def main(n=20, rounds=3):
         summary[name] = {"python_ms": float(np.median([p[k] for p, _ in pairs])),
                          "rust_ms": float(np.median([r[k] for _, r in pairs])),
                          "overhead_percent": 100 * (ratio - 1)}
+    fixed, per = python_fixed_ms()
+    print("python's own work per call: %.3f ms (the crate: %.2f us per frequency)" % (fixed, 1e3 * per))
+    summary["python_fixed_ms"] = fixed
     print(json.dumps(summary))
 
 

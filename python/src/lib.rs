@@ -2,9 +2,6 @@
 //! the crate's: this module converts arguments and results, maps `railvib::Error` to Python
 //! exceptions (`railvib._errors`) and releases the GIL around the crate's computations.
 #![warn(missing_docs)]
-// the pyclasses' fields and methods are documented for Python (their docstrings); the
-// conversion helpers are internal
-#![allow(missing_docs)]
 
 mod arrays;
 mod convert;

@@ -171,3 +171,15 @@ def test_simulation_needs_viscous_damping():
     with np.testing.assert_raises(railvib.ParameterError) as e:
         railvib.Scenario.paper().simulate()
     assert e.exception.key == "track.damping"
+
+
+def test_model_on_a_pattern():
+    sc = railvib.Scenario.from_dict({
+        "track": {"pattern": {"spans": 4, "sleepers": [{"span": 2, "ballast_stiffness": 4.8e6}]}},
+    })
+    m = sc.model()
+    assert "cyclic reduction" in m.plan
+    w = 2 * np.pi * np.array([2.0, 40.0])
+    h = m.transfer(w)
+    assert h.shape == (18, 4, 2)
+    assert not np.allclose(h, railvib.CoupledModel().transfer(w))
