@@ -48,28 +48,47 @@ def _one_case_seconds(base):
     return time.perf_counter() - t0
 
 
+def _loop_rate(seconds=None, alive=None):
+    """Iterations per second of a small Python loop on this thread: for `seconds`, or while
+    `alive()` holds."""
+    n, t0 = 0, time.perf_counter()
+    while (time.perf_counter() - t0 < seconds) if alive is None else alive():
+        sum(range(1000))  # Python work on this thread
+        n += 1
+    return n / (time.perf_counter() - t0)
+
+
+def _rate_beside(work):
+    """The loop's rate while `work()` runs on another thread."""
+    worker = threading.Thread(target=work)
+    worker.start()
+    rate = _loop_rate(alive=worker.is_alive)
+    worker.join()
+    return rate
+
+
 def test_gil_is_released_while_a_sweep_runs():
     base = railvib.Scenario.paper()
-    case = _one_case_seconds(base)
-    speeds = [70.0, 90.0, 110.0, 130.0]
+    speeds = list(np.linspace(70.0, 130.0, 8))
     done = []
-    worker = threading.Thread(
-        target=lambda: done.append(railvib.sweep(base, {"excitation.speed_kmh": speeds}, parallel=False))
-    )
-    ticks = []
-    worker.start()
-    while worker.is_alive():
-        ticks.append(time.perf_counter())
-        sum(range(1000))  # Python work on this thread
-    worker.join()
-    assert len(done) == 1 and done[0].rows.shape[0] == 4
-    gaps = np.diff(ticks)
-    # Holding the GIL through a case would stall this loop for a whole case, four times;
-    # released, it runs on (stalls of a few ms: the interpreter's switch interval; one longer
-    # stall of scheduling noise on a loaded machine is tolerated).
-    assert len(ticks) > 100
-    stalls = np.count_nonzero(gaps > 0.5 * case)
-    assert stalls <= 1, (stalls, gaps.max(), case)
+    solo = _loop_rate(seconds=0.3)
+    beside = _rate_beside(lambda: done.append(railvib.sweep(base, {"excitation.speed_kmh": speeds}, parallel=False)))
+    assert len(done) == 1 and done[0].rows.shape[0] == 8
+    # Released, the loop runs on beside the sweep (two cores; half its speed if they are
+    # shared with other work); held, it would get the GIL only between cases.
+    assert beside > 0.2 * solo, (beside, solo)
+
+
+def test_the_gil_measure_sees_a_held_gil():
+    # The control of the measure above: a call of the extension that keeps the GIL
+    # (Spectrum.psd evaluates a spectrum without releasing it: microseconds of work per call in
+    # use; here five million wavenumbers, about a quarter of a second a call) leaves the loop
+    # the moments between calls only, far below a fifth of its speed.
+    s = railvib.Spectrum("paper")
+    x = np.geomspace(0.01, 10.0, 5_000_000)
+    solo = _loop_rate(seconds=0.3)
+    beside = _rate_beside(lambda: [s.psd(x) for _ in range(3)])
+    assert beside < 0.2 * solo, (beside, solo)
 
 
 def test_ctrl_c_stops_a_sweep():
