@@ -89,3 +89,18 @@ def test_readme_example_runs_and_says_what_it_prints():
     assert round(r.sigma["car_body_acceleration_m_s2"], 5) == 0.11228
     assert r.psd_per_hz["wheel1_force"].shape == (2000,)
     assert h.shape == (18, 4, 2000) and t.rows.shape == (13, len(t.header))
+
+
+def test_band_sigma_and_indices_are_the_summarys():
+    sc = railvib.Scenario.from_dict({"analysis": {"bands": [[0.5, 20.0], [20.0, 1000.0]]}})
+    r = sc.run()
+    assert [(b["f_lo_hz"], b["f_hi_hz"]) for b in r.band_sigma] == [(0.5, 20.0), (20.0, 1000.0)]
+    assert r.band_sigma == r.summary["bands"]
+    # the two bands split the whole band: their variances add up to the whole σ², to the
+    # quadrature's tolerance (1e-6 relative on each σ, so 2e-6 and more on the squares)
+    whole = r.sigma["wheel1_force_n"] ** 2
+    parts = sum(b["wheel1_force_n"] ** 2 for b in r.band_sigma)
+    assert math.isclose(parts, whole, rel_tol=1e-5)
+    assert r.indices["sperling_wz"] == r.summary["ride"]["sperling_wz_vertical"]
+    assert r.indices["iso2631_wk_rms_m_s2"] == r.summary["ride"]["iso2631_wk_weighted_rms_m_s2"]
+    assert r.sigma_error.keys() == r.sigma.keys()
