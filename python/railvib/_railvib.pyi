@@ -111,6 +111,8 @@ class RunResult:
     max_relative_error: float
     solves: int
     summary: Dict[str, Any]
+    def write(self, dir: PathLike) -> None:
+        """summary.json, psd.csv, SVG pictures; raises FileError."""
 
 class TrackTables:
     f_hz: F64
@@ -136,6 +138,8 @@ class Simulation:
     """Shape (samples, k, 7), per rad/s."""
     warnings: List[str]
     summary: Dict[str, Any]
+    def write(self, dir: PathLike) -> None:
+        """simulation.json, time_history.csv, psd_estimate.csv, SVG pictures; raises FileError."""
 
 class Scenario:
     """A scenario (the crate's TOML files; every key optional, the paper's defaults)."""

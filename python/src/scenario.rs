@@ -223,44 +223,61 @@ impl Scenario {
 }
 
 /// The result of [`Scenario::run`]: NumPy arrays and dicts.
-#[pyclass(module = "railvib._railvib", frozen, get_all)]
+#[pyclass(module = "railvib._railvib", frozen)]
 pub struct RunResult {
     /// The output grid, Hz, shape `(n,)`.
+    #[pyo3(get)]
     pub f_hz: Py<PyAny>,
     /// The output grid, rad/s, shape `(n,)`.
+    #[pyo3(get)]
     pub omega: Py<PyAny>,
     /// One-sided PSD per Hz of every response on `f_hz` (`S(f) = 2π S(ω)`), by name
     /// (`car_body_acceleration`, …, `wheel1_force`, …, `rail1_displacement`, …): dict of
     /// arrays of shape `(n,)`, units `psd_units_per_hz`.
+    #[pyo3(get)]
     pub psd_per_hz: Py<PyAny>,
     /// The unit of each PSD, by name (e.g. `(m/s^2)^2/Hz`).
+    #[pyo3(get)]
     pub psd_units_per_hz: Py<PyAny>,
     /// σ of every response over the analysis band by Filon quadrature, by key with unit
     /// (`car_body_acceleration_m_s2`, `wheel1_force_n`, …, as `summary.json`).
+    #[pyo3(get)]
     pub sigma: Py<PyAny>,
     /// The estimated absolute error of each σ, same keys and units.
+    #[pyo3(get)]
     pub sigma_error: Py<PyAny>,
     /// Per extra band of `analysis.bands`: a dict `f_lo_hz`, `f_hi_hz`,
     /// `car_body_acceleration_m_s2`, `bogie1_acceleration_m_s2`, `wheel1_force_n`.
+    #[pyo3(get)]
     pub band_sigma: Py<PyAny>,
     /// Ride indices and force statistics: `sperling_wz`, `iso2631_wk_rms_m_s2`,
     /// `third_octave_centre_hz` and `third_octave_rms_m_s2` (arrays), `wheel_rail_forces`
     /// (a dict per wheel, as `summary.json`).
+    #[pyo3(get)]
     pub indices: Py<PyAny>,
     /// Warnings about the run.
+    #[pyo3(get)]
     pub warnings: Py<PyAny>,
     /// The solver plan, and why it was chosen.
+    #[pyo3(get)]
     pub plan: String,
     /// The frequencies the planned kernel declined: a list of `(omega_rad_s, reason)`.
+    #[pyo3(get)]
     pub fallbacks: Py<PyAny>,
     /// Whether every σ estimate is within `analysis.sigma_tolerance`.
+    #[pyo3(get)]
     pub converged: bool,
     /// The largest estimated relative error of any σ, band σ or index.
+    #[pyo3(get)]
     pub max_relative_error: f64,
     /// The number of frequencies the quadrature solved.
+    #[pyo3(get)]
     pub solves: usize,
     /// `summary.json` as a dict.
+    #[pyo3(get)]
     pub summary: Py<PyAny>,
+    /// The crate's result, for `write`.
+    inner: railvib::study::RunResult,
 }
 
 impl RunResult {
@@ -324,12 +341,20 @@ impl RunResult {
             max_relative_error: r.integrals.max_relative_error,
             solves: r.integrals.solves,
             summary: summary.unbind(),
+            inner: r.clone(),
         })
     }
 }
 
 #[pymethods]
 impl RunResult {
+    /// Writes the files of `railvib run` into the folder `dir` (created if missing):
+    /// `summary.json`, `psd.csv` (per Hz) and the SVG pictures, all of them or, on any
+    /// failure, none. A file that cannot be written raises `FileError` naming its path.
+    fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
+        py.detach(|| self.inner.write(&dir)).py(py)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "RunResult(plan={:?}, converged={})",

@@ -148,7 +148,7 @@ def test_pattern_track_tables():
     assert np.all(over[:, 3] > np.abs(uniform.receptance[low, 1]))
 
 
-def test_simulation():
+def test_simulation(tmp_path):
     sc = railvib.Scenario.from_dict({
         "track": {"damping": "viscous"},
         "analysis": {"f_max_hz": 40.0, "f_min_hz": 1.0},
@@ -165,6 +165,10 @@ def test_simulation():
     assert r.expected_std == r.summary["discretisation"]["expected_std"]
     # the first sample's record, every step finite
     assert r.record.dtype == np.float64 and np.all(np.isfinite(r.record))
+    r.write(tmp_path / "sim")
+    import json
+
+    assert json.loads((tmp_path / "sim" / "simulation.json").read_text())["std"] == r.std
 
 
 def test_simulation_needs_viscous_damping():

@@ -189,3 +189,18 @@ def test_sweep_inputs():
     with pytest.raises(ParameterError) as e:
         railvib.sweep(base, "speed")
     assert e.value.key == "cases"
+
+
+def test_files_written_and_refused(tmp_path, paper_run):
+    import json
+
+    out = tmp_path / "study"
+    paper_run.write(out)
+    assert json.loads((out / "summary.json").read_text())["std"] == paper_run.sigma
+    assert (out / "psd.csv").read_text().startswith("f_hz,car_body_acceleration_psd_")
+    # a file where the folder should be: refused, naming the path
+    blocked = tmp_path / "blocked"
+    blocked.write_text("not a folder")
+    with pytest.raises(railvib.FileError) as e:
+        paper_run.write(blocked)
+    assert "blocked" in e.value.path and isinstance(e.value, OSError)
