@@ -177,7 +177,8 @@ pub fn profile_sample(
 }
 
 /// Samples `0 .. count` of `profile_sample` (in parallel when `parallel`, bit-identical to one
-/// by one). Returns `(x, z)`: `x` of shape `(n,)`, `z` of shape `(count, n)`, in m.
+/// by one). Returns `(x, z)`: `x` of shape `(n,)`, `z` of shape `(count, n)`, in m; at most
+/// 2^24 values in all.
 #[pyfunction]
 #[pyo3(signature = (spectrum, length, spacing, wavelength_min, wavelength_max, count, seed=1, parallel=true))]
 #[allow(clippy::too_many_arguments)]
@@ -193,6 +194,21 @@ pub fn profile_samples(
     parallel: bool,
 ) -> PyResult<(Py<PyAny>, Py<PyAny>)> {
     let s = spec(length, spacing, wavelength_min, wavelength_max);
+    s.validate().py(py)?;
+    // the samples are one array: at most as many values as the crate allows one profile
+    let max = railvib::profile::MAX_POINTS as u64;
+    if count.saturating_mul(s.points() as u64) > max {
+        return Err(parameter(
+            py,
+            "count",
+            count.into_pyobject(py)?.into_any().unbind(),
+            &format!(
+                "at most {} samples of {} points (count x points <= {max}, railvib::profile::MAX_POINTS)",
+                max / s.points().max(1) as u64,
+                s.points()
+            ),
+        ));
+    }
     let ps = py
         .detach(|| railvib::profile::samples(spectrum.inner.as_ref(), &s, seed, count, parallel))
         .py(py)?;

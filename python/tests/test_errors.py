@@ -204,3 +204,10 @@ def test_files_written_and_refused(tmp_path, paper_run):
     with pytest.raises(railvib.FileError) as e:
         paper_run.write(blocked)
     assert "blocked" in e.value.path and isinstance(e.value, OSError)
+
+
+def test_too_many_profile_samples():
+    with pytest.raises(ParameterError) as e:
+        railvib.profile_samples(railvib.Spectrum(), length=100.0, spacing=0.01, wavelength_min=0.5,
+                                wavelength_max=50.0, count=10**9)
+    assert e.value.key == "count" and e.value.value == 10**9
