@@ -291,7 +291,8 @@ fn crawl(t: &TrackParams) {
 /// A vehicle at 100 km/h on a smooth rail: its static load passing the sleepers excites the
 /// wheelset force at V/l; after the start-up transient the force repeats every l/V (the track
 /// is periodic; one element per span, so a wheel changes cell and element together: measured
-/// 3e-6 of the force range, asserted 1e-4) and is continuous as wheels cross cells (largest
+/// 3e-6 of the force range, asserted 1e-5: a factor 3 for the last digits of the step's
+/// arithmetic on other machines) and is continuous as wheels cross cells (largest
 /// change per step 2.0 % of the range at 256 steps per period, where a sine changes by at most
 /// 2.5 %; asserted 10 %: a wrong shape or stale column at a boundary would jump). The force
 /// itself, and its range, are held to an independent steady state in `oracle_moving.rs`.
@@ -340,7 +341,7 @@ fn moving_vehicle_is_excited_at_sleeper_passing() {
     let repeat = (0..steps_per)
         .map(|k| (last[k] - last[k + steps_per]).abs())
         .fold(0.0, f64::max);
-    assert!(repeat <= 1e-4 * range, "{repeat} of {range}");
+    assert!(repeat <= 1e-5 * range, "{repeat} of {range}");
     let jump = last
         .windows(2)
         .map(|w| (w[1] - w[0]).abs())
