@@ -295,12 +295,13 @@ fn phase_rounding<A: Field>(omega: f64, lags: &[f64; 4]) -> f64 {
     4.0 * railvib::scalar::eps::<A>() * lags.iter().map(|t| (omega * t).abs()).fold(0.0, f64::max)
 }
 
-/// The PSDs that `CoupledModel::psd` returns (the production path: fast transfer and PEM per
-/// frequency) equal the direct H* S_in Hᵀ (eq. 4) formed from the general path's transfer with
-/// the wheel lags, for random vehicles, speeds, positions and meshes. The four lagged inputs
-/// can cancel in a row, so rounding is bounded by the size of the summed terms,
-/// (Σ_j |h_j|)² S: 1e-10 (c64; the two transfers agree to ~1e-11), 2e-2 (c32) of that, plus the
-/// rounding of the phases ([`phase_rounding`]).
+/// The PSDs that `CoupledModel::psd` returns (the production path: the planned transfer and
+/// PEM per frequency) equal the direct H* S_in Hᵀ (eq. 4) formed from the same model's planned
+/// transfer (`m.transfer`, so this checks PEM and the sweep's bookkeeping, not the transfer:
+/// `lapack_pem_equals_direct` takes H from the general LAPACK path) with the wheel lags, for
+/// random vehicles, speeds, positions and meshes. The four lagged inputs can cancel in a row,
+/// so rounding is bounded by the size of the summed terms, (Σ_j |h_j|)² S: 1e-10 (c64),
+/// 2e-2 (c32) of that, plus the rounding of the phases ([`phase_rounding`]).
 fn coupled_pem_equals_direct<A: Field>(
     p: railvib::track::TrackParams,
     v: VehicleParams,
