@@ -176,6 +176,41 @@ fn simulation_json_states_the_discretisation() {
         assert!((e - p - ts - pr).abs() <= 1e-12 * e, "{name}");
     }
     assert!(j["warnings"].is_array());
+    // a warning names a response exactly when its bias (expected_std − pem_std) exceeds its
+    // sampling error: at the default step (none expected at 2 × 0.5 s) and at a step of
+    // 0.02 s, 2.5 rad a step at 20 Hz, whose bias must exceed the sampling error somewhere
+    let names_exactly_the_biased = |j: &serde_json::Value| -> usize {
+        let w: Vec<&str> = j["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_str().unwrap())
+            .collect();
+        let mut biased = 0;
+        for name in railvib::time::SIMULATED {
+            let bias = j["discretisation"]["expected_std"][name].as_f64().unwrap()
+                - j["pem_std"][name].as_f64().unwrap();
+            let se = j["std_standard_error"][name].as_f64().unwrap();
+            let named = w.iter().any(|m| m.starts_with(&format!("{name}:")));
+            assert_eq!(
+                named,
+                bias.abs() > se,
+                "{name}: bias {bias:e}, error {se:e}: {w:?}"
+            );
+            if named {
+                assert!(w.iter().any(|m| m.contains("simulation.time_step_s")));
+                biased += 1;
+            }
+        }
+        biased
+    };
+    names_exactly_the_biased(&j);
+    let coarse = run("time_step_s = 0.02\n").json();
+    assert!(
+        names_exactly_the_biased(&coarse) > 0,
+        "{}",
+        coarse["warnings"]
+    );
     let moving = run("mode = \"moving\"\n");
     let j = moving.json();
     assert!(j["discretisation"].is_null());
