@@ -1070,3 +1070,49 @@ fn the_initial_panels_tile_the_bands_geometrically() {
         assert!(!p.iter().any(|q| q.0 < 0.5 || q.1 > 1000.0));
     }
 }
+
+/// A run whose quadrature cannot reach its tolerance within the work budget says so, in its
+/// warnings and in `summary.json`, with the error it reached; it is not silent (an undamped
+/// track, ν = 0, at the tightest tolerance the reader accepts, 1e-10: measured 3.1e-6 after
+/// 117 917 solves).
+#[test]
+fn a_run_out_of_its_budget_says_what_it_reached() {
+    let s = railvib::study::Scenario::from_toml_str(
+        "[track]\nloss_angle = 0.0\n[analysis]\nsigma_tolerance = 1e-10\npoints = 50\n",
+        "t.toml",
+        std::path::Path::new("."),
+    )
+    .unwrap();
+    let max_solves = s.quadrature_accuracy().unwrap().max_solves;
+    let r = s.run::<c64>(false, &|_, _| {}).unwrap();
+    assert!(!r.integrals.converged);
+    assert!(
+        r.integrals.solves <= max_solves,
+        "{} solves",
+        r.integrals.solves
+    );
+    let reached = r.integrals.max_relative_error;
+    assert!(reached > 1e-10, "{reached:e}");
+    let j = r.summary_json();
+    assert_eq!(j["sigma_quadrature"]["converged"], false);
+    assert_eq!(
+        j["sigma_quadrature"]["max_relative_error"]
+            .as_f64()
+            .unwrap()
+            .to_bits(),
+        reached.to_bits()
+    );
+    let w: Vec<&str> = j["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_str().unwrap())
+        .collect();
+    let said = format!("the largest estimated relative error is {reached:.2e}");
+    assert!(
+        w.iter().any(
+            |m| m.contains("did not reach analysis.sigma_tolerance = 1e-10") && m.contains(&said)
+        ),
+        "{w:?}"
+    );
+}
