@@ -1116,3 +1116,100 @@ fn a_run_out_of_its_budget_says_what_it_reached() {
         "{w:?}"
     );
 }
+
+/// Every band σ, 1/3-octave rms, the ISO 2631-1 rms and Sperling's W_z carry an estimate of
+/// their own error (issue 26: "every σ, band σ and index"), in `Integrals` and `summary.json`:
+/// positive, within the tolerance where the run converged, and covering the actual error
+/// against a run at a tolerance 1e5 times tighter (the rigid track at 160 km/h, two extra
+/// bands; tolerance 1e-4, where the default 1e-6 leaves differences near rounding).
+#[test]
+fn every_band_and_index_carries_its_error() {
+    let run = |tol: &str| {
+        let s = railvib::study::Scenario::from_toml_str(
+            &format!("[excitation]\nspeed_kmh = 160.0\n[analysis]\nmodel = \"rigid\"\npoints = 50\nbands = [[1.0, 10.0], [100.0, 300.0]]\nsigma_tolerance = {tol}\n"),
+            "t.toml",
+            std::path::Path::new("."),
+        )
+        .unwrap();
+        s.run::<c64>(false, &|_, _| {}).unwrap()
+    };
+    let (r, fine) = (run("1e-4"), run("1e-9"));
+    assert!(r.integrals.converged && fine.integrals.converged);
+    let tol = 1e-4;
+    // (name, value, its estimated error, the tighter run's value)
+    let mut items: Vec<(String, f64, f64, f64)> = vec![];
+    for (b, ((s, e), f)) in r
+        .integrals
+        .bands
+        .iter()
+        .zip(&r.integrals.bands_error)
+        .zip(&fine.integrals.bands)
+        .enumerate()
+    {
+        for k in 0..3 {
+            items.push((format!("band {b} quantity {k}"), s[k], e[k], f[k]));
+        }
+    }
+    for ((b, e), f) in r
+        .integrals
+        .third_octave
+        .iter()
+        .zip(&r.integrals.third_octave_error)
+        .zip(&fine.integrals.third_octave)
+    {
+        items.push((
+            format!("1/3 octave at {} Hz", b.centre_hz),
+            b.rms,
+            *e,
+            f.rms,
+        ));
+    }
+    items.push((
+        "ISO 2631-1".into(),
+        r.integrals.iso2631_wk_rms,
+        r.integrals.iso2631_wk_rms_error,
+        fine.integrals.iso2631_wk_rms,
+    ));
+    items.push((
+        "Sperling W_z".into(),
+        r.sperling_wz(),
+        r.sperling_wz_error(),
+        fine.sperling_wz(),
+    ));
+    for (name, x, e, reference) in &items {
+        assert!(*x > 0.0 && *e > 0.0, "{name}: {x} ± {e}");
+        assert!(*e <= tol * x, "{name}: error {e:e} of {x}");
+        assert!(
+            (x - reference).abs() <= tol * x,
+            "{name}: {x} against {reference}"
+        );
+    }
+    let j = r.summary_json();
+    assert_eq!(
+        j["bands"][1]["error"]["wheel1_force_n"]
+            .as_f64()
+            .unwrap()
+            .to_bits(),
+        r.integrals.bands_error[1][2].to_bits()
+    );
+    assert!(
+        j["car_body_third_octave"][0]["rms_error_m_s2"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    assert_eq!(
+        j["ride"]["iso2631_wk_weighted_rms_error_m_s2"]
+            .as_f64()
+            .unwrap()
+            .to_bits(),
+        r.integrals.iso2631_wk_rms_error.to_bits()
+    );
+    assert_eq!(
+        j["ride"]["sperling_wz_vertical_error"]
+            .as_f64()
+            .unwrap()
+            .to_bits(),
+        r.sperling_wz_error().to_bits()
+    );
+}

@@ -65,6 +65,15 @@ pub struct Integrals {
     /// The estimated absolute error of each σ of [`std`](Self::std), in its unit (the
     /// quadrature's estimate of the variance's error over `2σ`).
     pub std_error: Vec<f64>,
+    /// The estimated absolute error of each σ of [`bands`](Self::bands), as
+    /// [`std_error`](Self::std_error).
+    pub bands_error: Vec<[f64; 3]>,
+    /// The estimated absolute error of each rms of [`third_octave`](Self::third_octave), m/s²,
+    /// as [`std_error`](Self::std_error).
+    pub third_octave_error: Vec<f64>,
+    /// The estimated absolute error of [`iso2631_wk_rms`](Self::iso2631_wk_rms), m/s², as
+    /// [`std_error`](Self::std_error).
+    pub iso2631_wk_rms_error: f64,
     /// The largest estimated relative error of any σ, band σ or index of the run.
     pub max_relative_error: f64,
     /// Whether every estimate is within the scenario's `sigma_tolerance` (false: the
@@ -216,49 +225,60 @@ impl Scenario {
         let relative = v.sigma_relative_errors();
         let max_relative_error = relative.iter().copied().fold(0.0, f64::max);
         let n = run_responses().len();
-        // the first n requests are the σ of every response, over the whole band (never clipped)
-        let std_error: Vec<f64> = v
-            .values
-            .iter()
-            .zip(&v.errors)
-            .take(n)
-            .map(|(&x, &e)| {
-                if e == 0.0 {
-                    0.0
-                } else {
-                    e / (2.0 * x.max(0.0).sqrt())
-                }
-            })
-            .collect();
         let (converged, solves) = (v.converged, v.solves);
-        let mut values = v.values.into_iter();
-        let mut all = req
-            .iter()
-            .map(|r| r.map_or(0.0, |_| values.next().unwrap_or(0.0)));
-        let std: Vec<f64> = all.by_ref().take(n).map(|x| x.max(0.0).sqrt()).collect();
-        let bands = self
+        // (σ, its estimated error) per request, in the order of `req`: the quadrature's
+        // variance and its error `e` give σ = √x and an error of σ of `e / 2σ`; a request that
+        // asked nothing (a band outside the analysis band) is (0, 0)
+        let sigma_and_error = |x: f64, e: f64| {
+            let sigma = x.max(0.0).sqrt();
+            (sigma, if e == 0.0 { 0.0 } else { e / (2.0 * sigma) })
+        };
+        let mut asked_values = v.values.iter().zip(&v.errors);
+        let mut all = req.iter().map(|r| match r {
+            Some(_) => asked_values
+                .next()
+                .map_or((0.0, 0.0), |(&x, &e)| sigma_and_error(x, e)),
+            None => (0.0, 0.0),
+        });
+        // the first n requests are the σ of every response, over the whole band (never clipped)
+        let (std, std_error): (Vec<f64>, Vec<f64>) = all.by_ref().take(n).unzip();
+        let (bands, bands_error): (Vec<[f64; 3]>, Vec<[f64; 3]>) = self
             .analysis
             .bands
             .iter()
-            .map(|_| std::array::from_fn(|_| all.next().unwrap_or(0.0).max(0.0).sqrt()))
-            .collect();
-        let (f0, f1) = (self.analysis.f_min_hz, self.analysis.f_max_hz);
-        let third_octave = third_octave_span(f0, f1)
-            .into_iter()
-            .map(|(c, lo, hi)| crate::indices::Band {
-                centre_hz: c,
-                lower_hz: lo,
-                upper_hz: hi,
-                rms: all.next().unwrap_or(0.0).max(0.0).sqrt(),
+            .map(|_| {
+                let three: [(f64, f64); 3] =
+                    std::array::from_fn(|_| all.next().unwrap_or((0.0, 0.0)));
+                (three.map(|t| t.0), three.map(|t| t.1))
             })
-            .collect();
-        let iso2631_wk_rms = all.next().unwrap_or(0.0).max(0.0).sqrt();
+            .unzip();
+        let (f0, f1) = (self.analysis.f_min_hz, self.analysis.f_max_hz);
+        let (third_octave, third_octave_error): (Vec<crate::indices::Band>, Vec<f64>) =
+            third_octave_span(f0, f1)
+                .into_iter()
+                .map(|(c, lo, hi)| {
+                    let (rms, err) = all.next().unwrap_or((0.0, 0.0));
+                    (
+                        crate::indices::Band {
+                            centre_hz: c,
+                            lower_hz: lo,
+                            upper_hz: hi,
+                            rms,
+                        },
+                        err,
+                    )
+                })
+                .unzip();
+        let (iso2631_wk_rms, iso2631_wk_rms_error) = all.next().unwrap_or((0.0, 0.0));
         Ok((
             Integrals {
                 std,
                 bands,
+                bands_error,
                 third_octave,
+                third_octave_error,
                 iso2631_wk_rms,
+                iso2631_wk_rms_error,
                 std_error,
                 max_relative_error,
                 converged,
@@ -311,14 +331,29 @@ impl RunResult {
     /// Sperling's W_z of the car-body vertical acceleration (see [`crate::indices`]), on the
     /// 1/3-octave bands with centres in 0.5–30 Hz.
     pub fn sperling_wz(&self) -> f64 {
-        let bands: Vec<crate::indices::Band> = self
-            .integrals
+        crate::indices::sperling_from_bands(&self.sperling_bands(0.0))
+    }
+
+    /// The estimated error of [`sperling_wz`](Self::sperling_wz): W_z grows with every band's
+    /// rms, so it is W_z of the bands raised by their estimated errors
+    /// ([`Integrals::third_octave_error`]) less W_z.
+    pub fn sperling_wz_error(&self) -> f64 {
+        crate::indices::sperling_from_bands(&self.sperling_bands(1.0)) - self.sperling_wz()
+    }
+
+    /// The 1/3-octave bands of Sperling's W_z (centres in 0.5–30 Hz), each rms raised by
+    /// `errors` times its estimated error.
+    fn sperling_bands(&self, errors: f64) -> Vec<crate::indices::Band> {
+        self.integrals
             .third_octave
             .iter()
-            .filter(|b| b.centre_hz >= 0.5 * (1.0 - 1e-12) && b.centre_hz <= 30.0)
-            .copied()
-            .collect();
-        crate::indices::sperling_from_bands(&bands)
+            .zip(&self.integrals.third_octave_error)
+            .filter(|(b, _)| b.centre_hz >= 0.5 * (1.0 - 1e-12) && b.centre_hz <= 30.0)
+            .map(|(b, e)| crate::indices::Band {
+                rms: b.rms + errors * e,
+                ..*b
+            })
+            .collect()
     }
 
     /// ISO 2631-1 Wk-weighted RMS of the car-body vertical acceleration, m/s².
@@ -365,13 +400,18 @@ impl RunResult {
             .analysis
             .bands
             .iter()
-            .zip(&self.integrals.bands)
-            .map(|(&(lo, hi), s)| {
+            .zip(self.integrals.bands.iter().zip(&self.integrals.bands_error))
+            .map(|(&(lo, hi), (s, e))| {
                 serde_json::json!({
                     "f_lo_hz": lo, "f_hi_hz": hi,
                     "car_body_acceleration_m_s2": s[0],
                     "bogie1_acceleration_m_s2": s[1],
                     "wheel1_force_n": s[2],
+                    "error": {
+                        "car_body_acceleration_m_s2": e[0],
+                        "bogie1_acceleration_m_s2": e[1],
+                        "wheel1_force_n": e[2],
+                    },
                 })
             })
             .collect();
@@ -383,8 +423,9 @@ impl RunResult {
             .integrals
             .third_octave
             .iter()
-            .filter(|b| b.centre_hz >= f0 && b.centre_hz <= f1)
-            .map(|b| serde_json::json!({"centre_hz": b.centre_hz, "rms_m_s2": b.rms}))
+            .zip(&self.integrals.third_octave_error)
+            .filter(|(b, _)| b.centre_hz >= f0 && b.centre_hz <= f1)
+            .map(|(b, e)| serde_json::json!({"centre_hz": b.centre_hz, "rms_m_s2": b.rms, "rms_error_m_s2": e}))
             .collect();
         serde_json::json!({
             "std": std,
@@ -398,7 +439,9 @@ impl RunResult {
             },
             "ride": {
                 "sperling_wz_vertical": self.sperling_wz(),
+                "sperling_wz_vertical_error": self.sperling_wz_error(),
                 "iso2631_wk_weighted_rms_m_s2": self.iso2631_wk_rms(),
+                "iso2631_wk_weighted_rms_error_m_s2": self.integrals.iso2631_wk_rms_error,
                 "standards": "Sperling W_z on 1/3-octave bands 0.5-30 Hz (GB/T 5599 weighting); ISO 2631-1:1997 Wk",
             },
             "wheel_rail_forces": forces,
