@@ -1,6 +1,7 @@
 //! The validation of a whole sweep before anything is computed (issue 27): `Sweep::new` (fast)
 //! on grids of 1e5 cases, and on grids of 1e4 whose every 10 cases have their own vehicle,
-//! band, track or wheel offset (what each distinct value of those costs); and
+//! band, track or wheel offset (what each distinct value of those costs); a grid of 1e5 whose
+//! every case has its own vehicle, and one of 1e5 whose every 10 cases have their own track; and
 //! `Sweep::validate_full` (each case built in full) on 100 cases for scale. Run with `cargo bench -p railvib-benches --bench sweep_validation`.
 use criterion::{criterion_group, criterion_main, Criterion};
 use railvib::study::{Scenario, Sweep};
@@ -54,6 +55,16 @@ fn sweep_validation(c: &mut Criterion) {
         "track.first_wheel_offset=0.01:0.5095:0.0005",
         "excitation.speed_kmh=50:140:10",
     ]);
+    // every case its own vehicle: 1000 car-body masses x 100 primary stiffnesses
+    let vehicles_1e5 = sets(&[
+        "vehicle.car_body_mass=30000:39990:10",
+        "vehicle.primary_stiffness=1e6:1.99e6:1e4",
+    ]);
+    // every 10 cases their own track: 1e4 railpad stiffnesses x 10 speeds
+    let tracks_1e4 = sets(&[
+        "track.railpad_stiffness=1e8:1.9999e8:1e4",
+        "excitation.speed_kmh=50:140:10",
+    ]);
     let small = sets(&[
         "excitation.speed_kmh=50:59:1",
         "track.railpad_stiffness=1e8:1.9e8:1e7",
@@ -65,6 +76,8 @@ fn sweep_validation(c: &mut Criterion) {
         ("bands", &bands),
         ("tracks", &tracks),
         ("offsets", &offsets),
+        ("vehicles_1e5", &vehicles_1e5),
+        ("tracks_1e4", &tracks_1e4),
         ("small", &small),
     ] {
         let n = Sweep::new(&base, s).expect("a valid sweep").len();
@@ -89,6 +102,12 @@ fn sweep_validation(c: &mut Criterion) {
     });
     g.bench_function("fast_1e4_cases_1e3_offsets", |b| {
         b.iter(|| Sweep::new(&base, black_box(&offsets)).expect("valid"))
+    });
+    g.bench_function("fast_1e5_cases_1e5_vehicles", |b| {
+        b.iter(|| Sweep::new(&base, black_box(&vehicles_1e5)).expect("valid"))
+    });
+    g.bench_function("fast_1e5_cases_1e4_tracks", |b| {
+        b.iter(|| Sweep::new(&base, black_box(&tracks_1e4)).expect("valid"))
     });
     g.bench_function("fast_100_cases", |b| {
         b.iter(|| Sweep::new(&base, black_box(&small)).expect("valid"))

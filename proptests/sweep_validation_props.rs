@@ -169,3 +169,109 @@ proptest! {
         prop_assert_eq!(fast, full, "{:?}", sets);
     }
 }
+
+/// The largest `x` in `(lo, hi)` (found by bisection, to a ratio of 1 + 1e-9) at which
+/// `accepted` still holds, with the smallest found above it where it does not: `accepted(lo)`
+/// must hold and `accepted(hi)` not. On a logarithmic scale when `log` (for `lo > 0`).
+fn edge(lo: f64, hi: f64, log: bool, accepted: impl Fn(f64) -> bool) -> (f64, f64) {
+    let (mut a, mut b) = (lo, hi);
+    while b / a > 1.0 + 1e-9 {
+        let m = if log { (a * b).sqrt() } else { 0.5 * (a + b) };
+        if accepted(m) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    (a, b)
+}
+
+/// A drawn vehicle: `(key, value)` edits of the car body's mass, the primary stiffness and,
+/// when `light`, dampings a thousandth of Table 1's (so that every pole breaks the panels).
+fn vehicle_edits(mass: f64, stiffness: f64, light: bool) -> Vec<(&'static str, f64)> {
+    let mut e = vec![
+        ("vehicle.car_body_mass", mass),
+        ("vehicle.primary_stiffness", stiffness),
+    ];
+    if light {
+        e.extend([
+            ("vehicle.primary_damping", 12.0),
+            ("vehicle.secondary_damping", 160.0),
+        ]);
+    }
+    e
+}
+
+/// `--set` arguments of `edits`, one value each, and `key` with `values`.
+fn edit_sets(edits: &[(&str, f64)], key: &str, values: &[f64]) -> Vec<String> {
+    let mut sets: Vec<String> = edits.iter().map(|(k, v)| format!("{k}={v:?}")).collect();
+    let v: Vec<String> = values.iter().map(|x| format!("{x:?}")).collect();
+    sets.push(format!("{key}={}", v.join(",")));
+    sets
+}
+
+proptest! {
+    #![proptest_config(config(24))]
+
+    /// Vehicles at the budget's limit: on a costly model (FEM, 100 m margins, about 0.75 ms a
+    /// solve) the quadrature's density at which the drawn vehicle's case stops fitting the
+    /// budget is found by bisection, and a sweep over that vehicle and a slightly heavier one
+    /// by the densities on both sides of the limit and 20 % below it is validated both ways.
+    /// Near the limit the bound that holds for any vehicle does not decide the budget, and
+    /// the fast validation must count the vehicle's own nodes; 20 % below it the bound
+    /// decides alone. The verdicts must be the same.
+    #[test]
+    fn vehicles_at_the_budgets_limit_get_the_full_verdict(
+        mass in 2.5e4..4.5e4f64, stiffness in 0.6e6..1.6e6f64, light in proptest::bool::ANY,
+    ) {
+        let base = Scenario::from_toml_str(
+            "[analysis]\nmodel = \"fem\"\nfem_margin = 100.0\nf_max_hz = 100.0\n",
+            "base.toml",
+            Path::new("."),
+        )
+        .unwrap();
+        let vehicle = vehicle_edits(mass, stiffness, light);
+        let at = |d: f64| {
+            let mut e = vehicle.clone();
+            e.push(("analysis.grid_density", d));
+            base.with_all(&e).is_ok()
+        };
+        prop_assume!(at(0.01) && !at(100.0));
+        let (lo, hi) = edge(0.01, 100.0, true, at);
+        let mut sets = edit_sets(&vehicle, "analysis.grid_density", &[0.8 * lo, lo, hi]);
+        sets[0] = format!("vehicle.car_body_mass={mass:?},{:?}", mass * 1.001);
+        let fast = verdict(Sweep::new(&base, &sets));
+        let full = verdict(Sweep::validate_full(&base, &sets));
+        prop_assert_eq!(fast, full, "{:?}", sets);
+    }
+
+    /// Vehicles at the lost-digit limit: the primary damping at which the drawn vehicle's
+    /// case starts to lose too many digits is found by bisection, and a sweep over the
+    /// dampings on both sides of it by two car-body masses and two speeds is validated both
+    /// ways. The verdicts must be the same.
+    #[test]
+    fn vehicles_at_the_lost_digit_limit_get_the_full_verdict(
+        mass in 2.5e4..4.5e4f64, stiffness in 0.6e6..1.6e6f64,
+    ) {
+        let base = Scenario::from_toml_str(
+            "[analysis]\nf_max_hz = 50.0\n",
+            "base.toml",
+            Path::new("."),
+        )
+        .unwrap();
+        let vehicle = vehicle_edits(mass, stiffness, false);
+        let at = |c: f64| {
+            let mut e = vehicle.clone();
+            e.push(("vehicle.primary_damping", c));
+            base.with_all(&e).is_ok()
+        };
+        prop_assume!(at(1e4) && !at(1e30));
+        let (lo, hi) = edge(1e4, 1e30, true, at);
+        let mut sets = edit_sets(&vehicle, "vehicle.primary_damping", &[lo, hi]);
+        sets[0] = format!("vehicle.car_body_mass={mass:?},{:?}", mass * 1.001);
+        sets.push("excitation.speed_kmh=80,200".to_string());
+        let fast = verdict(Sweep::new(&base, &sets));
+        let full = verdict(Sweep::validate_full(&base, &sets));
+        prop_assert_eq!(fast, full, "{:?}", sets);
+    }
+}

@@ -170,3 +170,93 @@ fn keys_refused_for_every_case_are_refused_at_the_first() {
         assert!(e.contains(key) && e.contains("case 0 "), "{e}");
     }
 }
+
+/// The largest `x` in `(lo, hi)` found by bisection (in the logarithm, to a ratio of
+/// 1 + 1e-9) at which `accepted` still holds, and the smallest found above it where it does
+/// not; `accepted(lo)` must hold and `accepted(hi)` not.
+fn edge(lo: f64, hi: f64, accepted: impl Fn(f64) -> bool) -> (f64, f64) {
+    assert!(accepted(lo) && !accepted(hi), "no edge in ({lo}, {hi})");
+    let (mut a, mut b) = (lo, hi);
+    while b / a > 1.0 + 1e-9 {
+        let m = (a * b).sqrt();
+        if accepted(m) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    (a, b)
+}
+
+/// A FEM track of 100 m margins (about 0.75 ms a solve), so that a density of a few tenths
+/// reaches the budget.
+const COSTLY: &str = "[analysis]\nmodel = \"fem\"\nfem_margin = 100.0\nf_max_hz = 100.0\n";
+
+/// Lightly damped vehicles (dampings a thousandth of Table 1's: every pole breaks the
+/// panels) at the budget's limit: the density at which the first case stops fitting is found
+/// by bisection, and a sweep of two car-body masses by densities half of it, at it and just
+/// above it is validated both ways. Half the limit the bound that holds for any vehicle
+/// decides; at it only the vehicle's own count does, which fits (the sweep of the two lower
+/// densities is accepted); just above it the case is refused, and both name it.
+#[test]
+fn vehicles_at_the_budgets_limit_get_the_full_verdict() {
+    let base = parse(COSTLY);
+    let light = [
+        ("vehicle.primary_damping", 12.0),
+        ("vehicle.secondary_damping", 160.0),
+        ("vehicle.car_body_mass", 3.4e4),
+    ];
+    let (lo, hi) = edge(0.01, 100.0, |d| {
+        let mut e = light.to_vec();
+        e.push(("analysis.grid_density", d));
+        base.with_all(&e).is_ok()
+    });
+    let sets = |densities: &[f64]| {
+        vec![
+            list("vehicle.primary_damping", &[12.0]),
+            list("vehicle.secondary_damping", &[160.0]),
+            list("vehicle.car_body_mass", &[3.4e4, 3.5e4]),
+            list("analysis.grid_density", densities),
+        ]
+    };
+    let heavier = [("vehicle.car_body_mass", 3.5e4)];
+    let heavier_fits = base
+        .with_all(&[
+            light[0],
+            light[1],
+            heavier[0],
+            ("analysis.grid_density", lo),
+        ])
+        .is_ok();
+    match same_verdict(&base, &sets(&[0.5 * lo, lo])) {
+        Ok(n) => assert!(heavier_fits && n == 4),
+        Err(e) => assert!(!heavier_fits && e.contains(": case 3 ("), "{e}"),
+    }
+    let e = same_verdict(&base, &sets(&[0.5 * lo, lo, hi])).unwrap_err();
+    assert!(
+        e.contains(": case 2 (") && e.contains("analysis.fem_margin"),
+        "{e}"
+    );
+}
+
+/// The cost per solve reads the vehicle's wheel distances: on a FEM track of 20 m margins a
+/// half wheelbase of 8 m instead of 1.2 m is a track 13.6 m longer (22 % more elements, a
+/// solve about 25 % dearer, more than the vehicle's pole breaks change the count of nodes),
+/// so at the density where the Table 1 vehicle just fits, a sweep of the two half wheelbases
+/// refuses the second, by its own cost per solve.
+#[test]
+fn the_cost_per_solve_is_the_wheelbases_own() {
+    let base = parse("[analysis]\nmodel = \"fem\"\nfem_margin = 20.0\nf_max_hz = 100.0\n");
+    let (lo, _) = edge(0.01, 100.0, |d| {
+        base.with_all(&[("analysis.grid_density", d)]).is_ok()
+    });
+    let sets = vec![
+        list("analysis.grid_density", &[lo]),
+        list("vehicle.half_wheelbase", &[1.2, 8.0]),
+    ];
+    let e = same_verdict(&base, &sets).unwrap_err();
+    assert!(
+        e.contains(": case 1 (") && e.contains("analysis.fem_margin"),
+        "{e}"
+    );
+}

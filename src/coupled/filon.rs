@@ -377,6 +377,11 @@ impl PanelEdges {
     }
 }
 
+/// The most breaks [`pole_breaks_hz`] gives: five for each eigenvalue with a positive
+/// imaginary part of the real `2n × 2n` state matrix, at most `n` =
+/// [`VEHICLE_DOFS`](crate::vehicle::VEHICLE_DOFS) of them.
+pub const MAX_POLE_BREAKS: usize = 5 * crate::vehicle::VEHICLE_DOFS;
+
 /// The frequencies (Hz) at which the quadrature's panels break around the lightly damped poles
 /// of `vehicle` on its contact springs over rigid rails — the poles of the rigid track's
 /// integrand itself, and the stiff-track limit of the others.

@@ -153,6 +153,24 @@ pub(crate) fn pole_breaks(vehicle: &crate::vehicle::VehicleParams) -> Result<Vec
     crate::coupled::filon::pole_breaks_hz(&crate::vehicle::Vehicle::new(vehicle)?)
 }
 
+/// The largest magnitude of a field of a vehicle whose state matrix
+/// [`state_matrix_finite`] vouches for (and the smallest of a non-zero field is its inverse).
+const FINITE_FIELD: f64 = 1e50;
+
+/// True when every entry of the state matrix whose eigenvalues give [`pole_breaks`] is finite
+/// and [`pole_breaks`] therefore fails only if LAPACK's QR iteration does not converge on a
+/// finite matrix of order 20: every field of `vehicle` zero (a damping) or of magnitude in
+/// `[1e-50, 1e50]`, so that nothing the matrix forms overflows (a stiffness or damping times a
+/// length squared over an inertia at most 1e200; the contact stiffness `3 P0^(1/3) / G` at
+/// most about 1e84, over a wheelset mass at most 1e134). A sweep's fast validation decides the
+/// budget without the eigenvalues only for such a vehicle.
+pub(crate) fn state_matrix_finite(vehicle: &crate::vehicle::VehicleParams) -> bool {
+    vehicle
+        .fields()
+        .iter()
+        .all(|&(_, x)| x == 0.0 || (1.0 / FINITE_FIELD..=FINITE_FIELD).contains(&x.abs()))
+}
+
 /// The cost of one solve of a run ([`Scenario::solve_cost`]): the part of [`Work`] that depends
 /// on the model (vehicle, track, wheel offset, track model) and not on the speed or the band.
 #[derive(Debug, Clone, PartialEq)]
@@ -248,12 +266,46 @@ impl Scenario {
         edges: &PanelEdges,
         wavenumbers: &[f64],
     ) -> Result<usize> {
+        let panels = self.panels_counted(edges, wavenumbers)?;
+        Ok(crate::coupled::filon::initial_nodes(panels))
+    }
+
+    /// An upper bound on [`quadrature_solves`](Self::quadrature_solves) whatever the vehicle:
+    /// `bare` the [`quadrature_edges`](Self::quadrature_edges) with no pole breaks, and every
+    /// one of the at most [`MAX_POLE_BREAKS`](crate::coupled::filon::MAX_POLE_BREAKS) breaks
+    /// counted as two more panels.
+    ///
+    /// Why two: a break adds nothing outside the bands' span or at a point already there, and
+    /// `k ≥ 1` breaks inside a piece of `ln`-width `L` between neighbouring points turn its
+    /// `max(1, ⌈L/w⌉)` panels into `k + 1` pieces of widths `L_i`, `Σ max(1, ⌈L_i/w⌉) ≤
+    /// Σ L_i/w + k + 1 ≤ ⌈L/w⌉ + k + 1` (the pieces not split are counted by the same
+    /// arithmetic, bit for bit). Rounding: each computed `L_i` is within about 3e-16 (1 + L_i)
+    /// of its value, so `Σ L_i` exceeds `L` by less than 1e-11 for at most 51 pieces and `L`
+    /// below 700 (the widest ratio of positive doubles), under a millionth of the narrowest
+    /// panel (`w` at least 8e-5): the sum of integers stays at most `⌈L/w⌉ + k + 1 ≤ ⌈L/w⌉ +
+    /// 2k`.
+    ///
+    /// # Errors
+    /// As [`PanelEdges::count`].
+    pub(crate) fn quadrature_solves_bound(
+        &self,
+        bare: &PanelEdges,
+        wavenumbers: &[f64],
+    ) -> Result<usize> {
+        let panels = self.panels_counted(bare, wavenumbers)?;
+        Ok(crate::coupled::filon::initial_nodes(
+            panels + 2 * crate::coupled::filon::MAX_POLE_BREAKS,
+        ))
+    }
+
+    /// The initial panels on `edges` with the spectrum's jumps at the speed (`wavenumbers`
+    /// ascending, rad/m) and `grid_density`.
+    fn panels_counted(&self, edges: &PanelEdges, wavenumbers: &[f64]) -> Result<usize> {
         let speed = self.speed;
         let breaks = wavenumbers
             .iter()
             .map(|&om| crate::stats::breakpoint_hz(om, speed));
-        let panels = edges.count(breaks, self.analysis.grid_density)?;
-        Ok(crate::coupled::filon::initial_nodes(panels))
+        edges.count(breaks, self.analysis.grid_density)
     }
 
     /// The estimated cost of one solve: a function of `pattern`, `track`, `vehicle`,
@@ -800,6 +852,51 @@ mod tests {
     use proptest::prelude::*;
     use proptest::test_runner::RngSeed;
 
+    /// Every key of `[vehicle]` (as serde writes the section) is a field `field_mut` and
+    /// `fields` name, the same field: each set alone changes that key's value alone.
+    #[test]
+    fn every_vehicle_key_is_its_field() {
+        let d = crate::vehicle::VehicleParams::default();
+        let keys = toml::Table::try_from(d).unwrap();
+        assert_eq!(keys.len(), d.fields().len());
+        for (key, value) in &keys {
+            let mut p = d;
+            *p.field_mut(key).unwrap() = 123.5;
+            let t = toml::Table::try_from(p).unwrap();
+            for (k, v) in &t {
+                let want = if k == key {
+                    &toml::Value::Float(123.5)
+                } else {
+                    &keys[k]
+                };
+                assert_eq!(v, want, "{key}: {k}");
+            }
+            let named = d.fields().iter().find(|f| f.0 == key).map(|f| f.1);
+            assert_eq!(named.map(toml::Value::Float).as_ref(), Some(value), "{key}");
+        }
+        let mut p = d;
+        assert!(p.field_mut("wheel_count").is_none());
+    }
+
+    /// The state matrix is vouched for with every field zero or within [1e-50, 1e50].
+    #[test]
+    fn state_matrix_finite_at_its_limits() {
+        let d = crate::vehicle::VehicleParams::default();
+        let with = |f: fn(&mut crate::vehicle::VehicleParams) -> &mut f64, x: f64| {
+            let mut p = d;
+            *f(&mut p) = x;
+            super::state_matrix_finite(&p)
+        };
+        assert!(super::state_matrix_finite(&d));
+        assert!(with(|p| &mut p.primary_damping, 0.0));
+        assert!(with(|p| &mut p.car_body_mass, 1e50));
+        assert!(with(|p| &mut p.gravity, 1e-50));
+        assert!(!with(|p| &mut p.car_body_mass, 1.0000001e50));
+        assert!(!with(|p| &mut p.contact_constant, 0.9999999e-50));
+        assert!(!with(|p| &mut p.half_wheelbase, f64::INFINITY));
+        assert!(!with(|p| &mut p.secondary_damping, f64::NAN));
+    }
+
     /// Table 1 with its masses, inertias, stiffnesses and dampings scaled by `f`.
     fn vehicle(f: [f64; 9]) -> crate::vehicle::VehicleParams {
         let p = crate::vehicle::VehicleParams::default();
@@ -894,6 +991,34 @@ mod tests {
             let edges = s.quadrature_edges(&poles).unwrap();
             let counted = s.quadrature_solves_counted(&edges, &wavenumbers).unwrap();
             prop_assert_eq!(counted, built);
+        }
+
+        /// The bound a sweep's fast validation decides the budget by, with no vehicle, is at
+        /// least the count with the vehicle's pole breaks, and those breaks are at most
+        /// `MAX_POLE_BREAKS` (on the drawn vehicles, lightly damped half the time: dampings
+        /// down to a thousandth of Table 1's, so that most poles break the panels).
+        #[test]
+        fn the_bound_without_a_vehicle_is_at_least_the_count_with_it(
+            s in scenario(), light in proptest::bool::ANY,
+        ) {
+            let mut s = s;
+            if light {
+                s.vehicle.primary_damping *= 1e-3;
+                s.vehicle.secondary_damping *= 1e-3;
+            }
+            let poles = s.pole_breaks().unwrap();
+            prop_assert!(poles.len() <= crate::coupled::filon::MAX_POLE_BREAKS);
+            let mut wavenumbers = s.spectrum.as_dyn().breakpoints();
+            wavenumbers.sort_by(f64::total_cmp);
+            let with = s.quadrature_edges(&poles).unwrap();
+            let counted = s.quadrature_solves_counted(&with, &wavenumbers).unwrap();
+            let bare = s.quadrature_edges(&[]).unwrap();
+            let bound = s.quadrature_solves_bound(&bare, &wavenumbers).unwrap();
+            prop_assert!(counted <= bound, "{} > {}", counted, bound);
+            // and not far above: 4 nodes a panel, 2 panels a break, a few chunks' first
+            // nodes, and a few panels that rounding may take off the bare count
+            let slack = 8 * crate::coupled::filon::MAX_POLE_BREAKS + 8;
+            prop_assert!(bound <= counted + slack, "{} > {} + {}", bound, counted, slack);
         }
     }
 }

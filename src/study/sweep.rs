@@ -1053,6 +1053,55 @@ struct FastAxis {
     /// Each value as the case's table takes it ([`Scenario::edit_value`]); `None` for a
     /// value the edit itself refuses (not a whole number for an integer key).
     values: Vec<Option<toml::Value>>,
+    /// For a `[vehicle]` axis, each value as the section reads it ([`vehicle_fields`]),
+    /// `None` for one it refuses; empty for other axes.
+    field: Vec<Option<f64>>,
+}
+
+/// The values of the `[vehicle]` axis `axis` as the full path's section reads them: each
+/// written alone into the base's table and read by the same serde path
+/// ([`read_section`](super::scenario::read_section)), `None` for a value it refuses (as it
+/// refuses every table holding it: each key is read alone first). `None` in all when a read
+/// differs from the base's vehicle (`base`) in more than the axis's field: then the fields
+/// cannot be written one by one ([`vehicle_of`]) and the sweep is validated in full.
+fn vehicle_fields(
+    base: &crate::vehicle::VehicleParams,
+    table: &toml::Table,
+    axis: &FastAxis,
+) -> Option<Vec<Option<f64>>> {
+    use crate::vehicle::VehicleParams;
+    let one = |v: &toml::Value| -> Option<Option<f64>> {
+        let mut t = table.clone();
+        t.insert(axis.name.clone(), v.clone());
+        let Ok(mut read) = super::scenario::read_section::<VehicleParams>(&t, &[]) else {
+            return Some(None);
+        };
+        let x = *read.field_mut(&axis.name)?;
+        let mut set = *base;
+        *set.field_mut(&axis.name)? = x;
+        (set == read).then_some(Some(x))
+    };
+    axis.values
+        .iter()
+        .map(|v| v.as_ref().map_or(Some(None), one))
+        .collect()
+}
+
+/// The case's vehicle: the base's (`base`, read by the full path's serde) with each
+/// `[vehicle]` axis's value at `at` written into its field, as the section reads a table whose
+/// every key is one field ([`vehicle_fields`]); `None` when a value is refused.
+fn vehicle_of(
+    axes: &[FastAxis],
+    base: &crate::vehicle::VehicleParams,
+    at: &[usize],
+) -> Option<crate::vehicle::VehicleParams> {
+    let mut p = *base;
+    for (a, &i) in axes.iter().zip(at) {
+        if a.writes == Writes::Vehicle {
+            *p.field_mut(&a.name)? = a.field[i]?;
+        }
+    }
+    Some(p)
 }
 
 /// Verdicts cached by the values of some axes: one slot per combination of their indices (a
@@ -1152,12 +1201,16 @@ fn section_of(axes: &[FastAxis], table: &toml::Table, class: Writes, at: &[usize
     t
 }
 
-/// A case's vehicle: `[vehicle]` read and validated, and its pole breaks (`None` when the
-/// budget's [`crate::vehicle::Vehicle::new`] or eigenvalues refuse it).
+/// A case's vehicle: `[vehicle]` read and validated, and its pole breaks, computed only when
+/// the budget needs them (`None` when the budget's [`crate::vehicle::Vehicle::new`] or
+/// eigenvalues refuse it).
 #[derive(Debug, Clone)]
 struct VehicleEntry {
     params: crate::vehicle::VehicleParams,
-    poles: Option<Vec<f64>>,
+    /// [`super::budget::state_matrix_finite`]: the pole breaks cannot fail but by LAPACK's
+    /// iteration not converging.
+    finite: bool,
+    poles: std::cell::OnceCell<Option<Vec<f64>>>,
 }
 
 /// A case's track: `[track]` read and validated, its pattern (the base's) built on it.
@@ -1190,8 +1243,9 @@ struct TrackEntry {
 struct FastCheck {
     /// The base as a case with no edit reads it; each case's values are written over it.
     work: Scenario,
-    /// The base's `[vehicle]` and `[track]` tables, every key explicit.
-    vehicle_table: toml::Table,
+    /// The base's `[vehicle]` as the full path reads it.
+    vehicle: crate::vehicle::VehicleParams,
+    /// The base's `[track]` table, every key explicit.
     track_table: toml::Table,
     axes: Vec<FastAxis>,
     /// The pattern's length on the current case's track, m (with a pattern).
@@ -1204,10 +1258,20 @@ struct FastCheck {
     /// Keyed by the `[track]` axes (but `first_wheel_offset`): the section is read from the
     /// base's table and those values, the pattern is the base's built on that track.
     tracks: Cache<Option<TrackEntry>>,
-    /// µs per solve, keyed by the vehicle, track, offset and margin axes:
-    /// [`Scenario::solve_cost`] reads `pattern` (the base's), `track`, `vehicle`,
-    /// `first_wheel_offset` and `analysis.model` (the base's kind, its margin an axis's).
+    /// µs per solve, keyed by the track, offset and margin axes, and the vehicle's when one
+    /// writes `half_bogie_spacing` or `half_wheelbase`: [`Scenario::solve_cost`] reads
+    /// `pattern` (the base's), `track`, `first_wheel_offset`, `analysis.model` (the base's
+    /// kind, its margin an axis's) and, of a vehicle that passed `validate` (every case that
+    /// reaches the budget), its wheel distances alone (the model's wheel positions; the rest
+    /// of the vehicle no rule of [`crate::coupled::CoupledModel::new`] reads).
     costs: Cache<Option<f64>>,
+    /// An upper bound on the nodes of the quadrature's initial panels whatever the vehicle
+    /// ([`Scenario::quadrature_solves_bound`]), keyed by the band, speed and density axes:
+    /// when the budget holds with it (for a vehicle whose pole breaks cannot fail), the
+    /// exact count, and the vehicle's eigenvalues, are not needed.
+    bounds: Cache<Option<usize>>,
+    /// The panels' edges with no pole breaks, keyed by the band axes.
+    bare_edges: BoundedCache<Option<crate::coupled::filon::PanelEdges>>,
     /// Nodes of the quadrature's initial panels, keyed by the vehicle, band, speed and density
     /// axes: [`Scenario::quadrature_solves`] reads the pole breaks (the vehicle's), the speed,
     /// `f_min_hz`, `f_max_hz`, `grid_density`, and the base's `bands` and spectrum. Counted
@@ -1268,21 +1332,38 @@ impl FastCheck {
                 name: name.to_string(),
                 writes,
                 values,
+                field: Vec::new(),
             });
         }
+        let vehicle_table = section("vehicle")?;
+        for a in axes.iter_mut().filter(|a| a.writes == Writes::Vehicle) {
+            a.field = vehicle_fields(&work.vehicle, &vehicle_table, a)?;
+        }
         use Writes::*;
+        // the cost per solve reads the vehicle's wheel distances alone
+        let geometry = axes.iter().any(|a| {
+            a.writes == Vehicle
+                && matches!(a.name.as_str(), "half_bogie_spacing" | "half_wheelbase")
+        });
+        let cost_reads: &[Writes] = if geometry {
+            &[Vehicle, Track, Offset, Margin]
+        } else {
+            &[Track, Offset, Margin]
+        };
         let mut wavenumbers = work.spectrum.as_dyn().breakpoints();
         wavenumbers.sort_by(f64::total_cmp);
         Some(Self {
             wavenumbers,
+            vehicle: work.vehicle,
             work,
-            vehicle_table: section("vehicle")?,
             track_table: section("track")?,
             all_refused,
             pattern_length: None,
             vehicles: Cache::new(&axes, &[Vehicle]),
             tracks: Cache::new(&axes, &[Track]),
-            costs: Cache::new(&axes, &[Vehicle, Track, Offset, Margin]),
+            costs: Cache::new(&axes, cost_reads),
+            bounds: Cache::new(&axes, &[Band, Speed, Density]),
+            bare_edges: BoundedCache::new(&axes, &[Band]),
             quadrature: Cache::new(&axes, &[Vehicle, Band, Speed, Density]),
             edges: BoundedCache::new(&axes, &[Vehicle, Band]),
             vehicle_digits: Cache::new(&axes, &[Vehicle, Band]),
@@ -1311,13 +1392,15 @@ impl FastCheck {
     /// `[vehicle]` and `[track]` as the full path reads them, written into `work`.
     fn sections(&mut self, at: &[usize]) -> bool {
         use crate::study::scenario::read_section;
-        let (axes, vehicle_table) = (&self.axes, &self.vehicle_table);
+        let (axes, base) = (&self.axes, &self.vehicle);
         let vehicle = self.vehicles.get(at, || {
-            let vt = section_of(axes, vehicle_table, Writes::Vehicle, at);
-            let params: crate::vehicle::VehicleParams = read_section(&vt, &[]).ok()?;
+            let params = vehicle_of(axes, base, at)?;
             params.validate().ok()?;
-            let poles = super::budget::pole_breaks(&params).ok();
-            Some(VehicleEntry { params, poles })
+            Some(VehicleEntry {
+                params,
+                finite: super::budget::state_matrix_finite(&params),
+                poles: std::cell::OnceCell::new(),
+            })
         });
         let Some(v) = vehicle else { return false };
         self.work.vehicle = v.params;
@@ -1401,28 +1484,51 @@ impl FastCheck {
             && rules::pattern_model(w.pattern.is_some(), a.model).is_ok()
     }
 
-    /// [`Scenario::check_budget`] from the cached cost per solve and count of quadrature nodes.
+    /// [`Scenario::check_budget`] from the cached cost per solve and count of quadrature
+    /// nodes: first with the bound that holds for any vehicle ([`FastCheck::bound`]), which
+    /// decides a case within the budget without the vehicle's eigenvalues; the vehicle's
+    /// exact count only when the bound cannot (near the budget, or a vehicle whose pole
+    /// breaks might fail).
     fn budget(&mut self, at: &[usize]) -> bool {
-        use super::budget::{refinement_solves, run_seconds, WORK_BUDGET_S};
+        use super::budget::{pole_breaks, refinement_solves, run_seconds, WORK_BUDGET_S};
+        let work = &self.work;
+        let Some(us) = *self
+            .costs
+            .get(at, || work.solve_cost().ok().map(|c| c.us_per_solve))
+        else {
+            return false;
+        };
+        let points = self.work.analysis.points;
+        // run_seconds grows with the count: within the budget at the bound, within at the count
+        let fits = |q: usize| run_seconds(points, q, refinement_solves(q), us) <= WORK_BUDGET_S;
+        let bound = self.bound(at);
         let (work, wavenumbers, edges) = (&self.work, &self.wavenumbers, &mut self.edges);
         let Some(v) = self.vehicles.get(at, || None) else {
             return false;
         };
-        let Some(poles) = &v.poles else { return false };
+        if v.finite && bound.is_some_and(fits) {
+            return true;
+        }
+        let Some(poles) = v.poles.get_or_init(|| pole_breaks(&v.params).ok()) else {
+            return false;
+        };
         let quadrature = *self.quadrature.get(at, || {
             let edges = edges.get(at, || work.quadrature_edges(poles).ok());
             work.quadrature_solves_counted(edges.as_ref()?, wavenumbers)
                 .ok()
         });
-        let us = *self
-            .costs
-            .get(at, || work.solve_cost().ok().map(|c| c.us_per_solve));
-        match (quadrature, us) {
-            (Some(q), Some(us)) => {
-                run_seconds(work.analysis.points, q, refinement_solves(q), us) <= WORK_BUDGET_S
-            }
-            _ => false,
-        }
+        quadrature.is_some_and(fits)
+    }
+
+    /// [`Scenario::quadrature_solves_bound`] of the case at `at` (`None` when the count
+    /// itself is refused: then so is the exact one, which is left to decide).
+    fn bound(&mut self, at: &[usize]) -> Option<usize> {
+        let (work, wavenumbers, bare) = (&self.work, &self.wavenumbers, &mut self.bare_edges);
+        *self.bounds.get(at, || {
+            let edges = bare.get(at, || work.quadrature_edges(&[]).ok());
+            work.quadrature_solves_bound(edges.as_ref()?, wavenumbers)
+                .ok()
+        })
     }
 
     /// [`Scenario::refuse_lost_digits`] (for c64, as a case is read) from its cached parts.

@@ -172,6 +172,46 @@ impl Default for VehicleParams {
 }
 
 impl VehicleParams {
+    /// The field named `name` (its key in a scenario's `[vehicle]` section), or `None` for
+    /// no such field: what a sweep's fast validation writes an axis's value into.
+    pub(crate) fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
+        Some(match name {
+            "car_body_mass" => &mut self.car_body_mass,
+            "car_body_pitch_inertia" => &mut self.car_body_pitch_inertia,
+            "bogie_mass" => &mut self.bogie_mass,
+            "bogie_pitch_inertia" => &mut self.bogie_pitch_inertia,
+            "wheelset_mass" => &mut self.wheelset_mass,
+            "secondary_stiffness" => &mut self.secondary_stiffness,
+            "secondary_damping" => &mut self.secondary_damping,
+            "primary_stiffness" => &mut self.primary_stiffness,
+            "primary_damping" => &mut self.primary_damping,
+            "half_bogie_spacing" => &mut self.half_bogie_spacing,
+            "half_wheelbase" => &mut self.half_wheelbase,
+            "contact_constant" => &mut self.contact_constant,
+            "gravity" => &mut self.gravity,
+            _ => return None,
+        })
+    }
+
+    /// The fields, each with its key (as [`field_mut`](Self::field_mut) names them).
+    pub(crate) fn fields(&self) -> [(&'static str, f64); 13] {
+        [
+            ("car_body_mass", self.car_body_mass),
+            ("car_body_pitch_inertia", self.car_body_pitch_inertia),
+            ("bogie_mass", self.bogie_mass),
+            ("bogie_pitch_inertia", self.bogie_pitch_inertia),
+            ("wheelset_mass", self.wheelset_mass),
+            ("secondary_stiffness", self.secondary_stiffness),
+            ("secondary_damping", self.secondary_damping),
+            ("primary_stiffness", self.primary_stiffness),
+            ("primary_damping", self.primary_damping),
+            ("half_bogie_spacing", self.half_bogie_spacing),
+            ("half_wheelbase", self.half_wheelbase),
+            ("contact_constant", self.contact_constant),
+            ("gravity", self.gravity),
+        ]
+    }
+
     /// Checks every parameter.
     ///
     /// # Errors
