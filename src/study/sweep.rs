@@ -7,33 +7,43 @@
 //! **Validation.** Every case is validated when the sweep is built, before anything is
 //! computed, and the first refused is named: its index and axis values, the `--set` argument
 //! of the key to blame (or the base file), the key, the value and the rule. [`Sweep::new`]
-//! does it fast: the base is read once, each case's values are written into its fields and the
-//! rules that read them applied again, and the costly parts (the `[vehicle]` and `[track]`
-//! sections, the budget's cost per solve, which builds the model, and count of quadrature
-//! nodes, the lost-digit checks) are computed once per distinct combination of the axes they
-//! read (see `FastCheck`); the first case it refuses is then validated in full, which gives
-//! the error. [`Sweep::validate_full`] builds every case in full (0.3–0.6 ms each), the oracle:
-//! both give the same verdict (`proptests/sweep_validation_props.rs`). The count of
-//! quadrature nodes of the budget is counted per case without building the panels
-//! ([`crate::coupled::filon::PanelEdges`]: the edges that do not depend on the speed or the
-//! density — the band's and the vehicle's pole breaks — made once per vehicle and band, the
-//! spectrum's jumps at the case's speed added; the number the quadrature builds,
-//! `proptests/quadrature_count_props.rs`).
+//! does it fast: the base is read once, each case's values are written into its fields (a
+//! `[vehicle]` value into its field, each value read once by the section's own serde path)
+//! and the rules that read them applied again, and the costly parts (the `[track]` section,
+//! the budget's cost per solve, which builds the model, and count of quadrature nodes, the
+//! lost-digit checks) are computed once per distinct combination of the axes they read (see
+//! `FastCheck`); the first case it refuses is then validated in full, which gives the error.
+//! [`Sweep::validate_full`] builds every case in full (0.3–0.6 ms each), the oracle: both give
+//! the same verdict (`proptests/sweep_validation_props.rs`, on random sweeps and on vehicles
+//! drawn at the budget's limit and at the lost-digit limit). The budget is first decided with
+//! a count of quadrature nodes that holds for any vehicle
+//! (`Scenario::quadrature_solves_bound`: no pole breaks, and two more panels for each of the
+//! at most [`MAX_POLE_BREAKS`](crate::coupled::filon::MAX_POLE_BREAKS) any vehicle adds),
+//! without the vehicle's eigenvalues; only a case that bound does not fit (a case near the
+//! budget, or a vehicle with a field beyond 1e±50) gets its vehicle's own count, from its pole
+//! breaks (the eigenvalues of its 20×20 state matrix). Both are counted per case without
+//! building the panels ([`crate::coupled::filon::PanelEdges`]: the edges that do not depend on
+//! the speed or the density — the band's, and for the exact count the vehicle's pole breaks —
+//! made once per band or vehicle and band, the spectrum's jumps at the case's speed added; the
+//! number the quadrature builds, `proptests/quadrature_count_props.rs`).
 //!
 //! Measured by `benches/sweep_validation.rs` (criterion, one core of a 2-core machine shared
-//! with two or three builds, 2026-12-20; two runs, under different loads): a grid of 1e5 cases
-//! over 80 models in 24–49 ms; 1e5 cases each with its own count of quadrature nodes
-//! (speed × band × density × vehicle) in 82–179 ms (1.43 s when each count built its panels).
-//! What remains per distinct value is what the verdict needs of that value alone, which no
-//! other case shares: each distinct vehicle its pole breaks (the eigenvalues of its 20×20 state
-//! matrix), its lost-digit scan and its model's build, 0.34–0.72 ms
-//! (`fast_1e4_cases_1e3_vehicles`: 1e3 vehicles × 10 speeds in 0.34–0.72 s), so a grid of 1e5
-//! distinct vehicles takes 35–70 s; each distinct band (`f_min_hz`, `f_max_hz`) its lost-digit
-//! scans, about 0.14 ms (`fast_1e4_cases_1e3_bands`: 137 ms); each distinct track its model's
-//! build and lost-digit scan, about 0.13 ms (`fast_1e4_cases_1e3_tracks`: 129 ms); each
-//! distinct wheel offset its model's build, about 0.05 ms (`fast_1e4_cases_1e3_offsets`:
-//! 49 ms). A grid of 1e5 cases whose every case has its own band or track therefore takes
-//! about 14 s, its own offset about 5 s.
+//! with other builds, 2026-12-20, one run at a load average of about 5): a grid of 1e5 cases
+//! over 80 models in 26–30 ms; 1e5 cases each with its own count of quadrature nodes (speed ×
+//! band × density × vehicle) in 27–33 ms (1.43 s when each count built its panels); 1e5 cases
+//! each with its own vehicle (`fast_1e5_cases_1e5_vehicles`) in 3.7–4.1 s (207 s, one
+//! iteration at a load of about 11, about 30 s of CPU, when each vehicle was read by serde and
+//! had its eigenvalues and its model's build). What remains per distinct value is what the
+//! verdict needs of that value alone, which no other case shares: each distinct vehicle its
+//! lost-digit scan, about 0.04 ms (81 % of that benchmark's samples are in
+//! [`crate::coupled::digits::vehicle_condition`]: seven 10×10 complex LU solves); each
+//! distinct band (`f_min_hz`, `f_max_hz`) its lost-digit scans, about 0.06 ms
+//! (`fast_1e4_cases_1e3_bands`: 56–69 ms); each distinct track its model's build and
+//! lost-digit scan, about 0.05 ms (`fast_1e4_cases_1e3_tracks`: 48–70 ms;
+//! `fast_1e5_cases_1e4_tracks`: 0.43–0.65 s); each distinct wheel offset its model's build,
+//! about 0.03 ms (`fast_1e4_cases_1e3_offsets`: 27–41 ms). A grid of 1e5 cases whose every
+//! case has its own vehicle, band or track therefore takes about 4–6 s, its own offset about
+//! 3 s.
 //!
 //! Rows stream out in case order ([`Sweep::stream`]); a sweep splits into disjoint contiguous
 //! parts ([`Sweep::shard`]) whose tables, concatenated in order, are the whole sweep's; and
