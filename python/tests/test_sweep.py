@@ -92,15 +92,21 @@ def test_the_gil_measure_sees_a_held_gil():
 
 
 def test_ctrl_c_stops_a_sweep():
+    # Ctrl-C from another thread while the crate computes (the GIL released, no Python code
+    # between cases: no progress callback), timed by a case of a long sweep: 20 cases measure
+    # it (a one-case sweep costs more than a case of a long one, and timing by it raced: the
+    # whole sweep could end before the signal). The signal comes after about 5 cases of 200;
+    # the sweep must stop at its next check (one case when serial), long before its end.
     base = railvib.Scenario.paper()
-    case = _one_case_seconds(base)
-    speeds = list(np.linspace(60.0, 200.0, 30))
-    timer = threading.Timer(case, _thread.interrupt_main)
+    t0 = time.perf_counter()
+    railvib.sweep(base, {"excitation.speed_kmh": list(np.linspace(60.0, 200.0, 20))}, parallel=False)
+    case = (time.perf_counter() - t0) / 20
+    speeds = list(np.linspace(60.0, 200.0, 200))
+    timer = threading.Timer(5 * case, _thread.interrupt_main)
     t0 = time.perf_counter()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
         railvib.sweep(base, {"excitation.speed_kmh": speeds}, parallel=False)
     elapsed = time.perf_counter() - t0
     timer.cancel()
-    # stopped within a block (one case when serial) of the signal, not after 30 cases
-    assert elapsed < case * 10, (elapsed, case)
+    assert elapsed < 50 * case, (elapsed, case)
