@@ -174,6 +174,7 @@ impl Default for VehicleParams {
 impl VehicleParams {
     /// The field named `name` (its key in a scenario's `[vehicle]` section), or `None` for
     /// no such field: what a sweep's fast validation writes an axis's value into.
+    #[cfg(feature = "study")]
     pub(crate) fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
         Some(match name {
             "car_body_mass" => &mut self.car_body_mass,
@@ -194,6 +195,7 @@ impl VehicleParams {
     }
 
     /// The fields, each with its key (as [`field_mut`](Self::field_mut) names them).
+    #[cfg(feature = "study")]
     pub(crate) fn fields(&self) -> [(&'static str, f64); 13] {
         [
             ("car_body_mass", self.car_body_mass),
