@@ -102,7 +102,7 @@ class RunResult:
     psd_units_per_hz: Dict[str, str]
     sigma: Dict[str, float]
     sigma_error: Dict[str, float]
-    band_sigma: List[Dict[str, float]]
+    band_sigma: List[Dict[str, Any]]
     indices: Dict[str, Any]
     warnings: List[str]
     plan: str

@@ -300,13 +300,26 @@ impl RunResult {
             sigma_error.set_item(sigma_key(name), *e)?;
         }
         let bands = PyList::empty(py);
-        for (&(lo, hi), s) in r.scenario.analysis.bands.iter().zip(&r.integrals.bands) {
+        for ((&(lo, hi), s), e) in r
+            .scenario
+            .analysis
+            .bands
+            .iter()
+            .zip(&r.integrals.bands)
+            .zip(&r.integrals.bands_error)
+        {
             let b = PyDict::new(py);
             b.set_item("f_lo_hz", lo)?;
             b.set_item("f_hi_hz", hi)?;
             b.set_item("car_body_acceleration_m_s2", s[0])?;
             b.set_item("bogie1_acceleration_m_s2", s[1])?;
             b.set_item("wheel1_force_n", s[2])?;
+            // the estimated error of each, as summary.json's `bands[].error`
+            let err = PyDict::new(py);
+            err.set_item("car_body_acceleration_m_s2", e[0])?;
+            err.set_item("bogie1_acceleration_m_s2", e[1])?;
+            err.set_item("wheel1_force_n", e[2])?;
+            b.set_item("error", err)?;
             bands.append(b)?;
         }
         let summary = from_json(py, &r.summary_json())?;

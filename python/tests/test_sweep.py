@@ -1,6 +1,7 @@
 """Sweeps: the crate's rows, the GIL released while they run, Ctrl-C and progress."""
 
 import _thread
+import signal
 import threading
 import time
 
@@ -105,8 +106,15 @@ def test_ctrl_c_stops_a_sweep():
     timer = threading.Timer(5 * case, _thread.interrupt_main)
     t0 = time.perf_counter()
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        railvib.sweep(base, {"excitation.speed_kmh": speeds}, parallel=False)
+    # Python's own SIGINT handler, whatever the test process inherited: a process started in
+    # the background by a shell without job control has SIGINT ignored, and interrupt_main
+    # then does nothing (that, not a race, failed CI runs of this test)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            railvib.sweep(base, {"excitation.speed_kmh": speeds}, parallel=False)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     elapsed = time.perf_counter() - t0
     timer.cancel()
     assert elapsed < 50 * case, (elapsed, case)
