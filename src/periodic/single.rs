@@ -268,13 +268,7 @@ pub(super) fn waves_in_double<A: Field>(cond64: Condensed<c64>) -> Result<Waves<
 
 /// Exact promotion of a condensed cell to `c64`.
 pub(super) fn promote_condensed<A: Field>(cond: &Condensed<A>) -> Condensed<c64> {
-    Condensed {
-        omega: cond.omega,
-        n: cond.n,
-        kff: promote(&cond.kff),
-        dfi: promote(&cond.dfi),
-        dii_inv: promote(&cond.dii_inv),
-    }
+    map_condensed(cond, promote)
 }
 
 /// A double-precision wave split rounded to the scalar type.
@@ -322,12 +316,20 @@ pub(super) fn solve_by_reduction<A: Field>(
 
 /// The condensed cell rounded to the scalar type.
 fn demote_condensed<A: Field>(cond64: &Condensed<c64>) -> Condensed<A> {
+    map_condensed(cond64, demote)
+}
+
+/// A condensed cell with `f` applied to each of its matrices.
+fn map_condensed<A: Field, B: Field>(
+    cond: &Condensed<A>,
+    f: impl Fn(&Array2<A>) -> Array2<B>,
+) -> Condensed<B> {
     Condensed {
-        omega: cond64.omega,
-        n: cond64.n,
-        kff: demote(&cond64.kff),
-        dfi: demote(&cond64.dfi),
-        dii_inv: demote(&cond64.dii_inv),
+        omega: cond.omega,
+        n: cond.n,
+        kff: f(&cond.kff),
+        dfi: f(&cond.dfi),
+        dii_inv: f(&cond.dii_inv),
     }
 }
 
