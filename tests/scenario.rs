@@ -142,6 +142,61 @@ fn errors_name_file_key_and_line() {
     }
 }
 
+/// A key written as a dotted key, inside an inline table or in an array of tables is named,
+/// with its line, as one under a `[section]` header is (the lines come from the parser's spans:
+/// a line-by-line search for `key =` under a header found none of these).
+#[test]
+fn keys_written_any_way_are_named_with_their_line() {
+    let cases = [
+        // a value refused after reading, dotted at the top level
+        ("vehicle.car_body_mass = -1.0\n", "vehicle.car_body_mass", 1),
+        ("\n\nanalysis.model = \"x\"\n", "analysis.model", 3),
+        // in an inline table
+        (
+            "track = { railpad_stiffness = -1.0 }\n",
+            "track.railpad_stiffness",
+            1,
+        ),
+        // a type error inside an inline table names the key, not the table
+        (
+            "excitation = { speed_kmh = \"fast\" }\n",
+            "excitation.speed_kmh",
+            1,
+        ),
+        // an unknown key in an inline table
+        (
+            "[analysis]\nf_min_hz = 1.0\n[track]\npattern = 2\nballast = { mass = 3 }\n",
+            "track.ballast",
+            5,
+        ),
+        // a pattern's sleeper, inline and in an array of tables
+        (
+            "[track]\npattern = { spans = 2, sleepers = [{ span = 3 }] }\n",
+            "track.pattern.sleepers",
+            2,
+        ),
+        (
+            "[track.pattern]\nspans = 2\n\n[[track.pattern.sleepers]]\nspan = 3\n",
+            "track.pattern.sleepers",
+            4,
+        ),
+    ];
+    for (text, key, line) in cases {
+        match parse(text) {
+            Err(Error::Scenario {
+                key: k,
+                line: l,
+                reason,
+                ..
+            }) => {
+                assert_eq!(k, key, "{text:?}: {reason}");
+                assert_eq!(l, Some(line), "{text:?}: {reason}");
+            }
+            other => panic!("{text:?}: {other:?}"),
+        }
+    }
+}
+
 #[test]
 fn spectra_models_and_tables() {
     assert_eq!(

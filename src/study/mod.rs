@@ -6,6 +6,7 @@
 pub mod budget;
 pub mod keys;
 pub(crate) mod output;
+pub(crate) mod places;
 #[cfg(feature = "plot")]
 pub(crate) mod plot;
 pub mod profile;

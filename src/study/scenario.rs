@@ -328,26 +328,6 @@ fn plain_types(reason: &str) -> String {
     s
 }
 
-/// The 1-based line of `key = …` in `[section]` of `text`, if it is there.
-fn find_line(text: &str, section: &str, key: &str) -> Option<usize> {
-    let mut in_section = section.is_empty();
-    for (i, line) in text.lines().enumerate() {
-        let t = line.trim();
-        if t.starts_with('[') {
-            in_section = t.trim_matches(|c| c == '[' || c == ']').trim() == section;
-            continue;
-        }
-        if in_section {
-            if let Some((k, _)) = t.split_once('=') {
-                if k.trim() == key {
-                    return Some(i + 1);
-                }
-            }
-        }
-    }
-    None
-}
-
 impl Scenario {
     /// The paper's scenario (every key at its default).
     pub fn paper() -> Self {
@@ -378,45 +358,14 @@ impl Scenario {
     pub fn from_toml_str(text: &str, source: &str, base_dir: &Path) -> Result<Self> {
         // First pass on the text, for parser messages with lines and unknown keys.
         if let Err(e) = toml::from_str::<ScenarioFile>(text) {
+            // where the parser points, and the innermost key written there (however it was
+            // written: under a header, dotted, in an inline table or an array of tables)
+            let places = super::places::KeyPlaces::of(text);
             let start = e.span().map(|s| s.start.min(text.len()));
-            let line = start.map(|st| text[..st].matches('\n').count() + 1);
-            // the key: that of the `key = value` line the error points into, else the span's text
-            let name = e
-                .span()
-                .map(|s| {
-                    let st = s.start.min(text.len());
-                    let line_text = text[text[..st].rfind('\n').map_or(0, |i| i + 1)..]
-                        .lines()
-                        .next()
-                        .unwrap_or("");
-                    match line_text.split_once('=') {
-                        Some((k, _)) if !line_text.trim_start().starts_with('[') => {
-                            k.trim().to_string()
-                        }
-                        _ => text[st..s.end.min(text.len())].trim().to_string(),
-                    }
-                })
-                .filter(|k| !k.is_empty() && k.len() < 80 && !k.contains('\n'));
-            // the section the offending key sits in: the last [header] before it
-            let section = start.and_then(|st| {
-                text[..st]
-                    .lines()
-                    .rev()
-                    .find(|l| l.trim_start().starts_with('['))
-                    .map(|l| {
-                        l.trim()
-                            .trim_matches(|c| c == '[' || c == ']')
-                            .trim()
-                            .to_string()
-                    })
-            });
-            let key = match (section, name) {
-                (Some(sec), Some(n)) if !sec.is_empty() && !n.starts_with('[') => {
-                    format!("{sec}.{n}")
-                }
-                (_, Some(n)) => n,
-                _ => "-".into(),
-            };
+            let line = start.map(|st| places.line_of(st));
+            let key = start
+                .and_then(|st| places.key_at(st))
+                .map_or_else(|| "-".to_string(), |(k, _)| k);
             return Err(scenario_err(
                 source,
                 &key,
@@ -431,6 +380,8 @@ impl Scenario {
     }
 
     fn from_table(raw: toml::Table, source: &str, base_dir: &Path, text: &str) -> Result<Self> {
+        // the line of a key, looked up only for a message
+        let line_of = |key: &str| super::places::KeyPlaces::of(text).line_of_key(key);
         let given = super::keys::Given::of_table(&raw);
         let file: ScenarioFile =
             toml::Value::Table(raw.clone())
@@ -443,7 +394,7 @@ impl Scenario {
                 source,
                 &format!("{section}.{key}"),
                 reason,
-                find_line(text, section, key),
+                line_of(&format!("{section}.{key}")),
             )
         };
         let from_param = |section: &str, e: Error| match e {
@@ -474,10 +425,7 @@ impl Scenario {
                         bad("track", "pattern", e.message().to_string())
                     })?;
                 let built = spec.build(&track).map_err(|(key, reason)| {
-                    let line = match key.strip_prefix("pattern.") {
-                        Some(k) => find_line(text, "track.pattern", k),
-                        None => find_line(text, "track", &key),
-                    };
+                    let line = line_of(&format!("track.{key}"));
                     scenario_err(source, &format!("track.{key}"), reason, line)
                 })?;
                 Some((spec, built))
