@@ -39,6 +39,7 @@
 // 4×4 matrices indexed by row and column, as numerical codes do
 #![allow(clippy::needless_range_loop)]
 
+use crate::linalg::small::{lu_solve, mul4};
 use crate::scalar::c64;
 
 /// The beam theory of the rail.
@@ -253,49 +254,22 @@ fn scaled(s: &RailSection, l: f64, omega: f64, eta: c64) -> (c64, c64, c64, c64)
     (lam, rho, gam, c64::new(1.0, 0.0) / eta)
 }
 
-/// Inverse of a 4×4 complex matrix by Gauss–Jordan with partial pivoting (`None` if singular).
+/// Inverse of a 4×4 complex matrix (`None` if singular): LU with partial pivoting of
+/// `[A | I]` by the project's stack kernel.
 #[inline(always)]
 fn inv4(a: [[c64; 4]; 4]) -> Option<[[c64; 4]; 4]> {
-    let mut m = a;
-    let mut inv = [[c64::new(0.0, 0.0); 4]; 4];
-    for (i, row) in inv.iter_mut().enumerate() {
-        row[i] = c64::new(1.0, 0.0);
-    }
-    for k in 0..4 {
-        // pivot on |re| + |im| (no hypot)
-        let size = |z: c64| z.re.abs() + z.im.abs();
-        let p = (k..4).max_by(|&i, &j| size(m[i][k]).total_cmp(&size(m[j][k])))?;
-        if size(m[p][k]) == 0.0 || size(m[p][k]).is_nan() {
-            return None;
-        }
-        m.swap(k, p);
-        inv.swap(k, p);
-        let d = c64::new(1.0, 0.0) / m[k][k];
-        for c in 0..4 {
-            m[k][c] *= d;
-            inv[k][c] *= d;
-        }
-        for r in 0..4 {
-            if r != k {
-                let f = m[r][k];
-                for c in 0..4 {
-                    let (mk, ik) = (m[k][c], inv[k][c]);
-                    m[r][c] -= f * mk;
-                    inv[r][c] -= f * ik;
-                }
-            }
-        }
-    }
-    Some(inv)
-}
-
-#[inline(always)]
-fn mul4(a: &[[c64; 4]; 4], b: &[[c64; 4]; 4]) -> [[c64; 4]; 4] {
-    std::array::from_fn(|i| {
-        std::array::from_fn(|j| {
-            a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] + a[i][3] * b[3][j]
+    let one = c64::new(1.0, 0.0);
+    let mut aug: [[c64; 8]; 4] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| match j {
+            0..=3 => a[i][j],
+            _ if j - 4 == i => one,
+            _ => c64::new(0.0, 0.0),
         })
-    })
+    });
+    if !lu_solve::<c64, 4, 8>(&mut aug) {
+        return None;
+    }
+    Some(std::array::from_fn(|i| std::array::from_fn(|j| aug[i][4 + j])))
 }
 
 /// `Σ_k a_k b_k` of four terms, written out (the iterator sum is not inlined in the hot path).
