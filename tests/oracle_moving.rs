@@ -662,3 +662,11 @@ fn moving_vehicle_forces_are_the_harmonic_balance_steady_state() {
 fn moving_vehicle_forces_at_300_kmh_are_the_harmonic_balance_steady_state() {
     vehicle_on_the_oracles_track(300.0, 128, 180);
 }
+
+/// The same at 200 km/h, between the two (sleeper passing at 103 Hz; 128 steps a period, 120
+/// periods: 1.3 s from rest). Observed: 1.9–2.0 N over a 1968–2019 N range (1e-3; the range
+/// is the largest of the three speeds), asserted 5e-3 (9.8–10.1 N), as at 100 and 300 km/h.
+#[test]
+fn moving_vehicle_forces_at_200_kmh_are_the_harmonic_balance_steady_state() {
+    vehicle_on_the_oracles_track(200.0, 128, 120);
+}

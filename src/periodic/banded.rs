@@ -239,7 +239,10 @@ mod tests {
             let lu = band.factorize(1.0).unwrap();
             let mut got = rhs.to_vec();
             lu.solve_inplace(&mut got);
-            let scale = want.iter().map(|z| to_f64::<A>(z.abs())).fold(0.0, f64::max);
+            let scale = want
+                .iter()
+                .map(|z| to_f64::<A>(z.abs()))
+                .fold(0.0, f64::max);
             for (g, w) in got.iter().zip(want.iter()) {
                 let e = to_f64::<A>((*g - *w).abs()) / scale;
                 assert!(e < tol, "n {n} kl {kl} ku {ku}: {e:e}");

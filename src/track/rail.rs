@@ -269,7 +269,9 @@ fn inv4(a: [[c64; 4]; 4]) -> Option<[[c64; 4]; 4]> {
     if !lu_solve::<c64, 4, 8>(&mut aug) {
         return None;
     }
-    Some(std::array::from_fn(|i| std::array::from_fn(|j| aug[i][4 + j])))
+    Some(std::array::from_fn(|i| {
+        std::array::from_fn(|j| aug[i][4 + j])
+    }))
 }
 
 /// `Σ_k a_k b_k` of four terms, written out (the iterator sum is not inlined in the hot path).
