@@ -264,7 +264,9 @@ mod tests {
         let mut b = BandMatrix::<c64>::zeros(3, 1, 1);
         b.add(0, 0, c64::new(1.0, 0.0));
         b.add(1, 1, c64::new(1.0, 0.0));
-        assert!(matches!(b.factorize(2.0), Err(Error::Singular { omega, .. }) if omega == 2.0));
+        assert!(
+            matches!(b.factorize(2.0), Err(Error::Singular { omega, .. }) if omega.to_bits() == 2.0f64.to_bits())
+        );
         let mut b = BandMatrix::<c64>::zeros(2, 1, 1);
         b.add(0, 0, c64::new(f64::NAN, 0.0));
         b.add(1, 1, c64::new(1.0, 0.0));
