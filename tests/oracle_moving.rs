@@ -231,8 +231,13 @@ impl Lattice {
     /// the same Bloch integral as [`Lattice::moving`] with the load's spectrum shifted by `nΩ`,
     /// over all ω (the response to a complex load has no conjugate symmetry), sampled at `ms`
     /// times of a period and transformed.
+    ///
+    /// With `w0 ≠ 0` the loads are `e^{i(w0 + nΩ)t}` and `B[i][q]` is the coefficient of
+    /// `e^{i(w0 + qΩ)t}` (Floquet: under a moving harmonic load the response at a moving point
+    /// is `e^{i w0 t}` times a function of period `l/V`); the load's spectrum is the static
+    /// moving load's shifted by `w0 + nΩ`, so only the receptance's grid moves.
     #[allow(clippy::type_complexity)]
-    fn harmonic(&self, v: f64, x0: &[f64], nh: i64, ms: usize) -> Vec<Vec<Vec<Vec<c64>>>> {
+    fn harmonic(&self, v: f64, x0: &[f64], nh: i64, ms: usize, w0: f64) -> Vec<Vec<Vec<Vec<c64>>>> {
         let np = x0.len();
         let spread = x0.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
             - x0.iter().fold(f64::INFINITY, |a, &b| a.min(b));
@@ -246,8 +251,9 @@ impl Lattice {
         let kmax = nh * ratio + half;
         let recep: Vec<[[c64; 2]; 2]> = (-kmax..=kmax)
             .map(|k| {
-                let w = k as f64 * dw;
-                let a = self.bloch(w, c64::from_polar(1.0, w * period));
+                let w = k as f64 * dw + w0;
+                // the load on node n is e^{i(ω − w0 − n'Ω)nT} = e^{i(ω − w0)nT} times node 0's
+                let a = self.bloch(w, c64::from_polar(1.0, (w - w0) * period));
                 let z = c64::new(0.0, 0.0);
                 let o = c64::new(1.0, 0.0);
                 let u0 = solve4(a, [o, z, z, z]);
@@ -273,7 +279,7 @@ impl Lattice {
                 let us: Vec<(f64, [c64; 2])> = (-half..=half)
                     .map(|kp| {
                         let k = kp + n * ratio;
-                        let w = k as f64 * dw;
+                        let w = k as f64 * dw + w0;
                         let wp = kp as f64 * dw;
                         let g = gt[(kp + half) as usize];
                         let c = c64::from_polar(-dw / (2.0 * PI * v), -wp * x0[j] / v);
@@ -298,9 +304,10 @@ impl Lattice {
                             let (t0, t1) = (tt + m * period, tt + (m + 1.0) * period);
                             // e^{iω t} by recurrence along the grid
                             let (w_first, _) = us[0];
+                            // node m's response is node 0's at t + mT times e^{−i w0 mT}
                             let (mut e0, mut e1) = (
-                                c64::from_polar(1.0, w_first * t0),
-                                c64::from_polar(1.0, w_first * t1),
+                                c64::from_polar(1.0, w_first * t0 - w0 * m * period),
+                                c64::from_polar(1.0, w_first * t1 - w0 * (m + 1.0) * period),
                             );
                             let (s0, s1) =
                                 (c64::from_polar(1.0, dw * t0), c64::from_polar(1.0, dw * t1));
@@ -319,7 +326,7 @@ impl Lattice {
                             .iter()
                             .zip(&samples)
                             .map(|(&tt, &x)| {
-                                x * c64::from_polar(1.0 / ms as f64, -(q as f64) * big * tt)
+                                x * c64::from_polar(1.0 / ms as f64, -(q as f64 * big + w0) * tt)
                             })
                             .sum();
                         out[i][(q + nh) as usize][j][(n + nh) as usize] = c;
@@ -483,11 +490,38 @@ fn solve_dense(mut a: Vec<Vec<c64>>, mut b: Vec<c64>) -> Vec<c64> {
 /// harmonics `w_n = Σ B (2P_0 δ_{n'0} + Λ_{n'})` coupling them (the receptance under a moving
 /// point varies along the span).
 fn coupled_forces(lat: &Lattice, veh: &Veh, v: f64, x0: &[f64], nh: i64) -> Vec<Vec<c64>> {
-    let b = lat.harmonic(v, x0, nh, 64);
+    let b = lat.harmonic(v, x0, nh, 64, 0.0);
     let p0 = 2.0 * (veh.mc + 2.0 * veh.mt + 4.0 * veh.mw) * veh.gravity / 8.0;
     let w_ref = lat.moving(0.01, x0, &[p0; 4], &[0.0]);
     let kh = veh.kh();
-    let big = 2.0 * PI * v / lat.l;
+    let nn = (2 * nh + 1) as usize;
+    // per wheel and harmonic: the static loads' rail deflection less its value at the start
+    let mut rhs = vec![vec![c64::new(0.0, 0.0); nn]; 4];
+    for (i, row) in rhs.iter_mut().enumerate() {
+        for (ni, n) in (-nh..=nh).enumerate() {
+            for j in 0..4 {
+                row[ni] += b[i][ni][j][nh as usize] * (kh * p0);
+            }
+            if n == 0 {
+                row[ni] -= c64::new(kh * w_ref[i][0], 0.0);
+            }
+        }
+    }
+    balance(&b, veh, 2.0 * PI * v / lat.l, nh, 0.0, &rhs)
+}
+
+/// The harmonic balance of [`coupled_forces`] at the frequencies `w0 + nΩ` (`|n| ≤ nh`): per
+/// harmonic the vehicle's `(K + iωC − ω²M) u_n = E Λ_n` and the contact rows
+/// `Λ_{i,n} + k_h E ᵀu_n − k_h Σ_{j,n'} B[i][n][j][n'] Λ_{j,n'} = rhs[i][n]`; returns `Λ[i][n]`.
+fn balance(
+    b: &[Vec<Vec<Vec<c64>>>],
+    veh: &Veh,
+    big: f64,
+    nh: i64,
+    w0: f64,
+    rhs_in: &[Vec<c64>],
+) -> Vec<Vec<c64>> {
+    let kh = veh.kh();
     let (k, c, m) = (
         veh.suspension(veh.kc, veh.kt),
         veh.suspension(veh.cc, veh.ct),
@@ -499,7 +533,7 @@ fn coupled_forces(lat: &Lattice, veh: &Veh, v: f64, x0: &[f64], nh: i64) -> Vec<
     let mut a = vec![vec![z; dim]; dim];
     let mut rhs = vec![z; dim];
     for (ni, n) in (-nh..=nh).enumerate() {
-        let w = n as f64 * big;
+        let w = n as f64 * big + w0;
         let base = 14 * ni;
         for r in 0..10 {
             for q in 0..10 {
@@ -516,11 +550,8 @@ fn coupled_forces(lat: &Lattice, veh: &Veh, v: f64, x0: &[f64], nh: i64) -> Vec<
                 for (nj, _) in (-nh..=nh).enumerate() {
                     a[row][14 * nj + 10 + j] -= b[i][ni][j][nj] * kh;
                 }
-                rhs[row] += b[i][ni][j][nh as usize] * (kh * p0);
             }
-            if n == 0 {
-                rhs[row] -= c64::new(kh * w_ref[i][0], 0.0);
-            }
+            rhs[row] = rhs_in[i][ni];
         }
     }
     let x = solve_dense(a, rhs);
@@ -669,4 +700,108 @@ fn moving_vehicle_forces_at_300_kmh_are_the_harmonic_balance_steady_state() {
 #[test]
 fn moving_vehicle_forces_at_200_kmh_are_the_harmonic_balance_steady_state() {
     vehicle_on_the_oracles_track(200.0, 128, 120);
+}
+
+/// A harmonic irregularity under the moving vehicle: `r_i(t) = a cos(w0 (t − d_i/V))` under
+/// wheelset `i` (`d_i` its distance behind wheelset 1), at 17.3 Hz, 100 km/h (sleeper passing
+/// at 46.3 Hz: the two are incommensurate, so the forces are quasi-periodic). The time domain
+/// (linear contact, 256 steps a sleeper-passing period, 120 periods from rest, run with and
+/// without the irregularity and subtracted: the system is linear, so the difference is the
+/// irregularity's part alone, the sleeper passing's cancelled to rounding) against the
+/// oracle's harmonic balance at `w0 + nΩ`, `|n| ≤ 16`, over the last two periods. What the
+/// moving contact adds to the fixed one is the receptance varying along the span (the
+/// sidebands `w0 ± nΩ`) and the contact point carried through the elements.
+///
+/// Observed: 0.046–0.061 N over ranges of 2638–3468 N (2.1e-5 at most): Newmark's period
+/// error `(w0 h)²/12 = 7e-6` and the oracle's 16 sidebands. Asserted 1e-4 of the oracle's
+/// range, pointwise (0.26–0.35 N). The irregularity taken at the start of the step instead of
+/// its end puts wheelset 1's force 14.4 N off, 55× the tolerance.
+#[test]
+fn moving_vehicle_forces_under_a_harmonic_irregularity_are_the_harmonic_balance() {
+    let t = track();
+    let lat = Lattice::new(&t);
+    let vp = VehicleParams::default();
+    let veh = Veh::from(&vp);
+    let speed = 100.0 / 3.6;
+    let per = t.sleeper_spacing / speed;
+    let steps_per = 256;
+    let periods = 120;
+    let h = per / steps_per as f64;
+    let sys = ContactSystem::new(
+        &vp,
+        &t,
+        &ContactOptions {
+            first_wheel_offset: 0.13,
+            margin: 20.0,
+            speed,
+            time_step: h,
+            law: ContactLaw::Linear,
+            motion: Motion::Moving {
+                travel_m: periods as f64 * t.sleeper_spacing,
+                track_length_m: 0.0,
+            },
+        },
+    )
+    .unwrap();
+    let x0: Vec<f64> = (0..4).map(|i| sys.wheel_position(i, 0.0)).collect();
+    let (a, w0) = (1e-4, 2.0 * PI * 17.3);
+    let d = veh.distances();
+    let r_at =
+        |tt: f64| -> [f64; 4] { std::array::from_fn(|i| a * (w0 * (tt - d[i] / speed)).cos()) };
+    let n_steps = periods * steps_per;
+    let (mut with, mut without) = (sys.start(), sys.start());
+    let lam: Vec<[f64; 4]> = (0..n_steps)
+        .map(|n| {
+            // the irregularity at the end of the step
+            let r = r_at((n + 1) as f64 * h);
+            let f1 = sys.step(&mut with, &r).unwrap().responses.wheelset_force;
+            let f0 = sys
+                .step(&mut without, &[0.0; 4])
+                .unwrap()
+                .responses
+                .wheelset_force;
+            std::array::from_fn(|i| f1[i] - f0[i])
+        })
+        .collect();
+    let nh = 16;
+    let b = lat.harmonic(speed, &x0, nh, 64, w0);
+    let kh = veh.kh();
+    let nn = (2 * nh + 1) as usize;
+    let rhs: Vec<Vec<c64>> = (0..4)
+        .map(|i| {
+            let mut row = vec![c64::new(0.0, 0.0); nn];
+            row[nh as usize] = c64::from_polar(kh * a, -w0 * d[i] / speed);
+            row
+        })
+        .collect();
+    let big = 2.0 * PI / per;
+    let f = balance(&b, &veh, big, nh, w0, &rhs);
+    let n0 = (periods - 2) * steps_per;
+    let range = |x: &[f64]| {
+        x.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+            - x.iter().fold(f64::INFINITY, |a, &b| a.min(b))
+    };
+    for i in 0..4 {
+        let oracle: Vec<f64> = (n0..n_steps)
+            .map(|n| {
+                let tt = (n + 1) as f64 * h;
+                (-nh..=nh)
+                    .zip(&f[i])
+                    .map(|(q, c)| (c * c64::from_polar(1.0, (q as f64 * big + w0) * tt)).re)
+                    .sum()
+            })
+            .collect();
+        let td: Vec<f64> = (n0..n_steps).map(|n| lam[n][i]).collect();
+        let diff = td
+            .iter()
+            .zip(&oracle)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        let r = range(&oracle);
+        assert!(
+            diff <= 1e-4 * r,
+            "wheelset {}: the force is {diff} N from the oracle's (range {r} N)",
+            i + 1
+        );
+    }
 }
