@@ -27,26 +27,27 @@
 //! A [`Weight`] (e.g. ISO 2631-1 Wk²) multiplies the smooth factors at the nodes; it is smooth
 //! within every band.
 
-use super::{CoupledModel, Fallback, Response, WHEELS};
+use super::{CoupledModel, Fallback, Response, VehicleTrackModel, WHEELS};
 use crate::error::{Error, Result};
 use crate::irregularity::IrregularitySpectrum;
 use crate::scalar::{to_f64, Field};
+use crate::vehicle::LinearVehicle;
+use ndarray::Array2;
 use num_complex::Complex64;
 use std::f64::consts::PI;
-
-/// The pairs `(j, k)`, `j < k`, of the four wheelsets.
-const PAIRS: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
 
 /// Panels per parallel chunk: fixed, so that the summation order (and the result, to the bit)
 /// does not depend on the number of threads.
 const CHUNK: usize = 64;
 
 /// One variance to compute: `∫_{f_lo}^{f_hi} w(f) S_r(f) df` of `response`, with `S` the
-/// one-sided PEM PSD (the same number as `∫ w S(ω) dω` per rad/s).
+/// one-sided PEM PSD (the same number as `∫ w S(ω) dω` per rad/s). The response is a
+/// [`Response`] of the paper's [`CoupledModel`] ([`variances_to`]) or a [`VehicleResponse`] of
+/// a [`VehicleTrackModel`] ([`variances_of`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BandVariance {
+pub struct BandVariance<R = Response> {
     /// The response.
-    pub response: Response,
+    pub response: R,
     /// Lower band edge, Hz (> 0).
     pub f_lo_hz: f64,
     /// Upper band edge, Hz (> `f_lo_hz`).
@@ -74,9 +75,9 @@ impl Weight {
     }
 }
 
-impl BandVariance {
-    /// The unweighted variance of `response` over `[f_lo_hz, f_hi_hz]`.
-    pub fn new(response: Response, f_lo_hz: f64, f_hi_hz: f64) -> Self {
+impl<R> BandVariance<R> {
+    /// The unweighted variance of `response` over `[f_lo_hz, f_hi_hz]` (Hz).
+    pub fn new(response: R, f_lo_hz: f64, f_hi_hz: f64) -> Self {
         Self {
             response,
             f_lo_hz,
@@ -379,8 +380,16 @@ impl PanelEdges {
 
 /// The most breaks [`pole_breaks_hz`] gives: five for each eigenvalue with a positive
 /// imaginary part of the real `2n × 2n` state matrix, at most `n` =
-/// [`VEHICLE_DOFS`](crate::vehicle::VEHICLE_DOFS) of them.
-pub const MAX_POLE_BREAKS: usize = 5 * crate::vehicle::VEHICLE_DOFS;
+/// [`VEHICLE_DOFS`](crate::vehicle::VEHICLE_DOFS) of them. For a [`LinearVehicle`] of `n` dofs
+/// see [`max_pole_breaks`].
+pub const MAX_POLE_BREAKS: usize = max_pole_breaks(crate::vehicle::VEHICLE_DOFS);
+
+/// The most breaks [`pole_breaks_hz`] or [`vehicle_pole_breaks_hz`] gives for a vehicle of
+/// `dofs` dofs: `5 · dofs` (five per eigenvalue of positive imaginary part of the `2n × 2n`
+/// state matrix, at most `n` of them).
+pub const fn max_pole_breaks(dofs: usize) -> usize {
+    5 * dofs
+}
 
 /// The frequencies (Hz) at which the quadrature's panels break around the lightly damped poles
 /// of `vehicle` on its contact springs over rigid rails — the poles of the rigid track's
@@ -397,17 +406,43 @@ pub const MAX_POLE_BREAKS: usize = 5 * crate::vehicle::VEHICLE_DOFS;
 /// # Errors
 /// [`Error::Linalg`] if LAPACK's eigenvalue solver fails on the 20×20 state matrix.
 pub fn pole_breaks_hz(vehicle: &crate::vehicle::Vehicle) -> Result<Vec<f64>> {
-    use ndarray::Array2;
-    use ndarray_linalg::{EigVals, Inverse};
-    let (m, c, k) = (vehicle.mass(), vehicle.damping(), vehicle.stiffness());
-    let n = m.nrows();
-    let mut kc = k.clone();
+    let mut kc = vehicle.stiffness().clone();
     for w in 0..WHEELS {
         let d = crate::vehicle::WHEEL_DOF0 + w;
         kc[[d, d]] += vehicle.contact_stiffness();
     }
+    state_pole_breaks(vehicle.mass(), vehicle.damping(), &kc)
+}
+
+/// The breaks of [`pole_breaks_hz`] for any [`LinearVehicle`] (a train too): the lightly
+/// damped poles of `M ẍ + C ẋ + (K + E K_h Eᵀ) x = 0`, every contact spring `k_j` on its dof
+/// over a rigid rail ([`LinearVehicle::stiffness_on_contacts`]), by the same rule:
+/// `ζ < 0.05` gives breaks at `f_n (1 + k ζ)`, `k = −2 … 2`. At most
+/// [`max_pole_breaks`]`(n)`, ascending. The paper's vehicle as data
+/// ([`crate::vehicle::layouts::paper`]) gives the breaks of [`pole_breaks_hz`].
+///
+/// Identical cars of a train (without couplers) have the same poles to rounding: each gives
+/// its five breaks, within some `1e-14` of the others', and [`panels`] takes each as an edge
+/// (a panel a few ulps wide costs its four solves; at most `2 ·` [`max_pole_breaks`] panels
+/// in all).
+///
+/// # Errors
+/// [`Error::Linalg`] if `M` cannot be inverted or LAPACK's eigenvalue solver fails on the
+/// `2n × 2n` state matrix.
+pub fn vehicle_pole_breaks_hz(vehicle: &LinearVehicle) -> Result<Vec<f64>> {
+    state_pole_breaks(
+        vehicle.mass(),
+        vehicle.damping(),
+        &vehicle.stiffness_on_contacts(),
+    )
+}
+
+/// The breaks at the lightly damped eigenvalues of the state matrix of `M ẍ + C ẋ + K x = 0`.
+fn state_pole_breaks(m: &Array2<f64>, c: &Array2<f64>, kc: &Array2<f64>) -> Result<Vec<f64>> {
+    use ndarray_linalg::{EigVals, Inverse};
+    let n = m.nrows();
     let minv = m.inv()?;
-    let (mk, mc) = (minv.dot(&kc), minv.dot(c));
+    let (mk, mc) = (minv.dot(kc), minv.dot(c));
     let mut a = Array2::<f64>::zeros((2 * n, 2 * n));
     for i in 0..n {
         a[[i, n + i]] = 1.0;
@@ -472,27 +507,21 @@ fn panel(g: [Complex64; 3], rot: Complex64, mom: [Complex64; 3], h: f64) -> Comp
         * h
 }
 
-/// The smooth factors of one response at one node: `S̃ Σ_j |H_j|²` and `S̃ H_j H̄_k` per pair,
-/// times the response's PSD factor and the weight.
-#[derive(Clone, Copy)]
-struct Factors {
-    diag: f64,
-    cross: [Complex64; 6],
-}
-
-fn factors(h: &[Complex64; WHEELS], scale: f64) -> Factors {
-    Factors {
-        diag: scale * h.iter().map(|z| z.norm_sqr()).sum::<f64>(),
-        cross: PAIRS.map(|(j, k)| h[j] * h[k].conj() * scale),
+/// The smooth factors of one response at one node, times `scale` (the spectrum, the
+/// response's PSD factor and the weight): writes `S̃ H_j H̄_k` of each pair `(j, k)` of
+/// `pairs` into `cross` and returns `S̃ Σ_j |H_j|²`.
+#[inline]
+fn factors(h: &[Complex64], scale: f64, pairs: &[(usize, usize)], cross: &mut [Complex64]) -> f64 {
+    for (c, &(j, k)) in cross.iter_mut().zip(pairs) {
+        *c = h[j] * h[k].conj() * scale;
     }
+    scale * h.iter().map(|z| z.norm_sqr()).sum::<f64>()
 }
-
-/// The transfer matrix at one node, in f64.
-type NodeTransfer = [[Complex64; WHEELS]; super::OUTPUTS];
 
 /// The rows of the transfer matrix at one node that the integrands use (in f64, in the order
-/// of the integrands' first use): what a leaf keeps of each of its nodes.
-type Node = Vec<[Complex64; WHEELS]>;
+/// of the integrands' first use), row after row, `W` entries each: what a leaf keeps of each
+/// of its nodes.
+type Node = Vec<Complex64>;
 
 /// Leaves bisected per step of the refinement, at most: the worst open ones, their
 /// `4 · BATCH` new nodes solved together (in parallel when asked). Fixed, so that the result
@@ -711,11 +740,12 @@ pub fn variances<A: Field>(
 /// frequency is added as it is.
 ///
 /// Memory: the initial panels' nodes until they are classified, then only the open pieces —
-/// at most `MAX_OPEN_BYTES` (each `5 · 64` bytes per transfer row the integrands use, plus
-/// its values).
+/// at most `MAX_OPEN_BYTES` (each `5 · 16 · W` bytes per transfer row the integrands use, 320
+/// for the paper's four wheelsets, plus its values).
 ///
 /// In parallel over fixed chunks of panels, and over the new nodes of each step, when
-/// `parallel`; bit-identical to serial.
+/// `parallel`; bit-identical to serial. The same method as [`variances_of`] (one code for any
+/// number of lagged inputs).
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for a bad speed, response, band, density or tolerance; a
@@ -734,16 +764,371 @@ pub fn variances_to<A: Field>(
     for b in bands {
         b.response.validate()?;
     }
-    let spans: Vec<(f64, f64)> = bands.iter().map(|b| (b.f_lo_hz, b.f_hi_hz)).collect();
-    let mut breaks = crate::stats::breakpoints_hz(spectrum, speed);
-    breaks.extend(pole_breaks_hz(model.vehicle())?);
-    let panels = panels(&spans, &breaks, accuracy.density)?;
-    // the distinct (response, weight) integrands
-    let mut integrands: Vec<(Response, Weight)> = Vec::new();
-    let which: Vec<usize> = bands
+    let requests: Vec<Request> = bands
+        .iter()
+        .map(|b| Request {
+            integrand: Integrand {
+                row: b.response.row(),
+                scale: Scale::of(b.response),
+                weight: b.weight,
+            },
+            f_lo_hz: b.f_lo_hz,
+            f_hi_hz: b.f_hi_hz,
+        })
+        .collect();
+    quadrature(model, spectrum, speed, &requests, accuracy, parallel)
+}
+
+/// Variances of the PEM PSDs of any vehicle on any track ([`VehicleTrackModel`]: `W ≥ 1`
+/// contacts, a train too) at `speed` (m/s) under `spectrum`, one per request of `bands`, each
+/// with an estimate of its error: the adaptive Filon quadrature of [`variances_to`] (the same
+/// code), with `W` lags `t_j = d_j / V` ([`crate::vehicle::Contact::distance`]) and panels that
+/// break at the lightly damped poles of the vehicle ([`vehicle_pole_breaks_hz`]).
+///
+/// With `H_rj` the transfer from input `j` to the response `r` of a band
+/// ([`VehicleResponse`]: a named output of the vehicle, in its unit, or a contact force, N, or
+/// the rail's displacement under a contact, m), eqs 9 and 29 for `W` lags are
+/// ```text
+///   S_r(ω) = S̃(ω) |Σ_j H_rj(ω) e^{−iω t_j}|²
+///          = S̃ Σ_j |H_rj|²  +  2 Re Σ_{j<k} S̃ H_rj H̄_rk e^{−iω (t_j − t_k)},
+///   σ_r² = ∫_{f_lo}^{f_hi} w(f) S_r df   (per rad/s, one-sided),
+/// ```
+/// the diagonal sum and the `W(W − 1)/2` cross factors per node, each integrated against
+/// its `e^{−iωτ_jk}` exactly per panel (module docs).
+///
+/// ```
+/// use railvib::coupled::filon::{self, Accuracy, BandVariance, VehicleResponse};
+/// use railvib::coupled::VehicleTrackModel;
+/// use railvib::irregularity::PaperComposite;
+/// use railvib::vehicle::layouts::{self, TwoAxleWagonParams};
+/// let wagon = layouts::two_axle_wagon(&TwoAxleWagonParams::default())?;
+/// let model = VehicleTrackModel::<railvib::c64>::rigid(&wagon);
+/// let body = VehicleResponse::named(&wagon, "car-body bounce acceleration")?;
+/// let bands = [BandVariance::new(body, 0.5, 20.0)];
+/// let v = filon::variances_of(&model, &PaperComposite::new(), 20.0, &bands, &Accuracy::default(), false)?;
+/// assert!(v.converged && v.values[0] > 0.0);
+/// # Ok::<(), railvib::Error>(())
+/// ```
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `speed`, a band edge, `density` or `sigma_tolerance`;
+/// [`Error::InvalidInput`] naming `response` for an index beyond the model's outputs or
+/// contacts (the message gives the allowed range); a numerical failure at a frequency, as
+/// [`variances_to`].
+pub fn variances_of<A: Field>(
+    model: &VehicleTrackModel<A>,
+    spectrum: &dyn IrregularitySpectrum,
+    speed: f64,
+    bands: &[BandVariance<VehicleResponse>],
+    accuracy: &Accuracy,
+    parallel: bool,
+) -> Result<Variances> {
+    crate::error::positive("speed", speed)?;
+    accuracy.validate()?;
+    let requests = bands
         .iter()
         .map(|b| {
-            let key = (b.response, b.weight);
+            Ok(Request {
+                integrand: Integrand {
+                    row: b.response.row(model.vehicle())?,
+                    scale: Scale::One,
+                    weight: b.weight,
+                },
+                f_lo_hz: b.f_lo_hz,
+                f_hi_hz: b.f_hi_hz,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    quadrature(model, spectrum, speed, &requests, accuracy, parallel)
+}
+
+/// A response of a [`VehicleTrackModel`] whose variance [`variances_of`] computes, in the
+/// order of [`VehicleTrackModel::psd`]: the vehicle's outputs, then the contact forces, then
+/// the rail under the contacts. Indices from 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum VehicleResponse {
+    /// Output `i` of the vehicle ([`LinearVehicle::outputs`]), in its unit.
+    Output(usize),
+    /// The force of contact `j`, N (compression positive).
+    ContactForce(usize),
+    /// The rail's displacement under contact `j`, m.
+    RailDisplacement(usize),
+}
+
+impl VehicleResponse {
+    /// The response called `name`: an output's name ([`crate::vehicle::Output::name`]), or
+    /// `contact j force` or `rail displacement at contact j` (j from 1), the names of
+    /// [`VehicleTrackModel::psd`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming `response` when `vehicle` has no response of that name
+    /// (the message lists what it has).
+    pub fn named(vehicle: &LinearVehicle, name: &str) -> Result<Self> {
+        if let Some(i) = vehicle.outputs().iter().position(|o| o.name == name) {
+            return Ok(Self::Output(i));
+        }
+        let w = vehicle.wheels();
+        let index = |s: Option<&str>| {
+            s.and_then(|j| j.parse::<usize>().ok())
+                .filter(|j| (1..=w).contains(j))
+        };
+        if let Some(j) = index(
+            name.strip_prefix("contact ")
+                .and_then(|s| s.strip_suffix(" force")),
+        ) {
+            return Ok(Self::ContactForce(j - 1));
+        }
+        if let Some(j) = index(name.strip_prefix("rail displacement at contact ")) {
+            return Ok(Self::RailDisplacement(j - 1));
+        }
+        let outputs: Vec<String> = vehicle
+            .outputs()
+            .iter()
+            .map(|o| format!("'{}'", o.name))
+            .collect();
+        Err(Error::InvalidInput {
+            name: "response",
+            reason: format!(
+                "'{name}' is not a response of this vehicle (allowed: {}, 'contact j force' or 'rail displacement at contact j' for j in 1..={w})",
+                outputs.join(", ")
+            ),
+        })
+    }
+
+    /// Its row among the vehicle's outputs, then the `W` forces, then the `W` rail
+    /// displacements.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming `response` for an index out of range (the message gives
+    /// the range).
+    pub fn row(&self, vehicle: &LinearVehicle) -> Result<usize> {
+        let (n, w) = (vehicle.outputs().len(), vehicle.wheels());
+        let (i, count, what, base) = match *self {
+            Self::Output(i) => (i, n, "output", 0),
+            Self::ContactForce(j) => (j, w, "contact force", n),
+            Self::RailDisplacement(j) => (j, w, "rail displacement", n + w),
+        };
+        if i < count {
+            Ok(base + i)
+        } else {
+            Err(Error::InvalidInput {
+                name: "response",
+                reason: format!(
+                    "{what} {i}: out of range (allowed 0..{count}, indices from 0, for a vehicle of {n} outputs and {w} contacts)"
+                ),
+            })
+        }
+    }
+
+    /// Its name, as [`VehicleTrackModel::psd`] names it (`?` for an index out of range).
+    pub fn name(&self, vehicle: &LinearVehicle) -> String {
+        match *self {
+            Self::Output(i) => vehicle
+                .outputs()
+                .get(i)
+                .map_or_else(|| "?".into(), |o| o.name.clone()),
+            Self::ContactForce(j) => format!("contact {} force", j + 1),
+            Self::RailDisplacement(j) => format!("rail displacement at contact {}", j + 1),
+        }
+    }
+}
+
+/// What the quadrature integrates: the transfers `H_rj(ω)` from `W` irregularity inputs that
+/// lag by `t_j = d_j / V`, and where their lightly damped poles are. The paper's
+/// [`CoupledModel`] (`W = 4`) and any [`VehicleTrackModel`] implement it; [`quadrature`] is
+/// written once against it.
+pub(crate) trait LaggedTransfers: Sync {
+    /// The number of inputs `W` (≥ 1).
+    fn inputs(&self) -> usize;
+    /// The inputs' distances behind the reference, `d_j` (m).
+    fn distances(&self) -> Vec<f64>;
+    /// The panel breaks at the lightly damped poles (Hz).
+    fn pole_breaks(&self) -> Result<Vec<f64>>;
+    /// Appends the rows `rows` of the transfer at `omega` (rad/s, > 0, validated by the caller)
+    /// to `out`, in f64, row after row, `W` entries each; returns why the planned kernel
+    /// declined the frequency, when it did.
+    ///
+    /// # Errors
+    /// The model's numerical failure at `omega`; [`Error::NonFinite`] for a transfer not
+    /// finite.
+    fn transfer_rows(
+        &self,
+        omega: f64,
+        rows: &[usize],
+        out: &mut Vec<Complex64>,
+    ) -> Result<Option<String>>;
+}
+
+fn to_c64<A: Field>(z: A) -> Complex64 {
+    Complex64::new(to_f64::<A>(z.re()), to_f64::<A>(z.im()))
+}
+
+impl<A: Field> LaggedTransfers for CoupledModel<A> {
+    fn inputs(&self) -> usize {
+        WHEELS
+    }
+    fn distances(&self) -> Vec<f64> {
+        self.vehicle().params().wheel_distances().to_vec()
+    }
+    fn pole_breaks(&self) -> Result<Vec<f64>> {
+        pole_breaks_hz(self.vehicle())
+    }
+    #[inline]
+    fn transfer_rows(
+        &self,
+        omega: f64,
+        rows: &[usize],
+        out: &mut Vec<Complex64>,
+    ) -> Result<Option<String>> {
+        let (h, rail) = self.transfer_array_unchecked(omega)?;
+        let h: [[Complex64; WHEELS]; super::OUTPUTS] = h.map(|row| row.map(to_c64::<A>));
+        if h.iter()
+            .flatten()
+            .all(|z| z.re.is_finite() && z.im.is_finite())
+        {
+            for &r in rows {
+                out.extend_from_slice(&h[r]);
+            }
+            Ok(rail.fallback)
+        } else {
+            Err(Error::NonFinite {
+                what: "transfer matrix",
+                omega,
+            })
+        }
+    }
+}
+
+impl<A: Field> LaggedTransfers for VehicleTrackModel<A> {
+    fn inputs(&self) -> usize {
+        self.vehicle().wheels()
+    }
+    fn distances(&self) -> Vec<f64> {
+        self.vehicle()
+            .contacts()
+            .iter()
+            .map(|c| c.distance)
+            .collect()
+    }
+    fn pole_breaks(&self) -> Result<Vec<f64>> {
+        vehicle_pole_breaks_hz(self.vehicle())
+    }
+    fn transfer_rows(
+        &self,
+        omega: f64,
+        rows: &[usize],
+        out: &mut Vec<Complex64>,
+    ) -> Result<Option<String>> {
+        // finite, checked by `transfer`
+        let t = self.transfer(omega)?;
+        let (n, w) = (t.outputs.nrows(), t.forces.nrows());
+        for &r in rows {
+            let row = if r < n {
+                t.outputs.row(r)
+            } else if r < n + w {
+                t.forces.row(r - n)
+            } else {
+                t.rail.row(r - n - w)
+            };
+            out.extend(row.iter().map(|&z| to_c64::<A>(z)));
+        }
+        Ok(t.fallback)
+    }
+}
+
+/// The factor on a transfer row's auto-PSD that makes a response of it (as
+/// [`Response::psd_factor`]): 1, ω² (velocity), ω⁴ (acceleration), 1/4 (per-wheel force).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Scale {
+    One,
+    OmegaSquared,
+    OmegaFourth,
+    Quarter,
+}
+
+impl Scale {
+    fn of(r: Response) -> Self {
+        match r {
+            Response::Velocity(_) => Scale::OmegaSquared,
+            Response::Acceleration(_) => Scale::OmegaFourth,
+            Response::WheelForce(_) => Scale::Quarter,
+            _ => Scale::One,
+        }
+    }
+
+    /// The factor at `omega` (rad/s), the same floating-point operations as
+    /// [`Response::psd_factor`].
+    #[inline]
+    fn at(self, omega: f64) -> f64 {
+        match self {
+            Scale::One => 1.0,
+            Scale::OmegaSquared => omega * omega,
+            Scale::OmegaFourth => omega.powi(4),
+            Scale::Quarter => 0.25,
+        }
+    }
+}
+
+/// One integrand: `weight(f) · scale(ω) · S̃ |Σ_j H_{row,j} e^{−iω t_j}|²`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Integrand {
+    row: usize,
+    scale: Scale,
+    weight: Weight,
+}
+
+/// One variance to compute: an integrand over `[f_lo_hz, f_hi_hz]`.
+struct Request {
+    integrand: Integrand,
+    f_lo_hz: f64,
+    f_hi_hz: f64,
+}
+
+/// Per-call work space of [`rule`]-style evaluations, sized by the number of pairs: the
+/// rotations `e^{−iτm}`, the moments `μ_n(τh)`, and the cross factors at the three nodes.
+struct Scratch {
+    rot: Vec<Complex64>,
+    mom: Vec<[Complex64; 3]>,
+    cross: Vec<Complex64>,
+}
+
+impl Scratch {
+    fn new(pairs: usize) -> Self {
+        Self {
+            rot: vec![Complex64::default(); pairs],
+            mom: vec![[Complex64::default(); 3]; pairs],
+            cross: vec![Complex64::default(); 3 * pairs],
+        }
+    }
+}
+
+/// The pairs `(j, k)`, `j < k`, of `w` inputs, in lexicographic order.
+fn pairs(w: usize) -> Vec<(usize, usize)> {
+    (0..w)
+        .flat_map(|j| (j + 1..w).map(move |k| (j, k)))
+        .collect()
+}
+
+/// The adaptive Filon quadrature of [`variances_to`] for any source of lagged transfers
+/// (validated speed and accuracy).
+fn quadrature<S: LaggedTransfers>(
+    source: &S,
+    spectrum: &dyn IrregularitySpectrum,
+    speed: f64,
+    requests: &[Request],
+    accuracy: &Accuracy,
+    parallel: bool,
+) -> Result<Variances> {
+    let spans: Vec<(f64, f64)> = requests.iter().map(|b| (b.f_lo_hz, b.f_hi_hz)).collect();
+    let mut breaks = crate::stats::breakpoints_hz(spectrum, speed);
+    breaks.extend(source.pole_breaks()?);
+    let panels = panels(&spans, &breaks, accuracy.density)?;
+    // the distinct integrands
+    let mut integrands: Vec<Integrand> = Vec::new();
+    let which: Vec<usize> = requests
+        .iter()
+        .map(|b| {
+            let key = b.integrand;
             match integrands.iter().position(|q| *q == key) {
                 Some(i) => i,
                 None => {
@@ -757,16 +1142,16 @@ pub fn variances_to<A: Field>(
     let mut rows: Vec<usize> = Vec::new();
     let slot: Vec<usize> = integrands
         .iter()
-        .map(|(r, _)| match rows.iter().position(|&x| x == r.row()) {
+        .map(|q| match rows.iter().position(|&x| x == q.row) {
             Some(i) => i,
             None => {
-                rows.push(r.row());
+                rows.push(q.row);
                 rows.len() - 1
             }
         })
         .collect();
     // each request covers a contiguous range of panels (its edges are panel ends)
-    let ranges: Vec<(usize, usize)> = bands
+    let ranges: Vec<(usize, usize)> = requests
         .iter()
         .map(|b| {
             let i0 = panels.partition_point(|p| p.0 < b.f_lo_hz);
@@ -774,28 +1159,19 @@ pub fn variances_to<A: Field>(
             (i0, i1)
         })
         .collect();
-    let lags = model.lags(speed);
-    let taus: [f64; 6] = PAIRS.map(|(j, k)| lags[j] - lags[k]);
+    let w = source.inputs();
+    let lags: Vec<f64> = source.distances().iter().map(|d| d / speed).collect();
+    let pairs = pairs(w);
+    let taus: Vec<f64> = pairs.iter().map(|&(j, k)| lags[j] - lags[k]).collect();
+    let np = pairs.len();
     let transfer = |f_hz: f64| -> Result<(Node, Option<Fallback>)> {
         let omega = 2.0 * PI * f_hz;
-        let (h, rail) = model.transfer_array_unchecked(omega)?;
-        let h: NodeTransfer =
-            h.map(|row| row.map(|z| Complex64::new(to_f64::<A>(z.re()), to_f64::<A>(z.im()))));
-        if h.iter()
-            .flatten()
-            .all(|z| z.re.is_finite() && z.im.is_finite())
-        {
-            let node = rows.iter().map(|&r| h[r]).collect();
-            Ok((node, rail.fallback.map(|reason| Fallback { omega, reason })))
-        } else {
-            Err(Error::NonFinite {
-                what: "transfer matrix",
-                omega,
-            })
-        }
+        let mut node = Vec::with_capacity(rows.len() * w);
+        let fell = source.transfer_rows(omega, &rows, &mut node)?;
+        Ok((node, fell.map(|reason| Fallback { omega, reason })))
     };
     // the rule on [fa, fb] (Hz) with the transfers at its ends and midpoint, per integrand
-    let rule = |nodes: [&Node; 3], fa: f64, fb: f64, out: &mut [f64]| {
+    let rule = |nodes: [&Node; 3], fa: f64, fb: f64, out: &mut [f64], sc: &mut Scratch| {
         let wa = 2.0 * PI * fa;
         let wb = 2.0 * PI * fb;
         let wm = 0.5 * (wa + wb);
@@ -807,43 +1183,52 @@ pub fn variances_to<A: Field>(
             spectrum.temporal_psd(wm, speed),
             spectrum.temporal_psd(wb * (1.0 - nudge), speed),
         ];
-        let rot: [Complex64; 6] = taus.map(|tau| Complex64::from_polar(1.0, -tau * wm));
-        let mom: [[Complex64; 3]; 6] = taus.map(|tau| moments(tau * h));
+        for ((r, m), &tau) in sc.rot.iter_mut().zip(&mut sc.mom).zip(&taus) {
+            *r = Complex64::from_polar(1.0, -tau * wm);
+            *m = moments(tau * h);
+        }
         let at = [
             (nodes[0], wa, s[0]),
             (nodes[1], wm, s[1]),
             (nodes[2], wb, s[2]),
         ];
-        for (i, (c, (resp, weight))) in out.iter_mut().zip(&integrands).enumerate() {
-            let f: [Factors; 3] = at.map(|(hm, w, st)| {
-                let wt = weight.at(w / (2.0 * PI));
-                factors(&hm[slot[i]], st * resp.psd_factor(w) * wt)
-            });
-            let diag = h / 3.0 * (f[0].diag + 4.0 * f[1].diag + f[2].diag);
-            let cross: f64 = (0..6)
+        for (i, (c, q)) in out.iter_mut().zip(&integrands).enumerate() {
+            let mut diag = [0.0; 3];
+            for (t, &(hm, om, st)) in at.iter().enumerate() {
+                let wt = q.weight.at(om / (2.0 * PI));
+                let row = &hm[slot[i] * w..(slot[i] + 1) * w];
+                diag[t] = factors(
+                    row,
+                    st * q.scale.at(om) * wt,
+                    &pairs,
+                    &mut sc.cross[t * np..(t + 1) * np],
+                );
+            }
+            let d = h / 3.0 * (diag[0] + 4.0 * diag[1] + diag[2]);
+            let cross: f64 = (0..np)
                 .map(|k| {
                     panel(
-                        [f[0].cross[k], f[1].cross[k], f[2].cross[k]],
-                        rot[k],
-                        mom[k],
+                        [sc.cross[k], sc.cross[np + k], sc.cross[2 * np + k]],
+                        sc.rot[k],
+                        sc.mom[k],
                         h,
                     )
                     .re
                 })
                 .sum();
-            *c = diag + 2.0 * cross;
+            *c = d + 2.0 * cross;
         }
     };
     let ni = integrands.len();
     // a piece [fa, fb] with its five nodes: (halves, |whole − halves|) per integrand
-    let judge = |n: &[Node; 5], fa: f64, fb: f64| -> (Vec<f64>, Vec<f64>) {
+    let judge = |n: &[Node; 5], fa: f64, fb: f64, sc: &mut Scratch| -> (Vec<f64>, Vec<f64>) {
         let fm = 0.5 * (fa + fb);
         let mut whole = vec![0.0; ni];
         let mut left = vec![0.0; ni];
         let mut right = vec![0.0; ni];
-        rule([&n[0], &n[2], &n[4]], fa, fb, &mut whole);
-        rule([&n[0], &n[1], &n[2]], fa, fm, &mut left);
-        rule([&n[2], &n[3], &n[4]], fm, fb, &mut right);
+        rule([&n[0], &n[2], &n[4]], fa, fb, &mut whole, sc);
+        rule([&n[0], &n[1], &n[2]], fa, fm, &mut left, sc);
+        rule([&n[2], &n[3], &n[4]], fm, fb, &mut right, sc);
         let halves: Vec<f64> = left.iter().zip(&right).map(|(l, r)| l + r).collect();
         let error = whole
             .iter()
@@ -860,6 +1245,7 @@ pub fn variances_to<A: Field>(
     let parts = crate::parallel::try_map(chunks, parallel, |c| -> Result<Vec<_>> {
         let mut left: Option<Node> = None;
         let mut out = Vec::with_capacity(CHUNK);
+        let mut sc = Scratch::new(np);
         for (index, &(fa, fb)) in panels.iter().enumerate().skip(c * CHUNK).take(CHUNK) {
             let mut found = Vec::new();
             let mut solved = 4;
@@ -880,7 +1266,7 @@ pub fn variances_to<A: Field>(
                 n[k + 1] = x;
             }
             left = Some(n[4].clone());
-            let (value, error) = judge(&n, fa, fb);
+            let (value, error) = judge(&n, fa, fb, &mut sc);
             let leaf = Leaf {
                 key: 0.0,
                 fa,
@@ -911,8 +1297,10 @@ pub fn variances_to<A: Field>(
     for leaf in initial {
         ledger.offer(leaf, &mut open);
     }
+    let mut sc = Scratch::new(np);
+    // a leaf, its five nodes' rows (W entries each) and its values and errors
     let leaf_bytes = std::mem::size_of::<Leaf>()
-        + 5 * rows.len() * std::mem::size_of::<[Complex64; WHEELS]>()
+        + 5 * rows.len() * w * std::mem::size_of::<Complex64>()
         + 2 * ni * std::mem::size_of::<f64>();
     let max_open = MAX_OPEN_BYTES / leaf_bytes;
     loop {
@@ -963,7 +1351,7 @@ pub fn variances_to<A: Field>(
                 (fa, fm, [n0, x0, n1, x1, n2.clone()]),
                 (fm, fb, [n2, x2, n3, x3, n4]),
             ] {
-                let (value, error) = judge(&nodes, a, b);
+                let (value, error) = judge(&nodes, a, b, &mut sc);
                 ledger.open(panel, &value, 1.0);
                 let half = Leaf {
                     key: 0.0,

@@ -5,6 +5,7 @@
 pub mod clamped;
 pub mod harmonic;
 pub mod independent;
+pub mod trapezoid;
 
 use railvib::scalar::eps;
 use railvib::Field;
