@@ -184,8 +184,10 @@ fn paper_as_data_has_the_papers_pole_breaks() {
 }
 
 /// A train of 8 paper cars (80 dofs, 32 wheelsets), with couplers and without: its breaks
-/// within `max_pole_breaks(80)`, the bound for its dofs, and beyond the paper's
-/// `MAX_POLE_BREAKS` (a bound the study must not apply to it).
+/// within `max_pole_breaks(80)`, the bound for its dofs, ascending, and beyond the paper's
+/// `MAX_POLE_BREAKS` (the study's bound for the paper's vehicle, not for this one); without
+/// couplers each car's breaks eight times over (1e-9 relative: the eigenvalues of the
+/// 160×160 state matrix against those of one car's 20×20).
 #[test]
 fn a_train_of_eight_cars_has_breaks_within_its_bound() {
     let p = VehicleParams::default();
@@ -199,7 +201,7 @@ fn a_train_of_eight_cars_has_breaks_within_its_bound() {
             offset: 25.0 * k as f64,
         })
         .collect();
-    let one = filon::vehicle_pole_breaks_hz(&car).unwrap().len();
+    let one = filon::vehicle_pole_breaks_hz(&car).unwrap();
     for coupler in [
         None,
         Some(layouts::Coupler {
@@ -210,13 +212,22 @@ fn a_train_of_eight_cars_has_breaks_within_its_bound() {
         let train = layouts::train(&cars, coupler).unwrap();
         let breaks = filon::vehicle_pole_breaks_hz(&train).unwrap();
         eprintln!(
-            "8 cars, coupler {coupler:?}: {} breaks (one car {one}, bound {})",
+            "8 cars, coupler {coupler:?}: {} breaks (one car {}, bound {}, the paper's MAX_POLE_BREAKS {})",
             breaks.len(),
-            filon::max_pole_breaks(train.dofs())
+            one.len(),
+            filon::max_pole_breaks(train.dofs()),
+            filon::MAX_POLE_BREAKS
         );
         assert!(breaks.len() <= filon::max_pole_breaks(train.dofs()));
         assert!(breaks.len() > filon::MAX_POLE_BREAKS);
         assert!(breaks.windows(2).all(|w| w[0] <= w[1]));
+        if coupler.is_none() {
+            assert_eq!(breaks.len(), 8 * one.len());
+            for (k, a) in breaks.iter().enumerate() {
+                let b = one[k / 8];
+                assert!((a / b - 1.0).abs() < 1e-9, "{a} vs {b}");
+            }
+        }
     }
 }
 

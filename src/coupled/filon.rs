@@ -421,10 +421,9 @@ pub fn pole_breaks_hz(vehicle: &crate::vehicle::Vehicle) -> Result<Vec<f64>> {
 /// [`max_pole_breaks`]`(n)`, ascending. The paper's vehicle as data
 /// ([`crate::vehicle::layouts::paper`]) gives the breaks of [`pole_breaks_hz`].
 ///
-/// Identical cars of a train (without couplers) have the same poles to rounding: each gives
-/// its five breaks, within some `1e-14` of the others', and [`panels`] takes each as an edge
-/// (a panel a few ulps wide costs its four solves; at most `2 ·` [`max_pole_breaks`] panels
-/// in all).
+/// Near-coincident poles (alike wheelsets, identical cars of a train) give breaks a few ulps
+/// apart, each taken by [`panels`] as an edge (the paper's four wheelsets already do): a
+/// panel that narrow costs its four solves and is never refined.
 ///
 /// # Errors
 /// [`Error::Linalg`] if `M` cannot be inverted or LAPACK's eigenvalue solver fails on the
