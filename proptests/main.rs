@@ -23,5 +23,8 @@ mod single_props;
 mod strategies;
 mod sweep_validation_props;
 mod track_props;
+#[path = "../tests/common/trapezoid.rs"]
+mod trapezoid;
 mod vehicle_data_props;
+mod vehicle_sigma_props;
 mod vehicle_track_props;

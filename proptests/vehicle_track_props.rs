@@ -30,7 +30,7 @@ const PEM_DIRECT: f64 = 1e-12;
 const W_PATH_KERNEL: f64 = 1e-9;
 
 /// Distinct positions (m) from the pool: `x_j = 3 p_j`, refused when two are within 1 mm.
-fn positions(pool: &[f64], w: usize) -> Option<Vec<f64>> {
+pub(crate) fn positions(pool: &[f64], w: usize) -> Option<Vec<f64>> {
     let x: Vec<f64> = pool[..w].iter().map(|p| 3.0 * p).collect();
     let mut s = x.clone();
     s.sort_by(f64::total_cmp);
@@ -48,7 +48,7 @@ fn asym(a: &Array2<c64>) -> f64 {
     w / scale
 }
 
-fn track(p: TrackParams, ne: usize) -> TrackParams {
+pub(crate) fn track(p: TrackParams, ne: usize) -> TrackParams {
     TrackParams {
         elements_per_span: ne,
         ..p
