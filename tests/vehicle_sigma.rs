@@ -354,26 +354,28 @@ fn wagon_on_the_rigid_track_against_its_closed_form() {
         let bz = -w2 * mb + g * 2.0;
         let bb = -w2 * jb + g * (2.0 * a * a);
         let s = [a, -a];
-        let mut h = [[c64::new(0.0, 0.0); 2]; 6];
-        for j in 0..2 {
+        // one column per unit input r_j
+        let column = |j: usize| -> [c64; 6] {
             let r = [f64::from(u8::from(j == 0)), f64::from(u8::from(j == 1))];
             let zz = kappa * khc * (r[0] + r[1]) / (dw * bz);
             let beta = kappa * khc * a * (r[0] - r[1]) / (dw * bb);
-            let wheel: Vec<c64> = (0..2)
-                .map(|i| (khc * r[i] + kappa * (zz + beta * s[i])) / dw)
+            let force: Vec<c64> = (0..2)
+                .map(|i| khc * (r[i] - (khc * r[i] + kappa * (zz + beta * s[i])) / dw))
                 .collect();
-            h[0][j] = -w2 * zz;
-            h[1][j] = -w2 * beta;
-            for i in 0..2 {
-                let force = khc * (r[i] - wheel[i]);
-                h[2 + i][j] = force * 0.5;
-                h[4 + i][j] = force;
-            }
-        }
-        h
+            [
+                -w2 * zz,
+                -w2 * beta,
+                force[0] * 0.5,
+                force[1] * 0.5,
+                force[0],
+                force[1],
+            ]
+        };
+        let cols = [column(0), column(1)];
+        std::array::from_fn(|r| [cols[0][r], cols[1][r]])
     };
     let psds = |f: &[f64]| -> Vec<Vec<f64>> {
-        let mut out = vec![Vec::with_capacity(f.len()); 8];
+        let mut out: Vec<Vec<f64>> = (0..8).map(|_| Vec::with_capacity(f.len())).collect();
         for &fk in f {
             let om = 2.0 * PI * fk;
             let s = sp.temporal_psd(om, speed);
