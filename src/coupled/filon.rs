@@ -12,7 +12,8 @@
 //! rule on `S_r` needs a grid finer than those ripples, so its size grows as `1/V`
 //! ([`crate::stats::converged_grid`], kept as the oracle of this module's tests).
 //!
-//! Here each smooth factor `g(ω)` — `S̃ Σ_j |H_rj|²` and the six `S̃ H_rj H̄_rk` — is
+//! Here each smooth factor `g(ω)` — `S̃ Σ_j |H_rj|²` and the `W(W − 1)/2` cross factors
+//! `S̃ H_rj H̄_rk`, `j < k` (six for the paper's four wheelsets) — is
 //! interpolated by a quadratic on each panel `[ω_a, ω_a + 2h]` (three nodes, the panel's ends
 //! and midpoint), and the product with `e^{−iωτ}` is integrated exactly (Filon's method):
 //! ```text
@@ -26,6 +27,17 @@
 //!
 //! A [`Weight`] (e.g. ISO 2631-1 Wk²) multiplies the smooth factors at the nodes; it is smooth
 //! within every band.
+//!
+//! # Any vehicle
+//! The method is written once, for any source of `W ≥ 1` lagged transfers: the paper's
+//! [`CoupledModel`] (`W = 4`, [`variances_to`], responses [`Response`]) and any
+//! [`VehicleTrackModel`] — a [`LinearVehicle`] or a train on the symplectic, pattern, FEM or
+//! rigid track ([`variances_of`], responses [`VehicleResponse`]: a named output, a contact
+//! force or the rail under a contact). Its panels break at the lightly damped poles of the
+//! vehicle on its contact springs ([`pole_breaks_hz`], [`vehicle_pole_breaks_hz`]: at most
+//! [`max_pole_breaks`]`(n)` for `n` dofs). The work per node is the `W` transfers of each row
+//! used and `W(W − 1)/2` cross factors per integrand; a leaf keeps `5 · W` complex numbers per
+//! row ([`MAX_OPEN_BYTES`]).
 
 use super::{CoupledModel, Fallback, Response, VehicleTrackModel, WHEELS};
 use crate::error::{Error, Result};
@@ -528,7 +540,8 @@ type Node = Vec<Complex64>;
 const BATCH: usize = 32;
 
 /// The most memory the open (unresolved) leaves of a refinement may hold, bytes (each keeps
-/// its five nodes, `5 · 64` bytes per transfer row the integrands use). Refinement that would
+/// its five nodes, `5 · 16 · W` bytes per transfer row the integrands use for `W` inputs:
+/// 320 for the paper's four wheelsets, 2560 for a train of 32). Refinement that would
 /// hold more stops there, as when its solves run out, and the result says it has not converged.
 pub const MAX_OPEN_BYTES: usize = 128 << 20;
 

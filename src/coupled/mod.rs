@@ -21,7 +21,8 @@
 //! - Any vehicle with `W` contacts ([`crate::vehicle::LinearVehicle`], trains too) on every
 //!   track: [`points`] gives the `W × W` rail receptance, [`VehicleTrackModel`] the one
 //!   coupling `(G + H_cc + K_h⁻¹) f = r`, `u_v = H_v E f`, `u_t = −G f` and PEM with `W` lags
-//!   (the rigid track is its `G = 0` case).
+//!   (the rigid track is its `G = 0` case); [`filon::variances_of`] its σ by the same quadrature as the
+//!   paper's model.
 //!
 //! # Receptance coupling (eq. 22)
 //! With the vehicle receptance `H_v = (K_v^d)⁻¹` (eq. 17) and its wheel block `H_ww`, the four
