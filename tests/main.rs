@@ -45,4 +45,5 @@ mod track;
 mod track_fallbacks;
 mod vehicle;
 mod vehicle_data;
+mod vehicle_time;
 mod vehicle_track;

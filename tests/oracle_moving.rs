@@ -407,7 +407,7 @@ fn moving_static_loads_deflect_the_rail_as_the_oracles_steady_state() {
         let x0: Vec<f64> = (0..4).map(|i| sys.wheel_position(i, 0.0)).collect();
         let loads = vec![2.0 * sys.static_wheel_load(); 4];
         let mut run = sys.start();
-        let lam: Vec<[f64; 4]> = (0..periods * steps_per)
+        let lam: Vec<Vec<f64>> = (0..periods * steps_per)
             .map(|_| {
                 sys.step(&mut run, &[0.0; 4])
                     .unwrap()
@@ -569,7 +569,7 @@ fn vehicle_on_the_oracles_track(kmh: f64, steps_per: usize, periods: usize) -> [
         assert!((x - x0[0] - d).abs() < 1e-12, "{x0:?}");
     }
     let mut run = sys.start();
-    let lam: Vec<[f64; 4]> = (0..periods * steps_per)
+    let lam: Vec<Vec<f64>> = (0..periods * steps_per)
         .map(|_| {
             sys.step(&mut run, &[0.0; 4])
                 .unwrap()

@@ -15,29 +15,51 @@
 //!
 //! # The coupled system
 //! Unknowns: the finite track's (the clamped chain of [`crate::track::fem`], viscous damping
-//! `K cos ν`, `C = K sin ν / ω_ref`) and the vehicle's ten (eq. 18a). Each contact is the spring
-//! `k_h` of eq. 22: `f_i = k_h (N_iᵀ u_t + r_i − u_w,i)`, upward on wheelset `i` and downward
-//! on the rail through the shape functions `N_i`. The track's effective stiffness is a
-//! symmetric positive definite band matrix, factorised once (banded Cholesky); the vehicle is coupled through a 10×10 Schur complement
-//! (`S = A_vv − Bᵀ A_tt⁻¹ B`, with `B` the four contact columns), so a step costs one banded
-//! solve.
+//! `K cos ν`, `C = K sin ν / ω_ref`) and the vehicle's `n` (any
+//! [`LinearVehicle`](crate::vehicle::LinearVehicle): the paper's ten of eq. 18a, a wagon, a
+//! train). Contact `j` (of `W`) is the spring `k_j` of eq. 22 at track coordinate `x_j`, on
+//! vehicle dof `c_j`: `f_j = k_j (N_jᵀ u_t + r_j − u_{c_j})`, upward on the vehicle and
+//! downward on the rail through the shape functions `N_j`; its input lags by `t_j = d_j / V`.
+//! The effective stiffness of a step, in blocks,
+//! ```text
+//!   [ A_tt   B             ] [u_t]     A_tt = K_t + 2/h C_t + 4/h² M_t + Σ_j k_j N_j N_jᵀ,
+//!   [ Bᵀ     A_vv + E K_h Eᵀ] [u_v],    B = −Σ_j k_j N_j e_{c_j}ᵀ,  A_vv = K + 2/h C + 4/h² M,
+//! ```
+//! (`E` the `n × W` unit columns `e_{c_j}`, `K_h = diag k_j`): `A_tt` is a symmetric positive
+//! definite band matrix, factorised once (banded Cholesky); the vehicle is coupled through its
+//! `n × n` Schur complement `S = A_vv + E K_h Eᵀ − Bᵀ A_tt⁻¹ B`, inverted once (LAPACK), with
+//! `Z = A_tt⁻¹ B` kept on its `W` nonzero columns (`nt × W`). A step solves
+//! ```text
+//!   y = A_tt⁻¹ x_t,   u_v = S⁻¹ (x_v − Bᵀ y),   u_t = y − Z (u_c)   (u_c: u_v at the c_j)
+//! ```
+//! so it costs one banded solve, an `n × n` product and `nt × W` multiply–adds: the paper's
+//! vehicle (`n = 10`, `W = 4`) and any other through the same code ([`FixedContact`]).
+//! [`ContactSystem`] keeps the contact forces as unknowns instead (a `W × W` solve a step; see
+//! its documentation).
 
 // Time stepping indexes several parallel arrays by step and by dof, as numerical codes do.
 #![allow(clippy::needless_range_loop)]
 
-use crate::coupled::{CoupledModel, FORCE_ROW0, WHEELS};
 use crate::error::{Error, Result};
 use crate::periodic::{CellDamping, FiniteChain};
 use crate::scalar::c64;
 use crate::track::{Damping, Track, TrackParams};
-use crate::vehicle::{Vehicle, VehicleParams, VEHICLE_DOFS, WHEEL_DOF0};
-use ndarray::Array2;
 
 mod contact;
 mod expectation;
+mod fixed;
+mod monte_carlo;
 mod running;
+mod vehicle_data;
 pub use contact::{ContactLaw, ContactOptions, ContactRun, ContactStep, ContactSystem, Motion};
-pub use expectation::{expected_mean_squares, newmark_frequency, Expectation};
+pub use expectation::{
+    expected_mean_squares, expected_series_mean_squares, newmark_frequency, Expectation,
+    SeriesExpectation,
+};
+pub use fixed::FixedContact;
+pub use monte_carlo::{
+    MonteCarlo, MonteCarloResult, SeriesResult, MAX_RECORD_ROWS, SIMULATED, SIMULATED_RESPONSES,
+};
 
 /// The state of a Newmark integration: displacements, velocities, accelerations.
 #[derive(Debug, Clone, PartialEq)]
@@ -461,331 +483,80 @@ impl TrackBands {
     }
 }
 
-/// The vehicle on the finite clamped track with fixed contact points, ready to step.
-#[derive(Debug, Clone)]
-pub struct FixedContact {
-    h: f64,
-    /// The track's stiffness, damping and mass as band matrices.
-    cb: SymBand,
-    mb: SymBand,
-    /// `M` and `C` as full rows, for the right-hand side of every step.
-    md: BandPair,
-    /// Banded Cholesky factor of the track's effective stiffness, with the contact springs.
-    lu: SymBand,
-    /// The contacts: (global unknown, shape value) pairs.
-    contacts: [Vec<(usize, f64)>; WHEELS],
-    /// The static load per wheel `P_0`, N.
-    p0: f64,
-    kh: f64,
-    /// `Z = A_tt⁻¹ B` restricted to the four wheel columns (track unknowns × 4).
-    z: Vec<[f64; WHEELS]>,
-    /// LU of the vehicle's Schur complement (10 × 10, row-major, with pivots).
-    schur: [[f64; VEHICLE_DOFS]; VEHICLE_DOFS],
-    /// The vehicle's mass and damping on the stack.
-    vm: [[f64; VEHICLE_DOFS]; VEHICLE_DOFS],
-    vc: [[f64; VEHICLE_DOFS]; VEHICLE_DOFS],
-    nt: usize,
-    lags: [f64; WHEELS],
-    speed: f64,
-}
-
-/// A sample of the responses of [`FixedContact`] at one time.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A sample of the responses of a time-domain system at one time, sized by its vehicle (`n`
+/// dofs, `W` contacts, its named outputs).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Responses {
-    /// Vehicle accelerations (eq. 18a order), m/s² or rad/s².
-    pub vehicle_acceleration: [f64; VEHICLE_DOFS],
-    /// Dynamic wheelset–rail forces `f_i = k_h (N_iᵀ u_t + r_i − u_w,i)`, N (per wheelset).
-    pub wheelset_force: [f64; WHEELS],
-    /// Whether each wheel has left the rail: the total force per wheel `P_0 + f_i / 2` is
-    /// negative (linear contact: it would pull), or zero (Hertz contact).
-    pub contact_lost: [bool; WHEELS],
+    /// Vehicle accelerations, one per dof (the paper's in eq. 18a's order), m/s² or rad/s².
+    pub vehicle_acceleration: Vec<f64>,
+    /// Dynamic contact forces `f_j = k_j (N_jᵀ u_t + r_j − u_{c_j})`, N per contact
+    /// (compression positive; the paper's per wheelset): about the static loads.
+    pub wheelset_force: Vec<f64>,
+    /// Whether each contact is lost: its total force `P_j + f_j` negative (linear contact: it
+    /// would pull), or zero (Hertz contact).
+    pub contact_lost: Vec<bool>,
+    /// The vehicle's named outputs ([`crate::vehicle::LinearVehicle::outputs`], in their
+    /// order and units; motions about the static equilibrium).
+    pub outputs: Vec<f64>,
 }
 
-impl FixedContact {
-    /// The system of `vehicle` on the finite clamped track of `track` (which must have
-    /// [`Damping::Viscous`]) with at least `margin` m of rail beyond the outer wheels, wheelset 1
-    /// at `first_wheel_offset` m into its span (as [`CoupledModel::new`]), stepped with `h` s
-    /// at speed `speed` m/s (for the lags).
-    ///
-    /// # Errors
-    /// [`Error::InvalidInput`] naming `damping` for hysteretic track damping (not causal);
-    /// [`Error::InvalidParameter`] for a bad step, speed or margin; the model's own errors.
-    pub fn new(
-        vehicle: &VehicleParams,
-        track: &TrackParams,
-        first_wheel_offset: f64,
-        margin: f64,
-        speed: f64,
-        h: f64,
-    ) -> Result<Self> {
-        crate::error::positive("time_step", h)?;
-        crate::error::positive("speed", speed)?;
-        let model = CoupledModel::<c64>::new(vehicle, track, first_wheel_offset)?;
-        let x = model.wheel_positions();
-        let lags = model.lags(speed);
-        let TrackBands {
-            track: t,
-            chain,
-            cb,
-            mb,
-            eff: mut band,
-            ..
-        } = TrackBands::new(track, &x, margin, h)?;
-        let nt = chain.unknowns();
-        let (first, _) = chain.span();
-        let veh = Vehicle::new(vehicle)?;
-        let kh = veh.contact_stiffness();
-        let contacts: [Vec<(usize, f64)>; WHEELS] = std::array::from_fn(|i| {
-            let p = t.rail_point(x[i]);
-            let c = (p.cell - first) as usize;
-            p.shape_values()
-                .iter()
-                .enumerate()
-                .filter(|(_, v)| **v != 0.0)
-                .filter_map(|(j, &v)| chain.global(c, j).map(|g| (g, v)))
-                .collect()
-        });
-        for ci in &contacts {
-            for &(g1, v1) in ci {
-                for &(g2, v2) in ci {
-                    band.add(g1, g2, kh * v1 * v2);
-                }
-            }
+impl Responses {
+    /// Zeros for a vehicle of `n` dofs, `w` contacts and `q` outputs.
+    pub fn zeros(n: usize, w: usize, q: usize) -> Self {
+        Self {
+            vehicle_acceleration: vec![0.0; n],
+            wheelset_force: vec![0.0; w],
+            contact_lost: vec![false; w],
+            outputs: vec![0.0; q],
         }
-        let lu = band.cholesky()?;
-        // Z = A_tt⁻¹ B, B's wheel column i = −k_h N_i
-        let mut z = vec![[0.0; WHEELS]; nt];
-        for (i, ci) in contacts.iter().enumerate() {
-            let mut b = vec![0.0; nt];
-            for &(g, v) in ci {
-                b[g] = -kh * v;
-            }
-            lu.solve(&mut b);
-            for (zr, bv) in z.iter_mut().zip(&b) {
-                zr[i] = *bv;
-            }
-        }
-        // S = A_vv − Bᵀ Z (only the wheel block changes)
-        let mut s = Array2::from_shape_fn((VEHICLE_DOFS, VEHICLE_DOFS), |(r, c)| {
-            veh.stiffness()[[r, c]]
-                + 2.0 / h * veh.damping()[[r, c]]
-                + 4.0 / (h * h) * veh.mass()[[r, c]]
-        });
-        for i in 0..WHEELS {
-            s[[WHEEL_DOF0 + i, WHEEL_DOF0 + i]] += kh;
-            for j in 0..WHEELS {
-                let btz: f64 = contacts[i].iter().map(|&(g, v)| -kh * v * z[g][j]).sum();
-                s[[WHEEL_DOF0 + i, WHEEL_DOF0 + j]] -= btz;
-            }
-        }
-        Ok(Self {
-            h,
-            md: BandPair::new(&mb, &cb),
-            cb,
-            mb,
-            lu,
-            contacts,
-            vm: std::array::from_fn(|r| std::array::from_fn(|c| veh.mass()[[r, c]])),
-            vc: std::array::from_fn(|r| std::array::from_fn(|c| veh.damping()[[r, c]])),
-            p0: veh.params().static_wheel_load(),
-            kh,
-            z,
-            schur: {
-                let si = dense_inverse(&s)?;
-                std::array::from_fn(|r| std::array::from_fn(|c| si[[r, c]]))
-            },
-            nt,
-            lags,
-            speed,
-        })
-    }
-
-    /// The lags `t_j = d_j / V` of the four wheelsets, s.
-    pub fn lags(&self) -> [f64; WHEELS] {
-        self.lags
-    }
-
-    /// The speed the lags are for, m/s.
-    pub fn speed(&self) -> f64 {
-        self.speed
-    }
-
-    /// The time step, s.
-    pub fn time_step(&self) -> f64 {
-        self.h
-    }
-
-    /// The load vector for the irregularities `r` (m) under the four wheels.
-    pub fn load(&self, r: &[f64; WHEELS]) -> Vec<f64> {
-        let mut f = vec![0.0; self.len()];
-        self.load_into(r, &mut f);
-        f
-    }
-
-    /// [`load`](Self::load) into `f` (of [`NewmarkSystem::len`] entries, overwritten; the
-    /// loads are on the contact dofs only, so only those are touched after the first call).
-    pub fn load_into(&self, r: &[f64; WHEELS], f: &mut [f64]) {
-        for (i, ci) in self.contacts.iter().enumerate() {
-            for &(g, _) in ci {
-                f[g] = 0.0;
-            }
-            f[self.nt + WHEEL_DOF0 + i] = 0.0;
-        }
-        for (i, ci) in self.contacts.iter().enumerate() {
-            for &(g, v) in ci {
-                f[g] -= self.kh * v * r[i];
-            }
-            f[self.nt + WHEEL_DOF0 + i] += self.kh * r[i];
-        }
-    }
-
-    /// The responses in `state` under the irregularities `r` (m).
-    pub fn responses(&self, state: &State, r: &[f64; WHEELS]) -> Responses {
-        let vehicle_acceleration = std::array::from_fn(|k| state.a[self.nt + k]);
-        let wheelset_force = std::array::from_fn(|i| {
-            let rail: f64 = self.contacts[i].iter().map(|&(g, v)| v * state.u[g]).sum();
-            self.kh * (rail + r[i] - state.u[self.nt + WHEEL_DOF0 + i])
-        });
-        Responses {
-            vehicle_acceleration,
-            wheelset_force,
-            contact_lost: wheelset_force.map(|f| self.p0 + 0.5 * f < 0.0),
-        }
-    }
-
-    /// The row of a [`crate::coupled::Transfer`] that [`Responses::wheelset_force`]`[i]` is.
-    pub fn force_row(i: usize) -> usize {
-        FORCE_ROW0 + i
-    }
-}
-
-/// The inverse of a small dense matrix by Gauss–Jordan with partial pivoting.
-fn dense_inverse(a: &Array2<f64>) -> Result<Array2<f64>> {
-    let n = a.nrows();
-    let mut m = a.clone();
-    let mut inv = Array2::<f64>::eye(n);
-    for k in 0..n {
-        let p = (k..n)
-            .max_by(|&i, &j| m[[i, k]].abs().total_cmp(&m[[j, k]].abs()))
-            .unwrap_or(k);
-        if !(m[[p, k]].abs() > 0.0 && m[[p, k]].is_finite()) {
-            return Err(Error::Singular {
-                what: "vehicle Schur complement of the time step",
-                omega: 0.0,
-            });
-        }
-        for c in 0..n {
-            m.swap([k, c], [p, c]);
-            inv.swap([k, c], [p, c]);
-        }
-        let d = m[[k, k]];
-        for c in 0..n {
-            m[[k, c]] /= d;
-            inv[[k, c]] /= d;
-        }
-        for r in 0..n {
-            if r != k {
-                let l = m[[r, k]];
-                if l != 0.0 {
-                    for c in 0..n {
-                        m[[r, c]] -= l * m[[k, c]];
-                        inv[[r, c]] -= l * inv[[k, c]];
-                    }
-                }
-            }
-        }
-    }
-    Ok(inv)
-}
-
-impl FixedContact {
-    /// `y = A x` for the track's band `track` and the vehicle's matrix `veh`.
-    fn apply_part(
-        &self,
-        track: &SymBand,
-        veh: &[[f64; VEHICLE_DOFS]; VEHICLE_DOFS],
-        x: &[f64],
-        y: &mut [f64],
-    ) {
-        let nt = self.nt;
-        y.iter_mut().for_each(|v| *v = 0.0);
-        track.apply(&x[..nt], &mut y[..nt]);
-        for r in 0..VEHICLE_DOFS {
-            y[nt + r] = (0..VEHICLE_DOFS).map(|c| veh[r][c] * x[nt + c]).sum();
-        }
-    }
-}
-
-impl NewmarkSystem for FixedContact {
-    fn len(&self) -> usize {
-        self.nt + VEHICLE_DOFS
-    }
-    fn step(&self) -> f64 {
-        self.h
-    }
-    fn apply_mass(&self, x: &[f64], y: &mut [f64]) {
-        self.apply_part(&self.mb, &self.vm, x, y);
-    }
-    fn apply_damping(&self, x: &[f64], y: &mut [f64]) {
-        self.apply_part(&self.cb, &self.vc, x, y);
-    }
-    fn apply_mass_damping(&self, xm: &[f64], xc: &[f64], y: &mut [f64], _tmp: &mut [f64]) {
-        let nt = self.nt;
-        self.md.set(&xm[..nt], &xc[..nt], &mut y[..nt]);
-        let (m, c) = (&self.vm, &self.vc);
-        for r in 0..VEHICLE_DOFS {
-            y[nt + r] = (0..VEHICLE_DOFS)
-                .map(|k| m[r][k] * xm[nt + k] + c[r][k] * xc[nt + k])
-                .sum();
-        }
-    }
-    fn solve_effective(&self, x: &mut [f64]) {
-        let nt = self.nt;
-        // y = A_tt⁻¹ x_t, in place
-        let (xt, xv) = x.split_at_mut(nt);
-        self.lu.solve(xt);
-        // u_v = S⁻¹ (x_v − Bᵀ y), Bᵀ nonzero on the wheel rows only
-        let mut rv = [0.0; VEHICLE_DOFS];
-        rv.copy_from_slice(xv);
-        for i in 0..WHEELS {
-            let bty: f64 = self.contacts[i]
-                .iter()
-                .map(|&(g, v)| -self.kh * v * xt[g])
-                .sum();
-            rv[WHEEL_DOF0 + i] -= bty;
-        }
-        let uv: [f64; VEHICLE_DOFS] =
-            std::array::from_fn(|r| (0..VEHICLE_DOFS).map(|c| self.schur[r][c] * rv[c]).sum());
-        for (g, xg) in xt.iter_mut().enumerate() {
-            let zu: f64 = (0..WHEELS).map(|i| self.z[g][i] * uv[WHEEL_DOF0 + i]).sum();
-            *xg -= zu;
-        }
-        xv.copy_from_slice(&uv);
     }
 }
 
 /// A coupled vehicle–track system that steps one sample through a record of irregularities:
 /// [`FixedContact`] (linear, fixed contact points, the fast path) and [`ContactSystem`] (moving
-/// contact points, Hertz contact).
+/// contact points, Hertz contact), of any vehicle.
 pub trait CoupledSimulation: Sync {
     /// The time step, s.
     fn time_step(&self) -> f64;
     /// The speed, m/s.
     fn speed(&self) -> f64;
-    /// The lags `t_j = d_j / V` of the four wheelsets, s.
-    fn lags(&self) -> [f64; WHEELS];
+    /// The lags `t_j = d_j / V` of the `W` contacts, s.
+    fn lags(&self) -> &[f64];
+    /// The names of the series of [`MonteCarlo::run_outputs`]: the vehicle's named outputs,
+    /// then `contact j force` (N), j from 1.
+    fn series_names(&self) -> Vec<String>;
+    /// True when built from [`VehicleParams`](crate::vehicle::VehicleParams) (the paper's
+    /// vehicle, whose responses [`SIMULATED`] names).
+    fn is_paper_vehicle(&self) -> bool;
     /// Steps a sample from rest (in its static equilibrium) for `steps` steps, the
-    /// irregularity under wheelset `j` at the end of step `n` being `r[j][n]` (m); `visit(n,
+    /// irregularity under contact `j` at the end of step `n` being `r[j][n]` (m); `visit(n,
     /// responses)` after each step.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] if the response overflows; the system's own errors.
+    /// [`Error::InvalidInput`] naming `irregularities` unless `r` has one record per contact,
+    /// each of at least `steps` values; [`Error::NonFinite`] if the response overflows; the
+    /// system's own errors.
     fn simulate(
         &self,
         r: &[Vec<f64>],
         steps: usize,
         visit: &mut dyn FnMut(usize, &Responses),
     ) -> Result<()>;
+}
+
+/// The records `r` must be one per contact (`w`), each of at least `steps` values.
+fn check_records(r: &[Vec<f64>], w: usize, steps: usize) -> Result<()> {
+    if r.len() != w || r.iter().any(|x| x.len() < steps) {
+        return Err(Error::InvalidInput {
+            name: "irregularities",
+            reason: format!(
+                "{} records of at least {} values for {w} contacts and {steps} steps (one record per contact, a value per step)",
+                r.len(),
+                r.iter().map(Vec::len).min().unwrap_or(0)
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// A sample's end state must be finite (the response did not overflow).
@@ -802,13 +573,19 @@ fn finite_state(u: &[f64]) -> Result<()> {
 
 impl CoupledSimulation for FixedContact {
     fn time_step(&self) -> f64 {
-        self.h
+        self.time_step()
     }
     fn speed(&self) -> f64 {
-        self.speed
+        self.speed()
     }
-    fn lags(&self) -> [f64; WHEELS] {
-        self.lags
+    fn lags(&self) -> &[f64] {
+        self.lags()
+    }
+    fn series_names(&self) -> Vec<String> {
+        self.series_names()
+    }
+    fn is_paper_vehicle(&self) -> bool {
+        self.is_paper()
     }
     fn simulate(
         &self,
@@ -816,13 +593,20 @@ impl CoupledSimulation for FixedContact {
         steps: usize,
         visit: &mut dyn FnMut(usize, &Responses),
     ) -> Result<()> {
+        let w = self.wheels();
+        check_records(r, w, steps)?;
         let mut st = State::rest(self.len());
         let mut f = vec![0.0; self.len()];
+        let mut rn = vec![0.0; w];
+        let mut out = self.responses(&st, &rn);
         for n in 0..steps {
-            let rn: [f64; WHEELS] = std::array::from_fn(|j| r[j][n]);
+            for (x, rj) in rn.iter_mut().zip(r) {
+                *x = rj[n];
+            }
             self.load_into(&rn, &mut f);
             newmark_step(self, &mut st, &f);
-            visit(n, &self.responses(&st, &rn));
+            self.responses_into(&st, &rn, &mut out);
+            visit(n, &out);
         }
         finite_state(&st.u)
     }
@@ -835,8 +619,14 @@ impl CoupledSimulation for ContactSystem {
     fn speed(&self) -> f64 {
         ContactSystem::speed(self)
     }
-    fn lags(&self) -> [f64; WHEELS] {
+    fn lags(&self) -> &[f64] {
         ContactSystem::lags(self)
+    }
+    fn series_names(&self) -> Vec<String> {
+        ContactSystem::series_names(self)
+    }
+    fn is_paper_vehicle(&self) -> bool {
+        self.is_paper()
     }
     fn simulate(
         &self,
@@ -844,265 +634,19 @@ impl CoupledSimulation for ContactSystem {
         steps: usize,
         visit: &mut dyn FnMut(usize, &Responses),
     ) -> Result<()> {
+        let w = self.wheels();
+        check_records(r, w, steps)?;
         let mut run = self.start();
+        let mut rn = vec![0.0; w];
+        let mut out = self.empty_responses();
         for n in 0..steps {
-            let rn: [f64; WHEELS] = std::array::from_fn(|j| r[j][n]);
-            let s = self.step(&mut run, &rn)?;
-            visit(n, &s.responses);
+            for (x, rj) in rn.iter_mut().zip(r) {
+                *x = rj[n];
+            }
+            self.step_into(&mut run, &rn, &mut out)?;
+            visit(n, &out);
         }
         finite_state(&run.state.u)
-    }
-}
-
-/// The Welch segment of a record of `n` steps of `h` s: the largest power of two of steps up to
-/// 4 s and up to the record (at least 8).
-fn segment_points(n: usize, h: f64) -> usize {
-    let cap = ((4.0 / h) as usize).min(n).max(8);
-    1usize << (usize::BITS - 1 - cap.leading_zeros())
-}
-
-/// The responses a simulation reports, in the order of [`SIMULATED`]'s names: car-body,
-/// bogie-1 and bogie-2 accelerations (m/s²), then the four wheel–rail forces per wheel (N, half
-/// the wheelset's), as `summary.json`'s `"std"` keys.
-pub const SIMULATED: [&str; 7] = [
-    "car_body_acceleration_m_s2",
-    "bogie1_acceleration_m_s2",
-    "bogie2_acceleration_m_s2",
-    "wheel1_force_n",
-    "wheel2_force_n",
-    "wheel3_force_n",
-    "wheel4_force_n",
-];
-
-/// The frequency-domain responses matching [`SIMULATED`].
-pub const SIMULATED_RESPONSES: [crate::coupled::Response; 7] = [
-    crate::coupled::Response::Acceleration(0),
-    crate::coupled::Response::Acceleration(2),
-    crate::coupled::Response::Acceleration(4),
-    crate::coupled::Response::WheelForce(0),
-    crate::coupled::Response::WheelForce(1),
-    crate::coupled::Response::WheelForce(2),
-    crate::coupled::Response::WheelForce(3),
-];
-
-/// What a Monte Carlo run of the fixed-contact system is.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MonteCarlo {
-    /// The frequency band, Hz: the profile holds the wavelengths `V/f_hi … V/f_lo`, so that the
-    /// simulated responses cover the band PEM integrates.
-    pub band_hz: (f64, f64),
-    /// Recorded duration of each sample, s.
-    pub duration_s: f64,
-    /// Simulated time discarded before recording (the transient from rest), s.
-    pub warm_up_s: f64,
-    /// Number of samples.
-    pub samples: u64,
-    /// Seed of the profiles' phases.
-    pub seed: u64,
-}
-
-/// The most rows of [`MonteCarloResult::first`]: a longer record keeps every `k`-th step
-/// (`time_history.csv` writes them, about 9 MB).
-pub const MAX_RECORD_ROWS: usize = 50_000;
-
-/// One sample's statistics: mean squares, steps without contact per wheel, the record (first
-/// sample only, at most [`MAX_RECORD_ROWS`] rows) and Welch's estimate, each accumulated as
-/// the sample is stepped (nothing per step is held but the sample's profile).
-struct SampleStats {
-    mean_square: [f64; 7],
-    lost: [usize; 4],
-    record: Vec<(f64, [f64; 7])>,
-    welch: Vec<[f64; 7]>,
-}
-
-/// The statistics of a Monte Carlo run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MonteCarloResult {
-    /// σ of each response of [`SIMULATED`], the root of the mean over samples of each sample's
-    /// mean square.
-    pub std: [f64; 7],
-    /// Standard error of each σ, from the spread of the samples' mean squares
-    /// (`SE(σ) = SE(σ²) / 2σ`).
-    pub std_standard_error: [f64; 7],
-    /// Fraction of recorded steps in which each wheel's total force `P_0 + f` is negative
-    /// (linear contact: the wheel would leave the rail).
-    pub loss_of_contact_fraction: [f64; 4],
-    /// The first sample's record: time (s) and the responses of [`SIMULATED`], at most
-    /// [`MAX_RECORD_ROWS`] rows: every `k`-th recorded step from the first, `k` the number of
-    /// recorded steps divided by [`MAX_RECORD_ROWS`], rounded up (every step of a record up to
-    /// that length).
-    pub first: Vec<(f64, [f64; 7])>,
-    /// The angular frequencies (rad/s) of the Welch estimates.
-    pub psd_omega: Vec<f64>,
-    /// Per sample, Welch's estimate of each response's one-sided PSD (per rad/s) on
-    /// [`psd_omega`](Self::psd_omega): Hann segments of the largest power of two of steps up to
-    /// 4 s, 50 % overlap.
-    pub psd_samples: Vec<Vec<[f64; 7]>>,
-}
-
-impl MonteCarloResult {
-    /// The ensemble's Welch estimate: the mean over samples of [`psd_samples`](Self::psd_samples).
-    pub fn psd_mean(&self) -> Vec<[f64; 7]> {
-        let m = self.psd_samples.len().max(1) as f64;
-        (0..self.psd_omega.len())
-            .map(|j| {
-                std::array::from_fn(|k| self.psd_samples.iter().map(|p| p[j][k]).sum::<f64>() / m)
-            })
-            .collect()
-    }
-}
-
-impl MonteCarlo {
-    /// The steps simulated per sample and the first recorded one, at time step `h` (s).
-    pub fn steps(&self, h: f64) -> (usize, usize) {
-        let steps = ((self.warm_up_s + self.duration_s) / h).ceil() as usize;
-        let warm = (self.warm_up_s / h).round() as usize;
-        (steps, warm)
-    }
-
-    /// The profile of every sample at time step `h` (s) and speed `speed` (m/s): under
-    /// wheelset 1 at `x = V t`, one point per step, periodic over the simulated length (so its
-    /// lines are `1 / (steps h)` apart in frequency), with the wavelengths `V/f_hi … V/f_lo`;
-    /// wheelset `j` meets it `d_j` later.
-    pub fn profile_spec(&self, h: f64, speed: f64) -> crate::profile::ProfileSpec {
-        let (steps, _) = self.steps(h);
-        crate::profile::ProfileSpec {
-            length: steps as f64 * speed * h,
-            spacing: speed * h,
-            wavelength_min: speed / self.band_hz.1,
-            wavelength_max: (speed / self.band_hz.0).min(steps as f64 * speed * h),
-        }
-    }
-
-    /// Runs the samples of the system `sys` (fixed or moving contact) under `spectrum` (in parallel when
-    /// `parallel`; bit-identical to serial); `progress(done, total)` after each sample.
-    ///
-    /// # Errors
-    /// As [`crate::profile::sample_shifted`]; [`Error::InvalidParameter`] for a bad band,
-    /// duration, warm-up or sample count; [`Error::NonFinite`] if the response overflows.
-    pub fn run(
-        &self,
-        sys: &dyn CoupledSimulation,
-        spectrum: &dyn crate::irregularity::IrregularitySpectrum,
-        parallel: bool,
-        progress: &(dyn Fn(usize, usize) + Sync),
-    ) -> Result<MonteCarloResult> {
-        crate::error::positive("duration_s", self.duration_s)?;
-        crate::error::non_negative("warm_up_s", self.warm_up_s)?;
-        crate::error::positive("f_min_hz", self.band_hz.0)?;
-        if !(self.band_hz.1.is_finite() && self.band_hz.1 > self.band_hz.0) {
-            return Err(Error::InvalidParameter {
-                name: "f_max_hz",
-                value: self.band_hz.1,
-                allowed: "finite and > f_min_hz",
-            });
-        }
-        if self.samples == 0 {
-            return Err(Error::InvalidParameter {
-                name: "samples",
-                value: 0.0,
-                allowed: "at least 1",
-            });
-        }
-        let (h, speed) = (sys.time_step(), sys.speed());
-        let (steps, warm) = self.steps(h);
-        let spec = self.profile_spec(h, speed);
-        let shifts: Vec<f64> = sys.lags().iter().map(|t| t * speed).collect();
-        let done = std::sync::atomic::AtomicUsize::new(0);
-        let recorded = steps - warm;
-        let seg = segment_points(recorded, h);
-        // the first sample's record: every k-th recorded step, at most MAX_RECORD_ROWS rows
-        let every = recorded.div_ceil(MAX_RECORD_ROWS).max(1);
-        let one = |index: u64| -> Result<SampleStats> {
-            let r = crate::profile::sample_shifted(spectrum, &spec, self.seed, index, &shifts)?;
-            let mut sq = [0.0; 7];
-            let mut lost = [0usize; 4];
-            let mut rec = Vec::new();
-            let mut welch = running::RunningWelch::new(seg, recorded)?;
-            sys.simulate(&r, steps, &mut |n, o| {
-                if n >= warm {
-                    let y = [
-                        o.vehicle_acceleration[0],
-                        o.vehicle_acceleration[2],
-                        o.vehicle_acceleration[4],
-                        0.5 * o.wheelset_force[0],
-                        0.5 * o.wheelset_force[1],
-                        0.5 * o.wheelset_force[2],
-                        0.5 * o.wheelset_force[3],
-                    ];
-                    for (s, v) in sq.iter_mut().zip(&y) {
-                        *s += v * v;
-                    }
-                    for (l, &gone) in lost.iter_mut().zip(&o.contact_lost) {
-                        if gone {
-                            *l += 1;
-                        }
-                    }
-                    if index == 0 && (n - warm).is_multiple_of(every) {
-                        rec.push(((n + 1) as f64 * h, y));
-                    }
-                    welch.push(&y);
-                }
-            })?;
-            drop(r);
-            let m = recorded as f64;
-            let welch = welch.finish(h);
-            progress(
-                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
-                self.samples as usize,
-            );
-            Ok(SampleStats {
-                mean_square: sq.map(|s| s / m),
-                lost,
-                record: rec,
-                welch,
-            })
-        };
-        let samples = usize::try_from(self.samples).map_err(|_| Error::InvalidParameter {
-            name: "samples",
-            value: self.samples as f64,
-            allowed: "at most usize::MAX",
-        })?;
-        let per: Vec<SampleStats> = crate::parallel::try_map(samples, parallel, |i| one(i as u64))?;
-        let m = self.samples as f64;
-        let mut std = [0.0; 7];
-        let mut se = [0.0; 7];
-        for k in 0..7 {
-            let mean = per.iter().map(|p| p.mean_square[k]).sum::<f64>() / m;
-            let var = if self.samples > 1 {
-                per.iter()
-                    .map(|p| (p.mean_square[k] - mean).powi(2))
-                    .sum::<f64>()
-                    / (m - 1.0)
-            } else {
-                0.0
-            };
-            std[k] = mean.sqrt();
-            se[k] = (var / m).sqrt() / (2.0 * std[k]).max(f64::MIN_POSITIVE);
-        }
-        let all_recorded = recorded as f64 * m;
-        let loss_of_contact_fraction = std::array::from_fn(|i| {
-            per.iter().map(|p| p.lost[i]).sum::<usize>() as f64 / all_recorded
-        });
-        let psd_omega: Vec<f64> = (1..seg.div_ceil(2))
-            .map(|j| j as f64 * 2.0 * std::f64::consts::PI / (seg as f64 * h))
-            .collect();
-        let mut per = per.into_iter();
-        let head = per.next();
-        let mut psd_samples = Vec::with_capacity(self.samples as usize);
-        let first = head.map(|p| {
-            psd_samples.push(p.welch);
-            p.record
-        });
-        psd_samples.extend(per.map(|p| p.welch));
-        Ok(MonteCarloResult {
-            std,
-            std_standard_error: se,
-            loss_of_contact_fraction,
-            first: first.unwrap_or_default(),
-            psd_omega,
-            psd_samples,
-        })
     }
 }
 

@@ -11,28 +11,32 @@ use crate::error::{Error, Result};
 use rustfft::num_complex::Complex64;
 use std::f64::consts::PI;
 
-/// Welch's estimate of seven series at once, fed one step at a time.
+/// Welch's estimate of `q` series at once, fed one step at a time.
 pub(super) struct RunningWelch {
     segment: usize,
     window: Vec<f64>,
     /// Σ w², as [`crate::profile::welch`] sums it.
     w2: f64,
     fft: std::sync::Arc<dyn rustfft::Fft<f64>>,
-    /// The last `segment` steps, step `i` at `i % segment`.
-    ring: Vec<[f64; 7]>,
+    /// Number of series `q`.
+    q: usize,
+    /// The last `segment` steps, step `i` at row `i % segment` (`q` values a row).
+    ring: Vec<f64>,
     seen: usize,
-    acc: Vec<[f64; 7]>,
+    /// Per frequency, the `q` sums of the periodograms.
+    acc: Vec<f64>,
     count: usize,
     buf: Vec<Complex64>,
 }
 
 impl RunningWelch {
-    /// Hann segments of `segment` points, 50 % overlap, over a record of `len` points.
+    /// Hann segments of `segment` points, 50 % overlap, over a record of `len` points, of `q`
+    /// series.
     ///
     /// # Errors
     /// [`Error::InvalidInput`] naming `segment` when it is below 8 or longer than the record
     /// (as [`crate::profile::welch`]).
-    pub(super) fn new(segment: usize, len: usize) -> Result<Self> {
+    pub(super) fn new(segment: usize, len: usize, q: usize) -> Result<Self> {
         if segment < 8 || segment > len {
             return Err(Error::InvalidInput {
                 name: "segment",
@@ -50,30 +54,32 @@ impl RunningWelch {
             window,
             w2,
             fft: rustfft::FftPlanner::<f64>::new().plan_fft_forward(segment),
-            ring: vec![[0.0; 7]; segment],
+            q,
+            ring: vec![0.0; segment * q],
             seen: 0,
-            acc: vec![[0.0; 7]; segment.div_ceil(2)],
+            acc: vec![0.0; segment.div_ceil(2) * q],
             count: 0,
             buf: vec![Complex64::new(0.0, 0.0); segment],
         })
     }
 
-    /// Takes the next step's seven values; a segment is transformed when it is complete
+    /// Takes the next step's `q` values; a segment is transformed when it is complete
     /// (every `segment / 2` steps after the first `segment`).
-    pub(super) fn push(&mut self, y: &[f64; 7]) {
-        let n = self.segment;
-        self.ring[self.seen % n] = *y;
+    pub(super) fn push(&mut self, y: &[f64]) {
+        let (n, q) = (self.segment, self.q);
+        let row = self.seen % n;
+        self.ring[row * q..(row + 1) * q].copy_from_slice(&y[..q]);
         self.seen += 1;
         if self.seen < n || !(self.seen - n).is_multiple_of(n / 2) {
             return;
         }
         let start = self.seen - n;
-        for k in 0..7 {
+        for k in 0..q {
             for (i, (b, w)) in self.buf.iter_mut().zip(&self.window).enumerate() {
-                *b = Complex64::new(self.ring[(start + i) % n][k] * w, 0.0);
+                *b = Complex64::new(self.ring[((start + i) % n) * q + k] * w, 0.0);
             }
             self.fft.process(&mut self.buf);
-            for (a, b) in self.acc.iter_mut().zip(&self.buf) {
+            for (a, b) in self.acc.chunks_exact_mut(q).zip(&self.buf) {
                 a[k] += b.norm_sqr();
             }
         }
@@ -82,11 +88,12 @@ impl RunningWelch {
 
     /// The one-sided PSD per rad/s (step `dt` s) at `Ω_j = 2π j / (segment dt)`, `0 < j <
     /// segment/2`: [`crate::profile::welch`]'s values.
-    pub(super) fn finish(self, dt: f64) -> Vec<[f64; 7]> {
+    pub(super) fn finish(self, dt: f64) -> Vec<Vec<f64>> {
         let scale = 2.0 * dt / (2.0 * PI * self.w2 * self.count as f64);
-        self.acc[1..]
-            .iter()
-            .map(|a| std::array::from_fn(|k| a[k] * scale))
+        self.acc
+            .chunks_exact(self.q)
+            .skip(1)
+            .map(|a| a.iter().map(|x| x * scale).collect())
             .collect()
     }
 }
