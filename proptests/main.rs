@@ -24,4 +24,5 @@ mod strategies;
 mod sweep_validation_props;
 mod track_props;
 mod vehicle_data_props;
+mod vehicle_time_props;
 mod vehicle_track_props;
