@@ -147,6 +147,34 @@ fn time_domain(c: &mut Criterion) {
     g.bench_function("newmark_step_fixed_contact_20m", |b| {
         b.iter(|| newmark_step(&sys, &mut st, black_box(&f)))
     });
+    // the same step of a vehicle on two three-axle bogies (12 dofs, 6 contacts) as data
+    let lv = railvib::vehicle::layouts::three_axle_bogies(&Default::default()).unwrap();
+    let x = lv.contact_positions(0.27);
+    let six =
+        FixedContact::from_vehicle(&lv, &track, &x, 20.0, 100.0 / 3.6, 1.0 / 16000.0).unwrap();
+    let mut st6 = State::rest(six.len());
+    let f6 = six.load(&[1e-3, 0.0, -1e-3, 0.0, 1e-3, 0.0]);
+    g.bench_function("newmark_step_fixed_contact_three_axle_20m", |b| {
+        b.iter(|| newmark_step(&six, &mut st6, black_box(&f6)))
+    });
+    // one LAPACK solve of a 4 × 4 system through ndarray_linalg (allocations included): the
+    // contact system solves W × W systems by its own elimination instead, several times a
+    // step under Hertz's law (time::vehicle_data::solve_dense), because of this cost against
+    // the step's
+    {
+        use ndarray_linalg::Solve;
+        let a = ndarray::Array2::from_shape_fn((4, 4), |(i, j)| {
+            if i == j {
+                4.0
+            } else {
+                1.0 / (1.0 + (i + j) as f64)
+            }
+        });
+        let rhs = ndarray::Array1::from(vec![1.0, 2.0, 3.0, 4.0]);
+        g.bench_function("lapack_solve_4x4", |b| {
+            b.iter(|| black_box(&a).solve(black_box(&rhs)).unwrap())
+        });
+    }
     // a whole Monte Carlo sample of 2 s recorded after 0.5 s (40 000 steps, the profile's FFTs
     // and the statistics included): ×24 for a 60 s record
     let mc = railvib::time::MonteCarlo {

@@ -10,6 +10,9 @@
 //!   closed form `G (P_j/2)^{2/3}`;
 //! - the constructors' refusals, by name.
 
+// parallel arrays (amplitudes, transfers, σ, expectations) indexed by series
+#![allow(clippy::needless_range_loop)]
+
 use railvib::c64;
 use railvib::coupled::VehicleTrackModel;
 use railvib::time::{

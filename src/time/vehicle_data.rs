@@ -182,10 +182,11 @@ pub(super) fn inverse(a: &Array2<f64>, what: &'static str) -> Result<Vec<f64>> {
 /// Solves the `w × w` system `a x = b` (`a` row-major, overwritten; `b` overwritten by `x`)
 /// by Gaussian elimination with partial pivoting.
 ///
-/// Not LAPACK's `dgesv`: this runs once or more per time step (every Newton iteration of
-/// Hertz's law), on `W ≤` a few dozen, where a LAPACK call through `ndarray_linalg` costs
-/// more in its allocations and layout checks than the elimination itself (measured: see the
-/// `contact_step_*` benchmarks' comment in `benches/core.rs`).
+/// Not LAPACK's `dgesv`, by measurement: one call through `ndarray_linalg` (its allocations
+/// included) costs about 1.0 µs for a 4 × 4 (benchmark `time_domain/lapack_solve_4x4`, loaded
+/// 2-core machine), and Hertz's law makes `W` solves for `C⁻¹` and one a Newton iteration,
+/// at least five a step of the paper's vehicle: 5 µs or more of a 38 µs step
+/// (`time_domain/contact_step_fixed_hertz_20m`), where this elimination costs tens of ns.
 ///
 /// # Errors
 /// [`Error::Singular`] naming the contact compliance on a zero or non-finite pivot.
