@@ -284,12 +284,12 @@ fn transfer_column(m: &VehicleTrackModel<c64>, omega: f64, j: usize) -> Vec<c64>
 /// - At 200 steps a period, 2 s settling, against the transfer at `ω`: the difference is
 ///   Newmark's period error `(ωh)²/12 = 8.2e-5`, magnified near the coupled resonances (the
 ///   paper's vehicle's steady-state test measures 9.3e-4 with the infinite track's ends
-///   besides): asserted 2e-3, measured below (printed with `--nocapture`).
+///   besides): asserted 2e-3, measured 4.5e-4 (printed with `--nocapture`).
 /// - At 16 steps a period (`(ωh)²/12 = 1.3 %`), settled 30 periods + 20 s, against the transfer
 ///   at the warped `ω̃` (the recurrence's own transfer function, `time::expectation`): the
 ///   period error is gone, asserted 1e-6 (as `discretisation.rs` for the paper's vehicle: what
-///   the transient and the fit over whole periods leave); and against `ω` the dispersion shows
-///   (above 1e-3), so that the first check's agreement is the step's.
+///   the transient and the fit over whole periods leave; measured 9.0e-9); and against `ω` the
+///   dispersion shows (above 1e-3), so that the warped agreement is the recurrence's.
 #[test]
 fn three_axle_bogies_steady_state_is_the_fem_transfer() {
     let t = track();
@@ -445,7 +445,9 @@ fn monte_carlo_against_pem(lv: &LinearVehicle, name: &str) -> f64 {
 /// A two-axle wagon (`layouts::two_axle_wagon`: four dofs, two contacts) and a two-car train of
 /// wagons joined by a coupler (eight dofs, four contacts): Monte Carlo (12 samples of 4 s
 /// after 1.5 s, 2–80 Hz, 16 steps a period at the top) against PEM
-/// ([`monte_carlo_against_pem`]). Measured: printed with `--nocapture`.
+/// ([`monte_carlo_against_pem`]). Measured: every series within 1.21 (wagon) and 2.45 (train)
+/// standard errors of its expectation (printed with `--nocapture`); 18 s on the shared 2-core
+/// machine.
 #[test]
 fn wagon_and_train_monte_carlo_agree_with_pem() {
     let wagon = layouts::two_axle_wagon(&Default::default()).unwrap();
@@ -473,7 +475,8 @@ fn wagon_and_train_monte_carlo_agree_with_pem() {
 /// its static equilibrium (contact forces below 1e-9 of the static loads, the static
 /// deflection's rounding); under a rough record of 1 mm the contact is lost and regained, the
 /// contact force exactly `−P_j` (zero total) while lost, and the linear law on the same record
-/// pulls instead (a total force below zero).
+/// pulls instead (a total force below zero). Measured: 64 contact-steps lost, contact
+/// regained 3 times, the linear law pulling on 21 contact-steps.
 #[test]
 fn hertz_on_a_wagon_loses_and_regains_contact() {
     let p = layouts::TwoAxleWagonParams::default();
