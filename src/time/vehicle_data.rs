@@ -119,7 +119,7 @@ impl VehicleData {
     }
 
     /// The names of a run's series: every named output, then `contact j force` (N, j from 1),
-    /// as [`crate::coupled::vehicle_track::VehicleTrackModel::psd`] names them.
+    /// as [`crate::coupled::VehicleTrackModel::psd`] names them.
     pub(super) fn series_names(&self) -> Vec<String> {
         self.outputs
             .iter()
