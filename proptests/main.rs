@@ -27,4 +27,5 @@ mod track_props;
 mod trapezoid;
 mod vehicle_data_props;
 mod vehicle_sigma_props;
+mod vehicle_time_props;
 mod vehicle_track_props;

@@ -46,4 +46,5 @@ mod track_fallbacks;
 mod vehicle;
 mod vehicle_data;
 mod vehicle_sigma;
+mod vehicle_time;
 mod vehicle_track;
