@@ -560,6 +560,33 @@ fn balance(
         .collect()
 }
 
+/// The paper's vehicle with linear contact moving at `speed` (m/s) with step `h` (s) over
+/// `periods` spans, wheelset 1 0.13 m into its span, 20 m margins.
+fn moving_system(
+    vp: &VehicleParams,
+    t: &TrackParams,
+    speed: f64,
+    h: f64,
+    periods: usize,
+) -> ContactSystem {
+    ContactSystem::new(
+        vp,
+        t,
+        &ContactOptions {
+            first_wheel_offset: 0.13,
+            margin: 20.0,
+            speed,
+            time_step: h,
+            law: ContactLaw::Linear,
+            motion: Motion::Moving {
+                travel_m: periods as f64 * t.sleeper_spacing,
+                track_length_m: 0.0,
+            },
+        },
+    )
+    .unwrap()
+}
+
 /// A vehicle at `kmh` on a smooth rail (linear contact, `steps_per` steps a sleeper-passing
 /// period, `periods` periods from rest, wheelset 1 0.13 m into its span): every wheelset force
 /// over the last period against the harmonic-balance steady state of `coupled_forces` (24
@@ -573,22 +600,7 @@ fn vehicle_on_the_oracles_track(kmh: f64, steps_per: usize, periods: usize) -> [
     let speed = kmh / 3.6;
     let per = t.sleeper_spacing / speed;
     let h = per / steps_per as f64;
-    let sys = ContactSystem::new(
-        &vp,
-        &t,
-        &ContactOptions {
-            first_wheel_offset: 0.13,
-            margin: 20.0,
-            speed,
-            time_step: h,
-            law: ContactLaw::Linear,
-            motion: Motion::Moving {
-                travel_m: periods as f64 * t.sleeper_spacing,
-                track_length_m: 0.0,
-            },
-        },
-    )
-    .unwrap();
+    let sys = moving_system(&vp, &t, speed, h, periods);
     let x0: Vec<f64> = (0..4).map(|i| sys.wheel_position(i, 0.0)).collect();
     // the wheels where the independent vehicle puts them: wheelset 1 first, 0.13 m into its
     // span, the others d_j behind it
@@ -727,22 +739,7 @@ fn moving_vehicle_forces_under_a_harmonic_irregularity_are_the_harmonic_balance(
     let steps_per = 256;
     let periods = 120;
     let h = per / steps_per as f64;
-    let sys = ContactSystem::new(
-        &vp,
-        &t,
-        &ContactOptions {
-            first_wheel_offset: 0.13,
-            margin: 20.0,
-            speed,
-            time_step: h,
-            law: ContactLaw::Linear,
-            motion: Motion::Moving {
-                travel_m: periods as f64 * t.sleeper_spacing,
-                track_length_m: 0.0,
-            },
-        },
-    )
-    .unwrap();
+    let sys = moving_system(&vp, &t, speed, h, periods);
     let x0: Vec<f64> = (0..4).map(|i| sys.wheel_position(i, 0.0)).collect();
     let (a, w0) = (1e-4, 2.0 * PI * 17.3);
     let d = veh.distances();
