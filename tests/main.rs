@@ -45,6 +45,7 @@ mod track;
 mod track_fallbacks;
 mod vehicle;
 mod vehicle_data;
+mod vehicle_scenarios;
 mod vehicle_sigma;
 mod vehicle_time;
 mod vehicle_track;

@@ -155,6 +155,27 @@ fn run(cli: Cli) -> railvib::Result<String> {
             let sc = Scenario::from_file(&scenario)?;
             let lock = OutputLock::acquire(&out)?;
             check_outputs(&out, railvib::study::run::OUTPUT_FILES)?;
+            if sc.vehicle_data.is_some() {
+                let r = sc.run_vehicle::<c64>(!serial)?;
+                for w in &r.warnings {
+                    eprintln!("railvib: warning: {w}");
+                }
+                r.write(&out)?;
+                lock.release();
+                let shown: Vec<String> = r
+                    .responses
+                    .iter()
+                    .zip(&r.std)
+                    .take(3)
+                    .map(|((n, u), (s, _))| format!("{n} sigma {s:.4e} {u}"))
+                    .collect();
+                return Ok(format!(
+                    "{}; {} responses; wrote {}",
+                    shown.join(", "),
+                    r.responses.len(),
+                    out.join("summary.json").display()
+                ));
+            }
             let b = bar(sc.grid().len(), "frequencies");
             let r = sc.run::<c64>(!serial, &|d, _| b.set_position(d as u64))?;
             b.finish_and_clear();

@@ -393,6 +393,9 @@ impl Scenario {
     /// [`Error::Scenario`] naming the key that drives the cost per solve, with the estimate and
     /// what to change.
     pub fn check_budget(&self) -> Result<()> {
+        if let Some(vd) = &self.vehicle_data {
+            return self.check_vehicle_budget(vd);
+        }
         let w = self.work()?;
         let s = w.seconds();
         if s <= WORK_BUDGET_S {

@@ -9,6 +9,10 @@
 //! | `simulate` | `[vehicle]`, `[track]`, `[excitation]`, `[simulation]`; `[analysis]` `f_min_hz`, `f_max_hz`, `grid_density`, `sigma_tolerance` (PEM's σ beside the simulation), `fem_margin` (the finite track's margin; not `model`) |
 //! | `profile` | `[excitation]`; `[analysis]` `f_min_hz`, `f_max_hz` |
 //!
+//! A vehicle given as data (`[vehicle] layout` other than `"paper"`, `[vehicle] file`,
+//! `[train]`) is read by `run` alone: every other command refuses its keys by name, and a sweep
+//! refuses a scenario that has one.
+//!
 //! and in every command some keys only under another: no `[track]` key in `run` and `sweep`
 //! with `analysis.model = "rigid"` (the rail does not move), `track.rail_shear_stiffness` with
 //! `rail_model = "timoshenko"`, `track.rail_rotary_inertia` with `"rayleigh"` or
@@ -90,6 +94,13 @@ impl Scenario {
         let (section, name) = key.split_once('.').unwrap_or((key, ""));
         let cmd = command.name();
         let not = |what: &str| Some(format!("railvib {cmd} does not use it: {what}"));
+        if command != Run
+            && (section == "train"
+                || (section == "vehicle" && self.vehicle_data.is_some())
+                || key == "vehicle.file")
+        {
+            return Some(format!("railvib {cmd} does not take a vehicle given as data ([vehicle] layout other than \"paper\", [vehicle] file, [train]) yet: only railvib run does"));
+        }
         match (command, section) {
             (Profile, "excitation") => return None,
             (Profile, "analysis") if matches!(name, "f_min_hz" | "f_max_hz") => return None,

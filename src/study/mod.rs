@@ -15,6 +15,7 @@ pub mod scenario;
 pub mod simulate;
 pub mod sweep;
 pub mod track;
+pub mod vehicle_data;
 
 pub use budget::{SimulateWork, TrackWork, Work, SIMULATE_BUDGET_S, WORK_BUDGET_S};
 pub use keys::Command;
@@ -22,3 +23,4 @@ pub use output::{check_outputs, write_atomic, write_files, OutputLock, Staged, L
 pub use run::{run_responses, Integrals, RunResult};
 pub use scenario::Scenario;
 pub use sweep::{CaseFailure, Resumed, Sweep, SweepFile, SweepFinished, SweepResult};
+pub use vehicle_data::{VehicleData, VehicleRunResult};

@@ -117,6 +117,14 @@ impl Scenario {
         parallel: bool,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<RunResult> {
+        if let Some(vd) = &self.vehicle_data {
+            return Err(Error::Scenario {
+                file: self.source.clone(),
+                key: vd.key().into(),
+                reason: "a vehicle given as data runs by Scenario::run_vehicle (its responses are its own, not the paper's)".into(),
+                line: None,
+            });
+        }
         self.refuse_unused(super::Command::Run)?;
         self.check_budget()?;
         let model = self.model::<A>()?;
@@ -314,7 +322,7 @@ const BAND_RESPONSES: [Response; 3] = [
 
 /// The 1/3-octave bands a run integrates: centres from `min(f0, 0.5)` to `max(min(f1, 1000), 30)`
 /// Hz (the summary's spectrum and Sperling's 0.5–30 Hz).
-fn third_octave_span(f0: f64, f1: f64) -> Vec<(f64, f64, f64)> {
+pub(crate) fn third_octave_span(f0: f64, f1: f64) -> Vec<(f64, f64, f64)> {
     crate::indices::third_octave_edges(f0.min(0.5), f1.clamp(30.0, 1000.0))
 }
 

@@ -130,6 +130,8 @@ struct ScenarioFile {
     analysis: FileAnalysis,
     #[serde(default)]
     simulation: toml::Table,
+    #[serde(default)]
+    train: toml::Table,
 }
 
 /// The excitation spectrum of a scenario.
@@ -238,7 +240,7 @@ pub const MAX_TABLE_BYTES: u64 = 64 << 20;
 /// FIFO, a device such as `/dev/zero`) is refused from its metadata before it is opened, so
 /// nothing blocks; the read goes through `take(limit + 1)`, so a file that grows after the check
 /// is still bounded. The error (the reason; the caller names the path) gives the limit.
-fn read_bounded(path: &Path, limit: u64) -> std::result::Result<String, String> {
+pub(crate) fn read_bounded(path: &Path, limit: u64) -> std::result::Result<String, String> {
     use std::io::Read;
     let not_regular = |m: &std::fs::Metadata| {
         let kind = if m.is_dir() {
@@ -295,6 +297,11 @@ pub struct Scenario {
     /// alike). With a pattern, `first_wheel_offset` is wheelset 1's pattern coordinate, in
     /// `[0, pattern length]`.
     pub pattern: Option<crate::track::pattern::PatternSpec>,
+    /// The vehicle as data: a `[vehicle] layout` other than `"paper"`, a `[vehicle] file` or a
+    /// `[train]` (`None`: the paper's vehicle, [`vehicle`](Self::vehicle), as before). With
+    /// it, `vehicle` holds the paper's defaults and is not used; only `railvib run` takes it
+    /// ([`Scenario::run_vehicle`]).
+    pub vehicle_data: Option<super::vehicle_data::VehicleData>,
     /// The keys the file wrote or a sweep set (no part of the scenario's value:
     /// [`Scenario::given_keys`], [`Scenario::refuse_unused`]).
     pub given: super::keys::Given,
@@ -411,8 +418,16 @@ impl Scenario {
         };
         let section_err =
             |section: &str, (key, reason): (String, String)| bad(section, &key, reason);
-        let vehicle: VehicleParams =
-            read_section(&file.vehicle, &[]).map_err(|e| section_err("vehicle", e))?;
+        let vehicle_data = super::vehicle_data::read(&file.vehicle, &file.train, base_dir)
+            .map_err(|(key, reason)| scenario_err(source, &key, reason, line_of(&key)))?;
+        let vehicle: VehicleParams = if vehicle_data.is_some() {
+            VehicleParams::default()
+        } else {
+            // `layout = "paper"` is the paper's path: the other keys are its parameters
+            let mut paper = file.vehicle.clone();
+            paper.remove("layout");
+            read_section(&paper, &[]).map_err(|e| section_err("vehicle", e))?
+        };
         vehicle.validate().map_err(|e| from_param("vehicle", e))?;
         let track: TrackParams = read_section(&file.track, &["first_wheel_offset", "pattern"])
             .map_err(|e| section_err("track", e))?;
@@ -583,6 +598,7 @@ impl Scenario {
             },
             simulation,
             pattern: pattern.map(|(spec, _)| spec),
+            vehicle_data,
             given,
         };
         rules::pattern_model(scenario.pattern.is_some(), scenario.analysis.model)
@@ -711,6 +727,14 @@ impl Scenario {
     /// # Errors
     /// As [`with`](Self::with).
     pub fn with_all(&self, edits: &[(&str, f64)]) -> Result<Self> {
+        if let Some(vd) = &self.vehicle_data {
+            return Err(scenario_err(
+                &self.source,
+                vd.key(),
+                "a scenario whose vehicle is data (a layout, file or train) cannot be edited key by key yet (railvib sweep does not take it): only railvib run takes it",
+                None,
+            ));
+        }
         let mut raw = self.to_table();
         for &(key, value) in edits {
             let (section, name) = key.split_once('.').ok_or_else(|| {
@@ -1003,7 +1027,10 @@ impl Scenario {
             }
         }
         serde_json::json!({
-            "vehicle": serde_json::to_value(self.vehicle).unwrap_or_default(),
+            "vehicle": match &self.vehicle_data {
+                Some(vd) => vd.json(),
+                None => serde_json::to_value(self.vehicle).unwrap_or_default(),
+            },
             "track": track,
             "excitation": { "speed_m_s": self.speed, "speed_kmh": self.speed * 3.6, "spectrum": self.spectrum.key() },
             "analysis": {

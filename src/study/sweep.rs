@@ -182,6 +182,14 @@ impl Sweep {
 
     /// The sweep of `sets` on `base`, validated fast or in full.
     fn build(base: &Scenario, sets: &[String], fast: bool) -> Result<Self> {
+        if let Some(vd) = &base.vehicle_data {
+            return Err(Error::Scenario {
+                file: base.source.clone(),
+                key: vd.key().into(),
+                reason: "railvib sweep does not take a vehicle given as data ([vehicle] layout other than \"paper\", [vehicle] file, [train]) yet: only railvib run does".into(),
+                line: None,
+            });
+        }
         let mut axes: Vec<(String, Vec<f64>)> = Vec::new();
         for s in sets {
             Self::push_axis(&mut axes, s).map_err(|e| match e {
