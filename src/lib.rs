@@ -51,7 +51,7 @@
 //!
 //! | module | what |
 //! |---|---|
-//! | `study` | `study::scenario` (TOML files, every key optional), `study::keys` (which command reads which key), `study::budget` (the work a scenario asks for, bounded before anything runs), `study::run` (`railvib run`: PSDs, σ, indices, `summary.json`), `study::track` (`railvib track`), `study::sweep` (`railvib sweep`: streamed, sharded, resumable), `study::profile` (`railvib profile`), `study::simulate` (`railvib simulate`) |
+//! | `study` | `study::scenario` (TOML files, every key optional), `study::keys` (which command reads which key), `study::budget` (the work a scenario asks for, bounded before anything runs), `study::run` (`railvib run`: PSDs, σ, indices, `summary.json`), `study::vehicle_data` (`railvib run` for a vehicle layout, a vehicle file or a train), `study::track` (`railvib track`), `study::sweep` (`railvib sweep`: streamed, sharded, resumable), `study::profile` (`railvib profile`), `study::simulate` (`railvib simulate`) |
 //! | `paper` | `paper::figures` (Figs 4–9, CSV and SVG) and `paper::summary` (every statement of Section 6 beside railvib's result, with a verdict) |
 //!
 //! Feature `proptest`: `strategies`, the generators of railvib's own property tests (valid and

@@ -417,3 +417,56 @@ fn an_over_budget_train_is_refused_by_its_key() {
     )
     .unwrap();
 }
+
+#[cfg(feature = "cli")]
+#[test]
+fn railvib_run_writes_a_wagon_s_summary_and_psd_and_simulate_refuses_it() {
+    let d = tmp("cli");
+    let file = d.join("wagon.toml");
+    std::fs::write(
+        &file,
+        format!("[vehicle]\nlayout = \"two-axle-wagon\"\n{ANALYSIS}"),
+    )
+    .unwrap();
+    let bin = env!("CARGO_BIN_EXE_railvib");
+    let out = std::process::Command::new(bin)
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(d.join("out"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap())
+            .unwrap();
+    let s = Scenario::from_file(&file).unwrap();
+    let r = s.run_vehicle::<c64>(false).unwrap();
+    let want = r.sigma("contact 1 force").unwrap();
+    let got = summary["std"]["contact 1 force"]["sigma"].as_f64().unwrap();
+    assert!(rel(got, want) <= SAME_QUADRATURE, "{got} against {want}");
+    let header = std::fs::read_to_string(d.join("out/psd.csv")).unwrap();
+    let header = header.lines().next().unwrap().to_string();
+    assert!(
+        header.starts_with("f_hz,car_body_bounce_acceleration_psd_"),
+        "{header}"
+    );
+    assert_eq!(header.split(',').count(), 1 + 4 + 2 + 2);
+    let out = std::process::Command::new(bin)
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(d.join("sim"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("vehicle.layout") && err.contains("simulate"),
+        "{err}"
+    );
+}

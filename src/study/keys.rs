@@ -178,9 +178,15 @@ impl Scenario {
     /// Refuses a key the scenario's file wrote (or a sweep set) that `command` would not read.
     ///
     /// # Errors
-    /// [`Error::Scenario`] naming the first such key and why it is not read.
+    /// [`Error::Scenario`] naming the first such key (a key of a vehicle given as data
+    /// before any other) and why it is not read.
     pub fn refuse_unused(&self, command: Command) -> Result<()> {
-        for key in &self.given.0 {
+        // a vehicle given as data first: it is what most commands do not take yet
+        let data = |k: &&String| {
+            self.vehicle_data.is_some() && (k.starts_with("vehicle.") || k.starts_with("train"))
+        };
+        let (first, rest): (Vec<&String>, Vec<&String>) = self.given.0.iter().partition(data);
+        for key in first.into_iter().chain(rest) {
             if let Some(reason) = self.unused_reason(command, key) {
                 return Err(Error::Scenario {
                     file: self.source.clone(),

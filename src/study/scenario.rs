@@ -73,6 +73,46 @@
 //! seed = 1
 //! ```
 //!
+//! # A vehicle as data (`railvib run` only)
+//! Instead of the paper's vehicle, `[vehicle]` may name a layout of [`crate::vehicle::layouts`]
+//! with that layout's parameters as keys beside it (each its params struct's field, SI units as
+//! documented there; every key optional, defaulting to the struct's `Default`; unknown keys
+//! refused by name), or a file; or a `[train]` of such vehicles:
+//!
+//! ```toml
+//! [vehicle]
+//! layout = "two-axle-wagon"  # "paper" (the keys above: exactly the paper's path),
+//!                            # "two-axle-wagon" (TwoAxleWagonParams: body_mass kg,
+//!                            # body_pitch_inertia kg m^2, wheelset_mass kg,
+//!                            # suspension_stiffness N/m, suspension_damping N s/m per wheelset,
+//!                            # half_wheelbase m, body_half_length m, contact_constant, gravity),
+//!                            # "three-axle-bogies" (ThreeAxleBogieParams: car_body_mass,
+//!                            # car_body_pitch_inertia, bogie_mass, bogie_pitch_inertia,
+//!                            # wheelset_mass, secondary_/primary_stiffness, _damping,
+//!                            # half_bogie_spacing m, axle_spacing m, body_half_length m, …)
+//! body_mass = 30000.0        # kg; the wagon's and the locomotive's defaults are illustrative
+//! # or: file = "my_wagon.toml"  # a vehicle::spec file (M, C, K, contacts, outputs), relative
+//!                            # to this file's folder, a regular file of at most 1 MiB
+//!
+//! # or, without [vehicle]:
+//! [[train.vehicles]]         # each car: a layout with its keys, or a file
+//! layout = "two-axle-wagon"
+//! [[train.vehicles]]
+//! layout = "two-axle-wagon"
+//! offset_m = 14.0            # m behind the first car's reference point (its leading
+//!                            # wheelset); required after the first car, ascending, in [0, 1e5]
+//! [train.coupler]            # optional: between neighbouring bodies' ends
+//! stiffness = 1.0e6          # N/m, >= 0
+//! damping = 1.0e4            # N s/m, >= 0
+//! ```
+//!
+//! `[vehicle]` and `[train]` together are refused; a train has 1 to
+//! [`MAX_TRAIN_CARS`](super::vehicle_data::MAX_TRAIN_CARS) cars. Such a vehicle runs on the
+//! scenario's track model ([`Scenario::run_vehicle`]): σ and PSDs of every output, contact
+//! force and rail displacement; ride indices of its car-body bounce acceleration if it names one
+//! ([`BOUNCE_OUTPUT`](super::vehicle_data::BOUNCE_OUTPUT)). `railvib simulate`, `track`,
+//! `profile` and `sweep` refuse these keys by name ([`super::keys`]).
+//!
 //! Unknown keys and bad values are rejected with the file name, the key, the reason and, where it
 //! can be found, the line. A key a command does not read (`[vehicle]` in `railvib track`,
 //! `[simulation]` in `railvib run`, …) is refused by that command, by name ([`super::keys`]).
