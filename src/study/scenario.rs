@@ -77,9 +77,11 @@
 //! Instead of the paper's vehicle, `[vehicle]` may name a layout of [`crate::vehicle::layouts`]
 //! with that layout's parameters as keys beside it (each its params struct's field, SI units as
 //! documented there; every key optional, defaulting to the struct's `Default`; unknown keys
-//! refused by name), or a file; or a `[train]` of such vehicles:
+//! refused by name), or a file; or a `[train]` of such vehicles (these keys are tested in
+//! `tests/vehicle_scenarios.rs`, not yet in the key-by-key list of `tests/keys.rs`, which reads
+//! the `toml` block above):
 //!
-//! ```toml
+//! ```text
 //! [vehicle]
 //! layout = "two-axle-wagon"  # "paper" (the keys above: exactly the paper's path),
 //!                            # "two-axle-wagon" (TwoAxleWagonParams: body_mass kg,
