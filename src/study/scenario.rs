@@ -73,6 +73,48 @@
 //! seed = 1
 //! ```
 //!
+//! # A vehicle as data (`railvib run` only)
+//! Instead of the paper's vehicle, `[vehicle]` may name a layout of [`crate::vehicle::layouts`]
+//! with that layout's parameters as keys beside it (each its params struct's field, SI units as
+//! documented there; every key optional, defaulting to the struct's `Default`; unknown keys
+//! refused by name), or a file; or a `[train]` of such vehicles (these keys are tested in
+//! `tests/vehicle_scenarios.rs`, not yet in the key-by-key list of `tests/keys.rs`, which reads
+//! the `toml` block above):
+//!
+//! ```text
+//! [vehicle]
+//! layout = "two-axle-wagon"  # "paper" (the keys above: exactly the paper's path),
+//!                            # "two-axle-wagon" (TwoAxleWagonParams: body_mass kg,
+//!                            # body_pitch_inertia kg m^2, wheelset_mass kg,
+//!                            # suspension_stiffness N/m, suspension_damping N s/m per wheelset,
+//!                            # half_wheelbase m, body_half_length m, contact_constant, gravity),
+//!                            # "three-axle-bogies" (ThreeAxleBogieParams: car_body_mass,
+//!                            # car_body_pitch_inertia, bogie_mass, bogie_pitch_inertia,
+//!                            # wheelset_mass, secondary_/primary_stiffness, _damping,
+//!                            # half_bogie_spacing m, axle_spacing m, body_half_length m, …)
+//! body_mass = 30000.0        # kg; the wagon's and the locomotive's defaults are illustrative
+//! # or: file = "my_wagon.toml"  # a vehicle::spec file (M, C, K, contacts, outputs), relative
+//!                            # to this file's folder, a regular file of at most 1 MiB
+//!
+//! # or, without [vehicle]:
+//! [[train.vehicles]]         # each car: a layout with its keys, or a file
+//! layout = "two-axle-wagon"
+//! [[train.vehicles]]
+//! layout = "two-axle-wagon"
+//! offset_m = 14.0            # m behind the first car's reference point (its leading
+//!                            # wheelset); required after the first car, ascending, in [0, 1e5]
+//! [train.coupler]            # optional: between neighbouring bodies' ends
+//! stiffness = 1.0e6          # N/m, >= 0
+//! damping = 1.0e4            # N s/m, >= 0
+//! ```
+//!
+//! `[vehicle]` and `[train]` together are refused; a train has 1 to
+//! [`MAX_TRAIN_CARS`](super::vehicle_data::MAX_TRAIN_CARS) cars. Such a vehicle runs on the
+//! scenario's track model ([`Scenario::run_vehicle`]): σ and PSDs of every output, contact
+//! force and rail displacement; ride indices of its car-body bounce acceleration if it names one
+//! ([`BOUNCE_OUTPUT`](super::vehicle_data::BOUNCE_OUTPUT)). `railvib simulate`, `track`,
+//! `profile` and `sweep` refuse these keys by name ([`super::keys`]).
+//!
 //! Unknown keys and bad values are rejected with the file name, the key, the reason and, where it
 //! can be found, the line. A key a command does not read (`[vehicle]` in `railvib track`,
 //! `[simulation]` in `railvib run`, …) is refused by that command, by name ([`super::keys`]).
@@ -130,6 +172,8 @@ struct ScenarioFile {
     analysis: FileAnalysis,
     #[serde(default)]
     simulation: toml::Table,
+    #[serde(default)]
+    train: toml::Table,
 }
 
 /// The excitation spectrum of a scenario.
@@ -238,7 +282,7 @@ pub const MAX_TABLE_BYTES: u64 = 64 << 20;
 /// FIFO, a device such as `/dev/zero`) is refused from its metadata before it is opened, so
 /// nothing blocks; the read goes through `take(limit + 1)`, so a file that grows after the check
 /// is still bounded. The error (the reason; the caller names the path) gives the limit.
-fn read_bounded(path: &Path, limit: u64) -> std::result::Result<String, String> {
+pub(crate) fn read_bounded(path: &Path, limit: u64) -> std::result::Result<String, String> {
     use std::io::Read;
     let not_regular = |m: &std::fs::Metadata| {
         let kind = if m.is_dir() {
@@ -295,6 +339,11 @@ pub struct Scenario {
     /// alike). With a pattern, `first_wheel_offset` is wheelset 1's pattern coordinate, in
     /// `[0, pattern length]`.
     pub pattern: Option<crate::track::pattern::PatternSpec>,
+    /// The vehicle as data: a `[vehicle] layout` other than `"paper"`, a `[vehicle] file` or a
+    /// `[train]` (`None`: the paper's vehicle, [`vehicle`](Self::vehicle), as before). With
+    /// it, `vehicle` holds the paper's defaults and is not used; only `railvib run` takes it
+    /// ([`Scenario::run_vehicle`]).
+    pub vehicle_data: Option<super::vehicle_data::VehicleData>,
     /// The keys the file wrote or a sweep set (no part of the scenario's value:
     /// [`Scenario::given_keys`], [`Scenario::refuse_unused`]).
     pub given: super::keys::Given,
@@ -411,8 +460,16 @@ impl Scenario {
         };
         let section_err =
             |section: &str, (key, reason): (String, String)| bad(section, &key, reason);
-        let vehicle: VehicleParams =
-            read_section(&file.vehicle, &[]).map_err(|e| section_err("vehicle", e))?;
+        let vehicle_data = super::vehicle_data::read(&file.vehicle, &file.train, base_dir)
+            .map_err(|(key, reason)| scenario_err(source, &key, reason, line_of(&key)))?;
+        let vehicle: VehicleParams = if vehicle_data.is_some() {
+            VehicleParams::default()
+        } else {
+            // `layout = "paper"` is the paper's path: the other keys are its parameters
+            let mut paper = file.vehicle.clone();
+            paper.remove("layout");
+            read_section(&paper, &[]).map_err(|e| section_err("vehicle", e))?
+        };
         vehicle.validate().map_err(|e| from_param("vehicle", e))?;
         let track: TrackParams = read_section(&file.track, &["first_wheel_offset", "pattern"])
             .map_err(|e| section_err("track", e))?;
@@ -583,6 +640,7 @@ impl Scenario {
             },
             simulation,
             pattern: pattern.map(|(spec, _)| spec),
+            vehicle_data,
             given,
         };
         rules::pattern_model(scenario.pattern.is_some(), scenario.analysis.model)
@@ -711,6 +769,14 @@ impl Scenario {
     /// # Errors
     /// As [`with`](Self::with).
     pub fn with_all(&self, edits: &[(&str, f64)]) -> Result<Self> {
+        if let Some(vd) = &self.vehicle_data {
+            return Err(scenario_err(
+                &self.source,
+                vd.key(),
+                "a scenario whose vehicle is data (a layout, file or train) cannot be edited key by key yet (railvib sweep does not take it): only railvib run takes it",
+                None,
+            ));
+        }
         let mut raw = self.to_table();
         for &(key, value) in edits {
             let (section, name) = key.split_once('.').ok_or_else(|| {
@@ -1003,7 +1069,10 @@ impl Scenario {
             }
         }
         serde_json::json!({
-            "vehicle": serde_json::to_value(self.vehicle).unwrap_or_default(),
+            "vehicle": match &self.vehicle_data {
+                Some(vd) => vd.json(),
+                None => serde_json::to_value(self.vehicle).unwrap_or_default(),
+            },
             "track": track,
             "excitation": { "speed_m_s": self.speed, "speed_kmh": self.speed * 3.6, "spectrum": self.spectrum.key() },
             "analysis": {
