@@ -569,6 +569,73 @@ fn two_car_train_against_one_linear_system() {
     assert!(own > 1e-3, "car 1 does not feel car 2: {own:.2e}");
 }
 
+/// Two paper vehicles 2 km apart on the symplectic track are each alone: the train's transfer
+/// (20 dofs, 8 forces, 8 rail displacements from the 8 inputs) against car 1 alone at its
+/// contacts and car 2 alone at its own, block by block, and the blocks between the cars zero,
+/// at 12 frequencies from 0.5 Hz to 2 kHz. The rail's waves decay over 2 km far below
+/// rounding (80 m already leave the train's oracle below its 1e-9 tolerance), so what is left
+/// is the rounding of the 8-contact solve: measured 2.6e-14, asserted 1e-12 of each row's
+/// largest entry. At 4 m apart (`two_car_train_against_one_linear_system`) the blocks between
+/// the cars reach 0.27.
+#[test]
+fn two_cars_2_km_apart_are_each_alone() {
+    let (p, v) = paper();
+    let offset = 2.0 * (p.half_bogie_spacing + p.half_wheelbase) + 2000.0;
+    let cars = [
+        TrainCar {
+            vehicle: v.clone(),
+            offset: 0.0,
+        },
+        TrainCar {
+            vehicle: v.clone(),
+            offset,
+        },
+    ];
+    let train = layouts::train(&cars, None).unwrap();
+    let t = TrackParams::default();
+    let x = train.contact_positions(0.27);
+    let vt = VehicleTrackModel::<c64>::symplectic(&train, &t, &x).unwrap();
+    let alone = [
+        VehicleTrackModel::<c64>::symplectic(&v, &t, &x[..4]).unwrap(),
+        VehicleTrackModel::<c64>::symplectic(&v, &t, &x[4..]).unwrap(),
+    ];
+    let n = v.dofs();
+    let mut worst = 0.0f64;
+    for f in grid(0.5, 2000.0, 12) {
+        let om = omega(f);
+        let got = vt.transfer(om).unwrap();
+        let one = [
+            alone[0].transfer(om).unwrap(),
+            alone[1].transfer(om).unwrap(),
+        ];
+        // (train matrix, car's matrix, rows per car) for dofs, forces and rail displacements
+        #[allow(clippy::type_complexity)]
+        let blocks: [(&Array2<c64>, [&Array2<c64>; 2], usize); 3] = [
+            (&got.dofs, [&one[0].dofs, &one[1].dofs], n),
+            (&got.forces, [&one[0].forces, &one[1].forces], 4),
+            (&got.rail, [&one[0].rail, &one[1].rail], 4),
+        ];
+        for (m, cars, rows) in blocks {
+            for car in 0..2 {
+                for r in 0..rows {
+                    let big = (0..4).map(|j| cars[car][[r, j]].norm()).fold(0.0, f64::max);
+                    for j in 0..8 {
+                        let want = if j / 4 == car {
+                            cars[car][[r, j % 4]]
+                        } else {
+                            c64::new(0.0, 0.0)
+                        };
+                        let e = (m[[car * rows + r, j]] - want).norm() / big;
+                        worst = worst.max(e);
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("two cars 2 km apart against each alone: {worst:.2e}");
+    assert!(worst <= 1e-12, "{worst:.2e}");
+}
+
 /// The train's oracle is long enough: its responses with 80 m and 120 m of track beyond the
 /// outer wheelsets agree far below [`TRAIN`] at 600 Hz, where rail waves decay slowest, and
 /// 40 m against 120 m shows the reflections that a short track keeps.
